@@ -1,0 +1,78 @@
+-- airhybrid — the Lua half of the module.  Scenario and strategy scripts `require "airhybrid"`.
+--
+--   airhybrid.cycles      driving cycles (regulation tables, builders, CSV files)
+--   airhybrid.presets     the paper's Tables I-III
+--   airhybrid.strategies  shipped strategies: paper_conventional, paper_hybrid, ecms
+--   airhybrid.engine_model(engine_table) -> model with :envelope, :solve, :apply, :cycle
+--   airhybrid.run(scenario_table) -> summary (the same fields as `airhybrid run --json`)
+-- Units are SI everywhere (Pa, K, m^3, kg, J, s, m/s, rad/s).
+local core = require "airhybrid.core"
+
+local M = {}
+for k, v in pairs(core) do M[k] = v end
+
+M.RPM = math.pi / 30 -- rad/s per rpm
+M.KMH = 1 / 3.6      -- m/s per km/h
+
+M.presets = require "airhybrid.presets"
+M.cycles = require "airhybrid.cycles"
+
+local cycles = M.cycles
+local shipped = {
+    nedc = cycles.nedc, ece15 = cycles.ece15, ["ece-15"] = cycles.ece15, eudc = cycles.eudc,
+}
+
+-- A cycle from a CSV file (time_s,speed_kmh; time_s,speed_mps[,grade]; t;v in m/s; ...).
+-- A relative path is read relative to the script that calls this.
+cycles.csv = core.cycle_csv
+
+-- A cycle by name: a shipped regulation cycle (nedc, ece15, eudc) or NAME.csv in a data
+-- directory given to the program (`--cycles DIR`).
+function cycles.named(name)
+    if type(name) ~= "string" then
+        error("cycle name must be a string, not " .. type(name), 2)
+    end
+    local f = shipped[name:lower()]
+    if f then return f() end
+    local path = core.find_data(name .. ".csv")
+    if path then return core.cycle_csv(path) end
+    error(("unknown cycle '%s': the shipped cycles are nedc, ece15 and eudc; other cycles are "
+        .. "read as NAME.csv from a data directory (airhybrid --cycles DIR) or given as a "
+        .. "path ending in .csv"):format(name), 2)
+end
+
+M.strategies = setmetatable({}, {
+    __index = function(t, k)
+        local ok, s = pcall(require, "airhybrid.strategies." .. k)
+        if not ok then
+            error(("no shipped strategy '%s' (%s)"):format(k, s), 2)
+        end
+        rawset(t, k, s)
+        return s
+    end,
+})
+
+-- Engine-side speed of the driveline in gear g at the state's speed (rad/s).
+function M.gear_speed(s, g)
+    return s.gear_ratios[g] * s.speed / s.wheel_radius
+end
+
+-- Engine brake torque (N m) that gives the state's demanded wheel force in gear g: eq 56 with
+-- the driveline efficiency applied in the direction the power flows.
+function M.demand_torque(s, g)
+    local k = s.gear_ratios[g] / s.wheel_radius
+    local f = s.force
+    if f >= 0 then return f / (k * s.driveline_efficiency) end
+    return f * s.driveline_efficiency / k
+end
+
+-- The paper's gear rule (section 4.2): one gear down below `down`, one up above `up` (rad/s).
+function M.shift(s, down, up)
+    local g = s.gear
+    local w = s.engine_speed
+    if w > up and g < s.n_gears then return g + 1 end
+    if w < down and g > 1 then return g - 1 end
+    return g
+end
+
+return M

@@ -1,0 +1,92 @@
+-- The paper's hybrid rules (section 4.2), as literally as they can be read, with every
+-- threshold a parameter:
+--   1. "When the vehicle starts, use pneumatic motor mode as long as the tank is not empty.
+--      Then switch to undercharge mode to fill up the tank to 80 % of its capacity."
+--   2. "If the tank is at 80 % of its capacity and speed is greater than 40 km/h, use
+--      conventional combustion mode."  Below 40 km/h with the tank full, the only mode left
+--      that the rules name is the motor ("low power in-city cruising", section 2.1): used.
+--   3. "In braking situations, switch to pneumatic pump mode."  Two readings, parameter
+--      `braking`: "decel" = whenever the driver asks for a negative wheel force; "friction" =
+--      only when the friction brakes would otherwise act, i.e. when the demand is beyond what
+--      conventional engine braking (fuel cut-off) gives.
+--   4. "If full load conventional combustion mode torque is not high enough, switch to
+--      supercharged mode."
+-- The engine is stopped at standstill (section 2.1).  Gear rule as the conventional one.
+-- "Capacity" is read on the pressure fraction p_t / p_max by default (`fill_measure`):
+-- in the adiabatic tank that is the stored internal energy p V / (gamma - 1) (docs/model.md).
+local airhybrid = require "airhybrid"
+local RPM, KMH = airhybrid.RPM, airhybrid.KMH
+
+return function(p)
+    p = p or {}
+    local braking = p.braking or "decel"
+    if braking ~= "decel" and braking ~= "friction" then
+        error("paper_hybrid: braking = " .. tostring(braking)
+            .. " is not allowed: \"decel\" or \"friction\"", 2)
+    end
+    local fill_target = p.fill_target or 0.8  -- of capacity
+    local fill_band = p.fill_band or 0.02     -- hysteresis below the target
+    local measure = p.fill_measure or "pressure" -- "pressure" | "mass" | "exergy"
+    local field = ({ pressure = "soc_pressure", mass = "soc", exergy = "soc_exergy" })[measure]
+    if not field then
+        error("paper_hybrid: fill_measure = " .. tostring(measure)
+            .. " is not allowed: \"pressure\", \"mass\" or \"exergy\"", 2)
+    end
+    local cruise = p.cruise_speed or 40 * KMH   -- m/s
+    local down = p.downshift_speed or 1000 * RPM
+    local up = p.upshift_speed or 2500 * RPM
+    local empty = p.empty_pressure               -- Pa; default: the tank's minimum
+    local stop = p.stop_speed or 0.01
+    local supercharge = p.supercharge ~= false
+    local low_speed_motor = p.low_speed_motor ~= false
+
+    local shift, demand_torque = airhybrid.shift, airhybrid.demand_torque
+    local launching, charging = false, false
+    local fallback_conv = { fallback = "conventional" }
+
+    return {
+        name = "paper_hybrid",
+        braking = braking,
+        step = function(s)
+            local e_empty = empty or s.tank_min_pressure * 1.05
+            if s.speed < stop and s.target_speed < stop then
+                launching = true -- the next start is on the motor
+                return "off", 1
+            end
+            local g = shift(s, down, up)
+            local w = airhybrid.gear_speed(s, g)
+            local torque = demand_torque(s, g)
+            if s.force < 0 then
+                launching = false
+                if braking == "decel" then return "pump", g, fallback_conv end
+                local cut = s.engine:envelope("cutoff", w)
+                if torque < cut then return "pump", g, fallback_conv end
+                return "conventional", g
+            end
+            if launching then
+                if s.tank_pressure > e_empty then return "motor", g, fallback_conv end
+                launching = false
+            end
+            local soc = s[field]
+            if charging and soc >= fill_target then charging = false end
+            if not charging and soc < fill_target - fill_band then charging = true end
+            local mode
+            if charging then
+                mode = "undercharge"
+            elseif s.speed > cruise then
+                mode = "conventional"
+            elseif low_speed_motor and s.tank_pressure > e_empty then
+                mode = "motor"
+            else
+                mode = "conventional"
+            end
+            if supercharge and mode ~= "motor" and w >= s.clutch_slip_speed then
+                local _, tmax = s.engine:envelope("conventional", w)
+                if tmax and torque > tmax then
+                    return "supercharge", g, fallback_conv
+                end
+            end
+            return mode, g, fallback_conv
+        end,
+    }
+end

@@ -1,0 +1,55 @@
+/* cli.c — command dispatch and the top-level help. */
+#include <string.h>
+
+#include "cli.h"
+
+typedef struct {
+    const char *name;
+    int (*fn)(int, char **);
+    const char *summary;
+} command;
+
+static const command commands[] = {
+    {"run", ah_cmd_run, "run a scenario (no argument: the paper's NEDC comparison)"},
+    {"cycle", ah_cmd_cycle, "evaluate one ideal engine cycle of a mode"},
+    {"map", ah_cmd_map, "tabulate a mode's characteristics against tank pressure"},
+    {"lua", ah_cmd_lua, "run a Lua script with the airhybrid module loaded"},
+};
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: airhybrid COMMAND [options]\n\n"
+               "A scriptable simulator of the hybrid pneumatic-combustion engine (Higelin,\n"
+               "Charlet, Chamaillard).  SI units in and out (Pa, K, m^3, kg, J, s, m/s, rad/s).\n\n"
+               "Commands:\n");
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        fprintf(f, "  %-12s %s\n", commands[i].name, commands[i].summary);
+    fprintf(f, "\n`airhybrid COMMAND --help` lists a command's options with units and defaults.\n"
+               "Exit status: 0 success, 1 a run or test failed, 2 bad command line or input.\n\n");
+    ah_engine_opts_help(f);
+}
+
+int ah_cli_main(int argc, char **argv)
+{
+    if (argc < 2) {
+        static char run[] = "run";
+        char *dflt[] = {run, NULL};
+        return ah_cmd_run(1, dflt);
+    }
+    const char *c = argv[1];
+    if (strcmp(c, "--help") == 0 || strcmp(c, "-h") == 0 || strcmp(c, "help") == 0) {
+        usage(stdout);
+        return 0;
+    }
+    if (strcmp(c, "--version") == 0) {
+        puts("airhybrid 0.1.0");
+        return 0;
+    }
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (strcmp(c, commands[i].name) == 0) return commands[i].fn(argc - 1, argv + 1);
+    fprintf(stderr, "airhybrid: unknown command '%s'. Commands:", c);
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        fprintf(stderr, " %s", commands[i].name);
+    fprintf(stderr, " (airhybrid --help)\n");
+    return 2;
+}

@@ -1,0 +1,72 @@
+/* cli.h — the command line: `airhybrid COMMAND [options]`, and the helpers every command
+ * shares (option parsing, engine options, error output).  Exit codes: 0 success, 1 a run or
+ * a test failed, 2 the command line or an input file was wrong.
+ */
+#ifndef AH_CLI_H
+#define AH_CLI_H
+
+#include <stdio.h>
+
+#include "engine.h"
+#include "tank.h"
+
+int ah_cli_main(int argc, char **argv);
+
+/* Commands (argv[0] is the command name). */
+int ah_cmd_run(int argc, char **argv);
+int ah_cmd_test(int argc, char **argv);
+int ah_cmd_cycle(int argc, char **argv);
+int ah_cmd_map(int argc, char **argv);
+int ah_cmd_pv(int argc, char **argv);
+int ah_cmd_cycle_info(int argc, char **argv);
+int ah_cmd_lua(int argc, char **argv);
+
+/* --- option parsing ------------------------------------------------------------------- *
+ * Options are `--name value` or `--name=value`; flags are `--name`.  ah_opt_next walks argv
+ * from *i: it returns 1 and sets *name (without the dashes) and *value (NULL for a flag or
+ * when the value must come from the next word, see ah_opt_value), 0 at the first positional
+ * word or "--", -1 at the end. */
+typedef struct {
+    int argc;
+    char **argv;
+    int i;            /* next word */
+    const char *cmd;  /* for messages: "airhybrid cycle" */
+    const char *name; /* current option, without dashes */
+    const char *inline_value;
+} ah_opts;
+
+void ah_opts_init(ah_opts *o, int argc, char **argv, const char *cmd);
+int ah_opt_next(ah_opts *o);
+/* The current option's value (inline or the next word); prints an error and returns NULL
+ * when there is none. */
+const char *ah_opt_value(ah_opts *o);
+/* Parses the current option's value as a finite number (or an error naming the option and
+ * the unit). */
+int ah_opt_number(ah_opts *o, const char *unit, double *out);
+/* A number given as text: the whole string must be a finite number. */
+int ah_parse_number(const char *s, double *out);
+
+/* Prints "airhybrid CMD: message" to stderr and returns 2. */
+int ah_usage_error(const char *cmd, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* --- the engine and tank options shared by cycle, map and pv ---------------------------- *
+ * Handles --displacement, --compression-ratio, --gas-constant, --gamma, --intake-pressure
+ * (wide-open), --intake-temperature, --exhaust-pressure, --lhv, --combustion-efficiency,
+ * --eps-v, --afr, --afr-rich, --load-control, --throttle-min-pressure,
+ * --peak-pressure-limit, --friction-a/-b/-c, --tank-pressure, --tank-temperature.  Returns 1
+ * if the current option was one of them (consumed), 0 if not, 2 on a bad value. */
+typedef struct {
+    ah_engine engine;
+    double tank_pressure;    /* Pa */
+    double tank_temperature; /* K */
+} ah_engine_opts;
+
+void ah_engine_opts_defaults(ah_engine_opts *eo);
+int ah_engine_opts_parse(ah_engine_opts *eo, ah_opts *o);
+void ah_engine_opts_help(FILE *f);
+
+#endif

@@ -1,0 +1,249 @@
+/* cli_run.c — `airhybrid run [SCENARIO...]`: runs scenarios and prints their energy balance
+ * (Tables IV and V); with no scenario, the paper's comparison of the conventional and the
+ * hybrid car over the NEDC. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "report.h"
+#include "script.h"
+
+typedef struct {
+    ah_script_opts so;
+    double dt;        /* s, overrides the scenario's when > 0 */
+    const char *csv;  /* time series of a single scenario */
+    int json;
+    int no_correct;
+} run_opts;
+
+static void help(void)
+{
+    printf("usage: airhybrid run [options] [SCENARIO.lua ...]\n\n"
+           "Runs each scenario and prints its energy balance laid out like the paper's Tables\n"
+           "IV and V.  With no scenario: the paper's comparison, scenarios/paper_conventional.lua\n"
+           "against scenarios/paper_hybrid.lua over the NEDC, side by side with the fuel saving.\n"
+           "A hybrid run that is not charge-sustaining (SAE J1711: tank energy change beyond 1 %%\n"
+           "of the fuel energy) is repeated at two other initial tank pressures and its fuel is\n"
+           "corrected by regression to zero net tank energy change.\n\n"
+           "  --json              the summary as JSON on stdout (SI units)\n"
+           "  --csv FILE          the time series of one scenario, one row per step (\"-\": stdout)\n"
+           "  --dt S              override the scenarios' time step (s)\n"
+           "  --no-correct        skip the charge-balance correction runs\n"
+           "  --trust             lift the Lua sandbox (your own scenarios)\n"
+           "  --cycles DIR        a data directory scenarios may read (NAME.csv cycles)\n"
+           "  --memory-limit MIB  Lua memory ceiling (MiB, default 256)\n");
+}
+
+typedef struct {
+    char name[128];
+    int charging_valve;
+    ah_tank_params tank;
+    double tank_pressure;
+} run_info;
+
+static ah_status run_one(const char *path, const run_opts *ro, double tank_p, FILE *csv,
+                         ah_sim_summary *sum, run_info *info, char *err, size_t errsz)
+{
+    ah_script *S;
+    ah_status rc = ah_script_new(&S, &ro->so, err, errsz);
+    if (rc) return rc;
+    ah_scenario sc;
+    rc = ah_script_load_scenario(S, path, &sc, err, errsz);
+    if (!rc) {
+        if (ro->dt > 0) sc.config.dt = ro->dt;
+        if (tank_p > 0) sc.config.tank_pressure = tank_p;
+        if (info) {
+            snprintf(info->name, sizeof info->name, "%s", sc.name);
+            info->charging_valve = sc.config.charging_valve;
+            info->tank = sc.config.tank;
+            info->tank_pressure = sc.config.tank_pressure;
+        }
+        ah_ts_writer w;
+        if (csv) rc = ah_timeseries_begin(&w, csv, err, errsz);
+        if (!rc)
+            rc = ah_script_simulate(S, &sc, csv ? ah_timeseries_row : NULL, csv ? &w : NULL,
+                                    sum, err, errsz);
+        ah_scenario_free(S, &sc);
+    }
+    ah_script_free(S);
+    return rc;
+}
+
+/* SAE J1711-style correction: fuel energy regressed on the tank's net energy change over
+ * runs from three initial pressures, read at zero change. */
+static void correct(const char *path, const run_opts *ro, const run_info *info,
+                    ah_sim_summary *sum)
+{
+    if (!info->charging_valve || sum->charge_sustaining || ro->no_correct) {
+        if (!info->charging_valve || sum->charge_sustaining)
+            sum->corrected_fuel_energy = sum->fuel_energy;
+        return;
+    }
+    double p0 = info->tank_pressure, d = 0.1e6;
+    double ps[2] = {p0 + d, p0 - d};
+    double N[3] = {sum->tank_energy_change}, F[3] = {sum->fuel_energy};
+    int n = 1;
+    for (int k = 0; k < 2; k++) {
+        double p = ps[k];
+        if (p >= info->tank.max_pressure) p = 0.5 * (p0 + info->tank.max_pressure);
+        if (p <= info->tank.min_pressure) p = 0.5 * (p0 + info->tank.min_pressure);
+        ah_sim_summary s2;
+        char err[1024];
+        if (run_one(path, ro, p, NULL, &s2, NULL, err, sizeof err) == AH_OK) {
+            N[n] = s2.tank_energy_change;
+            F[n] = s2.fuel_energy;
+            n++;
+        }
+    }
+    double mn = 0, mf = 0;
+    for (int i = 0; i < n; i++) mn += N[i] / n, mf += F[i] / n;
+    double sxx = 0, sxy = 0;
+    for (int i = 0; i < n; i++) sxx += (N[i] - mn) * (N[i] - mn), sxy += (N[i] - mn) * (F[i] - mf);
+    if (n >= 2 && sxx > 1e-6 * (fabs(mn) + 1.0) * (fabs(mn) + 1.0))
+        sum->corrected_fuel_energy = mf - sxy / sxx * mn;
+}
+
+static int find_default(const char *name, char *out, size_t n)
+{
+    const char *ld = ah_script_lua_dir();
+    if (!ld) return -1;
+    snprintf(out, n, "%s/../scenarios/%s", ld, name);
+    FILE *f = fopen(out, "r");
+    if (!f) return -1;
+    fclose(f);
+    return 0;
+}
+
+int ah_cmd_run(int argc, char **argv)
+{
+    run_opts ro;
+    memset(&ro, 0, sizeof ro);
+    ah_script_opts_defaults(&ro.so);
+    ah_opts o;
+    ah_opts_init(&o, argc, argv, "airhybrid run");
+    int nd = 0, r;
+    const char *paths[64];
+    int np = 0;
+    for (;;) {
+        r = ah_opt_next(&o);
+        if (r < 0) break;
+        if (r == 0) {
+            if (o.i < argc) {
+                if (np >= 64) return ah_usage_error(o.cmd, "at most 64 scenarios at a time");
+                paths[np++] = argv[o.i++];
+            }
+            continue;
+        }
+        if (strcmp(o.name, "help") == 0) {
+            help();
+            return 0;
+        } else if (strcmp(o.name, "json") == 0) {
+            ro.json = 1;
+        } else if (strcmp(o.name, "csv") == 0) {
+            if (!(ro.csv = ah_opt_value(&o))) return 2;
+        } else if (strcmp(o.name, "dt") == 0) {
+            if (ah_opt_number(&o, "s", &ro.dt)) return 2;
+            if (!(ro.dt > 0)) return ah_usage_error(o.cmd, "--dt must be positive");
+        } else if (strcmp(o.name, "no-correct") == 0) {
+            ro.no_correct = 1;
+        } else if (strcmp(o.name, "trust") == 0) {
+            ro.so.trusted = 1;
+        } else if (strcmp(o.name, "cycles") == 0) {
+            const char *v = ah_opt_value(&o);
+            if (!v) return 2;
+            if (nd < 3) ro.so.data_dirs[nd++] = v;
+        } else if (strcmp(o.name, "memory-limit") == 0) {
+            double mib;
+            if (ah_opt_number(&o, "MiB", &mib)) return 2;
+            if (!(mib > 0)) return ah_usage_error(o.cmd, "--memory-limit must be positive");
+            ro.so.memory_limit = (size_t)(mib * 1048576.0);
+        } else {
+            return ah_usage_error(o.cmd, "unknown option --%s (airhybrid run --help)", o.name);
+        }
+    }
+    static char dflt[2][4096];
+    int compare = 0;
+    if (np == 0) {
+        if (find_default("paper_conventional.lua", dflt[0], sizeof dflt[0]) ||
+            find_default("paper_hybrid.lua", dflt[1], sizeof dflt[1]))
+            return ah_usage_error(o.cmd, "the paper's scenarios were not found next to the Lua "
+                                         "library (scenarios/paper_*.lua)");
+        paths[0] = dflt[0];
+        paths[1] = dflt[1];
+        np = 2;
+        compare = 1;
+    }
+    if (ro.csv && np != 1)
+        return ah_usage_error(o.cmd, "--csv writes the time series of one scenario; %d given", np);
+
+    char err[4096];
+    ah_out csv_out;
+    if (ro.csv && ah_out_open(&csv_out, ro.csv, err, sizeof err)) {
+        fprintf(stderr, "airhybrid run: %s\n", err);
+        return 2;
+    }
+    ah_sim_summary *sums = calloc((size_t)np, sizeof *sums);
+    run_info *infos = calloc((size_t)np, sizeof *infos);
+    if (!sums || !infos) return 1;
+    int failed = 0;
+    for (int i = 0; i < np; i++) {
+        ah_status rc = run_one(paths[i], &ro, 0.0, ro.csv ? csv_out.f : NULL, &sums[i],
+                               &infos[i], err, sizeof err);
+        if (rc) {
+            fprintf(stderr, "airhybrid run: %s: %s\n", paths[i], err);
+            failed = 1;
+            continue;
+        }
+        correct(paths[i], &ro, &infos[i], &sums[i]);
+    }
+    if (ro.csv) {
+        if (failed) ah_out_abort(&csv_out);
+        else if (ah_out_commit(&csv_out, err, sizeof err)) {
+            fprintf(stderr, "airhybrid run: %s\n", err);
+            failed = 1;
+        }
+    }
+    if (!failed) {
+        if (ro.json) {
+            json_t *j;
+            if (np == 1) {
+                j = ah_summary_json(&sums[0], infos[0].name);
+            } else {
+                j = json_object();
+                json_t *arr = json_array();
+                for (int i = 0; i < np; i++)
+                    json_array_append_new(arr, ah_summary_json(&sums[i], infos[i].name));
+                json_object_set_new(j, "scenarios", arr);
+                if (compare) {
+                    double a = sums[0].fuel_energy, b = sums[1].fuel_energy;
+                    json_object_set_new(j, "fuel_saving", json_real((a - b) / a));
+                    double ca = ah_summary_corrected_fuel(&sums[0]);
+                    double cb = ah_summary_corrected_fuel(&sums[1]);
+                    json_object_set_new(j, "fuel_saving_corrected",
+                                        isfinite(ca) && isfinite(cb) ? json_real((ca - cb) / ca)
+                                                                     : json_null());
+                }
+            }
+            ah_out so;
+            if (ah_out_open(&so, "-", err, sizeof err) || ah_json_dump(&so, j, err, sizeof err) ||
+                ah_out_commit(&so, err, sizeof err)) {
+                fprintf(stderr, "airhybrid run: %s\n", err);
+                failed = 1;
+            }
+            json_decref(j);
+        } else if (compare) {
+            printf("The paper's comparison over the NEDC (Tables IV and V)\n\n");
+            ah_summary_print_compare(stdout, &sums[0], infos[0].name, &sums[1], infos[1].name);
+        } else {
+            for (int i = 0; i < np; i++) {
+                if (i) printf("\n");
+                ah_summary_print(stdout, &sums[i], infos[i].name);
+            }
+        }
+    }
+    free(sums);
+    free(infos);
+    fflush(stdout);
+    return failed ? 1 : 0;
+}

@@ -1,0 +1,82 @@
+/* load.h — load solving: each mode's torque envelope and the valve event (or throttle, or
+ * fuel) that delivers a requested brake torque (paper section 3, with friction eq 51).
+ *
+ * Every mode is driven along one monotone control path x (docs/model.md, "load paths"):
+ * motor: p_3 at V_m then V_3 (eqs 1-11); pump: intake closing V_2', then an advanced
+ * charging-valve opening (eqs 12-20, Figure 4); conventional: intake pressure or fuel (eqs
+ * 46-49); supercharge: charging opening V_10 up to the peak-pressure limit (eqs 21-42);
+ * undercharge: intake pressure (or fuel) with V_12 = V_m, then V_12 at full load (eqs 43-45).
+ * The work is closed-form where the paper's equations allow it (motor, pump, conventional)
+ * and from the full cycle otherwise; the solve is Brent's method to a relative work
+ * tolerance of 1e-10 of the envelope width.
+ */
+#ifndef AH_LOAD_H
+#define AH_LOAD_H
+
+#include "cycle.h"
+
+typedef struct {
+    const ah_engine *e;
+    double eps_g1;       /* (V_M / V_m)^(gamma - 1) */
+    double eps_g;        /* (V_M / V_m)^gamma */
+    double cutoff_work;  /* J per cycle, motored with the throttle closed */
+} ah_load_model;
+
+/* e must outlive lm and already be ah_engine_init'ed. */
+void ah_load_model_init(ah_load_model *lm, const ah_engine *e);
+
+typedef enum {
+    AH_FIT_EXACT = 0,   /* the requested torque is delivered */
+    AH_FIT_CLAMPED_MAX, /* above the envelope: its greatest torque is delivered */
+    AH_FIT_CLAMPED_MIN  /* below the envelope: its least torque is delivered */
+} ah_load_fit;
+
+typedef struct {
+    double torque_min; /* N m, brake (after friction) */
+    double torque_max; /* N m */
+    double x_min, x_max; /* the control path's ends */
+} ah_envelope;
+
+/* What one operating point costs and delivers, per engine cycle. */
+typedef struct {
+    ah_mode mode;
+    ah_load_fit fit;
+    ah_controls controls;     /* the valve events / throttle / fuel that deliver it */
+    int revolutions;          /* per cycle: 1 or 2 (0 when off) */
+    double torque;            /* N m, brake */
+    double indicated_torque;  /* N m */
+    double friction_torque;   /* N m */
+    double work;              /* J per cycle, indicated */
+    double fuel;              /* kg per cycle */
+    double heat;              /* J per cycle released into the gas */
+    double tank_mass;         /* kg per cycle into the tank (net) */
+    double tank_enthalpy;     /* J per cycle into the tank (net) */
+    double intake_mass;       /* kg per cycle from the intake (net) */
+    double intake_enthalpy;   /* J per cycle from the intake (net) */
+    double exhaust_mass;      /* kg per cycle to the exhaust (net) */
+    double exhaust_enthalpy;  /* J per cycle to the exhaust (net) */
+    double peak_pressure;     /* Pa */
+} ah_operating_point;
+
+/* Least and greatest brake torque of a mode at engine speed omega (rad/s) and tank state.
+ * AH_ERR_UNREACHABLE, with the reason in err, when the mode cannot run at all (an empty or
+ * full tank, a tank below the intake pressure for supercharging, ...). */
+ah_status ah_load_envelope(const ah_load_model *lm, ah_mode mode, double omega,
+                           ah_reservoir tank, ah_envelope *env, char *err, size_t errsz);
+
+/* The operating point delivering brake torque `torque` (N m), clamped to the envelope (see
+ * op->fit).  Modes off, idle and cutoff ignore the request (off: nothing; idle: zero brake
+ * torque; cutoff: fixed). */
+ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
+                        double torque, ah_operating_point *op, char *err, size_t errsz);
+
+/* The operating point for explicit controls (a strategy's own valve events): the full
+ * cycle with those controls. */
+ah_status ah_load_apply(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
+                        const ah_controls *c, ah_operating_point *op, char *err, size_t errsz);
+
+/* Fills op from a full cycle (used by ah_load_apply and by tests). */
+void ah_load_from_cycle(const ah_load_model *lm, const ah_cycle *cy, double omega,
+                        ah_operating_point *op);
+
+#endif

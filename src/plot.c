@@ -1,0 +1,1452 @@
+/* plot.c — draws an ah_figure with PLplot's cairo drivers (svgcairo, pngcairo, pdfcairo).
+ *
+ * One walk over the figure (render) serves both the real drawing and the dry run: it
+ * computes every array in drawn coordinates, hands it to the trace hook and, only when a
+ * PLplot stream is live, to PLplot.  The arrays the hook sees are therefore the arrays PLplot
+ * gets, by construction.
+ *
+ * PLplot habits this file works around:
+ *   - plexit() (fatal errors: a file that cannot be opened, an unknown device, no memory)
+ *     prints to stderr and calls exit().  Inputs are validated first, the output file is
+ *     created here before PLplot opens it, the driver's presence is checked, and as a last
+ *     resort an exit handler longjmps back so the caller gets AH_ERR_IO instead of exit;
+ *   - plabort() messages are captured with plsError instead of going to stderr;
+ *   - '#' is PLplot's text escape, so user text reaches PLplot with '#' doubled;
+ *   - world coordinates become integer device coordinates, so geometry is clipped to
+ *     LIMIT_SPANS window spans around the window before it reaches PLplot.
+ */
+#include "plot.h"
+
+#include <errno.h>
+#include <math.h>
+#include <plplot.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+/* The trace hook receives our double arrays and PLplot gets the same pointers. */
+_Static_assert(sizeof(PLFLT) == sizeof(double), "PLplot must be built with double PLFLT");
+
+#define LIMIT_SPANS 1000.0 /* overflow guard, see ah_draw in plot.h */
+#define MAX_MAGNITUDE 1e250 /* larger drawn values could overflow the guard arithmetic */
+#define ENVELOPE_ALPHA 0.25 /* envelope tint, so grid lines and scattered points show through */
+#define MARKER_SCALE 0.7    /* marker glyph size relative to the text height */
+#define LABEL_SCALE 0.9     /* point labels */
+#define MAX_LEGEND 64
+#define TEXT_BUF (2 * AH_PLOT_MAX_TEXT + 1) /* room for every '#' doubled */
+
+/* ---- palette ---------------------------------------------------------------------------- */
+
+/* One style per operating mode.  The colours step down in Rec. 709 luma by at least 0.11
+ * (AH_PLOT_MODE_MIN_LUMA_GAP promises 0.10) so a greyscale print keeps them apart; hue, dash,
+ * hatch and marker are redundant cues.  Luma of each colour:
+ *   off          #EBEBEB  0.922  light grey: nothing happens
+ *   idle         #F2D04A  0.806  yellow, horizontal hatch
+ *   cutoff       #7FB8E0  0.685  light blue, vertical hatch
+ *   conventional #E88420  0.573  orange, solid: the baseline
+ *   motor        #3C8C3C  0.460  green, +45 degree hatch
+ *   pump         #2A55B8  0.326  blue, -45 degree hatch
+ *   supercharge  #781C7C  0.214  purple, cross hatch
+ *   undercharge  #400C06  0.089  dark brown, grid hatch */
+static const ah_style mode_styles[AH_MODE_COUNT] = {
+    [AH_MODE_OFF] = {{0xEB, 0xEB, 0xEB}, AH_DASH_TRIPLE_TIGHT, 0.0, AH_MARKER_CIRCLE,
+                     AH_HATCH_NONE, 0},
+    [AH_MODE_IDLE] = {{0xF2, 0xD0, 0x4A}, AH_DASH_SHORT, 0.0, AH_MARKER_OPEN_SQUARE,
+                      AH_HATCH_HORIZONTAL, 0},
+    [AH_MODE_CUTOFF] = {{0x7F, 0xB8, 0xE0}, AH_DASH_LONG, 0.0, AH_MARKER_OPEN_TRIANGLE,
+                        AH_HATCH_VERTICAL, 0},
+    [AH_MODE_CONVENTIONAL] = {{0xE8, 0x84, 0x20}, AH_DASH_SOLID, 0.0, AH_MARKER_DISC,
+                              AH_HATCH_NONE, 0},
+    [AH_MODE_MOTOR] = {{0x3C, 0x8C, 0x3C}, AH_DASH_LONG_TIGHT, 0.0, AH_MARKER_SQUARE,
+                       AH_HATCH_UP, 0},
+    [AH_MODE_PUMP] = {{0x2A, 0x55, 0xB8}, AH_DASH_DOT, 0.0, AH_MARKER_TRIANGLE, AH_HATCH_DOWN,
+                      0},
+    [AH_MODE_SUPERCHARGE] = {{0x78, 0x1C, 0x7C}, AH_DASH_DOT_WIDE, 0.0, AH_MARKER_DIAMOND,
+                             AH_HATCH_CROSS, 0},
+    [AH_MODE_UNDERCHARGE] = {{0x40, 0x0C, 0x06}, AH_DASH_TRIPLE, 0.0, AH_MARKER_CROSS,
+                             AH_HATCH_GRID, 0},
+};
+
+/* Overlays live in their own row of the band, on white: clutch slip red (luma 0.30) with a
+ * +30 degree hatch no mode uses, friction brake near-black (0.10), solid. */
+static const ah_band_category overlay_categories[AH_OVERLAY_COUNT] = {
+    [AH_OVERLAY_CLUTCH_SLIP] = {"clutch slip",
+                                {{0xD6, 0x27, 0x28}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE,
+                                 AH_HATCH_UP30, 0}},
+    [AH_OVERLAY_FRICTION_BRAKE] = {"friction brake",
+                                   {{0x1A, 0x1A, 0x1A}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE,
+                                    AH_HATCH_NONE, 0}},
+};
+
+static ah_band_category mode_categories[AH_MODE_COUNT];
+
+ah_rgb ah_plot_mode_colour(ah_mode m)
+{
+    ah_rgb black = {0, 0, 0};
+    return (m >= 0 && m < AH_MODE_COUNT) ? mode_styles[m].colour : black;
+}
+
+ah_style ah_plot_mode_style(ah_mode m)
+{
+    ah_style none = {{0, 0, 0}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_NONE, 0};
+    return (m >= 0 && m < AH_MODE_COUNT) ? mode_styles[m] : none;
+}
+
+const ah_band_category *ah_plot_mode_categories(void)
+{
+    /* Filled on first use so the names stay those of ah_mode_name. */
+    for (int i = 0; i < AH_MODE_COUNT; i++) {
+        mode_categories[i].name = ah_mode_name((ah_mode)i);
+        mode_categories[i].style = mode_styles[i];
+    }
+    return mode_categories;
+}
+
+const ah_band_category *ah_plot_overlay_categories(void)
+{
+    return overlay_categories;
+}
+
+double ah_plot_luma(ah_rgb c)
+{
+    return (0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b) / 255.0;
+}
+
+/* ---- text ----------------------------------------------------------------------------- */
+
+/* Returns NULL when s is acceptable UTF-8 text for PLplot, else what is wrong with it. */
+static const char *text_problem(const char *s)
+{
+    size_t len = strlen(s);
+    if (len > AH_PLOT_MAX_TEXT) return "is longer than 200 bytes";
+    const unsigned char *p = (const unsigned char *)s;
+    while (*p) {
+        int extra;
+        unsigned int cp;
+        if (*p < 0x20 || *p == 0x7F) return "contains a control character";
+        if (*p < 0x80) {
+            p++;
+            continue;
+        } else if ((*p & 0xE0) == 0xC0) {
+            extra = 1;
+            cp = *p & 0x1Fu;
+        } else if ((*p & 0xF0) == 0xE0) {
+            extra = 2;
+            cp = *p & 0x0Fu;
+        } else if ((*p & 0xF8) == 0xF0) {
+            extra = 3;
+            cp = *p & 0x07u;
+        } else {
+            return "is not valid UTF-8";
+        }
+        p++;
+        for (int k = 0; k < extra; k++, p++) {
+            if ((*p & 0xC0) != 0x80) return "is not valid UTF-8";
+            cp = (cp << 6) | (*p & 0x3Fu);
+        }
+        if ((extra == 1 && cp < 0x80) || (extra == 2 && cp < 0x800) ||
+            (extra == 3 && (cp < 0x10000 || cp > 0x10FFFF)) || (cp >= 0xD800 && cp <= 0xDFFF))
+            return "is not valid UTF-8";
+    }
+    return NULL;
+}
+
+/* Copies s into out (size bytes) with PLplot's escape character doubled. */
+static const char *pl_text(char *out, size_t size, const char *s)
+{
+    size_t k = 0;
+    for (const char *p = s ? s : ""; *p && k + 2 < size; p++) {
+        if (*p == '#') out[k++] = '#';
+        out[k++] = *p;
+    }
+    out[k] = '\0';
+    return out;
+}
+
+static void axis_label(char *out, size_t sz, const ah_axis *a)
+{
+    const char *q = a->quantity ? a->quantity : "";
+    if (a->unit && *a->unit)
+        snprintf(out, sz, "%s (%s)", q, a->unit);
+    else
+        snprintf(out, sz, "%s", q);
+}
+
+/* ---- validation ----------------------------------------------------------------------- */
+
+static const char *kind_name(ah_series_kind k)
+{
+    switch (k) {
+    case AH_SERIES_LINE: return "line";
+    case AH_SERIES_POINTS: return "points";
+    case AH_SERIES_BAND: return "band";
+    case AH_SERIES_ENVELOPE: return "envelope";
+    }
+    return "?";
+}
+
+static void series_name(char *buf, size_t sz, size_t p, size_t s, const ah_series *se)
+{
+    if (se->label && *se->label && !text_problem(se->label))
+        snprintf(buf, sz, "panel %zu, series %zu (\"%s\")", p, s, se->label);
+    else
+        snprintf(buf, sz, "panel %zu, series %zu (%s)", p, s, kind_name(se->kind));
+}
+
+static double axis_scale(const ah_axis *a)
+{
+    return a->scale != 0.0 ? a->scale : 1.0;
+}
+
+/* Drawn value (data times scale) to world coordinate. */
+static double drawn_to_world(const ah_axis *a, double d)
+{
+    return a->log ? log10(d) : d;
+}
+
+static double to_world(const ah_axis *a, double v)
+{
+    return drawn_to_world(a, v * axis_scale(a));
+}
+
+static ah_status check_values(const double *v, size_t n, const ah_axis *a, const char *who,
+                              const char *arr, char *err, size_t errsz)
+{
+    double s = axis_scale(a);
+    for (size_t i = 0; i < n; i++) {
+        double d = v[i] * s;
+        if (!isfinite(v[i]))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: %s[%zu] is %g; every plotted value must be finite.", who, arr, i,
+                           v[i]);
+        if (!isfinite(d) || fabs(d) > MAX_MAGNITUDE)
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: %s[%zu] = %g times the axis scale %g exceeds %g in magnitude.",
+                           who, arr, i, v[i], s, MAX_MAGNITUDE);
+        if (a->log && !(d > 0.0))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: %s[%zu] = %g (drawn %g) is not positive, which a log axis "
+                           "requires.",
+                           who, arr, i, v[i], d);
+    }
+    return AH_OK;
+}
+
+static ah_status check_text(const char *s, const char *what, char *err, size_t errsz)
+{
+    const char *why = s ? text_problem(s) : NULL;
+    if (why) return ah_errf(AH_ERR_RANGE, err, errsz, "%s %s.", what, why);
+    return AH_OK;
+}
+
+static ah_status check_style(const ah_style *st, const char *who, char *err, size_t errsz)
+{
+    if ((int)st->dash < 0 || st->dash >= AH_DASH_COUNT || (int)st->marker < 0 ||
+        st->marker >= AH_MARKER_COUNT || (int)st->hatch < 0 || st->hatch >= AH_HATCH_COUNT)
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "%s: the style has a dash, marker or hatch outside its enum.", who);
+    if (!(st->width >= 0.0 && st->width <= 20.0))
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "%s: line width %g is outside 0..20 pixels.", who, st->width);
+    return AH_OK;
+}
+
+static ah_status check_axis(const ah_axis *a, const char *who, char *err, size_t errsz)
+{
+    char what[96];
+    snprintf(what, sizeof what, "%s quantity", who);
+    ah_status rc = check_text(a->quantity, what, err, errsz);
+    if (rc) return rc;
+    snprintf(what, sizeof what, "%s unit", who);
+    if ((rc = check_text(a->unit, what, err, errsz))) return rc;
+    if (!isfinite(a->scale))
+        return ah_errf(AH_ERR_RANGE, err, errsz, "%s scale %g is not finite.", who, a->scale);
+    if (a->min < a->max) {
+        if (!isfinite(a->min) || !isfinite(a->max))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s range %g..%g must be finite.", who, a->min, a->max);
+        if (a->log && !(a->min > 0.0))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s range %g..%g must be positive on a log axis.", who, a->min,
+                           a->max);
+        if (fabs(a->min) > MAX_MAGNITUDE || fabs(a->max) > MAX_MAGNITUDE)
+            return ah_errf(AH_ERR_RANGE, err, errsz, "%s range %g..%g exceeds %g in magnitude.",
+                           who, a->min, a->max, MAX_MAGNITUDE);
+    }
+    return AH_OK;
+}
+
+static ah_status check_series(const ah_series *se, const ah_axis *ax, const ah_axis *ay,
+                              const char *who, char *err, size_t errsz)
+{
+    ah_status rc;
+    size_t min_n = (se->kind == AH_SERIES_LINE || se->kind == AH_SERIES_ENVELOPE) ? 2 : 1;
+    if ((int)se->kind < 0 || se->kind > AH_SERIES_ENVELOPE)
+        return ah_errf(AH_ERR_RANGE, err, errsz, "%s: unknown series kind %d.", who,
+                       (int)se->kind);
+    if (se->n < min_n || se->n > AH_PLOT_MAX_POINTS)
+        return ah_errf(AH_ERR_RANGE, err, errsz, "%s: n = %zu; a %s series needs %zu to %d %s.",
+                       who, se->n, kind_name(se->kind), min_n, AH_PLOT_MAX_POINTS,
+                       se->kind == AH_SERIES_BAND ? "segments" : "points");
+    char what[400];
+    snprintf(what, sizeof what, "%s: the label", who);
+    if ((rc = check_text(se->label, what, err, errsz))) return rc;
+    if ((rc = check_style(&se->style, who, err, errsz))) return rc;
+    if (!se->x)
+        return ah_errf(AH_ERR_RANGE, err, errsz, "%s: x is NULL.", who);
+
+    if (se->kind == AH_SERIES_BAND) {
+        if ((rc = check_values(se->x, se->n + 1, ax, who, "x", err, errsz))) return rc;
+        for (size_t i = 0; i < se->n; i++)
+            if (se->x[i + 1] < se->x[i])
+                return ah_errf(AH_ERR_RANGE, err, errsz,
+                               "%s: segment edges must not decrease, but x[%zu] = %g > x[%zu] "
+                               "= %g.",
+                               who, i, se->x[i], i + 1, se->x[i + 1]);
+        if (!se->category)
+            return ah_errf(AH_ERR_RANGE, err, errsz, "%s: category is NULL.", who);
+        if (se->n_categories > AH_PLOT_MAX_CATEGORIES || (se->n_categories && !se->categories))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: %zu categories; a band takes 0 to %d, with a table.", who,
+                           se->n_categories, AH_PLOT_MAX_CATEGORIES);
+        for (size_t c = 0; c < se->n_categories; c++) {
+            snprintf(what, sizeof what, "%s: category %zu name", who, c);
+            if ((rc = check_text(se->categories[c].name, what, err, errsz))) return rc;
+            snprintf(what, sizeof what, "%s: category %zu", who, c);
+            if ((rc = check_style(&se->categories[c].style, what, err, errsz))) return rc;
+            if (se->categories[c].style.no_fill && se->categories[c].style.hatch == AH_HATCH_NONE)
+                return ah_errf(AH_ERR_RANGE, err, errsz,
+                               "%s: category %zu has no fill and no hatch, so it would be "
+                               "invisible.",
+                               who, c);
+        }
+        for (size_t i = 0; i < se->n; i++)
+            if (se->category[i] >= 0 && (size_t)se->category[i] >= se->n_categories)
+                return ah_errf(AH_ERR_RANGE, err, errsz,
+                               "%s: category[%zu] = %d but the band has %zu categories.", who,
+                               i, se->category[i], se->n_categories);
+        if (!(se->row_lo == 0.0 && se->row_hi == 0.0) &&
+            !(se->row_lo >= 0.0 && se->row_lo < se->row_hi && se->row_hi <= 1.0))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: row %g..%g must satisfy 0 <= row_lo < row_hi <= 1.", who,
+                           se->row_lo, se->row_hi);
+        if (!(se->min_px >= 0.0 && se->min_px <= 50.0))
+            return ah_errf(AH_ERR_RANGE, err, errsz, "%s: min_px = %g is outside 0..50.", who,
+                           se->min_px);
+        return AH_OK;
+    }
+
+    if (!se->y) return ah_errf(AH_ERR_RANGE, err, errsz, "%s: y is NULL.", who);
+    if ((rc = check_values(se->x, se->n, ax, who, "x", err, errsz))) return rc;
+    if ((rc = check_values(se->y, se->n, ay, who, "y", err, errsz))) return rc;
+    if (se->kind == AH_SERIES_ENVELOPE) {
+        if (!se->y_upper) return ah_errf(AH_ERR_RANGE, err, errsz, "%s: y_upper is NULL.", who);
+        if ((rc = check_values(se->y_upper, se->n, ay, who, "y_upper", err, errsz))) return rc;
+    }
+    if (se->kind == AH_SERIES_POINTS && se->text)
+        for (size_t i = 0; i < se->n; i++) {
+            snprintf(what, sizeof what, "%s: text[%zu]", who, i);
+            if ((rc = check_text(se->text[i], what, err, errsz))) return rc;
+        }
+    return AH_OK;
+}
+
+/* ---- geometry ------------------------------------------------------------------------- */
+
+typedef struct {
+    double xmin, xmax, ymin, ymax; /* world window */
+    double vx0, vx1, vy0, vy1;     /* viewport, normalised device coordinates */
+    int band_only;
+} geom;
+
+enum { COL_BG = 0, COL_FG, COL_GRID, COL_CLEAR, COL_FIRST_FREE, COL_MAX = 256 };
+
+typedef struct {
+    const ah_figure *f;
+    int live; /* a PLplot stream is current and initialised */
+    int width, height;
+    size_t np;
+    geom g[AH_PLOT_MAX_PANELS];
+    int right_legend;
+    ah_rgb col[COL_MAX];
+    double alpha[COL_MAX];
+    int ncol;
+    double *buf, *buf2; /* scratch: transformed arrays, clipped arrays */
+    size_t cap, cap2;
+    PLINT pl_code;      /* plsError: set when PLplot aborted an operation */
+    char pl_msg[1024];  /* plsError: its message */
+    char *err;
+    size_t errsz;
+} rctx;
+
+static const ah_axis *x_axis(const rctx *rc, size_t p)
+{
+    return rc->f->share_x ? &rc->f->panels[rc->np - 1].x : &rc->f->panels[p].x;
+}
+
+static void widen(double *lo, double *hi, double v)
+{
+    if (v < *lo) *lo = v;
+    if (v > *hi) *hi = v;
+}
+
+/* Widens [lo, hi] by panel p's x data; sets *marked when some series draws markers. */
+static void x_extent(const rctx *rc, size_t p, double *lo, double *hi, int *marked)
+{
+    const ah_panel *pa = &rc->f->panels[p];
+    const ah_axis *ax = x_axis(rc, p);
+    for (size_t s = 0; s < pa->n_series; s++) {
+        const ah_series *se = &pa->series[s];
+        if (se->kind == AH_SERIES_POINTS ||
+            (se->kind == AH_SERIES_LINE && se->style.marker != AH_MARKER_NONE))
+            *marked = 1;
+        size_t n = se->kind == AH_SERIES_BAND ? se->n + 1 : se->n;
+        for (size_t i = 0; i < n; i++) widen(lo, hi, to_world(ax, se->x[i]));
+    }
+}
+
+/* Fixed range when given, else the data range: exact on x (time axes end where the data
+ * end) unless markers would be cut in half at the frame, 5 % padding on y; a degenerate range
+ * opens to +-10 % (or +-1, +-0.5 decade). */
+static void finish_range(const ah_axis *a, double *lo, double *hi, double pad)
+{
+    if (a->min < a->max) {
+        *lo = drawn_to_world(a, a->min);
+        *hi = drawn_to_world(a, a->max);
+        return;
+    }
+    if (!(*lo <= *hi)) { /* no data (a band-free axis): any sane window */
+        *lo = 0.0;
+        *hi = 1.0;
+        return;
+    }
+    double span = *hi - *lo;
+    if (span == 0.0) {
+        double d = a->log ? 0.5 : (*lo != 0.0 ? 0.1 * fabs(*lo) : 1.0);
+        *lo -= d;
+        *hi += d;
+    } else {
+        *lo -= pad * span;
+        *hi += pad * span;
+    }
+}
+
+/* Margins in pixels: the cairo drivers draw text at a fixed size, so margins must not scale
+ * with the figure. */
+#define M_LEFT 100.0
+#define M_RIGHT 30.0
+#define M_RIGHT_LEGEND 235.0
+#define M_TOP_TITLE 50.0
+#define M_TOP 25.0
+#define M_BOTTOM 60.0
+#define M_GAP_SHARED 14.0
+#define M_GAP 70.0
+#define MIN_PANEL_PX 40.0
+
+static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
+{
+    memset(rc, 0, sizeof *rc);
+    rc->err = err;
+    rc->errsz = errsz;
+    if (!f) return ah_errf(AH_ERR_RANGE, err, errsz, "the figure is NULL.");
+    rc->f = f;
+    rc->width = f->width ? f->width : AH_PLOT_DEFAULT_WIDTH;
+    rc->height = f->height ? f->height : AH_PLOT_DEFAULT_HEIGHT;
+    if (rc->width < 300 || rc->width > 10000 || rc->height < 200 || rc->height > 10000)
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "figure size %d x %d is outside 300..10000 x 200..10000 pixels.",
+                       rc->width, rc->height);
+    if (!f->panels || f->n_panels < 1 || f->n_panels > AH_PLOT_MAX_PANELS)
+        return ah_errf(AH_ERR_RANGE, err, errsz, "the figure has %zu panels; it takes 1 to %d.",
+                       f->n_panels, AH_PLOT_MAX_PANELS);
+    rc->np = f->n_panels;
+    ah_status st = check_text(f->title, "the figure title", err, errsz);
+    if (st) return st;
+
+    char who[320];
+    for (size_t p = 0; p < rc->np; p++) {
+        const ah_panel *pa = &f->panels[p];
+        if (!pa->series || pa->n_series < 1 || pa->n_series > AH_PLOT_MAX_SERIES)
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "panel %zu has %zu series; a panel takes 1 to %d.", p, pa->n_series,
+                           AH_PLOT_MAX_SERIES);
+        if ((int)pa->legend < 0 || pa->legend > AH_LEGEND_OUTSIDE_RIGHT)
+            return ah_errf(AH_ERR_RANGE, err, errsz, "panel %zu: unknown legend position %d.", p,
+                           (int)pa->legend);
+        if (!(pa->height >= 0.0 && pa->height <= 100.0))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "panel %zu: relative height %g is outside 0..100.", p, pa->height);
+        snprintf(who, sizeof who, "panel %zu x axis", p);
+        if ((st = check_axis(&pa->x, who, err, errsz))) return st;
+        snprintf(who, sizeof who, "panel %zu y axis", p);
+        if ((st = check_axis(&pa->y, who, err, errsz))) return st;
+        if (pa->legend == AH_LEGEND_OUTSIDE_RIGHT) rc->right_legend = 1;
+        rc->g[p].band_only = 1;
+        for (size_t s = 0; s < pa->n_series; s++) {
+            const ah_series *se = &pa->series[s];
+            series_name(who, sizeof who, p, s, se);
+            if ((st = check_series(se, x_axis(rc, p), &pa->y, who, err, errsz))) return st;
+            if (se->kind != AH_SERIES_BAND) rc->g[p].band_only = 0;
+        }
+    }
+
+    /* Windows. */
+    double sxlo = INFINITY, sxhi = -INFINITY;
+    int smarked = 0;
+    if (f->share_x)
+        for (size_t p = 0; p < rc->np; p++) x_extent(rc, p, &sxlo, &sxhi, &smarked);
+    for (size_t p = 0; p < rc->np; p++) {
+        const ah_panel *pa = &f->panels[p];
+        geom *g = &rc->g[p];
+        int marked = smarked;
+        g->xmin = sxlo;
+        g->xmax = sxhi;
+        if (!f->share_x) {
+            g->xmin = INFINITY;
+            g->xmax = -INFINITY;
+            x_extent(rc, p, &g->xmin, &g->xmax, &marked);
+        }
+        finish_range(x_axis(rc, p), &g->xmin, &g->xmax, marked ? 0.03 : 0.0);
+        if (g->band_only) {
+            g->ymin = 0.0;
+            g->ymax = 1.0;
+            continue;
+        }
+        g->ymin = INFINITY;
+        g->ymax = -INFINITY;
+        for (size_t s = 0; s < pa->n_series; s++) {
+            const ah_series *se = &pa->series[s];
+            if (se->kind == AH_SERIES_BAND) continue;
+            for (size_t i = 0; i < se->n; i++) {
+                widen(&g->ymin, &g->ymax, to_world(&pa->y, se->y[i]));
+                if (se->kind == AH_SERIES_ENVELOPE)
+                    widen(&g->ymin, &g->ymax, to_world(&pa->y, se->y_upper[i]));
+            }
+        }
+        finish_range(&pa->y, &g->ymin, &g->ymax, 0.05);
+    }
+
+    /* Viewports, top to bottom. */
+    double W = rc->width, H = rc->height;
+    double top = (f->title && *f->title) ? M_TOP_TITLE : M_TOP;
+    double gap = f->share_x ? M_GAP_SHARED : M_GAP;
+    double avail = H - top - M_BOTTOM - gap * (double)(rc->np - 1);
+    double wsum = 0.0;
+    for (size_t p = 0; p < rc->np; p++)
+        wsum += f->panels[p].height > 0.0 ? f->panels[p].height : 1.0;
+    double y = H - top;
+    for (size_t p = 0; p < rc->np; p++) {
+        double w = f->panels[p].height > 0.0 ? f->panels[p].height : 1.0;
+        double h = avail * w / wsum;
+        if (h < MIN_PANEL_PX)
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "panel %zu would be %.0f pixels tall; make the figure taller than "
+                           "%d pixels or the panel relatively higher.",
+                           p, h, rc->height);
+        geom *g = &rc->g[p];
+        g->vx0 = M_LEFT / W;
+        g->vx1 = 1.0 - (rc->right_legend ? M_RIGHT_LEGEND : M_RIGHT) / W;
+        g->vy1 = y / H;
+        g->vy0 = (y - h) / H;
+        y -= h + gap;
+    }
+    return AH_OK;
+}
+
+/* ---- primitives: trace, then PLplot ---------------------------------------------------- */
+
+static void trace(rctx *rc, ah_draw_kind k, size_t p, size_t s, size_t idx, int cat, size_t n,
+                  const double *x, const double *y, const char *text)
+{
+    if (!rc->f->trace) return;
+    ah_draw d = {k, p, s, idx, cat, n, x, y, text};
+    rc->f->trace(rc->f->trace_ctx, &d);
+}
+
+static double *scratch(double **buf, size_t *cap, size_t n)
+{
+    if (n > *cap) {
+        double *b = realloc(*buf, n * sizeof *b);
+        if (!b) return NULL;
+        *buf = b;
+        *cap = n;
+    }
+    return *buf;
+}
+
+static ah_status nomem(rctx *rc)
+{
+    return ah_errf(AH_ERR_NOMEM, rc->err, rc->errsz, "out of memory while laying out a figure.");
+}
+
+static ah_status colour(rctx *rc, ah_rgb c, double a, int *out)
+{
+    for (int i = COL_FIRST_FREE; i < rc->ncol; i++)
+        if (rc->col[i].r == c.r && rc->col[i].g == c.g && rc->col[i].b == c.b &&
+            rc->alpha[i] == a) {
+            *out = i;
+            return AH_OK;
+        }
+    if (rc->ncol >= COL_MAX)
+        return ah_errf(AH_ERR_RANGE, rc->err, rc->errsz,
+                       "the figure uses more than %d colours.", COL_MAX - COL_FIRST_FREE);
+    int i = rc->ncol++;
+    rc->col[i] = c;
+    rc->alpha[i] = a;
+    if (rc->live) plscol0a(i, c.r, c.g, c.b, a);
+    *out = i;
+    return AH_OK;
+}
+
+/* Hatch over an opaque fill: black on light colours, white on dark ones. */
+static ah_status contrast(rctx *rc, ah_rgb fill, int *out)
+{
+    ah_rgb black = {0, 0, 0}, white = {255, 255, 255};
+    return ah_plot_luma(fill) > 0.45 ? colour(rc, black, 0.4, out) : colour(rc, white, 0.8, out);
+}
+
+static void limits(const rctx *rc, size_t p, double lim[4])
+{
+    const geom *g = &rc->g[p];
+    double sx = g->xmax - g->xmin, sy = g->ymax - g->ymin;
+    lim[0] = g->xmin - LIMIT_SPANS * sx;
+    lim[1] = g->xmax + LIMIT_SPANS * sx;
+    lim[2] = g->ymin - LIMIT_SPANS * sy;
+    lim[3] = g->ymax + LIMIT_SPANS * sy;
+}
+
+static int inside(const double lim[4], double x, double y)
+{
+    return x >= lim[0] && x <= lim[1] && y >= lim[2] && y <= lim[3];
+}
+
+/* Liang-Barsky: clips the segment to lim; returns 0 when nothing is left, and sets *cut0 /
+ * *cut1 when the start / end was moved. */
+static int clip_segment(const double lim[4], double *x0, double *y0, double *x1, double *y1,
+                        int *cut0, int *cut1)
+{
+    double t0 = 0.0, t1 = 1.0, dx = *x1 - *x0, dy = *y1 - *y0;
+    double pk[4] = {-dx, dx, -dy, dy};
+    double qk[4] = {*x0 - lim[0], lim[1] - *x0, *y0 - lim[2], lim[3] - *y0};
+    for (int k = 0; k < 4; k++) {
+        if (pk[k] == 0.0) {
+            if (qk[k] < 0.0) return 0;
+            continue;
+        }
+        double r = qk[k] / pk[k];
+        if (pk[k] < 0.0) {
+            if (r > t1) return 0;
+            if (r > t0) t0 = r;
+        } else {
+            if (r < t0) return 0;
+            if (r < t1) t1 = r;
+        }
+    }
+    double ax = *x0, ay = *y0;
+    *cut0 = t0 > 0.0;
+    *cut1 = t1 < 1.0;
+    if (*cut0) {
+        *x0 = ax + t0 * dx;
+        *y0 = ay + t0 * dy;
+    }
+    if (*cut1) {
+        *x1 = ax + t1 * dx;
+        *y1 = ay + t1 * dy;
+    }
+    return 1;
+}
+
+static void line_out(rctx *rc, size_t p, size_t s, size_t n, const double *x, const double *y)
+{
+    trace(rc, AH_DRAW_LINE, p, s, 0, -1, n, x, y, NULL);
+    if (rc->live) plline((PLINT)n, x, y);
+}
+
+static ah_status emit_line(rctx *rc, size_t p, size_t s, size_t n, const double *x,
+                           const double *y)
+{
+    double lim[4];
+    limits(rc, p, lim);
+    size_t i = 0;
+    while (i < n && inside(lim, x[i], y[i])) i++;
+    if (i == n) {
+        line_out(rc, p, s, n, x, y);
+        return AH_OK;
+    }
+    /* Rare: far outside a fixed range.  Runs of clipped segments, each a polyline. */
+    double *cx = scratch(&rc->buf2, &rc->cap2, 4 * n);
+    if (!cx) return nomem(rc);
+    double *cy = cx + 2 * n;
+    size_t m = 0;
+    for (size_t k = 0; k + 1 < n; k++) {
+        double x0 = x[k], y0 = y[k], x1 = x[k + 1], y1 = y[k + 1];
+        int cut0, cut1;
+        if (!clip_segment(lim, &x0, &y0, &x1, &y1, &cut0, &cut1)) {
+            if (m >= 2) line_out(rc, p, s, m, cx, cy);
+            m = 0;
+            continue;
+        }
+        if (m == 0 || cut0) {
+            if (m >= 2) line_out(rc, p, s, m, cx, cy);
+            cx[0] = x0;
+            cy[0] = y0;
+            m = 1;
+        }
+        cx[m] = x1;
+        cy[m] = y1;
+        m++;
+        if (cut1) {
+            line_out(rc, p, s, m, cx, cy);
+            m = 0;
+        }
+    }
+    if (m >= 2) line_out(rc, p, s, m, cx, cy);
+    return AH_OK;
+}
+
+/* Sutherland-Hodgman against one side of lim: side 0..3 = x >= lim0, x <= lim1, y >= lim2,
+ * y <= lim3. */
+static size_t clip_polygon_side(const double *ix, const double *iy, size_t n, double *ox,
+                                double *oy, const double lim[4], int side)
+{
+    size_t m = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t j = (i + 1) % n;
+        double a = side < 2 ? ix[i] : iy[i], b = side < 2 ? ix[j] : iy[j];
+        double l = lim[side];
+        int ain = (side % 2 == 0) ? a >= l : a <= l;
+        int bin = (side % 2 == 0) ? b >= l : b <= l;
+        if (ain) {
+            ox[m] = ix[i];
+            oy[m] = iy[i];
+            m++;
+        }
+        if (ain != bin) {
+            double t = (l - a) / (b - a);
+            ox[m] = ix[i] + t * (ix[j] - ix[i]);
+            oy[m] = iy[i] + t * (iy[j] - iy[i]);
+            if (side < 2)
+                ox[m] = l;
+            else
+                oy[m] = l;
+            m++;
+        }
+    }
+    return m;
+}
+
+/* Fills polygon (x, y) in colour index ci (unless ci < 0) and then hatches it in hc (unless
+ * hatch is NONE). */
+static ah_status emit_fill(rctx *rc, size_t p, size_t s, size_t idx, int cat, size_t n,
+                           const double *x, const double *y, int ci, ah_hatch hatch, int hc)
+{
+    double lim[4];
+    limits(rc, p, lim);
+    size_t i = 0;
+    while (i < n && inside(lim, x[i], y[i])) i++;
+    if (i < n) {
+        /* Each side adds at most one vertex per crossing: 2n + 8 bounds all four passes. */
+        size_t cap = 2 * n + 8;
+        double *b = scratch(&rc->buf2, &rc->cap2, 4 * cap);
+        if (!b) return nomem(rc);
+        double *ax = b, *ay = b + cap, *bx = b + 2 * cap, *by = b + 3 * cap;
+        memcpy(ax, x, n * sizeof *x);
+        memcpy(ay, y, n * sizeof *y);
+        for (int side = 0; side < 4 && n > 0; side++) {
+            n = clip_polygon_side(ax, ay, n, bx, by, lim, side);
+            double *t = ax;
+            ax = bx;
+            bx = t;
+            t = ay;
+            ay = by;
+            by = t;
+        }
+        if (n < 3) return AH_OK;
+        x = ax;
+        y = ay;
+    }
+    trace(rc, AH_DRAW_FILL, p, s, idx, cat, n, x, y, NULL);
+    if (!rc->live) return AH_OK;
+    if (ci >= 0) {
+        plpsty(0);
+        plcol0(ci);
+        plfill((PLINT)n, x, y);
+    }
+    if (hatch != AH_HATCH_NONE) {
+        plwidth(1.0);
+        plpsty((PLINT)hatch);
+        plcol0(hc);
+        plfill((PLINT)n, x, y);
+        plpsty(0);
+    }
+    return AH_OK;
+}
+
+static const char *marker_glyph(ah_marker m)
+{
+    /* Unicode geometric shapes, which DejaVu Sans (Debian's default sans) covers. */
+    switch (m) {
+    case AH_MARKER_NONE:
+    case AH_MARKER_DISC: return "\u25CF";
+    case AH_MARKER_SQUARE: return "\u25A0";
+    case AH_MARKER_TRIANGLE: return "\u25B2";
+    case AH_MARKER_DIAMOND: return "\u25C6";
+    case AH_MARKER_CIRCLE: return "\u25CB";
+    case AH_MARKER_OPEN_SQUARE: return "\u25A1";
+    case AH_MARKER_OPEN_TRIANGLE: return "\u25B3";
+    case AH_MARKER_CROSS: return "\u00D7";
+    case AH_MARKER_COUNT: break;
+    }
+    return "\u25CF";
+}
+
+/* Markers at the points inside the overflow guard. */
+static ah_status emit_points(rctx *rc, size_t p, size_t s, size_t n, const double *x,
+                             const double *y, ah_marker m)
+{
+    double lim[4];
+    limits(rc, p, lim);
+    size_t i = 0;
+    while (i < n && inside(lim, x[i], y[i])) i++;
+    if (i < n) {
+        double *cx = scratch(&rc->buf2, &rc->cap2, 2 * n);
+        if (!cx) return nomem(rc);
+        double *cy = cx + n;
+        size_t k = 0;
+        for (i = 0; i < n; i++)
+            if (inside(lim, x[i], y[i])) {
+                cx[k] = x[i];
+                cy[k] = y[i];
+                k++;
+            }
+        if (k == 0) return AH_OK;
+        n = k;
+        x = cx;
+        y = cy;
+    }
+    trace(rc, AH_DRAW_POINTS, p, s, 0, -1, n, x, y, NULL);
+    if (rc->live) {
+        plschr(0.0, MARKER_SCALE);
+        plstring((PLINT)n, x, y, marker_glyph(m));
+        plschr(0.0, 1.0);
+    }
+    return AH_OK;
+}
+
+static void set_line(const ah_style *st)
+{
+    pllsty((PLINT)st->dash + 1);
+    plwidth(st->width > 0.0 ? st->width : 2.0);
+}
+
+/* Transforms n x values (axis ax) and n y values (axis ay) into the scratch buffer. */
+static ah_status transform(rctx *rc, size_t n, const double *x, const ah_axis *ax,
+                           const double *y, const ah_axis *ay, double **tx, double **ty)
+{
+    double *b = scratch(&rc->buf, &rc->cap, 2 * n);
+    if (!b) return nomem(rc);
+    *tx = b;
+    *ty = b + n;
+    for (size_t i = 0; i < n; i++) {
+        (*tx)[i] = to_world(ax, x[i]);
+        (*ty)[i] = to_world(ay, y[i]);
+    }
+    return AH_OK;
+}
+
+/* ---- series ---------------------------------------------------------------------------- */
+
+static ah_status draw_line(rctx *rc, size_t p, size_t s, const ah_series *se)
+{
+    double *x, *y;
+    int ci;
+    ah_status st = transform(rc, se->n, se->x, x_axis(rc, p), se->y, &rc->f->panels[p].y, &x, &y);
+    if (st || (st = colour(rc, se->style.colour, 1.0, &ci))) return st;
+    if (rc->live) {
+        plcol0(ci);
+        set_line(&se->style);
+    }
+    if ((st = emit_line(rc, p, s, se->n, x, y))) return st;
+    if (rc->live) pllsty(1);
+    if (se->style.marker != AH_MARKER_NONE)
+        return emit_points(rc, p, s, se->n, x, y, se->style.marker);
+    return AH_OK;
+}
+
+static ah_status draw_points(rctx *rc, size_t p, size_t s, const ah_series *se)
+{
+    double *x, *y;
+    int ci;
+    ah_status st = transform(rc, se->n, se->x, x_axis(rc, p), se->y, &rc->f->panels[p].y, &x, &y);
+    if (st || (st = colour(rc, se->style.colour, 1.0, &ci))) return st;
+    if (rc->live) plcol0(ci);
+    if ((st = emit_points(rc, p, s, se->n, x, y, se->style.marker))) return st;
+    if (!se->text) return AH_OK;
+
+    /* Labels up and to the right of their point, a fixed fraction of the window away. */
+    const geom *g = &rc->g[p];
+    double dx = 0.008 * (g->xmax - g->xmin), dy = 0.018 * (g->ymax - g->ymin);
+    double lim[4];
+    limits(rc, p, lim);
+    char buf[TEXT_BUF];
+    if (rc->live) {
+        plcol0(COL_FG);
+        plschr(0.0, LABEL_SCALE);
+    }
+    for (size_t i = 0; i < se->n; i++) {
+        if (!se->text[i] || !*se->text[i] || !inside(lim, x[i], y[i])) continue;
+        double tx[1] = {x[i] + dx}, ty[1] = {y[i] + dy};
+        trace(rc, AH_DRAW_TEXT, p, s, i, -1, 1, tx, ty, se->text[i]);
+        if (rc->live) plptex(tx[0], ty[0], 1.0, 0.0, 0.0, pl_text(buf, sizeof buf, se->text[i]));
+    }
+    if (rc->live) plschr(0.0, 1.0);
+    return AH_OK;
+}
+
+static ah_status draw_envelope(rctx *rc, size_t p, size_t s, const ah_series *se)
+{
+    size_t n = se->n;
+    const ah_axis *ax = x_axis(rc, p), *ay = &rc->f->panels[p].y;
+    double *b = scratch(&rc->buf, &rc->cap, 7 * n);
+    if (!b) return nomem(rc);
+    double *x = b, *lo = b + n, *hi = b + 2 * n, *px = b + 3 * n, *py = b + 5 * n;
+    for (size_t i = 0; i < n; i++) {
+        x[i] = to_world(ax, se->x[i]);
+        lo[i] = to_world(ay, se->y[i]);
+        hi[i] = to_world(ay, se->y_upper[i]);
+    }
+    /* The polygon runs along the lower curve and back along the upper one. */
+    for (size_t i = 0; i < n; i++) {
+        px[i] = x[i];
+        py[i] = lo[i];
+        px[n + i] = x[n - 1 - i];
+        py[n + i] = hi[n - 1 - i];
+    }
+    int tint = -1, line;
+    ah_status st = colour(rc, se->style.colour, 1.0, &line);
+    if (st) return st;
+    if (!se->style.no_fill && (st = colour(rc, se->style.colour, ENVELOPE_ALPHA, &tint)))
+        return st;
+    if ((st = emit_fill(rc, p, s, 0, -1, 2 * n, px, py, tint, se->style.hatch, line))) return st;
+    if (rc->live) {
+        plcol0(line);
+        set_line(&se->style);
+    }
+    if ((st = emit_line(rc, p, s, n, x, lo)) || (st = emit_line(rc, p, s, n, x, hi))) return st;
+    if (rc->live) pllsty(1);
+    return AH_OK;
+}
+
+static ah_status draw_band(rctx *rc, size_t p, size_t s, const ah_series *se)
+{
+    const geom *g = &rc->g[p];
+    const ah_axis *ax = x_axis(rc, p);
+    double lo = se->row_hi > 0.0 ? se->row_lo : 0.0, hi = se->row_hi > 0.0 ? se->row_hi : 1.0;
+    double y0 = g->ymin + lo * (g->ymax - g->ymin), y1 = g->ymin + hi * (g->ymax - g->ymin);
+    /* World units per pixel, for min_px. */
+    double px_world = (g->xmax - g->xmin) / ((g->vx1 - g->vx0) * rc->width);
+    double lim[4];
+    limits(rc, p, lim);
+    size_t i = 0;
+    while (i < se->n) {
+        int c = se->category[i];
+        size_t j = i;
+        /* A run of equal categories is one rectangle: per-step mode arrays would otherwise
+         * produce thousands of touching rectangles. */
+        while (j + 1 < se->n && se->category[j + 1] == c) j++;
+        if (c >= 0) {
+            double x0 = to_world(ax, se->x[i]), x1 = to_world(ax, se->x[j + 1]);
+            double min_w = se->min_px * px_world;
+            if (x1 - x0 < min_w) {
+                double mid = 0.5 * (x0 + x1);
+                x0 = mid - 0.5 * min_w;
+                x1 = mid + 0.5 * min_w;
+            }
+            if (x0 < lim[0]) x0 = lim[0];
+            if (x1 > lim[1]) x1 = lim[1];
+            if (x1 > x0) {
+                const ah_style *cs = &se->categories[c].style;
+                double rx[4] = {x0, x1, x1, x0}, ry[4] = {y0, y0, y1, y1};
+                int fill = -1, hc;
+                ah_status st;
+                if (cs->no_fill) {
+                    st = colour(rc, cs->colour, 1.0, &hc);
+                } else {
+                    st = colour(rc, cs->colour, 1.0, &fill);
+                    if (!st) st = contrast(rc, cs->colour, &hc);
+                }
+                if (!st) st = emit_fill(rc, p, s, i, c, 4, rx, ry, fill, cs->hatch, hc);
+                if (st) return st;
+            }
+        }
+        i = j + 1;
+    }
+    return AH_OK;
+}
+
+/* ---- axes, labels, legend ------------------------------------------------------------- */
+
+static void draw_grid(const rctx *rc, size_t p)
+{
+    if (rc->g[p].band_only) return;
+    plcol0(COL_GRID);
+    plwidth(1.0);
+    pllsty(1);
+    plbox(x_axis(rc, p)->log ? "gl" : "g", 0.0, 0, rc->f->panels[p].y.log ? "gl" : "g", 0.0, 0);
+}
+
+/* Numbers for a log axis at 1, 2, 5 (or 1..9, or whole decades) times powers of ten, as
+ * plain numbers.  PLplot's 'l' labels only the decades as 10^k, which leaves a P-V diagram
+ * spanning one decade of volume with a single number. */
+static void log_numbers(const char *side, double lo, double hi, double disp, double just)
+{
+    static const double sets[3][9] = {{1}, {1, 2, 5}, {1, 2, 3, 4, 5, 6, 7, 8, 9}};
+    static const int sizes[3] = {1, 3, 9};
+    int k0 = (int)floor(lo), k1 = (int)ceil(hi);
+    int step = (k1 - k0 + 7) / 8; /* at most about 8 decades labelled */
+    if (step < 1) step = 1;
+    int set = 0;
+    for (set = 0; set < 2; set++) { /* the sparsest set giving at least three numbers */
+        int n = 0;
+        for (int k = k0; k <= k1; k += step)
+            for (int m = 0; m < sizes[set]; m++) {
+                double lv = log10(sets[set][m]) + k;
+                n += lv >= lo - 1e-9 && lv <= hi + 1e-9;
+            }
+        if (n >= 3) break;
+    }
+    char buf[32];
+    for (int k = k0; k <= k1; k += step)
+        for (int m = 0; m < sizes[set]; m++) {
+            double lv = log10(sets[set][m]) + k;
+            if (lv < lo - 1e-9 || lv > hi + 1e-9) continue;
+            snprintf(buf, sizeof buf, "%g", sets[set][m] * pow(10.0, k));
+            plmtex(side, disp, (lv - lo) / (hi - lo), just, buf);
+        }
+}
+
+static void draw_axes(const rctx *rc, size_t p)
+{
+    const ah_figure *f = rc->f;
+    const geom *g = &rc->g[p];
+    const ah_axis *ax = x_axis(rc, p), *ay = &f->panels[p].y;
+    int bottom = !f->share_x || p == rc->np - 1;
+    char xo[8], yo[8], label[2 * AH_PLOT_MAX_TEXT + 8], buf[2 * sizeof label + 1];
+    /* Log axes get ticks from PLplot ('l') and numbers from log_numbers. */
+    snprintf(xo, sizeof xo, "bcst%s", ax->log ? "l" : bottom ? "n" : "");
+    if (g->band_only)
+        snprintf(yo, sizeof yo, "bc");
+    else
+        snprintf(yo, sizeof yo, "bcstv%s", ay->log ? "l" : "n");
+    plcol0(COL_FG);
+    plwidth(1.0);
+    pllsty(1);
+    plbox(xo, 0.0, 0, yo, 0.0, 0);
+    if (bottom && ax->log) log_numbers("b", g->xmin, g->xmax, 1.5, 0.5);
+    if (!g->band_only && ay->log) log_numbers("lv", g->ymin, g->ymax, 0.7, 1.0);
+    if (bottom) {
+        axis_label(label, sizeof label, ax);
+        plmtex("b", 3.0, 0.5, 0.5, pl_text(buf, sizeof buf, label));
+    }
+    axis_label(label, sizeof label, ay);
+    plmtex("l", g->band_only ? 1.5 : 5.0, 0.5, 0.5, pl_text(buf, sizeof buf, label));
+    if (p == 0 && f->title && *f->title)
+        plmtex("t", 1.5, 0.5, 0.5, pl_text(buf, sizeof buf, f->title));
+}
+
+typedef struct {
+    int n;
+    PLINT opt[MAX_LEGEND], opt2[MAX_LEGEND];
+    char textbuf[MAX_LEGEND][TEXT_BUF];
+    const char *text[MAX_LEGEND];
+    PLINT text_colors[MAX_LEGEND], text_colors2[MAX_LEGEND];
+    PLINT box_colors[MAX_LEGEND], box_patterns[MAX_LEGEND];
+    PLINT box_colors2[MAX_LEGEND], box_patterns2[MAX_LEGEND];
+    PLFLT box_scales[MAX_LEGEND], box_line_widths[MAX_LEGEND];
+    PLINT line_colors[MAX_LEGEND], line_styles[MAX_LEGEND];
+    PLFLT line_widths[MAX_LEGEND];
+    PLINT symbol_colors[MAX_LEGEND], symbol_numbers[MAX_LEGEND];
+    PLFLT symbol_scales[MAX_LEGEND];
+    const char *symbols[MAX_LEGEND];
+    int second_pass;
+} legend;
+
+/* Adds an entry unless one with the same text exists (two bands may share categories). */
+static int legend_add(legend *L, const char *text)
+{
+    if (L->n >= MAX_LEGEND) return -1;
+    int i = L->n;
+    pl_text(L->textbuf[i], TEXT_BUF, text);
+    for (int k = 0; k < i; k++)
+        if (strcmp(L->textbuf[k], L->textbuf[i]) == 0) return -1;
+    L->n++;
+    L->text[i] = L->textbuf[i];
+    L->opt[i] = PL_LEGEND_NONE;
+    L->opt2[i] = PL_LEGEND_NONE;
+    L->text_colors[i] = COL_FG;
+    L->text_colors2[i] = COL_CLEAR;
+    L->box_colors[i] = L->box_colors2[i] = COL_FG;
+    L->box_patterns[i] = L->box_patterns2[i] = 0;
+    L->box_scales[i] = 0.8;
+    L->box_line_widths[i] = 1.0;
+    L->line_colors[i] = COL_FG;
+    L->line_styles[i] = 1;
+    L->line_widths[i] = 2.0;
+    L->symbol_colors[i] = COL_FG;
+    L->symbol_numbers[i] = 1;
+    L->symbol_scales[i] = MARKER_SCALE;
+    L->symbols[i] = marker_glyph(AH_MARKER_DISC);
+    return i;
+}
+
+static ah_status legend_build(rctx *rc, size_t p, legend *L)
+{
+    const ah_panel *pa = &rc->f->panels[p];
+    ah_status st = AH_OK;
+    for (size_t s = 0; s < pa->n_series && !st; s++) {
+        const ah_series *se = &pa->series[s];
+        const ah_style *ss = &se->style;
+        int i, ci;
+        if (se->kind == AH_SERIES_BAND) {
+            for (size_t c = 0; c < se->n_categories && !st; c++) {
+                const ah_band_category *cat = &se->categories[c];
+                size_t k = 0;
+                while (k < se->n && se->category[k] != (int)c) k++;
+                if (k == se->n || !cat->name || !*cat->name) continue;
+                if ((i = legend_add(L, cat->name)) < 0) continue;
+                L->opt[i] = PL_LEGEND_COLOR_BOX;
+                if ((st = colour(rc, cat->style.colour, 1.0, &ci))) break;
+                L->box_colors[i] = ci;
+                if (cat->style.no_fill) {
+                    L->box_patterns[i] = (PLINT)cat->style.hatch;
+                } else if (cat->style.hatch != AH_HATCH_NONE) {
+                    if ((st = contrast(rc, cat->style.colour, &ci))) break;
+                    L->opt2[i] = PL_LEGEND_COLOR_BOX;
+                    L->box_colors2[i] = ci;
+                    L->box_patterns2[i] = (PLINT)cat->style.hatch;
+                    L->second_pass = 1;
+                }
+            }
+            continue;
+        }
+        if (!se->label || !*se->label || (i = legend_add(L, se->label)) < 0) continue;
+        if ((st = colour(rc, ss->colour, 1.0, &ci))) break;
+        L->line_colors[i] = L->symbol_colors[i] = ci;
+        L->line_styles[i] = (PLINT)ss->dash + 1;
+        L->line_widths[i] = ss->width > 0.0 ? ss->width : 2.0;
+        L->symbols[i] = marker_glyph(ss->marker);
+        if (se->kind == AH_SERIES_LINE) {
+            L->opt[i] = PL_LEGEND_LINE | (ss->marker != AH_MARKER_NONE ? PL_LEGEND_SYMBOL : 0);
+            L->symbol_numbers[i] = 2;
+        } else if (se->kind == AH_SERIES_POINTS) {
+            L->opt[i] = PL_LEGEND_SYMBOL;
+        } else { /* envelope: its tint (or hatch) with the outline across it */
+            L->opt[i] = PL_LEGEND_COLOR_BOX | PL_LEGEND_LINE;
+            if (ss->no_fill) {
+                L->box_colors[i] = ci;
+                L->box_patterns[i] = (PLINT)ss->hatch;
+                if (ss->hatch == AH_HATCH_NONE) L->opt[i] = PL_LEGEND_LINE;
+            } else {
+                if ((st = colour(rc, ss->colour, ENVELOPE_ALPHA, &L->box_colors[i]))) break;
+                if (ss->hatch != AH_HATCH_NONE) {
+                    L->opt2[i] = PL_LEGEND_COLOR_BOX;
+                    L->box_colors2[i] = ci;
+                    L->box_patterns2[i] = (PLINT)ss->hatch;
+                    L->second_pass = 1;
+                }
+            }
+        }
+    }
+    return st;
+}
+
+static ah_status draw_legend(rctx *rc, size_t p)
+{
+    const ah_panel *pa = &rc->f->panels[p];
+    if (pa->legend == AH_LEGEND_NONE) return AH_OK;
+    legend *L = calloc(1, sizeof *L);
+    if (!L) return nomem(rc);
+    ah_status st = legend_build(rc, p, L);
+    if (st || L->n == 0) {
+        free(L);
+        return st;
+    }
+    const geom *g = &rc->g[p];
+    int outside = pa->legend == AH_LEGEND_OUTSIDE_RIGHT;
+    PLINT pos = PL_POSITION_INSIDE;
+    double xoff = 0.01, yoff = 0.02;
+    switch (pa->legend) {
+    case AH_LEGEND_UPPER_LEFT: pos |= PL_POSITION_TOP | PL_POSITION_LEFT; break;
+    case AH_LEGEND_LOWER_RIGHT: pos |= PL_POSITION_BOTTOM | PL_POSITION_RIGHT; break;
+    case AH_LEGEND_LOWER_LEFT: pos |= PL_POSITION_BOTTOM | PL_POSITION_LEFT; break;
+    case AH_LEGEND_OUTSIDE_RIGHT:
+        /* PLplot's OUTSIDE|RIGHT|TOP is the diagonal corner; to sit in the right margin with
+         * its top level with the panel's, the legend is placed in page coordinates. */
+        pos = PL_POSITION_SUBPAGE | PL_POSITION_INSIDE | PL_POSITION_LEFT | PL_POSITION_TOP;
+        xoff = g->vx1 + 25.0 / rc->width; /* clear of the last x tick label */
+        yoff = 1.0 - g->vy1;
+        break;
+    default: pos |= PL_POSITION_TOP | PL_POSITION_RIGHT; break;
+    }
+    /* Columns so that the legend fits the panel (or, outside, the height below its top). */
+    const double spacing = 1.6, text_scale = 0.85;
+    PLFLT def_mm, ht_mm, sx0, sx1, sy0, sy1;
+    plgchr(&def_mm, &ht_mm);
+    plgspa(&sx0, &sx1, &sy0, &sy1); /* subpage in mm: the figure's pixels per mm */
+    double px_mm = sx1 > sx0 ? rc->width / (sx1 - sx0) : 72.0 / 25.4;
+    double row_px = spacing * text_scale * ht_mm * px_mm;
+    double room_px = (outside ? g->vy1 : g->vy1 - g->vy0) * rc->height - 10.0;
+    int rows = row_px > 0.0 ? (int)(room_px / row_px) : L->n;
+    if (rows < 1) rows = 1;
+    int ncol = (L->n + rows - 1) / rows, nrow = (L->n + ncol - 1) / ncol;
+    /* The sample (line, box, marker) is 30 pixels wide whatever the frame. */
+    double frame_px = outside ? rc->width : (g->vx1 - g->vx0) * rc->width;
+    double sample = 30.0 / frame_px;
+    PLFLT w, h;
+    pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, pos, xoff, yoff, sample,
+             COL_BG, COL_FG, 1, nrow, ncol, L->n, L->opt, 0.7, text_scale, spacing, 0.0,
+             L->text_colors, L->text, L->box_colors, L->box_patterns, L->box_scales,
+             L->box_line_widths, L->line_colors, L->line_styles, L->line_widths,
+             L->symbol_colors, L->symbol_scales, L->symbol_numbers, L->symbols);
+    if (L->second_pass) {
+        /* pllegend fills a box with one colour or one pattern; a hatched fill takes a second
+         * legend at the same place with the text invisible (same text, same geometry). */
+        pllegend(&w, &h, 0, pos, xoff, yoff, sample, COL_BG, COL_FG, 1, nrow, ncol, L->n, L->opt2,
+                 0.7, text_scale, spacing, 0.0, L->text_colors2, L->text, L->box_colors2,
+                 L->box_patterns2, L->box_scales, L->box_line_widths, L->line_colors,
+                 L->line_styles, L->line_widths, L->symbol_colors, L->symbol_scales,
+                 L->symbol_numbers, L->symbols);
+    }
+    plpsty(0);
+    pllsty(1);
+    free(L);
+    return AH_OK;
+}
+
+/* ---- the walk ------------------------------------------------------------------------- */
+
+static ah_status render(rctx *rc)
+{
+    ah_status st = AH_OK;
+    rc->ncol = COL_FIRST_FREE;
+    if (rc->live) pladv(0);
+    for (size_t p = 0; p < rc->np && !st; p++) {
+        const geom *g = &rc->g[p];
+        const ah_panel *pa = &rc->f->panels[p];
+        double wx[2] = {g->xmin, g->xmax}, wy[2] = {g->ymin, g->ymax};
+        trace(rc, AH_DRAW_WINDOW, p, (size_t)-1, 0, -1, 2, wx, wy, NULL);
+        if (rc->live) {
+            plvpor(g->vx0, g->vx1, g->vy0, g->vy1);
+            plwind(g->xmin, g->xmax, g->ymin, g->ymax);
+            draw_grid(rc, p);
+        }
+        for (size_t s = 0; s < pa->n_series && !st; s++) {
+            const ah_series *se = &pa->series[s];
+            switch (se->kind) {
+            case AH_SERIES_LINE: st = draw_line(rc, p, s, se); break;
+            case AH_SERIES_POINTS: st = draw_points(rc, p, s, se); break;
+            case AH_SERIES_BAND: st = draw_band(rc, p, s, se); break;
+            case AH_SERIES_ENVELOPE: st = draw_envelope(rc, p, s, se); break;
+            }
+        }
+        if (!st && rc->live) {
+            draw_axes(rc, p);
+            st = draw_legend(rc, p);
+        }
+    }
+    return st;
+}
+
+static void release(rctx *rc)
+{
+    free(rc->buf);
+    free(rc->buf2);
+    rc->buf = rc->buf2 = NULL;
+    rc->cap = rc->cap2 = 0;
+}
+
+ah_status ah_plot_layout(const ah_figure *f, char *err, size_t errsz)
+{
+    rctx rc;
+    ah_status st = prepare(&rc, f, err, errsz);
+    if (!st) st = render(&rc);
+    release(&rc);
+    return st;
+}
+
+/* ---- files ---------------------------------------------------------------------------- */
+
+static const char *device_for(const char *path, const char **magic, size_t *magic_len)
+{
+    const char *slash = strrchr(path, '/');
+    const char *dot = strrchr(slash ? slash + 1 : path, '.');
+    if (!dot) return NULL;
+    if (strcasecmp(dot, ".png") == 0) {
+        *magic = "\x89PNG\r\n\x1a\n";
+        *magic_len = 8;
+        return "pngcairo";
+    }
+    if (strcasecmp(dot, ".svg") == 0) {
+        *magic = "<?xml";
+        *magic_len = 5;
+        return "svgcairo";
+    }
+    if (strcasecmp(dot, ".pdf") == 0) {
+        *magic = "%PDF-";
+        *magic_len = 5;
+        return "pdfcairo";
+    }
+    return NULL;
+}
+
+/* plinit prompts on stdin for another device when the requested one is missing, so ask
+ * PLplot for its device list first. */
+static int device_available(const char *dev)
+{
+    enum { N = 128 };
+    const char *menu[N], *names[N];
+    const char **pm = menu, **pn = names;
+    int n = N;
+    plgDevs(&pm, &pn, &n);
+    for (int i = 0; i < n; i++)
+        if (names[i] && strcmp(names[i], dev) == 0) return 1;
+    return 0;
+}
+
+static jmp_buf exit_jump;
+static char exit_msg[256];
+
+static int on_plexit(const char *msg)
+{
+    snprintf(exit_msg, sizeof exit_msg, "%s", msg && *msg ? msg : "fatal error");
+    size_t n = strlen(exit_msg);
+    while (n > 0 && (exit_msg[n - 1] == '.' || exit_msg[n - 1] == '\n')) exit_msg[--n] = '\0';
+    longjmp(exit_jump, 1);
+}
+
+/* Draws into tmp with a fresh PLplot stream, restoring the caller's current stream. */
+static ah_status draw_file(rctx *rc, const char *dev, const char *tmp, const char *path)
+{
+    static PLINT prev; /* static: must survive the longjmp unchanged */
+    plgstrm(&prev);
+    plsexit(on_plexit);
+    if (setjmp(exit_jump) != 0) {
+        /* PLplot hit a fatal error; its stream is abandoned (leaked), not ended, since
+         * plend1 could fail the same way. */
+        plsexit(NULL);
+        plsstrm(prev);
+        rc->live = 0;
+        return ah_errf(AH_ERR_IO, rc->err, rc->errsz, "PLplot failed while writing %s: %s.",
+                       path, exit_msg);
+    }
+    PLINT strm = -1;
+    plmkstrm(&strm);
+    if (strm < 0) {
+        plsexit(NULL);
+        plsstrm(prev);
+        return ah_errf(AH_ERR_IO, rc->err, rc->errsz,
+                       "PLplot has no free stream left to write %s.", path);
+    }
+    rc->pl_code = 0;
+    rc->pl_msg[0] = '\0';
+    plsError(&rc->pl_code, rc->pl_msg);
+    plsdev(dev);
+    plsfnam(tmp);
+    plspage(0.0, 0.0, rc->width, rc->height, 0, 0);
+    plscmap0n(COL_MAX);
+    plscolbg(255, 255, 255);
+    plscol0a(COL_FG, 0, 0, 0, 1.0);
+    plscol0a(COL_GRID, 0xDD, 0xDD, 0xDD, 1.0);
+    plscol0a(COL_CLEAR, 0, 0, 0, 0.0);
+    plinit();
+    rc->live = 1;
+    ah_status st = render(rc);
+    plend1();
+    rc->live = 0;
+    plsstrm(prev);
+    plsexit(NULL);
+    if (!st && rc->pl_code) {
+        char *nl;
+        while ((nl = strchr(rc->pl_msg, '\n'))) *nl = ' ';
+        st = ah_errf(AH_ERR_IO, rc->err, rc->errsz, "PLplot could not draw %s:%s", path,
+                     rc->pl_msg);
+    }
+    return st;
+}
+
+static ah_status check_written(const char *tmp, const char *path, const char *magic,
+                               size_t magic_len, char *err, size_t errsz)
+{
+    char head[8] = {0};
+    FILE *fp = fopen(tmp, "rb");
+    size_t got = fp ? fread(head, 1, magic_len, fp) : 0;
+    if (fp) fclose(fp);
+    if (got != magic_len || memcmp(head, magic, magic_len) != 0)
+        return ah_errf(AH_ERR_IO, err, errsz,
+                       "PLplot produced an empty or malformed file for %s.", path);
+    return AH_OK;
+}
+
+ah_status ah_plot_write(const ah_figure *f, const char *path, char *err, size_t errsz)
+{
+    const char *magic = NULL;
+    size_t magic_len = 0;
+    if (!path || !*path)
+        return ah_errf(AH_ERR_RANGE, err, errsz, "the figure path is empty.");
+    const char *dev = device_for(path, &magic, &magic_len);
+    if (!dev)
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "%s: unknown figure format; the name must end in .svg, .png or .pdf.",
+                       path);
+    rctx rc;
+    ah_status st = prepare(&rc, f, err, errsz);
+    if (st) return st;
+    if (!device_available(dev))
+        return ah_errf(AH_ERR_IO, err, errsz,
+                       "PLplot has no %s driver (package plplot-driver-cairo), needed for %s.",
+                       dev, path);
+
+    /* The temporary file lives next to the target so that rename() is atomic, and exists
+     * before PLplot opens it: PLplot exits the process when it cannot open its output. */
+    const char *slash = strrchr(path, '/');
+    size_t dirlen = slash ? (size_t)(slash - path) + 1 : 0;
+    size_t tlen = dirlen + sizeof ".ah_plot.XXXXXX";
+    char *tmp = malloc(tlen);
+    if (!tmp) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory writing %s.", path);
+    memcpy(tmp, path, dirlen);
+    memcpy(tmp + dirlen, ".ah_plot.XXXXXX", sizeof ".ah_plot.XXXXXX");
+    if (strstr(tmp, "%n")) { /* PLplot would read it as a family-member placeholder */
+        free(tmp);
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "%s: the directory name contains \"%%n\", which PLplot rewrites.", path);
+    }
+    int fd = mkstemp(tmp);
+    if (fd < 0) {
+        int e = errno;
+        st = ah_errf(AH_ERR_IO, err, errsz, "cannot write %s: creating a file in %.*s failed: %s.",
+                     path, dirlen ? (int)dirlen : 1, dirlen ? path : ".", strerror(e));
+        free(tmp);
+        return st;
+    }
+    mode_t mask = umask(0); /* mkstemp makes 0600; give the figure the usual permissions */
+    umask(mask);
+    fchmod(fd, 0666 & ~mask);
+    close(fd);
+
+    st = draw_file(&rc, dev, tmp, path);
+    release(&rc);
+    if (!st) st = check_written(tmp, path, magic, magic_len, err, errsz);
+    if (!st && rename(tmp, path) != 0) {
+        int e = errno;
+        st = ah_errf(AH_ERR_IO, err, errsz, "cannot write %s: rename from %s failed: %s.", path,
+                     tmp, strerror(e));
+    }
+    if (st) unlink(tmp);
+    free(tmp);
+    return st;
+}

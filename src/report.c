@@ -1,0 +1,1049 @@
+/* report.c — atomic output files, the time-series CSV writer and reader, the summary JSON and
+ * the human energy-balance tables (see report.h).
+ *
+ * The CSV is written with a Grisu2 double formatter (Loitsch 2010, after Milo Yip's public
+ * domain rendering): printf's %g costs about 200 ns per number here, which is 4-6 us for a row
+ * of 22 doubles; Grisu2 needs integer arithmetic only, and what it writes always reads back
+ * to the same double, so the CSV loses nothing against the JSON.
+ */
+#include "report.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "units.h"
+
+/* ---- atomic output files ------------------------------------------------------------------ */
+
+#define AH_OUT_BUFSIZE (64 * 1024)
+
+static const char tmp_suffix[] = ".tmpXXXXXX";
+
+static int is_stdout_path(const char *path)
+{
+    return strcmp(path, "-") == 0;
+}
+
+/* Creates the temporary beside path: its fd in *fd and its malloc'ed name in *tmp_out.  A
+ * directory at path is refused here: rename would only fail after the whole run. */
+static ah_status make_temp(const char *path, int *fd, char **tmp_out, char *err, size_t errsz)
+{
+    *tmp_out = NULL;
+    *fd = -1;
+    if (!path || !*path) return ah_errf(AH_ERR_IO, err, errsz, "the output path is empty");
+    struct stat st;
+    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
+        return ah_errf(AH_ERR_IO, err, errsz, "cannot write '%s': it is a directory", path);
+    size_t n = strlen(path);
+    char *tmp = malloc(n + sizeof tmp_suffix);
+    if (!tmp) return ah_errf(AH_ERR_NOMEM, err, errsz, "cannot write '%s': out of memory", path);
+    memcpy(tmp, path, n);
+    memcpy(tmp + n, tmp_suffix, sizeof tmp_suffix);
+    *fd = mkstemp(tmp);
+    if (*fd < 0) {
+        int e = errno;
+        free(tmp);
+        return ah_errf(AH_ERR_IO, err, errsz,
+                       "cannot write '%s': creating a temporary file beside it failed: %s", path,
+                       strerror(e));
+    }
+    *tmp_out = tmp;
+    return AH_OK;
+}
+
+/* mkstemp creates 0600; a result file should get the mode an ordinary create would give (or
+ * keep the mode of the file it replaces).  umask can only be read by setting it, which is
+ * fine in this single-threaded program. */
+static void set_final_mode(int fd, const char *path)
+{
+    struct stat st;
+    mode_t mode;
+    if (stat(path, &st) == 0 && S_ISREG(st.st_mode)) {
+        mode = st.st_mode & 07777;
+    } else {
+        mode_t mask = umask(0);
+        umask(mask);
+        mode = 0666 & ~mask;
+    }
+    (void)fchmod(fd, mode);
+}
+
+static void out_release(ah_out *o)
+{
+    free(o->path);
+    free(o->tmp);
+    free(o->buf);
+    memset(o, 0, sizeof *o);
+}
+
+ah_status ah_out_open(ah_out *o, const char *path, char *err, size_t errsz)
+{
+    memset(o, 0, sizeof *o);
+    if (path && is_stdout_path(path)) {
+        o->f = stdout;
+        return AH_OK;
+    }
+    char *tmp;
+    int fd;
+    ah_status st = make_temp(path, &fd, &tmp, err, errsz);
+    if (st) return st;
+    set_final_mode(fd, path);
+    o->tmp = tmp;
+    o->path = strdup(path);
+    o->buf = malloc(AH_OUT_BUFSIZE);
+    o->f = o->path && o->buf ? fdopen(fd, "w") : NULL;
+    if (!o->f) {
+        int e = o->path && o->buf ? errno : ENOMEM;
+        close(fd);
+        unlink(tmp);
+        out_release(o);
+        return ah_errf(e == ENOMEM ? AH_ERR_NOMEM : AH_ERR_IO, err, errsz,
+                       "cannot write '%s': %s", path, strerror(e));
+    }
+    setvbuf(o->f, o->buf, _IOFBF, AH_OUT_BUFSIZE);
+    return AH_OK;
+}
+
+ah_status ah_out_commit(ah_out *o, char *err, size_t errsz)
+{
+    if (!o->f) return ah_errf(AH_ERR_IO, err, errsz, "the output was already closed");
+    if (!o->tmp) {
+        /* stdout: nothing to rename, but a full disk or a closed pipe must still fail */
+        int e = 0;
+        if (fflush(o->f) != 0) e = errno;
+        int bad = e != 0 || ferror(o->f);
+        out_release(o);
+        if (!bad) return AH_OK;
+        if (e) return ah_errf(AH_ERR_IO, err, errsz, "writing to standard output failed: %s",
+                              strerror(e));
+        return ah_errf(AH_ERR_IO, err, errsz, "writing to standard output failed");
+    }
+    int e = 0, earlier = 0;
+    if (fflush(o->f) != 0)
+        e = errno;
+    else if (ferror(o->f))
+        earlier = 1;
+    /* the rename is only atomic for the data if the data is on disk first; EINVAL: the
+     * filesystem cannot sync, which is no write error */
+    else if (fsync(fileno(o->f)) != 0 && errno != EINVAL)
+        e = errno;
+    if (fclose(o->f) != 0 && !e && !earlier) e = errno;
+    o->f = NULL;
+    if (!e && !earlier && rename(o->tmp, o->path) != 0) {
+        int re = errno;
+        unlink(o->tmp);
+        ah_errf(AH_ERR_IO, err, errsz, "cannot write '%s': renaming '%s' onto it failed: %s",
+                o->path, o->tmp, strerror(re));
+        out_release(o);
+        return AH_ERR_IO;
+    }
+    if (e || earlier) {
+        unlink(o->tmp);
+        if (e)
+            ah_errf(AH_ERR_IO, err, errsz, "writing '%s' failed: %s", o->path, strerror(e));
+        else
+            ah_errf(AH_ERR_IO, err, errsz, "writing '%s' failed (a buffered write failed)",
+                    o->path);
+        out_release(o);
+        return AH_ERR_IO;
+    }
+    out_release(o);
+    return AH_OK;
+}
+
+void ah_out_abort(ah_out *o)
+{
+    if (o->tmp) {
+        if (o->f) fclose(o->f);
+        unlink(o->tmp);
+    }
+    out_release(o);
+}
+
+ah_status ah_out_check_writable(const char *path, char *err, size_t errsz)
+{
+    if (path && is_stdout_path(path)) return AH_OK;
+    char *tmp;
+    int fd;
+    ah_status st = make_temp(path, &fd, &tmp, err, errsz);
+    if (st) return st;
+    close(fd);
+    unlink(tmp);
+    free(tmp);
+    return AH_OK;
+}
+
+/* ---- Grisu2 double formatting ------------------------------------------------------------- */
+
+typedef struct {
+    uint64_t f;
+    int e;
+} diyfp;
+
+#define DP_HIDDEN ((uint64_t)1 << 52)
+#define DP_SIGNIFICAND (DP_HIDDEN - 1)
+
+/* 10^k for k = -348, -340, ..., 340 as normalised 64-bit significands, rounded to nearest
+ * (generated with exact rational arithmetic). */
+static const diyfp cached_powers[87] = {
+    {0xfa8fd5a0081c0288u, -1220}, {0xbaaee17fa23ebf76u, -1193}, {0x8b16fb203055ac76u, -1166},
+    {0xcf42894a5dce35eau, -1140}, {0x9a6bb0aa55653b2du, -1113}, {0xe61acf033d1a45dfu, -1087},
+    {0xab70fe17c79ac6cau, -1060}, {0xff77b1fcbebcdc4fu, -1034}, {0xbe5691ef416bd60cu, -1007},
+    {0x8dd01fad907ffc3cu, -980}, {0xd3515c2831559a83u, -954}, {0x9d71ac8fada6c9b5u, -927},
+    {0xea9c227723ee8bcbu, -901}, {0xaecc49914078536du, -874}, {0x823c12795db6ce57u, -847},
+    {0xc21094364dfb5637u, -821}, {0x9096ea6f3848984fu, -794}, {0xd77485cb25823ac7u, -768},
+    {0xa086cfcd97bf97f4u, -741}, {0xef340a98172aace5u, -715}, {0xb23867fb2a35b28eu, -688},
+    {0x84c8d4dfd2c63f3bu, -661}, {0xc5dd44271ad3cdbau, -635}, {0x936b9fcebb25c996u, -608},
+    {0xdbac6c247d62a584u, -582}, {0xa3ab66580d5fdaf6u, -555}, {0xf3e2f893dec3f126u, -529},
+    {0xb5b5ada8aaff80b8u, -502}, {0x87625f056c7c4a8bu, -475}, {0xc9bcff6034c13053u, -449},
+    {0x964e858c91ba2655u, -422}, {0xdff9772470297ebdu, -396}, {0xa6dfbd9fb8e5b88fu, -369},
+    {0xf8a95fcf88747d94u, -343}, {0xb94470938fa89bcfu, -316}, {0x8a08f0f8bf0f156bu, -289},
+    {0xcdb02555653131b6u, -263}, {0x993fe2c6d07b7facu, -236}, {0xe45c10c42a2b3b06u, -210},
+    {0xaa242499697392d3u, -183}, {0xfd87b5f28300ca0eu, -157}, {0xbce5086492111aebu, -130},
+    {0x8cbccc096f5088ccu, -103}, {0xd1b71758e219652cu, -77}, {0x9c40000000000000u, -50},
+    {0xe8d4a51000000000u, -24}, {0xad78ebc5ac620000u, 3}, {0x813f3978f8940984u, 30},
+    {0xc097ce7bc90715b3u, 56}, {0x8f7e32ce7bea5c70u, 83}, {0xd5d238a4abe98068u, 109},
+    {0x9f4f2726179a2245u, 136}, {0xed63a231d4c4fb27u, 162}, {0xb0de65388cc8ada8u, 189},
+    {0x83c7088e1aab65dbu, 216}, {0xc45d1df942711d9au, 242}, {0x924d692ca61be758u, 269},
+    {0xda01ee641a708deau, 295}, {0xa26da3999aef774au, 322}, {0xf209787bb47d6b85u, 348},
+    {0xb454e4a179dd1877u, 375}, {0x865b86925b9bc5c2u, 402}, {0xc83553c5c8965d3du, 428},
+    {0x952ab45cfa97a0b3u, 455}, {0xde469fbd99a05fe3u, 481}, {0xa59bc234db398c25u, 508},
+    {0xf6c69a72a3989f5cu, 534}, {0xb7dcbf5354e9beceu, 561}, {0x88fcf317f22241e2u, 588},
+    {0xcc20ce9bd35c78a5u, 614}, {0x98165af37b2153dfu, 641}, {0xe2a0b5dc971f303au, 667},
+    {0xa8d9d1535ce3b396u, 694}, {0xfb9b7cd9a4a7443cu, 720}, {0xbb764c4ca7a44410u, 747},
+    {0x8bab8eefb6409c1au, 774}, {0xd01fef10a657842cu, 800}, {0x9b10a4e5e9913129u, 827},
+    {0xe7109bfba19c0c9du, 853}, {0xac2820d9623bf429u, 880}, {0x80444b5e7aa7cf85u, 907},
+    {0xbf21e44003acdd2du, 933}, {0x8e679c2f5e44ff8fu, 960}, {0xd433179d9c8cb841u, 986},
+    {0x9e19db92b4e31ba9u, 1013}, {0xeb96bf6ebadf77d9u, 1039}, {0xaf87023b9bf0ee6bu, 1066},
+};
+
+static const uint32_t pow10_32[10] = {
+    1u, 10u, 100u, 1000u, 10000u, 100000u, 1000000u, 10000000u, 100000000u, 1000000000u,
+};
+
+static diyfp diyfp_mul(diyfp x, diyfp y)
+{
+    const uint64_t m32 = 0xFFFFFFFFu;
+    uint64_t a = x.f >> 32, b = x.f & m32, c = y.f >> 32, d = y.f & m32;
+    uint64_t ac = a * c, bc = b * c, ad = a * d, bd = b * d;
+    uint64_t tmp = (bd >> 32) + (ad & m32) + (bc & m32);
+    tmp += (uint64_t)1 << 31; /* round the discarded low half */
+    diyfp r = {ac + (ad >> 32) + (bc >> 32) + (tmp >> 32), x.e + y.e + 64};
+    return r;
+}
+
+static diyfp diyfp_normalize(diyfp x)
+{
+    while (!(x.f & ((uint64_t)1 << 63))) {
+        x.f <<= 1;
+        x.e--;
+    }
+    return x;
+}
+
+/* The boundaries m-, m+ of the interval of reals that round to v, on m+'s exponent. */
+static void diyfp_boundaries(diyfp v, diyfp *mi, diyfp *pl)
+{
+    diyfp p = {(v.f << 1) + 1, v.e - 1};
+    while (!(p.f & (DP_HIDDEN << 1))) {
+        p.f <<= 1;
+        p.e--;
+    }
+    p.f <<= 64 - 52 - 2;
+    p.e -= 64 - 52 - 2;
+    /* at a power of two the gap below is half the gap above */
+    diyfp m = v.f == DP_HIDDEN ? (diyfp){(v.f << 2) - 1, v.e - 2}
+                               : (diyfp){(v.f << 1) - 1, v.e - 1};
+    m.f <<= m.e - p.e;
+    m.e = p.e;
+    *mi = m;
+    *pl = p;
+}
+
+static diyfp cached_power(int e, int *K)
+{
+    double dk = (-61 - e) * 0.30102999566398114 + 347;
+    int k = (int)dk;
+    if (dk - k > 0.0) k++;
+    int index = (k >> 3) + 1;
+    *K = -(-348 + index * 8);
+    return cached_powers[index];
+}
+
+static int count_digits(uint32_t n)
+{
+    int d = 1;
+    while (d < 10 && n >= pow10_32[d]) d++;
+    return d;
+}
+
+/* Moves the last digit towards w while staying inside the interval (delta - rest >=
+ * ten_kappa), which keeps the round trip whatever wp_w is. */
+static void grisu_round(char *buf, int len, uint64_t delta, uint64_t rest, uint64_t ten_kappa,
+                        uint64_t wp_w)
+{
+    while (rest < wp_w && delta - rest >= ten_kappa &&
+           (rest + ten_kappa < wp_w || wp_w - rest > rest + ten_kappa - wp_w)) {
+        buf[len - 1]--;
+        rest += ten_kappa;
+    }
+}
+
+static void digit_gen(diyfp w, diyfp mp, uint64_t delta, char *buf, int *len, int *K)
+{
+    static const uint64_t pow10_64[20] = {
+        1ull, 10ull, 100ull, 1000ull, 10000ull, 100000ull, 1000000ull, 10000000ull,
+        100000000ull, 1000000000ull, 10000000000ull, 100000000000ull, 1000000000000ull,
+        10000000000000ull, 100000000000000ull, 1000000000000000ull, 10000000000000000ull,
+        100000000000000000ull, 1000000000000000000ull, 10000000000000000000ull,
+    };
+    const diyfp one = {(uint64_t)1 << -mp.e, mp.e};
+    const uint64_t wp_w = mp.f - w.f;
+    uint32_t p1 = (uint32_t)(mp.f >> -one.e);
+    uint64_t p2 = mp.f & (one.f - 1);
+    int kappa = count_digits(p1);
+    *len = 0;
+    while (kappa > 0) {
+        uint32_t d = p1 / pow10_32[kappa - 1];
+        p1 %= pow10_32[kappa - 1];
+        if (d || *len) buf[(*len)++] = (char)('0' + d);
+        kappa--;
+        uint64_t tmp = ((uint64_t)p1 << -one.e) + p2;
+        if (tmp <= delta) {
+            *K += kappa;
+            grisu_round(buf, *len, delta, tmp, (uint64_t)pow10_32[kappa] << -one.e, wp_w);
+            return;
+        }
+    }
+    for (;;) {
+        p2 *= 10;
+        delta *= 10;
+        char d = (char)(p2 >> -one.e);
+        if (d || *len) buf[(*len)++] = (char)('0' + d);
+        p2 &= one.f - 1;
+        kappa--;
+        if (p2 < delta) {
+            *K += kappa;
+            int index = -kappa;
+            grisu_round(buf, *len, delta, p2, one.f, wp_w * (index < 20 ? pow10_64[index] : 0));
+            return;
+        }
+    }
+}
+
+/* Digits of x > 0 (finite) into buf, value = digits * 10^K. */
+static int grisu2(double x, char *buf, int *K)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    int be = (int)((u >> 52) & 0x7FF);
+    uint64_t sig = u & DP_SIGNIFICAND;
+    diyfp v = be ? (diyfp){sig + DP_HIDDEN, be - 1075} : (diyfp){sig, -1074};
+    diyfp wm, wp;
+    diyfp_boundaries(v, &wm, &wp);
+    diyfp c = cached_power(wp.e, K);
+    diyfp w = diyfp_mul(diyfp_normalize(v), c);
+    diyfp wpc = diyfp_mul(wp, c), wmc = diyfp_mul(wm, c);
+    wmc.f++;
+    wpc.f--;
+    int len;
+    digit_gen(w, wpc, wpc.f - wmc.f, buf, &len, K);
+    return len;
+}
+
+size_t ah_format_double(char *out, double x)
+{
+    char *p = out;
+    if (isnan(x)) {
+        memcpy(out, "nan", 4);
+        return 3;
+    }
+    if (signbit(x)) {
+        *p++ = '-';
+        x = -x;
+    }
+    if (isinf(x)) {
+        memcpy(p, "inf", 4);
+        return (size_t)(p - out) + 3;
+    }
+    if (x == 0.0) {
+        *p++ = '0';
+        *p = '\0';
+        return (size_t)(p - out);
+    }
+    char d[24];
+    int K;
+    int len = grisu2(x, d, &K);
+    int kk = len + K; /* 10^(kk-1) <= x < 10^kk */
+    if (K >= 0 && kk <= 17) {
+        /* an integer: digits then zeros, no exponent */
+        memcpy(p, d, (size_t)len);
+        p += len;
+        for (int i = 0; i < K; i++) *p++ = '0';
+    } else if (kk > 0 && kk <= 17) {
+        memcpy(p, d, (size_t)kk);
+        p += kk;
+        *p++ = '.';
+        memcpy(p, d + kk, (size_t)(len - kk));
+        p += len - kk;
+    } else if (kk > -5 && kk <= 0) {
+        *p++ = '0';
+        *p++ = '.';
+        for (int i = 0; i < -kk; i++) *p++ = '0';
+        memcpy(p, d, (size_t)len);
+        p += len;
+    } else {
+        *p++ = d[0];
+        if (len > 1) {
+            *p++ = '.';
+            memcpy(p, d + 1, (size_t)(len - 1));
+            p += len - 1;
+        }
+        *p++ = 'e';
+        int ex = kk - 1;
+        if (ex < 0) {
+            *p++ = '-';
+            ex = -ex;
+        }
+        if (ex >= 100) *p++ = (char)('0' + ex / 100);
+        if (ex >= 10) *p++ = (char)('0' + ex / 10 % 10);
+        *p++ = (char)('0' + ex % 10);
+    }
+    *p = '\0';
+    return (size_t)(p - out);
+}
+
+/* ---- time-series CSV ---------------------------------------------------------------------- */
+
+static const char *const ts_names[AH_TS_NCOLS] = {
+    "time_s",           "target_speed_mps",   "speed_mps",          "accel_mps2",
+    "force_demand_N",   "force_engine_N",     "force_brake_N",      "engine_speed_radps",
+    "engine_torque_Nm", "friction_torque_Nm", "gear",               "mode",
+    "requested_mode",   "clutch",             "fit",                "fuel_rate_kgps",
+    "fuel_mass_kg",     "tank_pressure_Pa",   "tank_temperature_K", "tank_mass_kg",
+    "tank_flow_kgps",   "soc",                "distance_m",         "intake_pressure_Pa",
+    "charging_close_m3", "peak_pressure_Pa",
+};
+
+static const char ts_header[] =
+    "time_s,target_speed_mps,speed_mps,accel_mps2,force_demand_N,force_engine_N,force_brake_N,"
+    "engine_speed_radps,engine_torque_Nm,friction_torque_Nm,gear,mode,requested_mode,clutch,"
+    "fit,fuel_rate_kgps,fuel_mass_kg,tank_pressure_Pa,tank_temperature_K,tank_mass_kg,"
+    "tank_flow_kgps,soc,distance_m,intake_pressure_Pa,charging_close_m3,peak_pressure_Pa";
+
+static const char *const fit_names[] = {"exact", "clamped_max", "clamped_min"};
+#define AH_FIT_COUNT 3
+#define AH_CLUTCH_COUNT 3
+
+const char *ah_timeseries_column_name(int col)
+{
+    return col >= 0 && col < AH_TS_NCOLS ? ts_names[col] : NULL;
+}
+
+int ah_timeseries_column_index(const char *name)
+{
+    for (int i = 0; i < AH_TS_NCOLS; i++)
+        if (strcmp(name, ts_names[i]) == 0) return i;
+    return -1;
+}
+
+const char *ah_timeseries_header(void)
+{
+    return ts_header;
+}
+
+const char *ah_fit_name(ah_load_fit fit)
+{
+    return (int)fit >= 0 && (int)fit < AH_FIT_COUNT ? fit_names[fit] : "?";
+}
+
+ah_status ah_timeseries_begin(ah_ts_writer *w, FILE *f, char *err, size_t errsz)
+{
+    w->f = f;
+    w->rows = 0;
+    w->err_no = 0;
+    if (ferror(f) || fputs(ts_header, f) == EOF || putc('\n', f) == EOF) {
+        w->err_no = errno ? errno : EIO;
+        return ah_errf(AH_ERR_IO, err, errsz, "writing the time-series header failed: %s",
+                       strerror(w->err_no));
+    }
+    return AH_OK;
+}
+
+static char *put_double(char *p, double x)
+{
+    if (!isnan(x)) p += ah_format_double(p, x);
+    *p++ = ',';
+    return p;
+}
+
+static char *put_str(char *p, const char *s)
+{
+    size_t n = strlen(s);
+    memcpy(p, s, n);
+    p += n;
+    *p++ = ',';
+    return p;
+}
+
+static char *put_int(char *p, int v)
+{
+    char tmp[12];
+    int n = 0;
+    unsigned u = v < 0 ? 0u - (unsigned)v : (unsigned)v;
+    if (v < 0) *p++ = '-';
+    do {
+        tmp[n++] = (char)('0' + u % 10);
+        u /= 10;
+    } while (u);
+    while (n) *p++ = tmp[--n];
+    *p++ = ',';
+    return p;
+}
+
+int ah_timeseries_row(void *ud, const ah_sim_row *r)
+{
+    ah_ts_writer *w = ud;
+    if (w->err_no) return -1;
+    /* 22 numbers of at most 25 characters, 4 names of at most 12, an int, commas */
+    char line[AH_TS_NCOLS * AH_FMT_DOUBLE_SIZE];
+    char *p = line;
+    p = put_double(p, r->t);
+    p = put_double(p, r->target_speed);
+    p = put_double(p, r->speed);
+    p = put_double(p, r->accel);
+    p = put_double(p, r->force_demand);
+    p = put_double(p, r->force_engine);
+    p = put_double(p, r->force_brake);
+    p = put_double(p, r->engine_speed);
+    p = put_double(p, r->engine_torque);
+    p = put_double(p, r->friction_torque);
+    p = put_int(p, r->gear);
+    p = put_str(p, ah_mode_name(r->mode));
+    p = put_str(p, ah_mode_name(r->requested));
+    p = put_str(p, ah_clutch_name(r->clutch));
+    p = put_str(p, ah_fit_name(r->fit));
+    p = put_double(p, r->fuel_rate);
+    p = put_double(p, r->fuel_mass);
+    p = put_double(p, r->tank_pressure);
+    p = put_double(p, r->tank_temperature);
+    p = put_double(p, r->tank_mass);
+    p = put_double(p, r->tank_flow);
+    p = put_double(p, r->soc);
+    p = put_double(p, r->distance);
+    p = put_double(p, r->intake_pressure);
+    p = put_double(p, r->charging_close);
+    p = put_double(p, r->peak_pressure);
+    p[-1] = '\n';
+    size_t n = (size_t)(p - line);
+    /* ferror catches a failure inside an earlier buffered flush */
+    if (fwrite(line, 1, n, w->f) != n || ferror(w->f)) {
+        w->err_no = errno ? errno : EIO;
+        return -1;
+    }
+    w->rows++;
+    return 0;
+}
+
+/* -- reader -- */
+
+typedef enum { KIND_NUMBER, KIND_MODE, KIND_CLUTCH, KIND_FIT } col_kind;
+
+static col_kind column_kind(int c)
+{
+    switch (c) {
+    case AH_TS_MODE:
+    case AH_TS_REQUESTED_MODE: return KIND_MODE;
+    case AH_TS_CLUTCH: return KIND_CLUTCH;
+    case AH_TS_FIT: return KIND_FIT;
+    default: return KIND_NUMBER;
+    }
+}
+
+/* [*pos, end of line) with the newline and a CR before it removed; advances *pos. */
+static void next_line(const char *text, size_t len, size_t *pos, size_t *b, size_t *e)
+{
+    size_t start = *pos;
+    const char *nl = memchr(text + start, '\n', len - start);
+    size_t stop = nl ? (size_t)(nl - text) : len;
+    *pos = nl ? stop + 1 : len;
+    if (stop > start && text[stop - 1] == '\r') stop--;
+    *b = start;
+    *e = stop;
+}
+
+/* Copies the field [b, e) trimmed of blanks into buf; -1 when it does not fit. */
+static int field_copy(const char *text, size_t b, size_t e, char *buf, size_t bufsz)
+{
+    while (b < e && (text[b] == ' ' || text[b] == '\t')) b++;
+    while (e > b && (text[e - 1] == ' ' || text[e - 1] == '\t')) e--;
+    if (e - b >= bufsz) return -1;
+    memcpy(buf, text + b, e - b);
+    buf[e - b] = '\0';
+    return 0;
+}
+
+static int parse_field(col_kind kind, const char *s, double *out)
+{
+    if (!*s) {
+        *out = NAN;
+        return 0;
+    }
+    switch (kind) {
+    case KIND_NUMBER: {
+        char *end;
+        errno = 0;
+        double v = strtod(s, &end);
+        /* ERANGE on underflow still gives the nearest double (a subnormal), which is fine */
+        if (*end || end == s) return -1;
+        *out = v;
+        return 0;
+    }
+    case KIND_MODE: {
+        ah_mode m;
+        if (ah_mode_parse(s, &m) != 0) return -1;
+        *out = (double)m;
+        return 0;
+    }
+    case KIND_CLUTCH:
+        for (int i = 0; i < AH_CLUTCH_COUNT; i++)
+            if (strcmp(s, ah_clutch_name((ah_clutch)i)) == 0) {
+                *out = (double)i;
+                return 0;
+            }
+        return -1;
+    case KIND_FIT:
+        for (int i = 0; i < AH_FIT_COUNT; i++)
+            if (strcmp(s, fit_names[i]) == 0) {
+                *out = (double)i;
+                return 0;
+            }
+        return -1;
+    }
+    return -1;
+}
+
+void ah_timeseries_free(ah_timeseries *ts)
+{
+    for (int c = 0; c < AH_TS_NCOLS; c++) free(ts->col[c]);
+    memset(ts, 0, sizeof *ts);
+}
+
+ah_status ah_timeseries_read(const char *text, size_t len, ah_timeseries *out, char *err,
+                             size_t errsz)
+{
+    memset(out, 0, sizeof *out);
+    ah_status st = AH_OK;
+    int *map = NULL; /* file field -> column, -1 ignored */
+    size_t nfields = 1, pos = 0, b, e, lineno = 1;
+    char buf[128];
+
+    next_line(text, len, &pos, &b, &e);
+    if (b == e) return ah_errf(AH_ERR_PARSE, err, errsz, "the time series has no header line");
+    for (size_t i = b; i < e; i++) nfields += text[i] == ',';
+    map = malloc(nfields * sizeof *map);
+    if (!map) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory reading the time series");
+    int seen[AH_TS_NCOLS] = {0};
+    for (size_t j = 0, fb = b; j < nfields; j++) {
+        const char *comma = memchr(text + fb, ',', e - fb);
+        size_t fe = comma ? (size_t)(comma - text) : e;
+        buf[0] = '\0';
+        if (field_copy(text, fb, fe, buf, sizeof buf) == 0)
+            map[j] = ah_timeseries_column_index(buf);
+        else
+            map[j] = -1;
+        if (map[j] >= 0 && seen[map[j]]++) {
+            st = ah_errf(AH_ERR_PARSE, err, errsz, "the time-series header has column '%s' twice",
+                         buf);
+            goto fail;
+        }
+        fb = fe + 1;
+    }
+    for (int c = 0; c < AH_TS_NCOLS; c++)
+        if (!seen[c]) {
+            st = ah_errf(AH_ERR_PARSE, err, errsz,
+                         "the time-series header has no column '%s'", ts_names[c]);
+            goto fail;
+        }
+
+    /* one allocation per column, sized by the lines left */
+    size_t cap = 1;
+    for (size_t i = pos; i < len; i++) cap += text[i] == '\n';
+    for (int c = 0; c < AH_TS_NCOLS; c++)
+        if (!(out->col[c] = malloc(cap * sizeof(double)))) {
+            st = ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory reading the time series");
+            goto fail;
+        }
+
+    while (pos < len) {
+        lineno++;
+        next_line(text, len, &pos, &b, &e);
+        if (b == e) continue; /* blank lines (a trailing one above all) */
+        size_t n = out->n, j = 0, fb = b;
+        for (;;) {
+            const char *comma = memchr(text + fb, ',', e - fb);
+            size_t fe = comma ? (size_t)(comma - text) : e;
+            if (j >= nfields) break;
+            int c = map[j];
+            if (c >= 0) {
+                if (field_copy(text, fb, fe, buf, sizeof buf) != 0 ||
+                    parse_field(column_kind(c), buf, &out->col[c][n]) != 0) {
+                    int w = (int)(fe - fb < 40 ? fe - fb : 40);
+                    st = ah_errf(AH_ERR_PARSE, err, errsz,
+                                 "line %zu of the time series: column '%s' has '%.*s', which is "
+                                 "not a %s",
+                                 lineno, ts_names[c], w, text + fb,
+                                 column_kind(c) == KIND_NUMBER ? "number"
+                                 : column_kind(c) == KIND_MODE ? "mode name"
+                                 : column_kind(c) == KIND_CLUTCH
+                                     ? "clutch state (open, engaged, slipping)"
+                                     : "fit (exact, clamped_max, clamped_min)");
+                    goto fail;
+                }
+            }
+            j++;
+            if (!comma) break;
+            fb = fe + 1;
+        }
+        if (j != nfields) {
+            size_t have = j;
+            if (j >= nfields) /* count the extra fields for the message */
+                for (size_t i = b, k = 1; i < e; i++) have = (k += text[i] == ',');
+            st = ah_errf(AH_ERR_PARSE, err, errsz,
+                         "line %zu of the time series has %zu fields, the header has %zu",
+                         lineno, have, nfields);
+            goto fail;
+        }
+        out->n++;
+    }
+    free(map);
+    return AH_OK;
+fail:
+    free(map);
+    ah_timeseries_free(out);
+    return st;
+}
+
+/* ---- summary JSON ------------------------------------------------------------------------- */
+
+/* Every non-finite double becomes null: jansson refuses them, and JSON has no spelling. */
+static json_t *jnum(double x)
+{
+    return isfinite(x) ? json_real(x) : json_null();
+}
+
+/* A scenario name is free text; invalid UTF-8 would make json_string fail, so replace
+ * non-ASCII bytes rather than lose the name. */
+static json_t *jstr(const char *s)
+{
+    if (!s) return json_null();
+    json_t *j = json_string(s);
+    if (j) return j;
+    char *copy = strdup(s);
+    if (!copy) return NULL;
+    for (char *p = copy; *p; p++)
+        if ((unsigned char)*p >= 0x80) *p = '?';
+    j = json_string(copy);
+    free(copy);
+    return j;
+}
+
+static int put(json_t *o, const char *key, json_t *v)
+{
+    return v ? json_object_set_new(o, key, v) : -1;
+}
+
+json_t *ah_summary_json(const ah_sim_summary *s, const char *scenario_name)
+{
+    json_t *o = json_object(), *tm = json_object();
+    if (!o || !tm) {
+        json_decref(o);
+        json_decref(tm);
+        return NULL;
+    }
+    int bad = 0;
+    bad |= put(o, "scenario", jstr(scenario_name));
+    bad |= put(o, "steps", json_integer(s->steps));
+    bad |= put(o, "duration_s", jnum(s->duration));
+    bad |= put(o, "distance_m", jnum(s->distance));
+    bad |= put(o, "fuel_mass_kg", jnum(s->fuel_mass));
+    bad |= put(o, "fuel_energy_J", jnum(s->fuel_energy));
+    bad |= put(o, "fuel_consumption_l_per_100km", jnum(s->fuel_consumption_l100km));
+    bad |= put(o, "effective_work_J", jnum(s->effective_work));
+    bad |= put(o, "efficiency", jnum(s->efficiency));
+    bad |= put(o, "engine_brake_work_J", jnum(s->engine_brake_work));
+    bad |= put(o, "indicated_work_J", jnum(s->indicated_work));
+    bad |= put(o, "friction_work_J", jnum(s->friction_work));
+    bad |= put(o, "wheel_positive_energy_J", jnum(s->wheel_positive_energy));
+    bad |= put(o, "wheel_negative_energy_J", jnum(s->wheel_negative_energy));
+    bad |= put(o, "brake_energy_J", jnum(s->brake_energy));
+    bad |= put(o, "clutch_slip_energy_J", jnum(s->clutch_slip_energy));
+    bad |= put(o, "driveline_loss_J", jnum(s->driveline_loss));
+    bad |= put(o, "rolling_energy_J", jnum(s->rolling_energy));
+    bad |= put(o, "aero_energy_J", jnum(s->aero_energy));
+    bad |= put(o, "grade_energy_J", jnum(s->grade_energy));
+    bad |= put(o, "kinetic_energy_change_J", jnum(s->kinetic_energy_change));
+    bad |= put(o, "exhaust_energy_J", jnum(s->exhaust_energy));
+    bad |= put(o, "combustion_loss_J", jnum(s->combustion_loss));
+    bad |= put(o, "tank_energy_change_J", jnum(s->tank_energy_change));
+    bad |= put(o, "tank_wall_heat_J", jnum(s->tank_wall_heat));
+    bad |= put(o, "recovered_braking_energy_J", jnum(s->recovered_braking_energy));
+    bad |= put(o, "pump_wheel_energy_J", jnum(s->pump_wheel_energy));
+    bad |= put(o, "energy_balance_residual", jnum(s->energy_balance_residual));
+    for (int m = 0; m < AH_MODE_COUNT; m++)
+        bad |= put(tm, ah_mode_name((ah_mode)m), jnum(s->time_in_mode[m]));
+    bad |= put(o, "time_in_mode_s", tm);
+    bad |= put(o, "clutch_slip_time_s", jnum(s->clutch_slip_time));
+    bad |= put(o, "brake_time_s", jnum(s->brake_time));
+    bad |= put(o, "brake_events", json_integer(s->brake_events));
+    bad |= put(o, "trace_miss_time_s", jnum(s->trace_miss_time));
+    bad |= put(o, "trace_miss_steps", json_integer(s->trace_miss_steps));
+    bad |= put(o, "clamped_steps", json_integer(s->clamped_steps));
+    bad |= put(o, "fallback_steps", json_integer(s->fallback_steps));
+    bad |= put(o, "over_rev_steps", json_integer(s->over_rev_steps));
+    bad |= put(o, "max_speed_error_mps", jnum(s->max_speed_error));
+    bad |= put(o, "tank_initial_pressure_Pa", jnum(s->tank_initial_pressure));
+    bad |= put(o, "tank_final_pressure_Pa", jnum(s->tank_final_pressure));
+    bad |= put(o, "tank_initial_temperature_K", jnum(s->tank_initial_temperature));
+    bad |= put(o, "tank_final_temperature_K", jnum(s->tank_final_temperature));
+    bad |= put(o, "tank_initial_mass_kg", jnum(s->tank_initial_mass));
+    bad |= put(o, "tank_final_mass_kg", jnum(s->tank_final_mass));
+    bad |= put(o, "tank_min_pressure_Pa", jnum(s->tank_min_pressure));
+    bad |= put(o, "tank_max_pressure_Pa", jnum(s->tank_max_pressure));
+    bad |= put(o, "tank_initial_exergy_J", jnum(s->tank_initial_exergy));
+    bad |= put(o, "tank_final_exergy_J", jnum(s->tank_final_exergy));
+    bad |= put(o, "tank_mass_in_kg", jnum(s->tank_mass_in));
+    bad |= put(o, "tank_mass_out_kg", jnum(s->tank_mass_out));
+    bad |= put(o, "charge_balance", jnum(s->charge_balance));
+    bad |= put(o, "charge_sustaining", json_boolean(s->charge_sustaining));
+    bad |= put(o, "corrected_fuel_energy_J", jnum(s->corrected_fuel_energy));
+    if (bad) {
+        json_decref(o);
+        return NULL;
+    }
+    return o;
+}
+
+ah_status ah_json_dump(ah_out *o, const json_t *j, char *err, size_t errsz)
+{
+    const char *what = o->path ? o->path : "standard output";
+    if (json_dumpf(j, o->f, AH_JSON_FLAGS) != 0 || putc('\n', o->f) == EOF)
+        return ah_errf(AH_ERR_IO, err, errsz, "writing JSON to '%s' failed: %s", what,
+                       strerror(errno ? errno : EIO));
+    return AH_OK;
+}
+
+ah_status ah_summary_write_json(const ah_sim_summary *s, const char *scenario_name,
+                                const char *path, char *err, size_t errsz)
+{
+    json_t *j = ah_summary_json(s, scenario_name);
+    if (!j) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory building the summary JSON");
+    ah_out o;
+    ah_status st = ah_out_open(&o, path, err, errsz);
+    if (st == AH_OK && (st = ah_json_dump(&o, j, err, errsz)) != AH_OK) ah_out_abort(&o);
+    if (st == AH_OK) st = ah_out_commit(&o, err, errsz);
+    json_decref(j);
+    return st;
+}
+
+/* ---- human tables ------------------------------------------------------------------------- */
+
+/* sig writes at most NUMSZ - 1 bytes; composite fields get WIDE */
+#define NUMSZ 24
+#define WIDE 64
+
+/* x to `digits` significant figures in fixed notation (the paper's 26.4 MJ, 2.10 MJ, 7.96 %);
+ * the exponent is taken after rounding so that 9.996 becomes 10.0, not 10.00.  Magnitudes no
+ * table row should have fall back to an exponent rather than a 300-digit field. */
+static const char *sig(char *buf, double x, int digits)
+{
+    if (!isfinite(x)) {
+        snprintf(buf, NUMSZ, "n/a");
+        return buf;
+    }
+    char tmp[NUMSZ];
+    snprintf(tmp, sizeof tmp, "%.*e", digits - 1, x);
+    const char *ep = strchr(tmp, 'e');
+    int ex = ep ? atoi(ep + 1) : 0;
+    if (x != 0.0 && (ex >= 12 || ex < -6)) {
+        memcpy(buf, tmp, sizeof tmp);
+        return buf;
+    }
+    int dec = digits - 1 - ex;
+    if (dec < 0) dec = 0;
+    if (dec > 9) dec = 9;
+    snprintf(buf, NUMSZ, "%.*f", dec, x);
+    return buf;
+}
+
+/* As sig, with an explicit sign: for differences. */
+static const char *sig_signed(char *buf, double x, int digits)
+{
+    if (isfinite(x) && x > 0.0) {
+        buf[0] = '+';
+        sig(buf + 1, x, digits);
+    } else {
+        sig(buf, x, digits);
+    }
+    return buf;
+}
+
+static void line1(FILE *f, const char *label, const char *value, const char *unit,
+                  const char *note)
+{
+    fprintf(f, "  %-36s %14s %-6s%s%s\n", label, value, unit, note && *note ? "  " : "",
+            note ? note : "");
+}
+
+double ah_summary_corrected_fuel(const ah_sim_summary *s)
+{
+    if (isfinite(s->corrected_fuel_energy)) return s->corrected_fuel_energy;
+    if (s->tank_energy_change == 0.0) return s->fuel_energy;
+    return NAN;
+}
+
+void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
+{
+    char v[WIDE], w[WIDE], note[96];
+    fprintf(f, "Energy balance: %s\n", name ? name : "(unnamed)");
+    line1(f, "Total energy consumed", sig(v, s->fuel_energy / 1e6, 3), "MJ", NULL);
+    snprintf(note, sizeof note, "%s L/100 km", sig(w, s->fuel_consumption_l100km, 3));
+    line1(f, "Fuel mass", sig(v, s->fuel_mass, 3), "kg", note);
+    line1(f, "Total mechanical energy provided", sig(v, s->effective_work / 1e6, 3), "MJ",
+          NULL);
+    snprintf(note, sizeof note, "%d brake event%s", s->brake_events,
+             s->brake_events == 1 ? "" : "s");
+    line1(f, "Total braking energy", sig(v, s->brake_energy / 1e3, 3), "kJ", note);
+    line1(f, "Total clutch slipping energy", sig(v, s->clutch_slip_energy / 1e3, 3), "kJ",
+          NULL);
+    line1(f, "Braking energy recovered", sig(v, s->recovered_braking_energy / 1e3, 3), "kJ",
+          NULL);
+    line1(f, "Global driving cycle efficiency", sig(v, s->efficiency * 100.0, 3), "%", NULL);
+    snprintf(note, sizeof note, "in %.1f s, %d steps", s->duration, s->steps);
+    line1(f, "Distance", sig(v, s->distance / 1e3, 3), "km", note);
+
+    fprintf(f, "Time in mode\n");
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        if (!(s->time_in_mode[m] > 0.0)) continue;
+        snprintf(v, sizeof v, "%.1f", s->time_in_mode[m]);
+        line1(f, ah_mode_name((ah_mode)m), v, "s", NULL);
+    }
+    snprintf(v, sizeof v, "%.1f", s->clutch_slip_time);
+    line1(f, "clutch slipping", v, "s", NULL);
+    snprintf(v, sizeof v, "%.1f", s->brake_time);
+    line1(f, "friction brakes", v, "s", NULL);
+
+    fprintf(f, "Air tank\n");
+    char a[NUMSZ], b[NUMSZ];
+    snprintf(v, sizeof v, "%s / %s", sig(a, s->tank_initial_pressure / 1e6, 3),
+             sig(b, s->tank_final_pressure / 1e6, 3));
+    line1(f, "Pressure at start / end", v, "MPa", NULL);
+    snprintf(v, sizeof v, "%s / %s", sig(a, s->tank_initial_temperature, 3),
+             sig(b, s->tank_final_temperature, 3));
+    line1(f, "Temperature at start / end", v, "K", NULL);
+    snprintf(note, sizeof note, "of fuel energy: %s",
+             s->charge_sustaining ? "charge-sustaining" : "NOT charge-sustaining");
+    line1(f, "Charge balance (SAE J1711, 1 %)", sig_signed(v, s->charge_balance * 100.0, 3), "%",
+          note);
+    if (!s->charge_sustaining && isfinite(s->corrected_fuel_energy))
+        line1(f, "Corrected fuel energy", sig(v, s->corrected_fuel_energy / 1e6, 3), "MJ",
+              NULL);
+
+    fprintf(f, "Trace\n");
+    line1(f, "Largest speed error", sig(v, s->max_speed_error / AH_KMH, 3), "km/h", NULL);
+    snprintf(v, sizeof v, "%d", s->trace_miss_steps);
+    snprintf(note, sizeof note, "%.1f s", s->trace_miss_time);
+    line1(f, "Trace misses", v, "steps", note);
+    snprintf(v, sizeof v, "%.3g", s->energy_balance_residual);
+    line1(f, "Energy balance residual", v, "", "of the fuel energy");
+}
+
+static void line2(FILE *f, const char *label, double a, double b, int digits)
+{
+    char va[NUMSZ], vb[NUMSZ], vd[NUMSZ + 1];
+    fprintf(f, "  %-36s %14s %14s %14s\n", label, sig(va, a, digits), sig(vb, b, digits),
+            sig_signed(vd, b - a, digits));
+}
+
+static void line2i(FILE *f, const char *label, int a, int b)
+{
+    fprintf(f, "  %-36s %14d %14d %+14d\n", label, a, b, b - a);
+}
+
+static void line2t(FILE *f, const char *label, double a, double b)
+{
+    fprintf(f, "  %-36s %14.1f %14.1f %+14.1f\n", label, a, b, b - a);
+}
+
+/* (a - b) / a in %, n/a when a is not a positive finite number */
+static const char *saving(char *buf, double a, double b)
+{
+    if (!(a > 0.0) || !isfinite(a) || !isfinite(b))
+        snprintf(buf, NUMSZ, "n/a");
+    else
+        snprintf(buf, NUMSZ, "%.2f %%", (a - b) / a * 100.0);
+    return buf;
+}
+
+void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name_a,
+                              const ah_sim_summary *b, const char *name_b)
+{
+    char lbl[64];
+    const char *na = name_a ? name_a : "a", *nb = name_b ? name_b : "b";
+    fprintf(f, "  %-36s %14.14s %14.14s %14s\n", "", na, nb, "difference");
+    line2(f, "Total energy consumed (MJ)", a->fuel_energy / 1e6, b->fuel_energy / 1e6, 3);
+    line2(f, "Fuel mass (kg)", a->fuel_mass, b->fuel_mass, 3);
+    line2(f, "Fuel consumption (L/100 km)", a->fuel_consumption_l100km,
+          b->fuel_consumption_l100km, 3);
+    line2(f, "Total mechanical energy provided (MJ)", a->effective_work / 1e6,
+          b->effective_work / 1e6, 3);
+    line2(f, "Total braking energy (kJ)", a->brake_energy / 1e3, b->brake_energy / 1e3, 3);
+    line2i(f, "Brake events", a->brake_events, b->brake_events);
+    line2(f, "Total clutch slipping energy (kJ)", a->clutch_slip_energy / 1e3,
+          b->clutch_slip_energy / 1e3, 3);
+    line2(f, "Braking energy recovered (kJ)", a->recovered_braking_energy / 1e3,
+          b->recovered_braking_energy / 1e3, 3);
+    line2(f, "Global driving cycle efficiency (%)", a->efficiency * 100.0,
+          b->efficiency * 100.0, 3);
+    line2(f, "Distance (km)", a->distance / 1e3, b->distance / 1e3, 3);
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        if (!(a->time_in_mode[m] > 0.0) && !(b->time_in_mode[m] > 0.0)) continue;
+        snprintf(lbl, sizeof lbl, "Time in %s (s)", ah_mode_name((ah_mode)m));
+        line2t(f, lbl, a->time_in_mode[m], b->time_in_mode[m]);
+    }
+    line2t(f, "Clutch slipping time (s)", a->clutch_slip_time, b->clutch_slip_time);
+    line2t(f, "Friction brake time (s)", a->brake_time, b->brake_time);
+    line2(f, "Tank pressure at start (MPa)", a->tank_initial_pressure / 1e6,
+          b->tank_initial_pressure / 1e6, 3);
+    line2(f, "Tank pressure at end (MPa)", a->tank_final_pressure / 1e6,
+          b->tank_final_pressure / 1e6, 3);
+    line2(f, "Charge balance (% of fuel energy)", a->charge_balance * 100.0,
+          b->charge_balance * 100.0, 3);
+    double ca = ah_summary_corrected_fuel(a), cb = ah_summary_corrected_fuel(b);
+    line2(f, "Corrected fuel energy (MJ)", ca / 1e6, cb / 1e6, 3);
+    line2(f, "Largest speed error (km/h)", a->max_speed_error / AH_KMH,
+          b->max_speed_error / AH_KMH, 3);
+    line2i(f, "Trace misses (steps)", a->trace_miss_steps, b->trace_miss_steps);
+    fprintf(f, "  %-36s %14.3g %14.3g\n", "Energy balance residual", a->energy_balance_residual,
+            b->energy_balance_residual);
+
+    char s1[NUMSZ], s2[NUMSZ];
+    fprintf(f, "Fuel saving of %s against %s: %s", nb, na,
+            saving(s1, a->fuel_energy, b->fuel_energy));
+    /* the corrected saving only says something new when a tank actually changed */
+    if (isfinite(ca) && isfinite(cb) && (ca != a->fuel_energy || cb != b->fuel_energy))
+        fprintf(f, " (corrected for the tank: %s)", saving(s2, ca, cb));
+    fprintf(f, "\n");
+    if (!a->charge_sustaining && !b->charge_sustaining)
+        fprintf(f, "Warning: neither run is charge-sustaining; the plain saving is biased by "
+                   "the tank.\n");
+    else if (!a->charge_sustaining || !b->charge_sustaining)
+        fprintf(f, "Warning: %s is NOT charge-sustaining; the plain saving is biased by the "
+                   "tank.\n",
+                !a->charge_sustaining ? na : nb);
+}

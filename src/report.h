@@ -1,0 +1,147 @@
+/* report.h — everything a run leaves behind: atomic output files, the streamed time-series CSV
+ * (and its reader), the summary as JSON and the human energy-balance tables laid out like the
+ * paper's Tables IV and V.
+ *
+ * Files are written to a temporary in the same directory and renamed onto their path only
+ * when every byte made it to disk, so a failed or interrupted run never leaves a truncated
+ * file that looks like a result.  Machine outputs (CSV, JSON) are SI and round-trip exactly;
+ * only the human tables use MJ, kJ, km/h and MPa.
+ */
+#ifndef AH_REPORT_H
+#define AH_REPORT_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include <jansson.h>
+
+#include "sim.h"
+#include "status.h"
+
+/* ---- atomic output files ------------------------------------------------------------------ */
+
+typedef struct {
+    FILE *f;     /* write here between open and commit/abort */
+    char *path;  /* the final path (owned) */
+    char *tmp;   /* the temporary (owned), NULL for stdout */
+    char *buf;   /* stdio buffer (owned) */
+} ah_out;
+
+/* Opens `path` for writing through a temporary `<path>.tmpXXXXXX` in the same directory; "-"
+ * means stdout.  Fails with AH_ERR_IO naming the path and the system's reason when the
+ * temporary cannot be created (missing or unwritable directory, path is a directory). */
+ah_status ah_out_open(ah_out *o, const char *path, char *err, size_t errsz);
+/* Flushes, syncs and closes the temporary, checking every write, then renames it onto the
+ * path.  On any failure the temporary is removed and nothing is left at the path that was not
+ * there before.  Always releases o; calling ah_out_abort afterwards is harmless. */
+ah_status ah_out_commit(ah_out *o, char *err, size_t errsz);
+/* Discards the output: closes and removes the temporary.  Idempotent; stdout is left open. */
+void ah_out_abort(ah_out *o);
+/* Checks, by creating and removing a temporary beside it, that `path` could be written, so a
+ * caller can fail before a long simulation instead of after it.  "-" is always writable. */
+ah_status ah_out_check_writable(const char *path, char *err, size_t errsz);
+
+/* ---- time-series CSV ---------------------------------------------------------------------- */
+
+/* Columns, in file order. */
+typedef enum {
+    AH_TS_TIME = 0,
+    AH_TS_TARGET_SPEED,
+    AH_TS_SPEED,
+    AH_TS_ACCEL,
+    AH_TS_FORCE_DEMAND,
+    AH_TS_FORCE_ENGINE,
+    AH_TS_FORCE_BRAKE,
+    AH_TS_ENGINE_SPEED,
+    AH_TS_ENGINE_TORQUE,
+    AH_TS_FRICTION_TORQUE,
+    AH_TS_GEAR,
+    AH_TS_MODE,           /* read back as the ah_mode value */
+    AH_TS_REQUESTED_MODE, /* ah_mode */
+    AH_TS_CLUTCH,         /* ah_clutch */
+    AH_TS_FIT,            /* ah_load_fit */
+    AH_TS_FUEL_RATE,
+    AH_TS_FUEL_MASS,
+    AH_TS_TANK_PRESSURE,
+    AH_TS_TANK_TEMPERATURE,
+    AH_TS_TANK_MASS,
+    AH_TS_TANK_FLOW,
+    AH_TS_SOC,
+    AH_TS_DISTANCE,
+    AH_TS_INTAKE_PRESSURE,
+    AH_TS_CHARGING_CLOSE,
+    AH_TS_PEAK_PRESSURE,
+    AH_TS_NCOLS
+} ah_ts_column;
+
+/* "time_s", "target_speed_mps", ...; NULL out of range. */
+const char *ah_timeseries_column_name(int col);
+/* The column with that header name, or -1. */
+int ah_timeseries_column_index(const char *name);
+/* The full header line, without the newline. */
+const char *ah_timeseries_header(void);
+/* "exact", "clamped_max", "clamped_min" (the CSV's spelling of ah_load_fit). */
+const char *ah_fit_name(ah_load_fit fit);
+
+/* Streams rows to f.  Numbers are written with ah_format_double (exact round trip); NAN is an
+ * empty field. */
+typedef struct {
+    FILE *f;
+    long rows;   /* rows written so far */
+    int err_no;  /* errno of the first failed write, 0 while all is well */
+} ah_ts_writer;
+
+/* Writes the header.  AH_ERR_IO if the stream is already in error or the write fails. */
+ah_status ah_timeseries_begin(ah_ts_writer *w, FILE *f, char *err, size_t errsz);
+/* An ah_row_fn: ud is an ah_ts_writer.  Returns non-zero once a write has failed (w->err_no
+ * then says why).  Allocates nothing. */
+int ah_timeseries_row(void *ud, const ah_sim_row *r);
+
+/* A time series read back: col[c][i] is column c of row i.  Enum columns hold the enum value,
+ * empty fields NAN. */
+typedef struct {
+    size_t n;
+    double *col[AH_TS_NCOLS];
+} ah_timeseries;
+
+/* Parses CSV text (need not be NUL-terminated).  Columns are found by header name, so extra
+ * columns are ignored and order does not matter, but every known column must be present.
+ * Accepts LF or CRLF and a missing final newline.  On error *out is empty and err names the
+ * line and column. */
+ah_status ah_timeseries_read(const char *text, size_t len, ah_timeseries *out, char *err,
+                             size_t errsz);
+void ah_timeseries_free(ah_timeseries *ts);
+
+/* Writes the shortest-or-nearly-shortest decimal that reads back (strtod) to exactly x (Grisu2:
+ * always round-trips, shortest in >99 % of cases).  "nan", "inf", "-inf" for non-finite
+ * values.  buf needs AH_FMT_DOUBLE_SIZE bytes; returns the length, the text is NUL-terminated. */
+#define AH_FMT_DOUBLE_SIZE 32
+size_t ah_format_double(char *buf, double x);
+
+/* ---- summary JSON ------------------------------------------------------------------------- */
+
+/* One object with every summary field, SI, names suffixed with their unit; non-finite numbers
+ * become null.  NULL on allocation failure.  The caller owns the reference. */
+json_t *ah_summary_json(const ah_sim_summary *s, const char *scenario_name);
+/* Dumps j (indented, doubles at 17 digits so they round-trip) plus a newline to o->f. */
+ah_status ah_json_dump(ah_out *o, const json_t *j, char *err, size_t errsz);
+/* ah_summary_json written atomically to path ("-": stdout). */
+ah_status ah_summary_write_json(const ah_sim_summary *s, const char *scenario_name,
+                                const char *path, char *err, size_t errsz);
+/* The flags ah_json_dump uses, for callers that dump to a string. */
+#define AH_JSON_FLAGS (JSON_INDENT(2) | JSON_REAL_PRECISION(17))
+
+/* ---- human tables ------------------------------------------------------------------------- */
+
+/* The energy balance of one run, as in Tables IV/V, plus mode times, the tank and the trace. */
+void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name);
+/* Two runs side by side with their difference (b - a) and, last, the fuel saving of b against
+ * a, (E_a - E_b) / E_a, also corrected for the tank when both corrected figures exist. */
+void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name_a,
+                              const ah_sim_summary *b, const char *name_b);
+
+/* The fuel energy corrected for the tank: the summary's figure when finite, the plain fuel
+ * energy when the tank did not change (a conventional engine), NAN otherwise. */
+double ah_summary_corrected_fuel(const ah_sim_summary *s);
+
+#endif

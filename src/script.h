@@ -1,0 +1,56 @@
+/* script.h — the Lua boundary: the only module that knows Lua.
+ *
+ * A script state is one Lua 5.4 state with the `airhybrid` module (C functions plus the Lua
+ * library under lua/), sandboxed unless trusted: only base (without file loaders), math,
+ * string, table, utf8 and coroutine; `require` and `dofile` confined to the scenario's
+ * directory, the shipped library and declared data directories; text chunks only; a memory
+ * ceiling.  Scenario files return a plain table; it is validated field by field and turned
+ * into an ah_sim_config, a driving cycle and a strategy callback.
+ */
+#ifndef AH_SCRIPT_H
+#define AH_SCRIPT_H
+
+#include "sim.h"
+
+typedef struct {
+    int trusted;             /* 1: full standard library, no path confinement */
+    size_t memory_limit;     /* bytes; 0 = 256 MiB */
+    double time_budget;      /* s of CPU per strategy call and per file load; 0 = 10 s */
+    const char *data_dirs[4];/* extra readable directories (CSV cycles), NULL-terminated */
+} ah_script_opts;
+
+typedef struct ah_script ah_script;
+
+void ah_script_opts_defaults(ah_script_opts *o);
+ah_status ah_script_new(ah_script **out, const ah_script_opts *o, char *err, size_t errsz);
+void ah_script_free(ah_script *S);
+
+/* The directory of the shipped Lua library (lua/), as found at start-up. */
+const char *ah_script_lua_dir(void);
+
+/* Runs a Lua file with arg = {[0] = path, ...}; its own errors come back as AH_ERR_SCRIPT. */
+ah_status ah_script_run_file(ah_script *S, const char *path, int argc, char **argv, char *err,
+                             size_t errsz);
+
+/* A loaded scenario.  The table stays in the Lua state (registry refs). */
+typedef struct {
+    char name[128];
+    char path[4096];
+    ah_sim_config config;
+    ah_trace trace;
+    int table_ref;    /* the scenario table */
+    int strategy_ref; /* the strategy's step function */
+    int strategy_obj; /* the strategy table (for init/finish), or LUA_NOREF */
+} ah_scenario;
+
+/* Loads and validates a scenario file.  Messages name the file, line and field. */
+ah_status ah_script_load_scenario(ah_script *S, const char *path, ah_scenario *sc, char *err,
+                                  size_t errsz);
+/* Validates a scenario table on the top of the Lua stack (used by airhybrid.run from Lua). */
+void ah_scenario_free(ah_script *S, ah_scenario *sc);
+
+/* Runs the loaded scenario with its strategy. */
+ah_status ah_script_simulate(ah_script *S, ah_scenario *sc, ah_row_fn row, void *rud,
+                             ah_sim_summary *sum, char *err, size_t errsz);
+
+#endif

@@ -1,0 +1,477 @@
+/* script_module.c — airhybrid.core: the engine model, cycle files and whole runs, callable
+ * from Lua (strategies, users' studies, tests). */
+#define _XOPEN_SOURCE 700
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <jansson.h>
+
+#include "friction.h"
+#include "report.h"
+#include "script_internal.h"
+#include "units.h"
+
+typedef struct {
+    ah_engine e;
+    ah_load_model lm;
+} engine_ud;
+
+static engine_ud *check_engine(lua_State *L)
+{
+    return luaL_checkudata(L, 1, "airhybrid.engine");
+}
+
+static ah_mode check_mode(lua_State *L, int idx)
+{
+    const char *s = luaL_checkstring(L, idx);
+    ah_mode m;
+    if (ah_mode_parse(s, &m))
+        luaL_error(L, "unknown mode '%s': allowed modes are off, idle, cutoff, conventional, "
+                      "motor, pump, supercharge, undercharge",
+                   s);
+    return m;
+}
+
+static double check_finite(lua_State *L, int idx, const char *what)
+{
+    double v = luaL_checknumber(L, idx);
+    if (!isfinite(v)) luaL_error(L, "%s must be finite (got %f)", what, v);
+    return v;
+}
+
+static int l_engine_model(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    engine_ud *u = lua_newuserdatauv(L, sizeof *u, 0);
+    ah_lua_engine(L, 1, "engine", &u->e, NULL);
+    ah_load_model_init(&u->lm, &u->e);
+    luaL_setmetatable(L, "airhybrid.engine");
+    return 1;
+}
+
+static int l_envelope(lua_State *L)
+{
+    engine_ud *u = check_engine(L);
+    ah_mode m = check_mode(L, 2);
+    double w = check_finite(L, 3, "speed");
+    ah_reservoir tk = {luaL_optnumber(L, 4, 2e6), luaL_optnumber(L, 5, 300.0)};
+    ah_envelope env;
+    char err[512];
+    if (ah_load_envelope(&u->lm, m, w, tk, &env, err, sizeof err)) {
+        luaL_pushfail(L);
+        lua_pushstring(L, err);
+        return 2;
+    }
+    lua_pushnumber(L, env.torque_min);
+    lua_pushnumber(L, env.torque_max);
+    return 2;
+}
+
+static void push_controls(lua_State *L, const ah_controls *c)
+{
+    lua_createtable(L, 0, 8);
+#define F(name)                                                                             \
+    if (!isnan(c->name)) {                                                                 \
+        lua_pushnumber(L, c->name);                                                        \
+        lua_setfield(L, -2, #name);                                                        \
+    }
+    F(charging_open) F(charging_close) F(charging_close_pressure) F(intake_close)
+    F(exhaust_open) F(exhaust_close) F(intake_pressure) F(fuel_mass)
+#undef F
+}
+
+static void read_controls(lua_State *L, int idx, ah_controls *c)
+{
+    ah_controls_default(c);
+    if (lua_isnoneornil(L, idx)) return;
+    luaL_checktype(L, idx, LUA_TTABLE);
+#define F(name)                                                                             \
+    lua_getfield(L, idx, #name);                                                           \
+    if (!lua_isnil(L, -1)) c->name = luaL_checknumber(L, -1);                              \
+    lua_pop(L, 1);
+    F(charging_open) F(charging_close) F(charging_close_pressure) F(intake_close)
+    F(exhaust_open) F(exhaust_close) F(intake_pressure) F(fuel_mass)
+#undef F
+}
+
+static void push_op(lua_State *L, const ah_operating_point *op, double omega)
+{
+    double rate = op->revolutions > 0 ? omega / (2.0 * AH_PI * op->revolutions) : 0.0;
+    lua_createtable(L, 0, 20);
+    lua_pushstring(L, ah_mode_name(op->mode));
+    lua_setfield(L, -2, "mode");
+    static const char *const fits[] = {"exact", "clamped_max", "clamped_min"};
+    lua_pushstring(L, fits[op->fit]);
+    lua_setfield(L, -2, "fit");
+#define N(name, val)                                                                        \
+    lua_pushnumber(L, (val));                                                              \
+    lua_setfield(L, -2, name)
+    N("torque", op->torque);
+    N("indicated_torque", op->indicated_torque);
+    N("friction_torque", op->friction_torque);
+    N("work", op->work);
+    N("fuel", op->fuel);
+    N("fuel_rate", op->fuel * rate);
+    N("tank_mass", op->tank_mass);
+    N("tank_rate", op->tank_mass * rate);
+    N("tank_enthalpy", op->tank_enthalpy);
+    N("tank_power", op->tank_enthalpy * rate);
+    N("heat", op->heat);
+    N("peak_pressure", op->peak_pressure);
+    N("power", op->torque * omega);
+#undef N
+    lua_pushinteger(L, op->revolutions);
+    lua_setfield(L, -2, "revolutions");
+    push_controls(L, &op->controls);
+    lua_setfield(L, -2, "controls");
+}
+
+static int l_solve(lua_State *L)
+{
+    engine_ud *u = check_engine(L);
+    ah_mode m = check_mode(L, 2);
+    double w = check_finite(L, 3, "speed");
+    ah_reservoir tk = {luaL_checknumber(L, 4), luaL_checknumber(L, 5)};
+    double torque = check_finite(L, 6, "torque");
+    ah_operating_point op;
+    char err[512];
+    if (ah_load_solve(&u->lm, m, w, tk, torque, &op, err, sizeof err)) {
+        luaL_pushfail(L);
+        lua_pushstring(L, err);
+        return 2;
+    }
+    push_op(L, &op, w);
+    return 1;
+}
+
+static int l_apply(lua_State *L)
+{
+    engine_ud *u = check_engine(L);
+    ah_mode m = check_mode(L, 2);
+    double w = check_finite(L, 3, "speed");
+    ah_reservoir tk = {luaL_checknumber(L, 4), luaL_checknumber(L, 5)};
+    ah_controls c;
+    read_controls(L, 6, &c);
+    ah_operating_point op;
+    char err[512];
+    ah_status rc = ah_load_apply(&u->lm, m, w, tk, &c, &op, err, sizeof err);
+    if (rc && rc != AH_ERR_PEAK) {
+        luaL_pushfail(L);
+        lua_pushstring(L, err);
+        return 2;
+    }
+    push_op(L, &op, w);
+    return 1;
+}
+
+static int l_cycle(lua_State *L)
+{
+    engine_ud *u = check_engine(L);
+    ah_mode m = check_mode(L, 2);
+    ah_reservoir tk = {2e6, 300.0};
+    ah_controls c;
+    read_controls(L, 3, &c);
+    if (lua_istable(L, 3)) {
+        lua_getfield(L, 3, "tank_pressure");
+        tk.p = luaL_optnumber(L, -1, tk.p);
+        lua_getfield(L, 3, "tank_temperature");
+        tk.T = luaL_optnumber(L, -1, tk.T);
+        lua_pop(L, 2);
+    }
+    ah_cycle cy;
+    char err[512];
+    ah_status rc = ah_cycle_eval(&u->e, m, tk, &c, &cy, err, sizeof err);
+    if (rc && rc != AH_ERR_PEAK) {
+        luaL_pushfail(L);
+        lua_pushstring(L, err);
+        return 2;
+    }
+    lua_createtable(L, 0, 16);
+#define N(name, val)                                                                        \
+    lua_pushnumber(L, (val));                                                              \
+    lua_setfield(L, -2, name)
+    N("work", cy.work);
+    N("fuel", cy.fuel);
+    N("heat", cy.heat);
+    N("tank_mass", cy.tank_mass);
+    N("tank_enthalpy", cy.tank_enthalpy);
+    N("tank_in_temperature", cy.tank_in_temperature);
+    N("intake_mass", cy.intake_mass);
+    N("exhaust_mass", cy.exhaust_mass);
+    N("peak_pressure", cy.peak_pressure);
+    N("peak_temperature", cy.peak_temperature);
+    N("entropy_generated", cy.entropy_generated);
+    N("imep", ah_cycle_imep(&u->e, &cy));
+    N("efficiency", ah_cycle_efficiency(&u->e, &cy));
+    N("specific_work", ah_cycle_specific_work(&cy));
+    N("specific_mass", ah_cycle_specific_mass(&cy));
+#undef N
+    lua_pushinteger(L, cy.revolutions);
+    lua_setfield(L, -2, "revolutions");
+    lua_pushboolean(L, rc == AH_ERR_PEAK);
+    lua_setfield(L, -2, "over_peak_limit");
+    lua_createtable(L, cy.n_points, 0);
+    static const char *const kinds[] = {"isentrope", "isobar", "isochore"};
+    for (int i = 0; i < cy.n_points; i++) {
+        const ah_point *p = &cy.points[i];
+        lua_createtable(L, 0, 7);
+        lua_pushstring(L, p->label);
+        lua_setfield(L, -2, "label");
+        lua_pushnumber(L, p->p);
+        lua_setfield(L, -2, "p");
+        lua_pushnumber(L, p->V);
+        lua_setfield(L, -2, "V");
+        lua_pushnumber(L, p->T);
+        lua_setfield(L, -2, "T");
+        lua_pushnumber(L, p->m);
+        lua_setfield(L, -2, "m");
+        lua_pushstring(L, kinds[cy.procs[i].kind]);
+        lua_setfield(L, -2, "process");
+        lua_pushnumber(L, cy.procs[i].work);
+        lua_setfield(L, -2, "work");
+        lua_rawseti(L, -2, i + 1);
+    }
+    lua_setfield(L, -2, "points");
+    return 1;
+}
+
+static int l_friction(lua_State *L)
+{
+    engine_ud *u = check_engine(L);
+    lua_pushnumber(L, ah_friction_torque(&u->e, check_finite(L, 2, "speed")));
+    return 1;
+}
+
+static int l_max_tank(lua_State *L)
+{
+    engine_ud *u = check_engine(L);
+    lua_pushnumber(L, ah_engine_max_tank_pressure(&u->e));
+    return 1;
+}
+
+/* A CSV cycle file, read through the sandbox's path rules, as a cycle table. */
+static int l_cycle_csv(lua_State *L)
+{
+    const char *name = luaL_checkstring(L, 1);
+    ah_script *S = ah_script_of(L);
+    char path[2 * PATH_MAX], resolved[PATH_MAX], err[PATH_MAX + 512];
+    if (name[0] != '/') {
+        lua_Debug ar;
+        snprintf(path, sizeof path, "%s", name);
+        for (int level = 1; lua_getstack(L, level, &ar); level++) {
+            lua_getinfo(L, "S", &ar);
+            if (ar.source[0] == '@') {
+                char dir[PATH_MAX];
+                snprintf(dir, sizeof dir, "%s", ar.source + 1);
+                char *sl = strrchr(dir, '/');
+                if (sl) {
+                    *sl = '\0';
+                    snprintf(path, sizeof path, "%s/%s", dir, name);
+                }
+                break;
+            }
+        }
+    } else {
+        snprintf(path, sizeof path, "%s", name);
+    }
+    char *buf;
+    size_t len;
+    if (ah_script_read(S, path, &buf, &len, resolved, err, sizeof err))
+        return luaL_error(L, "%s", err);
+    ah_trace tr;
+    ah_status rc = ah_trace_parse_csv(buf, len, name, &tr, err, sizeof err);
+    free(buf);
+    if (rc) return luaL_error(L, "%s", err);
+    lua_createtable(L, 0, 4);
+    const char *base = strrchr(name, '/');
+    lua_pushstring(L, base ? base + 1 : name);
+    lua_setfield(L, -2, "name");
+    lua_createtable(L, (int)tr.n, 0);
+    lua_createtable(L, (int)tr.n, 0);
+    for (size_t i = 0; i < tr.n; i++) {
+        lua_pushnumber(L, tr.t[i]);
+        lua_rawseti(L, -3, (lua_Integer)i + 1);
+        lua_pushnumber(L, tr.v[i]);
+        lua_rawseti(L, -2, (lua_Integer)i + 1);
+    }
+    lua_setfield(L, -3, "speed");
+    lua_setfield(L, -2, "time");
+    if (tr.grade) {
+        lua_createtable(L, (int)tr.n, 0);
+        for (size_t i = 0; i < tr.n; i++) {
+            lua_pushnumber(L, tr.grade[i]);
+            lua_rawseti(L, -2, (lua_Integer)i + 1);
+        }
+        lua_setfield(L, -2, "grade");
+    }
+    ah_trace_free(&tr);
+    return 1;
+}
+
+/* find_data(name) -> path of a file in a declared data directory, or nil. */
+static int l_find_data(lua_State *L)
+{
+    const char *name = luaL_checkstring(L, 1);
+    ah_script *S = ah_script_of(L);
+    if (strchr(name, '/') || strstr(name, "..")) return 0;
+    for (int i = 0; i < 4 && S->opts.data_dirs[i]; i++) {
+        char p[2 * PATH_MAX];
+        snprintf(p, sizeof p, "%s/%s", S->opts.data_dirs[i], name);
+        FILE *f = fopen(p, "rb");
+        if (f) {
+            fclose(f);
+            lua_pushstring(L, p);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static void push_json(lua_State *L, json_t *j)
+{
+    switch (json_typeof(j)) {
+    case JSON_OBJECT: {
+        lua_createtable(L, 0, (int)json_object_size(j));
+        const char *k;
+        json_t *v;
+        json_object_foreach(j, k, v)
+        {
+            push_json(L, v);
+            lua_setfield(L, -2, k);
+        }
+        break;
+    }
+    case JSON_ARRAY: {
+        lua_createtable(L, (int)json_array_size(j), 0);
+        size_t i;
+        json_t *v;
+        json_array_foreach(j, i, v)
+        {
+            push_json(L, v);
+            lua_rawseti(L, -2, (lua_Integer)i + 1);
+        }
+        break;
+    }
+    case JSON_STRING: lua_pushstring(L, json_string_value(j)); break;
+    case JSON_INTEGER: lua_pushinteger(L, (lua_Integer)json_integer_value(j)); break;
+    case JSON_REAL: lua_pushnumber(L, json_real_value(j)); break;
+    case JSON_TRUE: lua_pushboolean(L, 1); break;
+    case JSON_FALSE: lua_pushboolean(L, 0); break;
+    case JSON_NULL: lua_pushnil(L); break;
+    }
+}
+
+void ah_lua_push_summary(lua_State *L, const ah_sim_summary *s, const char *name)
+{
+    json_t *j = ah_summary_json(s, name);
+    if (!j) {
+        lua_pushnil(L);
+        return;
+    }
+    push_json(L, j);
+    json_decref(j);
+}
+
+/* run(scenario_table) -> summary table: a whole simulation from Lua. */
+static int l_run(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    ah_script *S = ah_script_of(L);
+    ah_scenario *sc = lua_newuserdatauv(L, sizeof *sc, 0);
+    memset(sc, 0, sizeof *sc);
+    sc->table_ref = sc->strategy_ref = sc->strategy_obj = LUA_NOREF;
+    snprintf(sc->name, sizeof sc->name, "scenario");
+    ah_lua_scenario(L, 1, sc);
+    ah_sim_summary sum;
+    char err[2048];
+    ah_status rc = ah_script_simulate(S, sc, NULL, NULL, &sum, err, sizeof err);
+    ah_scenario_free(S, sc);
+    if (rc) return luaL_error(L, "%s", err);
+    ah_lua_push_summary(L, &sum, sc->name);
+    return 1;
+}
+
+int ah_luaopen_core(lua_State *L)
+{
+    static const luaL_Reg methods[] = {
+        {"envelope", l_envelope}, {"solve", l_solve},       {"apply", l_apply},
+        {"cycle", l_cycle},       {"friction", l_friction}, {"max_tank_pressure", l_max_tank},
+        {NULL, NULL},
+    };
+    if (luaL_newmetatable(L, "airhybrid.engine")) {
+        luaL_newlib(L, methods);
+        lua_setfield(L, -2, "__index");
+        lua_pushstring(L, "airhybrid.engine");
+        lua_setfield(L, -2, "__name");
+    }
+    lua_pop(L, 1);
+    static const luaL_Reg funcs[] = {
+        {"engine_model", l_engine_model},
+        {"cycle_csv", l_cycle_csv},
+        {"find_data", l_find_data},
+        {"run", l_run},
+        {NULL, NULL},
+    };
+    luaL_newlib(L, funcs);
+    lua_pushstring(L, "0.1.0");
+    lua_setfield(L, -2, "version");
+    return 1;
+}
+
+/* ---- running a loaded scenario ----------------------------------------------------------- */
+
+typedef struct {
+    ah_script *S;
+    ah_scenario *sc;
+    ah_row_fn row;
+    void *rud;
+    ah_sim_summary *sum;
+    char *err;
+    size_t errsz;
+    ah_status rc;
+} sim_args;
+
+/* Runs under lua_pcall: init and the state table may raise; the step loop itself never does
+ * (each strategy call is its own protected call). */
+static int sim_protected(lua_State *L)
+{
+    sim_args *a = lua_touserdata(L, 1);
+    ah_scenario *sc = a->sc;
+    if (sc->strategy_obj != LUA_NOREF) {
+        lua_rawgeti(L, LUA_REGISTRYINDEX, sc->strategy_obj);
+        lua_getfield(L, -1, "init");
+        if (lua_isfunction(L, -1)) {
+            lua_pushvalue(L, -2);
+            lua_rawgeti(L, LUA_REGISTRYINDEX, sc->table_ref);
+            lua_call(L, 2, 0);
+        } else {
+            lua_pop(L, 1);
+        }
+        lua_pop(L, 1);
+    }
+    ah_lua_strategy st;
+    ah_lua_strategy_begin(L, sc, &st);
+    a->rc = ah_sim_run(&sc->config, ah_lua_strategy_step, &st, a->row, a->rud, a->sum, a->err,
+                       a->errsz);
+    return 0;
+}
+
+ah_status ah_script_simulate(ah_script *S, ah_scenario *sc, ah_row_fn row, void *rud,
+                             ah_sim_summary *sum, char *err, size_t errsz)
+{
+    lua_State *L = S->L;
+    int top = lua_gettop(L);
+    sim_args a = {S, sc, row, rud, sum, err, errsz, AH_OK};
+    memset(sum, 0, sizeof *sum);
+    lua_pushcfunction(L, ah_lua_msgh);
+    lua_pushcfunction(L, sim_protected);
+    lua_pushlightuserdata(L, &a);
+    if (lua_pcall(L, 1, 0, top + 1) != LUA_OK) {
+        ah_errf(AH_ERR_SCRIPT, err, errsz, "%s", lua_tostring(L, -1));
+        lua_settop(L, top);
+        return S->mem_exceeded ? AH_ERR_NOMEM : AH_ERR_SCRIPT;
+    }
+    lua_settop(L, top);
+    return a.rc;
+}

@@ -1,0 +1,662 @@
+/* script_scenario.c — scenario tables: every field validated (type, unit, range), unknown
+ * fields refused with a "did you mean", messages naming file:line and the field path; the
+ * table turned into an ah_sim_config, a driving cycle and a strategy. */
+#define _XOPEN_SOURCE 700
+#include <ctype.h>
+#include <stdarg.h>
+#include <strings.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "script_internal.h"
+
+/* ---- locating a field in the files that built the table ---------------------------------- */
+
+static int is_ident(int c)
+{
+    return isalnum(c) || c == '_';
+}
+
+/* Line (1-based) of `key =` in text, at or after line `from`; 0 if none. */
+static int find_key(const char *text, const char *key, int from)
+{
+    size_t kn = strlen(key);
+    int line = 1;
+    for (const char *p = text; *p; p++) {
+        if (*p == '\n') {
+            line++;
+            continue;
+        }
+        if (line < from) continue;
+        if (strncmp(p, key, kn) == 0 && (p == text || !is_ident((unsigned char)p[-1])) &&
+            !is_ident((unsigned char)p[kn])) {
+            const char *q = p + kn;
+            while (*q == ' ' || *q == '\t') q++;
+            if (*q == '=' && q[1] != '=') return line;
+        }
+    }
+    return 0;
+}
+
+/* "file:line" of the field named by path (e.g. "vehicle.gear_ratios[3]"). */
+static void locate(ah_script *S, const char *path, char *out, size_t n)
+{
+    char parent[128] = "", leaf[128];
+    const char *dot = strrchr(path, '.');
+    snprintf(leaf, sizeof leaf, "%s", dot ? dot + 1 : path);
+    char *br = strchr(leaf, '[');
+    if (br) *br = '\0';
+    if (dot) {
+        size_t pn = (size_t)(dot - path);
+        if (pn >= sizeof parent) pn = sizeof parent - 1;
+        memcpy(parent, path, pn);
+        parent[pn] = '\0';
+        char *pd = strrchr(parent, '.');
+        if (pd) memmove(parent, pd + 1, strlen(pd));
+    }
+    snprintf(out, n, "%s", S->nloaded ? S->loaded[0] : "scenario");
+    for (int i = 0; i < S->nloaded; i++) {
+        FILE *f = fopen(S->loaded[i], "rb");
+        if (!f) continue;
+        char *buf = malloc(1 << 20);
+        size_t len = buf ? fread(buf, 1, (1 << 20) - 1, f) : 0;
+        fclose(f);
+        if (!buf) continue;
+        buf[len] = '\0';
+        int pl = parent[0] ? find_key(buf, parent, 1) : 1;
+        int line = find_key(buf, leaf, pl ? pl : 1);
+        if (!line && pl) line = pl;
+        free(buf);
+        if (line) {
+            snprintf(out, n, "%s:%d", S->loaded[i], line);
+            return;
+        }
+    }
+}
+
+/* Raises "file:line: path ..." */
+static int field_error(lua_State *L, const char *path, const char *fmt, ...)
+{
+    char loc[PATH_MAX + 32], msg[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    locate(ah_script_of(L), path, loc, sizeof loc);
+    return luaL_error(L, "%s: %s", loc, msg);
+}
+
+/* A range error from the physics modules already names the field first ("engine.x = ..."). */
+static int physics_error(lua_State *L, const char *msg)
+{
+    char path[128];
+    size_t i = 0;
+    while (msg[i] && (is_ident((unsigned char)msg[i]) || msg[i] == '.' || msg[i] == '[' ||
+                      msg[i] == ']') &&
+           i < sizeof path - 1) {
+        path[i] = msg[i];
+        i++;
+    }
+    path[i] = '\0';
+    return field_error(L, path, "%s", msg);
+}
+
+/* ---- did you mean ------------------------------------------------------------------------ */
+
+static size_t edit_distance(const char *a, const char *b)
+{
+    size_t na = strlen(a), nb = strlen(b);
+    if (na > 63 || nb > 63) return 99;
+    size_t d[64][64];
+    for (size_t i = 0; i <= na; i++) d[i][0] = i;
+    for (size_t j = 0; j <= nb; j++) d[0][j] = j;
+    for (size_t i = 1; i <= na; i++)
+        for (size_t j = 1; j <= nb; j++) {
+            size_t c = d[i - 1][j - 1] + (tolower((unsigned char)a[i - 1]) !=
+                                          tolower((unsigned char)b[j - 1]));
+            if (d[i - 1][j] + 1 < c) c = d[i - 1][j] + 1;
+            if (d[i][j - 1] + 1 < c) c = d[i][j - 1] + 1;
+            d[i][j] = c;
+        }
+    return d[na][nb];
+}
+
+static void check_known(lua_State *L, int t, const char *path, const char *const *known)
+{
+    t = lua_absindex(L, t);
+    lua_pushnil(L);
+    while (lua_next(L, t)) {
+        lua_pop(L, 1);
+        if (lua_type(L, -1) != LUA_TSTRING) {
+            char p[160];
+            snprintf(p, sizeof p, "%s", path);
+            lua_pushvalue(L, -1);
+            const char *k = luaL_tolstring(L, -1, NULL);
+            field_error(L, p, "%s has a key %s that is not a field name", path, k);
+        }
+        const char *k = lua_tostring(L, -1);
+        int ok = 0;
+        const char *best = NULL;
+        size_t bd = 99;
+        for (const char *const *n = known; *n; n++) {
+            if (strcmp(k, *n) == 0) {
+                ok = 1;
+                break;
+            }
+            size_t dd = edit_distance(k, *n);
+            if (dd < bd) {
+                bd = dd;
+                best = *n;
+            }
+        }
+        if (!ok) {
+            char p[200], list[1024] = "";
+            snprintf(p, sizeof p, "%s%s%s", path, path[0] ? "." : "", k);
+            for (const char *const *n = known; *n; n++) {
+                strncat(list, *n, sizeof list - strlen(list) - 3);
+                if (n[1]) strncat(list, ", ", sizeof list - strlen(list) - 1);
+            }
+            if (best && bd <= 3 && bd < strlen(k))
+                field_error(L, p, "unknown field '%s' (did you mean '%s'?)", p, best);
+            else
+                field_error(L, p, "unknown field '%s'; the fields of %s are: %s", p,
+                            path[0] ? path : "a scenario", list);
+        }
+    }
+}
+
+/* ---- typed getters ----------------------------------------------------------------------- */
+
+static int get_number(lua_State *L, int t, const char *path, const char *key, const char *unit,
+                      int required, double *out)
+{
+    char p[200];
+    snprintf(p, sizeof p, "%s.%s", path, key);
+    lua_getfield(L, t, key);
+    int ty = lua_type(L, -1);
+    if (ty == LUA_TNIL) {
+        lua_pop(L, 1);
+        if (required) field_error(L, path, "%s is missing (a number, %s)", p, unit);
+        return 0;
+    }
+    if (ty != LUA_TNUMBER) {
+        const char *v = luaL_tolstring(L, -1, NULL);
+        field_error(L, p, "%s must be a number (%s), not the %s %s", p, unit,
+                    lua_typename(L, ty), v);
+    }
+    double v = lua_tonumber(L, -1);
+    lua_pop(L, 1);
+    if (!isfinite(v)) field_error(L, p, "%s = %g is not allowed: it must be finite", p, v);
+    *out = v;
+    return 1;
+}
+
+static int get_bool(lua_State *L, int t, const char *path, const char *key, int *out)
+{
+    char p[200];
+    snprintf(p, sizeof p, "%s.%s", path, key);
+    lua_getfield(L, t, key);
+    int ty = lua_type(L, -1);
+    if (ty == LUA_TNIL) {
+        lua_pop(L, 1);
+        return 0;
+    }
+    if (ty != LUA_TBOOLEAN) {
+        const char *v = luaL_tolstring(L, -1, NULL);
+        field_error(L, p, "%s must be true or false, not the %s %s", p, lua_typename(L, ty), v);
+    }
+    *out = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    return 1;
+}
+
+/* Pushes the subtable t[key] (or nil); raises if it is something else. */
+static int push_table(lua_State *L, int t, const char *path, const char *key, int required)
+{
+    char p[200];
+    snprintf(p, sizeof p, "%s%s%s", path, path[0] ? "." : "", key);
+    lua_getfield(L, t, key);
+    int ty = lua_type(L, -1);
+    if (ty == LUA_TTABLE) return 1;
+    if (ty == LUA_TNIL && !required) return 0;
+    if (ty == LUA_TNIL) field_error(L, path[0] ? path : key, "%s is missing (a table)", p);
+    const char *v = luaL_tolstring(L, -1, NULL);
+    return field_error(L, p, "%s must be a table, not the %s %s", p, lua_typename(L, ty), v);
+}
+
+/* ---- sections ---------------------------------------------------------------------------- */
+
+void ah_lua_engine(lua_State *L, int idx, const char *path, ah_engine *e, int *charging_valve)
+{
+    static const char *const known[] = {
+        "displacement", "compression_ratio", "gas_constant", "gamma", "intake_pressure",
+        "intake_temperature", "exhaust_pressure", "backflow_temperature", "lhv",
+        "combustion_efficiency", "eps_v", "afr_stoich", "afr_rich", "load_control",
+        "throttle_min_pressure", "peak_pressure_limit", "friction", "idle_speed", "max_speed",
+        "charging_valve", NULL};
+    idx = lua_absindex(L, idx);
+    check_known(L, idx, path, known);
+    ah_engine_defaults(e);
+    get_number(L, idx, path, "displacement", "m^3", 1, &e->displacement);
+    get_number(L, idx, path, "compression_ratio", "V_M / V_m", 1, &e->compression_ratio);
+    get_number(L, idx, path, "gas_constant", "J/(kg K)", 1, &e->gas.r);
+    get_number(L, idx, path, "gamma", "c_p / c_v", 1, &e->gas.gamma);
+    get_number(L, idx, path, "intake_pressure", "Pa", 1, &e->intake_pressure);
+    get_number(L, idx, path, "intake_temperature", "K", 1, &e->intake_temperature);
+    get_number(L, idx, path, "exhaust_pressure", "Pa", 1, &e->exhaust_pressure);
+    get_number(L, idx, path, "backflow_temperature", "K", 0, &e->backflow_temperature);
+    get_number(L, idx, path, "lhv", "J/kg", 1, &e->lhv);
+    get_number(L, idx, path, "combustion_efficiency", "fraction", 1, &e->combustion_efficiency);
+    get_number(L, idx, path, "eps_v", "fraction", 1, &e->eps_v);
+    get_number(L, idx, path, "afr_stoich", "ratio", 0, &e->afr_stoich);
+    e->afr_rich = e->afr_stoich;
+    get_number(L, idx, path, "afr_rich", "ratio", 0, &e->afr_rich);
+    get_number(L, idx, path, "throttle_min_pressure", "Pa", 0, &e->throttle_min_pressure);
+    get_number(L, idx, path, "peak_pressure_limit", "Pa", 0, &e->peak_pressure_limit);
+    get_number(L, idx, path, "idle_speed", "rad/s", 1, &e->idle_speed);
+    get_number(L, idx, path, "max_speed", "rad/s", 0, &e->max_speed);
+    lua_getfield(L, idx, "load_control");
+    if (!lua_isnil(L, -1)) {
+        const char *s = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : NULL;
+        char p[200];
+        snprintf(p, sizeof p, "%s.load_control", path);
+        if (s && strcmp(s, "throttle") == 0) e->control = AH_CONTROL_THROTTLE;
+        else if (s && strcmp(s, "quality") == 0) e->control = AH_CONTROL_QUALITY;
+        else
+            field_error(L, p, "%s = %s is not allowed: \"throttle\" or \"quality\"", p,
+                        luaL_tolstring(L, -1, NULL));
+    }
+    lua_pop(L, 1);
+    int cv = 1;
+    get_bool(L, idx, path, "charging_valve", &cv);
+    if (charging_valve) *charging_valve = cv;
+    char fp[200];
+    snprintf(fp, sizeof fp, "%s.friction", path);
+    push_table(L, idx, path, "friction", 1);
+    static const char *const fk[] = {"a", "b", "c", NULL};
+    check_known(L, -1, fp, fk);
+    get_number(L, lua_gettop(L), fp, "a", "bar", 1, &e->fmep_a);
+    get_number(L, lua_gettop(L), fp, "b", "bar per 1000 rpm", 1, &e->fmep_b);
+    get_number(L, lua_gettop(L), fp, "c", "bar per (1000 rpm)^2", 1, &e->fmep_c);
+    lua_pop(L, 1);
+    char msg[512];
+    if (ah_engine_init(e, msg, sizeof msg)) physics_error(L, msg);
+}
+
+static void lua_tank(lua_State *L, int idx, const ah_engine *e, ah_sim_config *c)
+{
+    static const char *const known[] = {"volume", "pressure", "temperature", "max_pressure",
+                                        "min_pressure", "wall_conductance",
+                                        "ambient_temperature", NULL};
+    idx = lua_absindex(L, idx);
+    check_known(L, idx, "tank", known);
+    ah_tank_params *tp = &c->tank;
+    get_number(L, idx, "tank", "volume", "m^3", 1, &tp->volume);
+    get_number(L, idx, "tank", "pressure", "Pa", 1, &c->tank_pressure);
+    get_number(L, idx, "tank", "temperature", "K", 1, &c->tank_temperature);
+    tp->max_pressure = ah_engine_max_tank_pressure(e);
+    get_number(L, idx, "tank", "max_pressure", "Pa", 0, &tp->max_pressure);
+    get_number(L, idx, "tank", "min_pressure", "Pa", 0, &tp->min_pressure);
+    get_number(L, idx, "tank", "wall_conductance", "W/K", 0, &tp->wall_conductance);
+    tp->ambient_temperature = e->intake_temperature;
+    get_number(L, idx, "tank", "ambient_temperature", "K", 0, &tp->ambient_temperature);
+    char msg[512];
+    if (ah_tank_params_check(tp, msg, sizeof msg)) physics_error(L, msg);
+    if (!(c->tank_pressure > tp->min_pressure) || !(c->tank_pressure <= tp->max_pressure))
+        field_error(L, "tank.pressure",
+                    "tank.pressure = %g Pa is not allowed: the initial pressure must lie above "
+                    "tank.min_pressure = %g Pa and at most tank.max_pressure = %g Pa",
+                    c->tank_pressure, tp->min_pressure, tp->max_pressure);
+    if (!(c->tank_temperature > 0.0))
+        field_error(L, "tank.temperature", "tank.temperature = %g K is not allowed: it must "
+                                           "be positive",
+                    c->tank_temperature);
+}
+
+static void lua_vehicle(lua_State *L, int idx, ah_vehicle *v)
+{
+    static const char *const known[] = {"mass", "rolling_coefficient", "frontal_area",
+                                        "drag_coefficient", "air_density", "wheel_radius",
+                                        "gear_ratios", "driveline_efficiency", "gravity", NULL};
+    idx = lua_absindex(L, idx);
+    check_known(L, idx, "vehicle", known);
+    ah_vehicle_defaults(v);
+    get_number(L, idx, "vehicle", "mass", "kg", 1, &v->mass);
+    get_number(L, idx, "vehicle", "rolling_coefficient", "k_r", 1, &v->rolling_coefficient);
+    get_number(L, idx, "vehicle", "frontal_area", "m^2", 1, &v->frontal_area);
+    get_number(L, idx, "vehicle", "drag_coefficient", "C_x", 1, &v->drag_coefficient);
+    get_number(L, idx, "vehicle", "air_density", "kg/m^3", 1, &v->air_density);
+    get_number(L, idx, "vehicle", "wheel_radius", "m", 1, &v->wheel_radius);
+    get_number(L, idx, "vehicle", "driveline_efficiency", "fraction", 1,
+               &v->driveline_efficiency);
+    get_number(L, idx, "vehicle", "gravity", "m/s^2", 0, &v->gravity);
+    push_table(L, idx, "vehicle", "gear_ratios", 1);
+    lua_Integer n = (lua_Integer)lua_rawlen(L, -1);
+    if (n < 1 || n > AH_MAX_GEARS)
+        field_error(L, "vehicle.gear_ratios",
+                    "vehicle.gear_ratios has %d entries: between 1 and %d are allowed", (int)n,
+                    AH_MAX_GEARS);
+    lua_pushnil(L);
+    while (lua_next(L, -2)) {
+        lua_pop(L, 1);
+        if (!lua_isinteger(L, -1) || lua_tointeger(L, -1) < 1 || lua_tointeger(L, -1) > n)
+            field_error(L, "vehicle.gear_ratios",
+                        "vehicle.gear_ratios must be a list {k1, k2, ...} with no other keys");
+    }
+    v->n_gears = (int)n;
+    for (lua_Integer i = 1; i <= n; i++) {
+        lua_rawgeti(L, -1, i);
+        char p[64];
+        snprintf(p, sizeof p, "vehicle.gear_ratios[%d]", (int)i);
+        if (lua_type(L, -1) != LUA_TNUMBER)
+            field_error(L, p, "%s must be a number (overall engine-to-wheel ratio), not %s", p,
+                        luaL_tolstring(L, -1, NULL));
+        v->gear_ratios[i - 1] = lua_tonumber(L, -1);
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    char msg[512];
+    if (ah_vehicle_check(v, msg, sizeof msg)) physics_error(L, msg);
+}
+
+/* ---- driving cycles ---------------------------------------------------------------------- */
+
+static int trace_gc(lua_State *L)
+{
+    ah_trace *tr = lua_touserdata(L, 1);
+    ah_trace_free(tr);
+    return 0;
+}
+
+/* A userdata that owns the trace's arrays until the state closes (no leak on errors). */
+static ah_trace *new_trace_box(lua_State *L, size_t n, int grade, const char *path)
+{
+    ah_trace *tr = lua_newuserdatauv(L, sizeof *tr, 0);
+    memset(tr, 0, sizeof *tr);
+    if (luaL_newmetatable(L, "airhybrid.trace")) {
+        lua_pushcfunction(L, trace_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    char msg[256];
+    if (ah_trace_alloc(tr, n, grade, msg, sizeof msg)) field_error(L, path, "%s", msg);
+    return tr;
+}
+
+static void read_array(lua_State *L, int t, const char *path, const char *key, double *dst,
+                       size_t n)
+{
+    lua_getfield(L, t, key);
+    for (size_t i = 0; i < n; i++) {
+        lua_rawgeti(L, -1, (lua_Integer)i + 1);
+        if (lua_type(L, -1) != LUA_TNUMBER) {
+            char p[200];
+            snprintf(p, sizeof p, "%s.%s[%d]", path, key, (int)i + 1);
+            field_error(L, p, "%s must be a number, not %s", p, luaL_tolstring(L, -1, NULL));
+        }
+        dst[i] = lua_tonumber(L, -1);
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+}
+
+static void trace_from_table(lua_State *L, int idx, const char *path, double dt, ah_trace *out)
+{
+    static const char *const known[] = {"name", "time", "speed", "grade", "fn", "duration",
+                                        "step", NULL};
+    idx = lua_absindex(L, idx);
+    check_known(L, idx, path, known);
+    lua_getfield(L, idx, "fn");
+    int is_fn = lua_isfunction(L, -1);
+    lua_pop(L, 1);
+    if (is_fn) {
+        /* a function of time, sampled at the time step */
+        double dur = 0.0, step = dt;
+        get_number(L, idx, path, "duration", "s", 1, &dur);
+        get_number(L, idx, path, "step", "s", 0, &step);
+        if (!(dur > 0.0) || !(step > 0.0))
+            field_error(L, path, "%s: duration and step must be positive", path);
+        size_t n = (size_t)ceil(dur / step - 1e-9) + 1;
+        if (n > 50000000)
+            field_error(L, path, "%s: %zu samples is too many (duration / step)", path, n);
+        ah_trace *tr = new_trace_box(L, n, 1, path);
+        int box = lua_gettop(L);
+        for (size_t i = 0; i < n; i++) {
+            double t = i + 1 == n ? dur : (double)i * step;
+            lua_getfield(L, idx, "fn");
+            lua_pushnumber(L, t);
+            lua_call(L, 1, 2);
+            if (lua_type(L, -2) != LUA_TNUMBER)
+                field_error(L, path, "%s.fn(%g) returned %s, not a speed in m/s", path, t,
+                            luaL_tolstring(L, -2, NULL));
+            tr->t[i] = t;
+            tr->v[i] = lua_tonumber(L, -2);
+            tr->grade[i] = lua_type(L, -1) == LUA_TNUMBER ? lua_tonumber(L, -1) : 0.0;
+            lua_pop(L, 2);
+        }
+        *out = *tr;
+        lua_pushvalue(L, box);
+        luaL_ref(L, LUA_REGISTRYINDEX); /* keep the arrays alive with the state */
+        lua_settop(L, box - 1);
+        return;
+    }
+    lua_getfield(L, idx, "time");
+    lua_getfield(L, idx, "speed");
+    if (!lua_istable(L, -2) || !lua_istable(L, -1))
+        field_error(L, path, "%s needs the arrays time (s) and speed (m/s), or fn and duration",
+                    path);
+    size_t n = lua_rawlen(L, -2), nv = lua_rawlen(L, -1);
+    lua_pop(L, 2);
+    if (n != nv)
+        field_error(L, path, "%s: time has %zu samples and speed %zu: they must match", path, n,
+                    nv);
+    lua_getfield(L, idx, "grade");
+    int grade = lua_istable(L, -1);
+    if (grade && lua_rawlen(L, -1) != n)
+        field_error(L, path, "%s: grade has %zu samples, time %zu", path,
+                    (size_t)lua_rawlen(L, -1), n);
+    lua_pop(L, 1);
+    ah_trace *tr = new_trace_box(L, n, grade, path);
+    int box = lua_gettop(L);
+    read_array(L, idx, path, "time", tr->t, n);
+    read_array(L, idx, path, "speed", tr->v, n);
+    if (grade) read_array(L, idx, path, "grade", tr->grade, n);
+    char msg[512];
+    if (ah_trace_check(tr, path, msg, sizeof msg)) field_error(L, path, "%s", msg);
+    *out = *tr;
+    lua_pushvalue(L, box);
+    luaL_ref(L, LUA_REGISTRYINDEX);
+    lua_settop(L, box - 1);
+}
+
+static int ends_with(const char *s, const char *suf)
+{
+    size_t a = strlen(s), b = strlen(suf);
+    return a >= b && strcasecmp(s + a - b, suf) == 0;
+}
+
+void ah_lua_trace(lua_State *L, int idx, const char *path, double dt, ah_trace *out)
+{
+    idx = lua_absindex(L, idx);
+    int ty = lua_type(L, idx);
+    if (ty == LUA_TTABLE) {
+        trace_from_table(L, idx, path, dt, out);
+        return;
+    }
+    if (ty != LUA_TSTRING)
+        field_error(L, path, "%s must be a cycle table, a shipped cycle name or a CSV path, not "
+                             "the %s %s",
+                    path, lua_typename(L, ty), luaL_tolstring(L, idx, NULL));
+    const char *s = lua_tostring(L, idx);
+    if (ends_with(s, ".csv")) {
+        lua_getglobal(L, "require");
+        lua_pushstring(L, "airhybrid");
+        lua_call(L, 1, 1);
+        lua_getfield(L, -1, "cycles");
+        lua_getfield(L, -1, "csv");
+        lua_pushvalue(L, idx);
+        lua_call(L, 1, 1);
+    } else {
+        lua_getglobal(L, "require");
+        lua_pushstring(L, "airhybrid");
+        lua_call(L, 1, 1);
+        lua_getfield(L, -1, "cycles");
+        lua_getfield(L, -1, "named");
+        lua_pushvalue(L, idx);
+        lua_call(L, 1, 1);
+    }
+    trace_from_table(L, -1, path, dt, out);
+    lua_pop(L, 3);
+}
+
+/* ---- the scenario ------------------------------------------------------------------------ */
+
+void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc)
+{
+    static const char *const known[] = {"name", "description", "engine", "tank", "vehicle",
+                                        "driveline", "driver", "cycle", "strategy", "dt",
+                                        "expect", "compare", "tags", NULL};
+    idx = lua_absindex(L, idx);
+    if (!lua_istable(L, idx))
+        luaL_error(L, "%s: a scenario file must return a table (it returned %s)",
+                   sc->path[0] ? sc->path : "scenario", luaL_typename(L, idx));
+    check_known(L, idx, "", known);
+    ah_sim_config *c = &sc->config;
+    ah_sim_config_defaults(c);
+
+    lua_getfield(L, idx, "name");
+    if (lua_type(L, -1) == LUA_TSTRING) snprintf(sc->name, sizeof sc->name, "%s", lua_tostring(L, -1));
+    else if (!lua_isnil(L, -1)) field_error(L, "name", "name must be a string");
+    lua_pop(L, 1);
+
+    push_table(L, idx, "", "engine", 1);
+    ah_lua_engine(L, -1, "engine", &c->engine, &c->charging_valve);
+    lua_pop(L, 1);
+    if (push_table(L, idx, "", "tank", c->charging_valve)) {
+        lua_tank(L, -1, &c->engine, c);
+    }
+    lua_pop(L, 1);
+    push_table(L, idx, "", "vehicle", 1);
+    lua_vehicle(L, -1, &c->vehicle);
+    lua_pop(L, 1);
+    if (push_table(L, idx, "", "driveline", 0)) {
+        static const char *const dk[] = {"clutch_slip_speed", "fuel_cutoff", NULL};
+        check_known(L, -1, "driveline", dk);
+        get_number(L, lua_gettop(L), "driveline", "clutch_slip_speed", "rad/s", 0,
+                   &c->driveline.clutch_slip_speed);
+        get_bool(L, lua_gettop(L), "driveline", "fuel_cutoff", &c->driveline.fuel_cutoff);
+        char msg[256];
+        if (ah_driveline_check(&c->driveline, msg, sizeof msg)) physics_error(L, msg);
+    }
+    lua_pop(L, 1);
+    if (push_table(L, idx, "", "driver", 0)) {
+        static const char *const dk[] = {"response_time", "integral_time", NULL};
+        check_known(L, -1, "driver", dk);
+        get_number(L, lua_gettop(L), "driver", "response_time", "s", 0,
+                   &c->driver.response_time);
+        get_number(L, lua_gettop(L), "driver", "integral_time", "s", 0,
+                   &c->driver.integral_time);
+        if (c->driver.response_time < 0.0 || c->driver.integral_time < 0.0)
+            field_error(L, "driver", "driver.response_time and driver.integral_time must be >= 0");
+    }
+    lua_pop(L, 1);
+    c->dt = 0.1;
+    lua_getfield(L, idx, "dt");
+    if (!lua_isnil(L, -1)) {
+        if (lua_type(L, -1) != LUA_TNUMBER)
+            field_error(L, "dt", "dt must be a number (s), not %s", luaL_tolstring(L, -1, NULL));
+        c->dt = lua_tonumber(L, -1);
+        if (!(c->dt > 0.0) || !isfinite(c->dt))
+            field_error(L, "dt", "dt = %g s is not allowed: the time step must be positive",
+                        c->dt);
+    }
+    lua_pop(L, 1);
+
+    lua_getfield(L, idx, "cycle");
+    if (lua_isnil(L, -1)) field_error(L, "cycle", "cycle is missing (a driving cycle)");
+    ah_lua_trace(L, -1, "cycle", c->dt, &sc->trace);
+    lua_pop(L, 1);
+    c->trace = &sc->trace;
+
+    lua_getfield(L, idx, "strategy");
+    int ty = lua_type(L, -1);
+    sc->strategy_obj = LUA_NOREF;
+    if (ty == LUA_TFUNCTION) {
+        sc->strategy_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+    } else if (ty == LUA_TTABLE) {
+        lua_getfield(L, -1, "step");
+        if (!lua_isfunction(L, -1))
+            field_error(L, "strategy", "strategy must be a function or a table with a step "
+                                       "function");
+        sc->strategy_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+        sc->strategy_obj = luaL_ref(L, LUA_REGISTRYINDEX);
+    } else {
+        field_error(L, "strategy",
+                    "strategy must be a function (state) -> mode, gear or a table with a step "
+                    "function, not %s",
+                    ty == LUA_TNIL ? "missing" : luaL_tolstring(L, -1, NULL));
+    }
+    lua_pushvalue(L, idx);
+    sc->table_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+}
+
+typedef struct {
+    const char *path;
+    ah_scenario *sc;
+} load_args;
+
+static int load_protected(lua_State *L)
+{
+    load_args *a = lua_touserdata(L, 1);
+    ah_script *S = ah_script_of(L);
+    if (ah_script_loadfile(S, a->path) != LUA_OK) return lua_error(L);
+    lua_call(L, 0, 1);
+    ah_lua_scenario(L, -1, a->sc);
+    return 0;
+}
+
+ah_status ah_script_load_scenario(ah_script *S, const char *path, ah_scenario *sc, char *err,
+                                  size_t errsz)
+{
+    lua_State *L = S->L;
+    memset(sc, 0, sizeof *sc);
+    sc->table_ref = sc->strategy_ref = sc->strategy_obj = LUA_NOREF;
+    snprintf(sc->path, sizeof sc->path, "%s", path);
+    const char *base = strrchr(path, '/');
+    snprintf(sc->name, sizeof sc->name, "%s", base ? base + 1 : path);
+    char *dot = strrchr(sc->name, '.');
+    if (dot && strcmp(dot, ".lua") == 0) *dot = '\0';
+    char dir[PATH_MAX];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (slash) *slash = '\0';
+    else snprintf(dir, sizeof dir, ".");
+    ah_script_add_root(S, dir);
+
+    int top = lua_gettop(L);
+    lua_pushcfunction(L, ah_lua_msgh);
+    lua_pushcfunction(L, load_protected);
+    load_args a = {path, sc};
+    lua_pushlightuserdata(L, &a);
+    int rc = lua_pcall(L, 1, 0, top + 1);
+    if (rc != LUA_OK) {
+        const char *m = lua_tostring(L, -1);
+        ah_errf(S->mem_exceeded ? AH_ERR_NOMEM : AH_ERR_SCRIPT, err, errsz, "%s",
+                m ? m : "error");
+        lua_settop(L, top);
+        return S->mem_exceeded ? AH_ERR_NOMEM : AH_ERR_SCRIPT;
+    }
+    lua_settop(L, top);
+    return AH_OK;
+}
+
+void ah_scenario_free(ah_script *S, ah_scenario *sc)
+{
+    if (!S || !sc) return;
+    luaL_unref(S->L, LUA_REGISTRYINDEX, sc->table_ref);
+    luaL_unref(S->L, LUA_REGISTRYINDEX, sc->strategy_ref);
+    luaL_unref(S->L, LUA_REGISTRYINDEX, sc->strategy_obj);
+    sc->table_ref = sc->strategy_ref = sc->strategy_obj = LUA_NOREF;
+}

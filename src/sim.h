@@ -1,0 +1,159 @@
+/* sim.h — the drive simulation: one vehicle over one driving cycle, a strategy deciding the
+ * engine's mode every step (paper sections 4-5).
+ *
+ * Each step: the driver asks for a wheel force, the strategy picks mode and gear, the engine
+ * delivers the nearest torque its mode allows (load.h), the driveline and clutch carry it to
+ * the wheels (eqs 56, 60-61), friction brakes close the balance when the engine cannot
+ * brake enough (eq 59), the vehicle integrates eq 55 and the tank eqs 52-54.  Every joule is
+ * booked: the run closes its own energy balance and reports the residual.  The strategy is a
+ * callback: this module knows nothing of Lua.
+ */
+#ifndef AH_SIM_H
+#define AH_SIM_H
+
+#include "driveline.h"
+#include "driver.h"
+#include "load.h"
+#include "tank.h"
+#include "trace.h"
+
+typedef enum { AH_CLUTCH_OPEN = 0, AH_CLUTCH_ENGAGED = 1, AH_CLUTCH_SLIPPING = 2 } ah_clutch;
+
+const char *ah_clutch_name(ah_clutch c);
+
+typedef struct {
+    ah_engine engine;
+    int charging_valve;        /* 0: a conventional engine (no pneumatic modes, no tank) */
+    ah_tank_params tank;
+    double tank_pressure;      /* Pa, initial */
+    double tank_temperature;   /* K, initial */
+    ah_vehicle vehicle;
+    ah_driveline driveline;
+    ah_driver_params driver;
+    const ah_trace *trace;
+    double dt;                 /* s */
+    double ambient_pressure;   /* Pa, dead state for exergy (default: engine intake pressure) */
+} ah_sim_config;
+
+/* What the strategy sees each step. */
+typedef struct {
+    int step;
+    double t, dt;           /* s: the step runs from t to t + dt */
+    double speed;           /* m/s now */
+    double target_speed;    /* m/s the trace asks for at t + dt */
+    double target_accel;    /* m/s^2 over the step */
+    double grade;
+    double force;           /* N demanded at the wheels */
+    double power;           /* W: force times speed */
+    double engine_speed;    /* rad/s of the driveline in the current gear */
+    int gear;               /* current gear, 1..n */
+    ah_mode mode;           /* mode of the previous step */
+    ah_clutch clutch;       /* clutch of the previous step */
+    double tank_pressure, tank_temperature, tank_mass; /* Pa, K, kg */
+    double soc;             /* stored mass / mass of a full tank at ambient temperature */
+    double soc_pressure;    /* p_t / p_max */
+    double soc_exergy;      /* exergy / exergy of a full tank at ambient temperature */
+    double distance;        /* m so far */
+    double fuel_mass;       /* kg so far */
+} ah_sim_input;
+
+/* What the strategy decides. */
+typedef struct {
+    ah_mode mode;
+    int gear;                /* 1..n */
+    int has_controls;        /* 1: use controls instead of the solved ones */
+    ah_controls controls;
+    int has_fallback;        /* 1: use `fallback` when `mode` cannot run or deliver the torque */
+    ah_mode fallback;
+    int strict;              /* 1: a torque outside the envelope is an error, not clamped */
+} ah_decision;
+
+/* Returns 0 to go on, non-zero to stop the run with the message in err. */
+typedef int (*ah_strategy_fn)(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
+                              size_t errsz);
+
+/* One row of the time series, at the end of each step. */
+typedef struct {
+    int step;
+    double t;               /* s, end of the step */
+    double target_speed;    /* m/s */
+    double speed;           /* m/s */
+    double accel;           /* m/s^2 */
+    double force_demand;    /* N */
+    double force_engine;    /* N at the wheels from the engine */
+    double force_brake;     /* N friction brakes */
+    double engine_speed;    /* rad/s */
+    double engine_torque;   /* N m brake */
+    double friction_torque; /* N m */
+    int gear;
+    ah_mode mode;           /* the mode run, after fallbacks */
+    ah_mode requested;      /* the mode the strategy asked for */
+    ah_clutch clutch;
+    ah_load_fit fit;
+    double fuel_rate;       /* kg/s */
+    double fuel_mass;       /* kg so far */
+    double tank_pressure;   /* Pa */
+    double tank_temperature;/* K */
+    double tank_mass;       /* kg */
+    double tank_flow;       /* kg/s into the tank */
+    double soc;             /* mass-based */
+    double distance;        /* m */
+    double intake_pressure; /* Pa, the throttle (NAN when not a combustion mode) */
+    double charging_close;  /* m^3, NAN when not used */
+    double peak_pressure;   /* Pa */
+} ah_sim_row;
+
+typedef int (*ah_row_fn)(void *ud, const ah_sim_row *row);
+
+typedef struct {
+    int steps;
+    double duration;                 /* s */
+    double distance;                 /* m */
+    double fuel_mass;                /* kg */
+    double fuel_energy;              /* J, fuel mass times LHV */
+    double effective_work;           /* J, brake work the engine delivered (positive part) */
+    double engine_brake_work;        /* J, brake work the engine absorbed (positive number) */
+    double indicated_work;           /* J, net */
+    double friction_work;            /* J */
+    double wheel_positive_energy;    /* J, positive traction work at the wheels */
+    double wheel_negative_energy;    /* J, engine braking work at the wheels (positive number) */
+    double brake_energy;             /* J, friction brakes */
+    double clutch_slip_energy;       /* J, eq 61 */
+    double driveline_loss;           /* J */
+    double rolling_energy, aero_energy, grade_energy; /* J */
+    double kinetic_energy_change;    /* J */
+    double exhaust_energy;           /* J, enthalpy to the exhaust net of the intake's */
+    double combustion_loss;          /* J, (1 - eta_c) m_f Q_LHV */
+    double tank_energy_change;       /* J, internal energy */
+    double tank_wall_heat;           /* J lost through the wall */
+    double recovered_braking_energy; /* J absorbed by the pump (indicated) */
+    double pump_wheel_energy;        /* J taken from the wheels in pump mode */
+    double energy_balance_residual;  /* relative to the fuel energy (or the largest term) */
+    double efficiency;               /* effective work / fuel energy */
+    double time_in_mode[AH_MODE_COUNT]; /* s */
+    double clutch_slip_time, brake_time, trace_miss_time; /* s */
+    int brake_events;                /* separate intervals with the friction brakes on */
+    int trace_miss_steps, clamped_steps, fallback_steps, over_rev_steps;
+    double max_speed_error;          /* m/s */
+    double tank_initial_pressure, tank_final_pressure;    /* Pa */
+    double tank_initial_temperature, tank_final_temperature; /* K */
+    double tank_initial_mass, tank_final_mass;            /* kg */
+    double tank_min_pressure, tank_max_pressure;          /* Pa over the run */
+    double tank_initial_exergy, tank_final_exergy;        /* J */
+    double tank_mass_in, tank_mass_out;                   /* kg */
+    double charge_balance;           /* (U_final - U_initial) / fuel energy (SAE J1711 style) */
+    int charge_sustaining;           /* |charge_balance| <= 1 % */
+    double corrected_fuel_energy;    /* J: fuel energy minus the tank's net energy change */
+    double fuel_consumption_l100km;  /* L/100 km, at the density fuel_density */
+} ah_sim_summary;
+
+#define AH_FUEL_DENSITY 745.0 /* kg/m^3, petrol, for L/100 km only */
+
+void ah_sim_config_defaults(ah_sim_config *c);
+
+/* Runs the whole cycle.  row may be NULL.  On error the summary holds the run so far and
+ * err says at what time and why. */
+ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *sud,
+                     ah_row_fn row, void *rud, ah_sim_summary *sum, char *err, size_t errsz);
+
+#endif

@@ -1,0 +1,60 @@
+/* trace.h — a driving cycle: the target vehicle speed (and road grade) against time.
+ *
+ * The speed between samples is linear in time.  Readers parse from memory (no file I/O here:
+ * the CLI and the Lua boundary read files).  Statistics are those the regulations and the
+ * literature quote: duration, distance (trapezoidal), speeds, idle time, stops,
+ * accelerations, relative positive acceleration and positive traction energy per km.
+ */
+#ifndef AH_TRACE_H
+#define AH_TRACE_H
+
+#include <stddef.h>
+
+#include "status.h"
+#include "vehicle.h"
+
+typedef struct {
+    size_t n;
+    double *t;     /* s, strictly increasing */
+    double *v;     /* m/s, >= 0, finite */
+    double *grade; /* rise over run (0.05 = 5 %); NULL when the road is flat */
+} ah_trace;
+
+/* Allocates n samples (grade only if with_grade), all zero.  AH_ERR_NOMEM on failure. */
+ah_status ah_trace_alloc(ah_trace *tr, size_t n, int with_grade, char *err, size_t errsz);
+void ah_trace_free(ah_trace *tr);
+
+/* At least two samples; time finite and strictly increasing; speed finite and >= 0; grade
+ * finite.  The message names the sample (1-based) and the value. */
+ah_status ah_trace_check(const ah_trace *tr, const char *source, char *err, size_t errsz);
+
+/* Parses a CSV text.  Accepted layouts (header required, case-insensitive):
+ *   time_s,speed_kmh      time_s,speed_mps[,grade]      t;v   (semicolon, v in m/s)
+ * plus header names with units (time [s] / time_s / t; speed_kmh, speed [km/h], speed_mps,
+ * speed [m/s], speed_mph, v; grade, grade_percent).  Blank lines and lines starting with '#'
+ * are skipped.  Errors name source:line and what could not be read. */
+ah_status ah_trace_parse_csv(const char *text, size_t len, const char *source, ah_trace *out,
+                             char *err, size_t errsz);
+
+/* Speed (m/s) and grade at time t, linearly interpolated; held at the end values outside
+ * the trace.  *hint (may be NULL) caches the segment for sequential access. */
+double ah_trace_speed(const ah_trace *tr, double t, size_t *hint);
+double ah_trace_grade(const ah_trace *tr, double t, size_t *hint);
+
+typedef struct {
+    double duration;       /* s, t_last - t_first */
+    double distance;       /* m, trapezoidal */
+    double max_speed;      /* m/s */
+    double mean_speed;     /* m/s, distance / duration (idling included) */
+    double idle_time;      /* s, intervals whose both ends are at zero speed */
+    int stops;             /* number of times the speed comes to zero after moving */
+    double max_accel;      /* m/s^2, largest (v[i+1]-v[i])/(t[i+1]-t[i]) */
+    double max_decel;      /* m/s^2, largest deceleration, as a positive number */
+    double rpa;            /* m/s^2, relative positive acceleration: sum(v a+ dt) / distance */
+    double traction_energy_per_km; /* J/km at the wheels for the given vehicle, NAN if none */
+} ah_trace_stats;
+
+/* vehicle may be NULL (traction energy is then NAN). */
+void ah_trace_stats_compute(const ah_trace *tr, const ah_vehicle *vehicle, ah_trace_stats *st);
+
+#endif

@@ -1,0 +1,203 @@
+/* test_load.c — torque envelopes and load solving: the solver inverts the envelope over
+ * its whole range, and what it returns, replayed through the full cycle, gives back the
+ * torque asked for (so the closed-form kernels agree with the process chain). */
+#include <string.h>
+
+#include "ahtest.h"
+#include "friction.h"
+#include "load.h"
+#include "units.h"
+
+static ah_engine E, Q;
+static ah_load_model LM, LQ;
+static char err[512];
+
+static int setup(void **state)
+{
+    (void)state;
+    ah_engine_defaults(&E);
+    ah_load_model_init(&LM, &E);
+    Q = E;
+    Q.control = AH_CONTROL_QUALITY;
+    ah_engine_init(&Q, NULL, 0);
+    ah_load_model_init(&LQ, &Q);
+    return 0;
+}
+
+static void round_trip(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tk)
+{
+    ah_envelope env;
+    ah_status rc = ah_load_envelope(lm, mode, omega, tk, &env, err, sizeof err);
+    if (rc) fail_msg("%s envelope at p_t = %g: %s", ah_mode_name(mode), tk.p, err);
+    assert_true(env.torque_max >= env.torque_min);
+    for (int i = 0; i <= 20; i++) {
+        double t = env.torque_min + (env.torque_max - env.torque_min) * i / 20.0;
+        ah_operating_point op, back;
+        rc = ah_load_solve(lm, mode, omega, tk, t, &op, err, sizeof err);
+        if (rc) fail_msg("%s solve %g N m at p_t = %g: %s", ah_mode_name(mode), t, tk.p, err);
+        double tol = 1e-7 * (fabs(env.torque_max) + fabs(env.torque_min)) + 1e-9;
+        if (!(fabs(op.torque - t) <= tol))
+            fail_msg("%s at p_t = %g: asked %.12g N m, solved %.12g N m", ah_mode_name(mode),
+                     tk.p, t, op.torque);
+        assert_int_equal(op.fit, AH_FIT_EXACT);
+        rc = ah_load_apply(lm, mode, omega, tk, &op.controls, &back, err, sizeof err);
+        if (rc && rc != AH_ERR_PEAK)
+            fail_msg("%s replay at p_t = %g: %s", ah_mode_name(mode), tk.p, err);
+        if (!(fabs(back.torque - t) <= tol + 1e-9 * fabs(back.work)))
+            fail_msg("%s at p_t = %g: replay of the solved controls gives %.12g N m, not "
+                     "%.12g",
+                     ah_mode_name(mode), tk.p, back.torque, t);
+        assert_rel(back.fuel, op.fuel, 1e-9);
+        if (fabs(op.tank_mass) > 0.0) assert_rel(back.tank_mass, op.tank_mass, 1e-9);
+        assert_close(back.tank_enthalpy, op.tank_enthalpy, 1e-7 * fabs(op.work) + 1e-9);
+        assert_close(back.exhaust_enthalpy, op.exhaust_enthalpy,
+                     1e-7 * (fabs(op.work) + fabs(op.heat)) + 1e-9);
+    }
+}
+
+static void test_round_trips(void **state)
+{
+    (void)state;
+    double speeds[] = {0.0, 1500.0 * AH_RPM, 4000.0 * AH_RPM};
+    double pts[] = {0.3e6, 1.0e6, 1.5e6, 2.0e6, 2.45e6};
+    for (int s = 0; s < 3; s++)
+        for (int i = 0; i < 5; i++) {
+            ah_reservoir tk = {pts[i], 300.0 + 100.0 * i};
+            round_trip(&LM, AH_MODE_MOTOR, speeds[s], tk);
+            round_trip(&LM, AH_MODE_PUMP, speeds[s], tk);
+            round_trip(&LM, AH_MODE_CONVENTIONAL, speeds[s], tk);
+            round_trip(&LQ, AH_MODE_CONVENTIONAL, speeds[s], tk);
+            round_trip(&LM, AH_MODE_SUPERCHARGE, speeds[s], tk);
+            round_trip(&LM, AH_MODE_UNDERCHARGE, speeds[s], tk);
+            round_trip(&LQ, AH_MODE_UNDERCHARGE, speeds[s], tk);
+        }
+}
+
+static void test_motor_envelope_closed_form(void **state)
+{
+    (void)state;
+    /* greatest: admission over the whole stroke, W = (p_t - p_e) V_d per revolution;
+     * least: the valve closed at V_m with no tank air, W = p_e V_m (1 - eps^(1-g))/(g-1)
+     * - p_e V_d (negative: the motor reaches down through zero torque) */
+    double w = 2000.0 * AH_RPM, pt = 2e6, pe = 0.11e6, g = 1.4;
+    double Tf = ah_friction_torque(&E, w);
+    ah_envelope env;
+    assert_int_equal(ah_load_envelope(&LM, AH_MODE_MOTOR, w, (ah_reservoir){pt, 300}, &env, err,
+                                      sizeof err),
+                     AH_OK);
+    assert_rel(env.torque_max, (pt - pe) * E.displacement / (2 * AH_PI) - Tf, 1e-12);
+    double wmin = pe * E.v_min * (1 - pow(10.0, 1 - g)) / (g - 1) - pe * E.displacement;
+    assert_rel(env.torque_min, wmin / (2 * AH_PI) - Tf, 1e-12);
+    assert_true(env.torque_min < 0.0);
+}
+
+static void test_conventional_linear_in_throttle(void **state)
+{
+    (void)state;
+    /* with stoichiometric fuel every temperature of the cycle is independent of p_i, so the
+     * work is linear in p_i: W(p) = W(p_WOT) p/p_WOT + (p/p_WOT - 1) p_e V_M */
+    double w = 2000.0 * AH_RPM, pe = 0.11e6, VM = E.v_max;
+    ah_operating_point wot, half;
+    ah_load_solve(&LM, AH_MODE_CONVENTIONAL, w, (ah_reservoir){0, 0}, 1e9, &wot, err,
+                  sizeof err);
+    assert_int_equal(wot.fit, AH_FIT_CLAMPED_MAX);
+    assert_rel(wot.controls.intake_pressure, 0.1e6, 1e-15);
+    ah_controls c;
+    ah_controls_default(&c);
+    c.intake_pressure = 0.05e6;
+    ah_load_apply(&LM, AH_MODE_CONVENTIONAL, w, (ah_reservoir){0, 0}, &c, &half, err,
+                  sizeof err);
+    assert_rel(half.work, wot.work * 0.5 + (0.5 - 1.0) * pe * VM, 1e-12);
+    /* idle: zero brake torque, indicated work = friction */
+    ah_operating_point idle;
+    assert_int_equal(ah_load_solve(&LM, AH_MODE_IDLE, E.idle_speed, (ah_reservoir){0, 0}, 55.0,
+                                   &idle, err, sizeof err),
+                     AH_OK);
+    assert_close(idle.torque, 0.0, 1e-9);
+    assert_rel(idle.work, ah_friction_fmep(&E, E.idle_speed) * E.displacement, 1e-9);
+}
+
+static void test_cutoff_and_off(void **state)
+{
+    (void)state;
+    /* engine braking in overrun: friction plus the closed-throttle pumping loop */
+    double w = 2000.0 * AH_RPM;
+    ah_operating_point op;
+    assert_int_equal(ah_load_solve(&LM, AH_MODE_CUTOFF, w, (ah_reservoir){0, 0}, 0.0, &op, err,
+                                   sizeof err),
+                     AH_OK);
+    double expect = (0.01e6 - 0.11e6) * E.v_max / (4 * AH_PI) - 19.70;
+    assert_close(op.torque, expect, 0.01);
+    assert_true(op.fuel == 0.0);
+    assert_int_equal(
+        ah_load_solve(&LM, AH_MODE_OFF, w, (ah_reservoir){0, 0}, 10.0, &op, err, sizeof err),
+        AH_OK);
+    assert_true(op.torque == 0.0 && op.fuel == 0.0 && op.revolutions == 0);
+}
+
+static void test_unreachable_and_clamping(void **state)
+{
+    (void)state;
+    double w = 1500.0 * AH_RPM;
+    ah_envelope env;
+    ah_operating_point op;
+    assert_int_equal(ah_load_envelope(&LM, AH_MODE_MOTOR, w, (ah_reservoir){0.1e6, 300}, &env,
+                                      err, sizeof err),
+                     AH_ERR_UNREACHABLE);
+    assert_non_null(strstr(err, "exhaust pressure"));
+    double pmax = 0.1e6 * pow(10.0, 1.4);
+    assert_int_equal(ah_load_envelope(&LM, AH_MODE_PUMP, w, (ah_reservoir){pmax, 300}, &env, err,
+                                      sizeof err),
+                     AH_ERR_UNREACHABLE);
+    assert_int_equal(ah_load_envelope(&LM, AH_MODE_UNDERCHARGE, w,
+                                      (ah_reservoir){pmax * 1.001, 300}, &env, err, sizeof err),
+                     AH_ERR_UNREACHABLE);
+    assert_int_equal(ah_load_solve(&LM, AH_MODE_MOTOR, w, (ah_reservoir){2e6, 300}, 1e4, &op,
+                                   err, sizeof err),
+                     AH_OK);
+    assert_int_equal(op.fit, AH_FIT_CLAMPED_MAX);
+    assert_int_equal(ah_load_solve(&LM, AH_MODE_PUMP, w, (ah_reservoir){2e6, 300}, -1e5, &op,
+                                   err, sizeof err),
+                     AH_OK);
+    assert_int_equal(op.fit, AH_FIT_CLAMPED_MIN);
+    /* supercharging stops at the peak-pressure limit */
+    assert_int_equal(ah_load_solve(&LM, AH_MODE_SUPERCHARGE, w, (ah_reservoir){2e6, 300}, 1e5,
+                                   &op, err, sizeof err),
+                     AH_OK);
+    assert_int_equal(op.fit, AH_FIT_CLAMPED_MAX);
+    assert_close(op.peak_pressure, E.peak_pressure_limit, 1e-6 * E.peak_pressure_limit);
+}
+
+static void test_undercharge_envelope(void **state)
+{
+    (void)state;
+    /* throttled: the least undercharge torque is the conventional cycle at the intake
+     * pressure whose compression just reaches p_t, p_t / eps^g (79.6 kPa at 2 MPa);
+     * with quality control the envelope reaches down through zero (unfired pumping). */
+    double w = 2000.0 * AH_RPM;
+    ah_envelope env, envq;
+    ah_reservoir tk = {2e6, 300};
+    ah_load_envelope(&LM, AH_MODE_UNDERCHARGE, w, tk, &env, err, sizeof err);
+    ah_controls c;
+    ah_controls_default(&c);
+    c.intake_pressure = 2e6 / pow(10.0, 1.4);
+    ah_operating_point conv;
+    ah_load_apply(&LM, AH_MODE_CONVENTIONAL, w, tk, &c, &conv, err, sizeof err);
+    assert_rel(env.torque_min, conv.torque, 1e-9);
+    ah_load_envelope(&LQ, AH_MODE_UNDERCHARGE, w, tk, &envq, err, sizeof err);
+    assert_true(envq.torque_min < 0.0);
+    assert_rel(envq.torque_max, env.torque_max, 1e-9); /* both end at the WOT cycle */
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_round_trips),
+        cmocka_unit_test(test_motor_envelope_closed_form),
+        cmocka_unit_test(test_conventional_linear_in_throttle),
+        cmocka_unit_test(test_cutoff_and_off),
+        cmocka_unit_test(test_unreachable_and_clamping),
+        cmocka_unit_test(test_undercharge_envelope),
+    };
+    return cmocka_run_group_tests(tests, setup, NULL);
+}
