@@ -37,18 +37,17 @@ enum {
 };
 
 #define MODE_BIT(m) (1u << (unsigned)(m))
-#define FIRED_MODES                                                                         \
-    (MODE_BIT(AH_MODE_CONVENTIONAL) | MODE_BIT(AH_MODE_SUPERCHARGE) |                       \
-     MODE_BIT(AH_MODE_UNDERCHARGE))
+#define FIRED_MODES                                                                                \
+    (MODE_BIT(AH_MODE_CONVENTIONAL) | MODE_BIT(AH_MODE_SUPERCHARGE) | MODE_BIT(AH_MODE_UNDERCHARGE))
 
 typedef struct {
     const char *opt;   /* option name, without the dashes */
     const char *field; /* the ah_controls field, for messages */
     const char *json;  /* JSON key: the field with its SI unit */
     const char *unit;
-    size_t off;        /* offsetof(ah_controls, field) */
-    int valve;         /* a cylinder volume: also settable as a crank angle, --OPT-deg */
-    unsigned modes;    /* the modes whose cycle reads it; elsewhere it is refused, not ignored */
+    size_t off;     /* offsetof(ah_controls, field) */
+    int valve;      /* a cylinder volume: also settable as a crank angle, --OPT-deg */
+    unsigned modes; /* the modes whose cycle reads it; elsewhere it is refused, not ignored */
 } control_def;
 
 static const control_def ctl_defs[CTL_COUNT] = {
@@ -61,10 +60,10 @@ static const control_def ctl_defs[CTL_COUNT] = {
          MODE_BIT(AH_MODE_UNDERCHARGE)},
     {"charging-close-pressure", "charging_close_pressure", "charging_close_pressure_Pa", "Pa",
      offsetof(ah_controls, charging_close_pressure), 0, MODE_BIT(AH_MODE_MOTOR)},
-    {"intake-close", "intake_close", "intake_close_m3", "m^3",
-     offsetof(ah_controls, intake_close), 1, MODE_BIT(AH_MODE_PUMP)},
-    {"exhaust-open", "exhaust_open", "exhaust_open_m3", "m^3",
-     offsetof(ah_controls, exhaust_open), 1, MODE_BIT(AH_MODE_PUMP)},
+    {"intake-close", "intake_close", "intake_close_m3", "m^3", offsetof(ah_controls, intake_close),
+     1, MODE_BIT(AH_MODE_PUMP)},
+    {"exhaust-open", "exhaust_open", "exhaust_open_m3", "m^3", offsetof(ah_controls, exhaust_open),
+     1, MODE_BIT(AH_MODE_PUMP)},
     {"exhaust-close", "exhaust_close", "exhaust_close_m3", "m^3",
      offsetof(ah_controls, exhaust_close), 1, MODE_BIT(AH_MODE_PUMP)},
     {"intake-pressure", "intake_pressure", "intake_pressure_Pa", "Pa",
@@ -75,9 +74,8 @@ static const control_def ctl_defs[CTL_COUNT] = {
 
 /* The modes the commands evaluate, in the order the messages list them (off and idle have no
  * cycle of their own). */
-static const ah_mode cli_modes[] = {AH_MODE_MOTOR,        AH_MODE_PUMP,
-                                    AH_MODE_SUPERCHARGE,  AH_MODE_UNDERCHARGE,
-                                    AH_MODE_CONVENTIONAL, AH_MODE_CUTOFF};
+static const ah_mode cli_modes[] = {AH_MODE_MOTOR,       AH_MODE_PUMP,         AH_MODE_SUPERCHARGE,
+                                    AH_MODE_UNDERCHARGE, AH_MODE_CONVENTIONAL, AH_MODE_CUTOFF};
 #define N_CLI_MODES (sizeof cli_modes / sizeof cli_modes[0])
 
 static int two_stroke(ah_mode m)
@@ -115,7 +113,8 @@ static int event_stroke(int ctl, ah_mode m, stroke *s)
         case CTL_EXHAUST_CLOSE:
             *s = (stroke){0.0, 180.0, "the downstroke (expansion and intake)"};
             return 1;
-        default: return 0;
+        default:
+            return 0;
         }
     }
     if ((m == AH_MODE_SUPERCHARGE || m == AH_MODE_UNDERCHARGE) &&
@@ -129,7 +128,8 @@ static int event_stroke(int ctl, ah_mode m, stroke *s)
 /* Names the stroke an angle of mode m falls in, for the message when it is the wrong one. */
 static const char *stroke_name(ah_mode m, double theta)
 {
-    if (two_stroke(m)) return theta <= 180.0 ? "the downstroke (0-180 deg)" : "the upstroke (180-360 deg)";
+    if (two_stroke(m))
+        return theta <= 180.0 ? "the downstroke (0-180 deg)" : "the upstroke (180-360 deg)";
     if (theta <= 180.0) return "the intake stroke (0-180 deg)";
     if (theta <= 360.0) return "the compression stroke (180-360 deg)";
     if (theta <= 540.0) return "the expansion stroke (360-540 deg)";
@@ -155,8 +155,10 @@ static double crank_angle(const ah_engine *e, double lambda, double V)
     if (!(V < e->v_max)) return 180.0;
     for (int i = 0; i < 200 && hi - lo > 1e-12; i++) {
         double mid = 0.5 * (lo + hi);
-        if (crank_volume(e, lambda, mid) < V) lo = mid;
-        else hi = mid;
+        if (crank_volume(e, lambda, mid) < V)
+            lo = mid;
+        else
+            hi = mid;
     }
     return 0.5 * (lo + hi);
 }
@@ -170,16 +172,16 @@ static double event_angle(const ah_engine *e, double lambda, const stroke *s, do
 
 /* ---- options ---------------------------------------------------------------------------- */
 
-#define MAX_VALUES 32         /* comma-list items per option (map) */
-#define MAX_SETTINGS 256      /* combinations of the lists (map) */
-#define MAX_POINTS 100000     /* tank pressures per setting (map) */
-#define MAX_ROWS 1000000L     /* settings x points */
+#define MAX_VALUES 32     /* comma-list items per option (map) */
+#define MAX_SETTINGS 256  /* combinations of the lists (map) */
+#define MAX_POINTS 100000 /* tank pressures per setting (map) */
+#define MAX_ROWS 1000000L /* settings x points */
 
 typedef struct {
-    int given;             /* 0 not given, 1 in the control's unit, 2 as a crank angle */
-    int n;                 /* values (1 unless a comma list) */
-    double v[MAX_VALUES];  /* as given */
-    double x[MAX_VALUES];  /* in the control's unit, angles converted by opts_finish */
+    int given;            /* 0 not given, 1 in the control's unit, 2 as a crank angle */
+    int n;                /* values (1 unless a comma list) */
+    double v[MAX_VALUES]; /* as given */
+    double x[MAX_VALUES]; /* in the control's unit, angles converted by opts_finish */
 } control_arg;
 
 typedef struct {
@@ -192,6 +194,8 @@ typedef struct {
     double rod_ratio; /* crank radius / rod length */
     int json;
     control_arg ctl[CTL_COUNT];
+    int n_given;          /* controls given, in command-line order: the settings and their */
+    int order[CTL_COUNT]; /* names follow the order the user wrote them in */
 } cycle_opts;
 
 static void opts_init(cycle_opts *co, const char *cmd, int lists)
@@ -212,8 +216,10 @@ static size_t edit_distance(const char *a, const char *b)
     size_t na = strlen(a), nb = strlen(b);
     if (na >= L || nb >= L) return (size_t)-1;
     size_t d[L + 1][L + 1];
-    for (size_t i = 0; i <= na; i++) d[i][0] = i;
-    for (size_t j = 0; j <= nb; j++) d[0][j] = j;
+    for (size_t i = 0; i <= na; i++)
+        d[i][0] = i;
+    for (size_t j = 0; j <= nb; j++)
+        d[0][j] = j;
     for (size_t i = 1; i <= na; i++)
         for (size_t j = 1; j <= nb; j++) {
             size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
@@ -305,7 +311,8 @@ static const char *closest_option(suggestion *sg, const char *word, const char *
             if (n > 0) suggest_consider(sg, buf, (size_t)n);
         }
     }
-    for (; extra && *extra; extra++) suggest_consider(sg, *extra, strlen(*extra));
+    for (; extra && *extra; extra++)
+        suggest_consider(sg, *extra, strlen(*extra));
     suggest_engine_options(sg);
     size_t wl = strlen(word), limit = wl / 2 > 2 ? wl / 2 : 2;
     return sg->best <= limit ? sg->name : NULL;
@@ -337,8 +344,8 @@ static int parse_mode(cycle_opts *co, const char *word)
     char list[128];
     mode_list(list, sizeof list);
     if (co->have_mode)
-        return ah_usage_error(co->cmd, "unexpected argument '%s': the mode is already %s",
-                              word, ah_mode_name(co->mode));
+        return ah_usage_error(co->cmd, "unexpected argument '%s': the mode is already %s", word,
+                              ah_mode_name(co->mode));
     for (size_t i = 0; i < N_CLI_MODES; i++)
         if (strcmp(word, ah_mode_name(cli_modes[i])) == 0) {
             co->mode = cli_modes[i];
@@ -383,13 +390,13 @@ static int parse_control(cycle_opts *co, ah_opts *o, int k, int deg)
         char item[64];
         double x;
         if (len >= sizeof item)
-            return ah_usage_error(co->cmd, "--%s '%s' is not a number (%s expected)", o->name,
-                                  v, unit);
+            return ah_usage_error(co->cmd, "--%s '%s' is not a number (%s expected)", o->name, v,
+                                  unit);
         memcpy(item, p, len);
         item[len] = '\0';
         if (ah_parse_number(item, &x))
-            return ah_usage_error(co->cmd, "--%s '%s' is not a number (%s expected)", o->name,
-                                  item, unit);
+            return ah_usage_error(co->cmd, "--%s '%s' is not a number (%s expected)", o->name, item,
+                                  unit);
         if (a->n >= MAX_VALUES)
             return ah_usage_error(co->cmd, "--%s has more than %d values", o->name, MAX_VALUES);
         a->v[a->n++] = x;
@@ -397,10 +404,10 @@ static int parse_control(cycle_opts *co, ah_opts *o, int k, int deg)
         p = comma + 1;
     }
     if (a->n > 1 && !co->lists)
-        return ah_usage_error(co->cmd,
-                              "--%s takes one value here (comma lists are for airhybrid map)",
-                              o->name);
+        return ah_usage_error(
+            co->cmd, "--%s takes one value here (comma lists are for airhybrid map)", o->name);
     a->given = deg ? 2 : 1;
+    co->order[co->n_given++] = k;
     return 1;
 }
 
@@ -450,7 +457,8 @@ static int parse_args(cycle_opts *co, int argc, char **argv, extra_parser extra,
         if (rest || strncmp(w, "--", 2) != 0) {
             o.i++;
             if (!rest && strcmp(w, "-h") == 0) return PARSE_HELP;
-            if (!rest && w[0] == '-' && w[1] != '\0') return unknown_option(co, "-", w + 1, extra_names);
+            if (!rest && w[0] == '-' && w[1] != '\0')
+                return unknown_option(co, "-", w + 1, extra_names);
             if (parse_mode(co, w)) return 2;
             continue;
         }
@@ -499,9 +507,9 @@ static int opts_finish(cycle_opts *co)
         if (!a->given) continue;
         if (!(d->modes & MODE_BIT(co->mode))) {
             controls_list_modes(d->modes, list, sizeof list);
-            return ah_usage_error(co->cmd, "--%s%s does not apply to the %s mode (it is read by: %s)",
-                                  d->opt, a->given == 2 ? "-deg" : "", ah_mode_name(co->mode),
-                                  list);
+            return ah_usage_error(
+                co->cmd, "--%s%s does not apply to the %s mode (it is read by: %s)", d->opt,
+                a->given == 2 ? "-deg" : "", ah_mode_name(co->mode), list);
         }
         if (a->given == 1) {
             memcpy(a->x, a->v, sizeof a->x);
@@ -533,22 +541,22 @@ static int opts_finish(cycle_opts *co)
 static long settings_count(const cycle_opts *co)
 {
     long n = 1;
-    for (int k = 0; k < CTL_COUNT; k++)
-        if (co->ctl[k].given) n *= co->ctl[k].n;
+    for (int i = 0; i < co->n_given; i++)
+        n *= co->ctl[co->order[i]].n;
     return n;
 }
 
-/* The controls of setting s (the first list varies slowest) and its name, "default" or
- * "charging-close=0.00025 intake-close-deg=240". */
+/* The controls of setting s (the first list on the command line varies slowest) and its name,
+ * "default" or "charging-close=0.00025 intake-close-deg=240". */
 static void setting_controls(const cycle_opts *co, long s, ah_controls *c, char *name,
                              size_t namesz)
 {
     ah_controls_default(c);
     long stride = settings_count(co);
     if (name && namesz) name[0] = '\0';
-    for (int k = 0; k < CTL_COUNT; k++) {
+    for (int i = 0; i < co->n_given; i++) {
+        int k = co->order[i];
         const control_arg *a = &co->ctl[k];
-        if (!a->given) continue;
         stride /= a->n;
         int j = (int)((s / stride) % a->n);
         *(double *)((char *)c + ctl_defs[k].off) = a->x[j];
@@ -578,9 +586,12 @@ typedef struct {
 static const char *merit_key(ah_mode m)
 {
     switch (m) {
-    case AH_MODE_MOTOR: return "specific_work_J_per_kg";
-    case AH_MODE_PUMP: return "specific_mass_kg_per_J";
-    default: return "efficiency";
+    case AH_MODE_MOTOR:
+        return "specific_work_J_per_kg";
+    case AH_MODE_PUMP:
+        return "specific_mass_kg_per_J";
+    default:
+        return "efficiency";
     }
 }
 
@@ -600,9 +611,15 @@ static ah_status evaluate(const cycle_opts *co, double tank_pressure, const ah_c
     r->friction_torque = ah_friction_torque(e, r->omega);
     r->brake_torque = r->indicated_torque - r->friction_torque;
     switch (co->mode) {
-    case AH_MODE_MOTOR: r->merit = ah_cycle_specific_work(cy); break;
-    case AH_MODE_PUMP: r->merit = ah_cycle_specific_mass(cy); break;
-    default: r->merit = ah_cycle_efficiency(e, cy); break;
+    case AH_MODE_MOTOR:
+        r->merit = ah_cycle_specific_work(cy);
+        break;
+    case AH_MODE_PUMP:
+        r->merit = ah_cycle_specific_mass(cy);
+        break;
+    default:
+        r->merit = ah_cycle_efficiency(e, cy);
+        break;
     }
     return AH_OK;
 }
@@ -619,9 +636,12 @@ static int status_exit(ah_status rc)
 static const char *kind_name(ah_proc_kind k)
 {
     switch (k) {
-    case AH_PROC_ISENTROPE: return "isentrope";
-    case AH_PROC_ISOBAR: return "isobar";
-    case AH_PROC_ISOCHORE: return "isochore";
+    case AH_PROC_ISENTROPE:
+        return "isentrope";
+    case AH_PROC_ISOBAR:
+        return "isobar";
+    case AH_PROC_ISOCHORE:
+        return "isochore";
     }
     return "?";
 }
@@ -629,10 +649,14 @@ static const char *kind_name(ah_proc_kind k)
 static const char *port_name(ah_port p)
 {
     switch (p) {
-    case AH_PORT_NONE: return "none";
-    case AH_PORT_INTAKE: return "intake";
-    case AH_PORT_EXHAUST: return "exhaust";
-    case AH_PORT_TANK: return "tank";
+    case AH_PORT_NONE:
+        return "none";
+    case AH_PORT_INTAKE:
+        return "intake";
+    case AH_PORT_EXHAUST:
+        return "exhaust";
+    case AH_PORT_TANK:
+        return "tank";
     }
     return "?";
 }
@@ -640,26 +664,40 @@ static const char *port_name(ah_port p)
 static const char *mode_title(ah_mode m)
 {
     switch (m) {
-    case AH_MODE_MOTOR: return "pneumatic motor, two-stroke (eqs 1-11, Figure 2)";
-    case AH_MODE_PUMP: return "pneumatic pump, two-stroke (eqs 12-20, Figures 3-4)";
-    case AH_MODE_SUPERCHARGE: return "pneumatic supercharging, four-stroke (eqs 21-42, Figure 5)";
-    case AH_MODE_UNDERCHARGE: return "undercharging, four-stroke (eqs 43-45, Figure 6)";
-    case AH_MODE_CONVENTIONAL: return "conventional combustion, four-stroke (eqs 46-49)";
-    case AH_MODE_CUTOFF: return "overrun fuel cut-off, motored with the throttle closed";
-    default: return "";
+    case AH_MODE_MOTOR:
+        return "pneumatic motor, two-stroke (eqs 1-11, Figure 2)";
+    case AH_MODE_PUMP:
+        return "pneumatic pump, two-stroke (eqs 12-20, Figures 3-4)";
+    case AH_MODE_SUPERCHARGE:
+        return "pneumatic supercharging, four-stroke (eqs 21-42, Figure 5)";
+    case AH_MODE_UNDERCHARGE:
+        return "undercharging, four-stroke (eqs 43-45, Figure 6)";
+    case AH_MODE_CONVENTIONAL:
+        return "conventional combustion, four-stroke (eqs 46-49)";
+    case AH_MODE_CUTOFF:
+        return "overrun fuel cut-off, motored with the throttle closed";
+    default:
+        return "";
     }
 }
 
 static const char *mode_defaults(ah_mode m)
 {
     switch (m) {
-    case AH_MODE_MOTOR: return "full expansion, p_4 = p_e";
-    case AH_MODE_PUMP: return "greatest braking mass: intake closes at V_M, charging valve opens at p_t";
-    case AH_MODE_SUPERCHARGE: return "no tank air";
-    case AH_MODE_UNDERCHARGE: return "no tank charging, V_12 = V_10";
-    case AH_MODE_CONVENTIONAL: return "wide-open throttle, fuel by --load-control";
-    case AH_MODE_CUTOFF: return "throttle closed, no fuel";
-    default: return "";
+    case AH_MODE_MOTOR:
+        return "full expansion, p_4 = p_e";
+    case AH_MODE_PUMP:
+        return "greatest braking mass: intake closes at V_M, charging valve opens at p_t";
+    case AH_MODE_SUPERCHARGE:
+        return "no tank air";
+    case AH_MODE_UNDERCHARGE:
+        return "no tank charging, V_12 = V_10";
+    case AH_MODE_CONVENTIONAL:
+        return "wide-open throttle, fuel by --load-control";
+    case AH_MODE_CUTOFF:
+        return "throttle closed, no fuel";
+    default:
+        return "";
     }
 }
 
@@ -699,11 +737,11 @@ static void print_cycle_table(const cycle_opts *co, const ah_controls *c, const 
            mode_title(co->mode), cy->revolutions, cy->revolutions == 1 ? "" : "s");
     printf("engine V_d = %.6g cm^3, V_M/V_m = %.6g, V_m = %.6g cm^3; tank p_t = %.6g MPa, "
            "T_t = %.6g K\n",
-           e->displacement * 1e6, e->compression_ratio, e->v_min * 1e6,
-           co->eo.tank_pressure * 1e-6, co->eo.tank_temperature);
+           e->displacement * 1e6, e->compression_ratio, e->v_min * 1e6, co->eo.tank_pressure * 1e-6,
+           co->eo.tank_temperature);
     print_controls(co, c);
-    printf("\n%-5s %10s %10s %9s %9s | %-10s %-9s %-8s %10s %10s\n", "point", "p MPa",
-           "V cm^3", "T K", "m g", "process", "kind", "port", "work J", "heat J");
+    printf("\n%-5s %10s %10s %9s %9s | %-10s %-9s %-8s %10s %10s\n", "point", "p MPa", "V cm^3",
+           "T K", "m g", "process", "kind", "port", "work J", "heat J");
     for (int i = 0; i < cy->n_points; i++) {
         const ah_point *p = &cy->points[i];
         const ah_process *pr = &cy->procs[i];
@@ -718,7 +756,9 @@ static void print_cycle_table(const cycle_opts *co, const ah_controls *c, const 
     const char *merit = co->mode == AH_MODE_MOTOR  ? "specific work xi (eq 11)"
                         : co->mode == AH_MODE_PUMP ? "specific mass zeta (eq 20)"
                                                    : "efficiency (eqs 42/45/49)";
-    const char *unit = co->mode == AH_MODE_MOTOR ? " J/kg" : co->mode == AH_MODE_PUMP ? " kg/J" : "";
+    const char *unit = co->mode == AH_MODE_MOTOR  ? " J/kg"
+                       : co->mode == AH_MODE_PUMP ? " kg/J"
+                                                  : "";
     printf("\n");
     printf("%-27s %12.4f J over %d revolution%s\n", "work per cycle", cy->work, cy->revolutions,
            cy->revolutions == 1 ? "" : "s");
@@ -819,10 +859,13 @@ static json_t *cycle_json(const cycle_opts *co, const ah_controls *c, const cycl
 
 static void help_options(FILE *f, int map)
 {
-    const char *list = map ? " (a comma list gives one setting per value)" : "";
+    const char *list = map ? "Every value may be a comma list (e.g. --charging-close "
+                             "2.5e-4,4e-4,1e-3):\none setting per value, every combination of "
+                             "the lists.\n"
+                           : "";
     fprintf(f,
-            "Valve events: cylinder volumes in m^3 between V_m and V_M%s.  No option: the\n"
-            "mode's natural default.\n"
+            "Valve events: cylinder volumes in m^3 between V_m and V_M.  No option: the\n"
+            "mode's natural default.\n%s"
             "  --charging-close M3        motor: V_3, end of admission (default: full "
             "expansion,\n"
             "                             p_4 = p_e); pump: V_4', retarded closing (default "
@@ -1034,7 +1077,8 @@ int ah_cmd_map(int argc, char **argv)
                               ns, sw.n, MAX_SETTINGS, MAX_ROWS);
 
     const char *merit = merit_key(co.mode);
-    if (co.json) fputs("[", stdout);
+    if (co.json)
+        fputs("[", stdout);
     else
         printf("setting,tank_pressure_Pa,work_J,imep_Pa,tank_mass_kg,fuel_kg,%s,brake_torque_Nm,"
                "note\n",
@@ -1045,13 +1089,16 @@ int ah_cmd_map(int argc, char **argv)
         char name[512];
         setting_controls(&co, s, &c, name, sizeof name);
         for (long k = 0; k < sw.n; k++) {
-            double pt = sw.n == 1 ? sw.from : sw.from + (sw.to - sw.from) * (double)k / (double)(sw.n - 1);
+            double pt =
+                sw.n == 1 ? sw.from : sw.from + (sw.to - sw.from) * (double)k / (double)(sw.n - 1);
             if (k == sw.n - 1) pt = sw.to; /* the end exactly as given */
             cycle_result r;
             char err[512] = "";
             ah_status st = evaluate(&co, pt, &c, &r, err, sizeof err);
-            if (st == AH_OK) ok++;
-            else if (st == AH_ERR_RANGE) range_errors++;
+            if (st == AH_OK)
+                ok++;
+            else if (st == AH_ERR_RANGE)
+                range_errors++;
             if (co.json) {
                 json_t *o = json_object();
                 json_object_set_new(o, "setting", json_string(name));

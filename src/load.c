@@ -524,6 +524,7 @@ ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_
     if ((rc = brent(&s, x0, a.work - target, x1, b.work - target, tol, op, err, errsz)))
         return rc;
     op->fit = AH_FIT_EXACT;
+    if (mode == AH_MODE_IDLE) op->torque = 0.0; /* by definition, not to the solver's tolerance */
     return AH_OK;
 }
 

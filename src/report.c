@@ -430,6 +430,7 @@ static const char *const ts_names[AH_TS_NCOLS] = {
     "charging_close_m3", "peak_pressure_Pa",
 };
 
+/* The same names joined, as one constant for the writer (test_csv_header checks they agree). */
 static const char ts_header[] =
     "time_s,target_speed_mps,speed_mps,accel_mps2,force_demand_N,force_engine_N,force_brake_N,"
     "engine_speed_radps,engine_torque_Nm,friction_torque_Nm,gear,mode,requested_mode,clutch,"
@@ -437,8 +438,8 @@ static const char ts_header[] =
     "tank_flow_kgps,soc,distance_m,intake_pressure_Pa,charging_close_m3,peak_pressure_Pa";
 
 static const char *const fit_names[] = {"exact", "clamped_max", "clamped_min"};
-#define AH_FIT_COUNT 3
-#define AH_CLUTCH_COUNT 3
+#define FIT_COUNT 3
+#define CLUTCH_COUNT 3
 
 const char *ah_timeseries_column_name(int col)
 {
@@ -459,7 +460,7 @@ const char *ah_timeseries_header(void)
 
 const char *ah_fit_name(ah_load_fit fit)
 {
-    return (int)fit >= 0 && (int)fit < AH_FIT_COUNT ? fit_names[fit] : "?";
+    return (int)fit >= 0 && (int)fit < FIT_COUNT ? fit_names[fit] : "?";
 }
 
 ah_status ah_timeseries_begin(ah_ts_writer *w, FILE *f, char *err, size_t errsz)
@@ -467,6 +468,7 @@ ah_status ah_timeseries_begin(ah_ts_writer *w, FILE *f, char *err, size_t errsz)
     w->f = f;
     w->rows = 0;
     w->err_no = 0;
+    errno = 0;
     if (ferror(f) || fputs(ts_header, f) == EOF || putc('\n', f) == EOF) {
         w->err_no = errno ? errno : EIO;
         return ah_errf(AH_ERR_IO, err, errsz, "writing the time-series header failed: %s",
@@ -542,6 +544,7 @@ int ah_timeseries_row(void *ud, const ah_sim_row *r)
     p[-1] = '\n';
     size_t n = (size_t)(p - line);
     /* ferror catches a failure inside an earlier buffered flush */
+    errno = 0;
     if (fwrite(line, 1, n, w->f) != n || ferror(w->f)) {
         w->err_no = errno ? errno : EIO;
         return -1;
@@ -611,14 +614,14 @@ static int parse_field(col_kind kind, const char *s, double *out)
         return 0;
     }
     case KIND_CLUTCH:
-        for (int i = 0; i < AH_CLUTCH_COUNT; i++)
+        for (int i = 0; i < CLUTCH_COUNT; i++)
             if (strcmp(s, ah_clutch_name((ah_clutch)i)) == 0) {
                 *out = (double)i;
                 return 0;
             }
         return -1;
     case KIND_FIT:
-        for (int i = 0; i < AH_FIT_COUNT; i++)
+        for (int i = 0; i < FIT_COUNT; i++)
             if (strcmp(s, fit_names[i]) == 0) {
                 *out = (double)i;
                 return 0;
@@ -688,8 +691,7 @@ ah_status ah_timeseries_read(const char *text, size_t len, ah_timeseries *out, c
         for (;;) {
             const char *comma = memchr(text + fb, ',', e - fb);
             size_t fe = comma ? (size_t)(comma - text) : e;
-            if (j >= nfields) break;
-            int c = map[j];
+            int c = j < nfields ? map[j] : -1; /* extra fields are only counted */
             if (c >= 0) {
                 if (field_copy(text, fb, fe, buf, sizeof buf) != 0 ||
                     parse_field(column_kind(c), buf, &out->col[c][n]) != 0) {
@@ -711,12 +713,9 @@ ah_status ah_timeseries_read(const char *text, size_t len, ah_timeseries *out, c
             fb = fe + 1;
         }
         if (j != nfields) {
-            size_t have = j;
-            if (j >= nfields) /* count the extra fields for the message */
-                for (size_t i = b, k = 1; i < e; i++) have = (k += text[i] == ',');
             st = ah_errf(AH_ERR_PARSE, err, errsz,
                          "line %zu of the time series has %zu fields, the header has %zu",
-                         lineno, have, nfields);
+                         lineno, j, nfields);
             goto fail;
         }
         out->n++;
@@ -807,6 +806,7 @@ json_t *ah_summary_json(const ah_sim_summary *s, const char *scenario_name)
     bad |= put(o, "fallback_steps", json_integer(s->fallback_steps));
     bad |= put(o, "over_rev_steps", json_integer(s->over_rev_steps));
     bad |= put(o, "max_speed_error_mps", jnum(s->max_speed_error));
+    bad |= put(o, "has_tank", json_boolean(s->has_tank));
     bad |= put(o, "tank_initial_pressure_Pa", jnum(s->tank_initial_pressure));
     bad |= put(o, "tank_final_pressure_Pa", jnum(s->tank_final_pressure));
     bad |= put(o, "tank_initial_temperature_K", jnum(s->tank_initial_temperature));
@@ -832,6 +832,7 @@ json_t *ah_summary_json(const ah_sim_summary *s, const char *scenario_name)
 ah_status ah_json_dump(ah_out *o, const json_t *j, char *err, size_t errsz)
 {
     const char *what = o->path ? o->path : "standard output";
+    errno = 0;
     if (json_dumpf(j, o->f, AH_JSON_FLAGS) != 0 || putc('\n', o->f) == EOF)
         return ah_errf(AH_ERR_IO, err, errsz, "writing JSON to '%s' failed: %s", what,
                        strerror(errno ? errno : EIO));
@@ -896,8 +897,14 @@ static const char *sig_signed(char *buf, double x, int digits)
 static void line1(FILE *f, const char *label, const char *value, const char *unit,
                   const char *note)
 {
-    fprintf(f, "  %-36s %14s %-6s%s%s\n", label, value, unit, note && *note ? "  " : "",
-            note ? note : "");
+    char buf[256];
+    int n = snprintf(buf, sizeof buf, "  %-36s %14s %-6s%s%s", label, value, unit,
+                     note && *note ? "  " : "", note ? note : "");
+    if (n < 0) return;
+    size_t len = (size_t)n < sizeof buf ? (size_t)n : sizeof buf - 1;
+    while (len > 0 && buf[len - 1] == ' ') len--; /* the unit's padding when there is no note */
+    buf[len] = '\0';
+    fprintf(f, "%s\n", buf);
 }
 
 double ah_summary_corrected_fuel(const ah_sim_summary *s)
@@ -938,8 +945,12 @@ void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
     snprintf(v, sizeof v, "%.1f", s->brake_time);
     line1(f, "friction brakes", v, "s", NULL);
 
-    fprintf(f, "Air tank\n");
     char a[NUMSZ], b[NUMSZ];
+    if (!s->has_tank) {
+        fprintf(f, "Air tank: none (conventional engine)\n");
+        goto trace;
+    }
+    fprintf(f, "Air tank\n");
     snprintf(v, sizeof v, "%s / %s", sig(a, s->tank_initial_pressure / 1e6, 3),
              sig(b, s->tank_final_pressure / 1e6, 3));
     line1(f, "Pressure at start / end", v, "MPa", NULL);
@@ -954,6 +965,7 @@ void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
         line1(f, "Corrected fuel energy", sig(v, s->corrected_fuel_energy / 1e6, 3), "MJ",
               NULL);
 
+trace:
     fprintf(f, "Trace\n");
     line1(f, "Largest speed error", sig(v, s->max_speed_error / AH_KMH, 3), "km/h", NULL);
     snprintf(v, sizeof v, "%d", s->trace_miss_steps);
@@ -963,21 +975,27 @@ void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
     line1(f, "Energy balance residual", v, "", "of the fuel energy");
 }
 
+static int colw = 14; /* column width of the side-by-side table (one thread prints) */
+
 static void line2(FILE *f, const char *label, double a, double b, int digits)
 {
     char va[NUMSZ], vb[NUMSZ], vd[NUMSZ + 1];
-    fprintf(f, "  %-36s %14s %14s %14s\n", label, sig(va, a, digits), sig(vb, b, digits),
-            sig_signed(vd, b - a, digits));
+    fprintf(f, "  %-38s %*s %*s %*s\n", label, colw, sig(va, a, digits), colw,
+            sig(vb, b, digits), colw, sig_signed(vd, b - a, digits));
 }
 
+/* no sign on a zero difference, as sig_signed */
 static void line2i(FILE *f, const char *label, int a, int b)
 {
-    fprintf(f, "  %-36s %14d %14d %+14d\n", label, a, b, b - a);
+    fprintf(f, b != a ? "  %-38s %*d %*d %+*d\n" : "  %-38s %*d %*d %*d\n", label, colw, a, colw, b,
+            colw, b - a);
 }
 
 static void line2t(FILE *f, const char *label, double a, double b)
 {
-    fprintf(f, "  %-36s %14.1f %14.1f %+14.1f\n", label, a, b, b - a);
+    char d[NUMSZ];
+    snprintf(d, sizeof d, b - a > 0.0 ? "%+.1f" : "%.1f", b - a);
+    fprintf(f, "  %-38s %*.1f %*.1f %*s\n", label, colw, a, colw, b, colw, d);
 }
 
 /* (a - b) / a in %, n/a when a is not a positive finite number */
@@ -995,7 +1013,12 @@ void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name
 {
     char lbl[64];
     const char *na = name_a ? name_a : "a", *nb = name_b ? name_b : "b";
-    fprintf(f, "  %-36s %14.14s %14.14s %14s\n", "", na, nb, "difference");
+    /* wide enough for the scenario names, never narrower than the numbers */
+    int w = 14;
+    if ((int)strlen(na) > w) w = (int)strlen(na) < 40 ? (int)strlen(na) : 40;
+    if ((int)strlen(nb) > w) w = (int)strlen(nb) < 40 ? (int)strlen(nb) : 40;
+    colw = w;
+    fprintf(f, "  %-38s %*.*s %*.*s %*s\n", "", w, w, na, w, w, nb, w, "difference");
     line2(f, "Total energy consumed (MJ)", a->fuel_energy / 1e6, b->fuel_energy / 1e6, 3);
     line2(f, "Fuel mass (kg)", a->fuel_mass, b->fuel_mass, 3);
     line2(f, "Fuel consumption (L/100 km)", a->fuel_consumption_l100km,
@@ -1018,10 +1041,10 @@ void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name
     }
     line2t(f, "Clutch slipping time (s)", a->clutch_slip_time, b->clutch_slip_time);
     line2t(f, "Friction brake time (s)", a->brake_time, b->brake_time);
-    line2(f, "Tank pressure at start (MPa)", a->tank_initial_pressure / 1e6,
-          b->tank_initial_pressure / 1e6, 3);
-    line2(f, "Tank pressure at end (MPa)", a->tank_final_pressure / 1e6,
-          b->tank_final_pressure / 1e6, 3);
+    line2(f, "Tank pressure at start (MPa)", a->has_tank ? a->tank_initial_pressure / 1e6 : NAN,
+          b->has_tank ? b->tank_initial_pressure / 1e6 : NAN, 3);
+    line2(f, "Tank pressure at end (MPa)", a->has_tank ? a->tank_final_pressure / 1e6 : NAN,
+          b->has_tank ? b->tank_final_pressure / 1e6 : NAN, 3);
     line2(f, "Charge balance (% of fuel energy)", a->charge_balance * 100.0,
           b->charge_balance * 100.0, 3);
     double ca = ah_summary_corrected_fuel(a), cb = ah_summary_corrected_fuel(b);
@@ -1029,8 +1052,10 @@ void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name
     line2(f, "Largest speed error (km/h)", a->max_speed_error / AH_KMH,
           b->max_speed_error / AH_KMH, 3);
     line2i(f, "Trace misses (steps)", a->trace_miss_steps, b->trace_miss_steps);
-    fprintf(f, "  %-36s %14.3g %14.3g\n", "Energy balance residual", a->energy_balance_residual,
-            b->energy_balance_residual);
+    double dr = b->energy_balance_residual - a->energy_balance_residual;
+    fprintf(f, dr != 0.0 ? "  %-38s %*.3g %*.3g %+*.3g\n" : "  %-38s %*.3g %*.3g %*.3g\n",
+            "Energy balance residual", colw, a->energy_balance_residual, colw,
+            b->energy_balance_residual, colw, dr);
 
     char s1[NUMSZ], s2[NUMSZ];
     fprintf(f, "Fuel saving of %s against %s: %s", nb, na,

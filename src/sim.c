@@ -249,7 +249,11 @@ ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *su
     sum->tank_initial_mass = rc.tank.m;
     sum->tank_initial_exergy = ah_tank_exergy(&rc.tank, g, p0, tp.ambient_temperature);
 
+    const double t0 = t;
+    sum->has_tank = cfg->charging_valve;
     for (long k = 0; k < nsteps; k++) {
+        /* times from the step count, not a running sum, so they do not drift */
+        t = t0 + (double)k * cfg->dt;
         double h = (k == nsteps - 1) ? t_end - t : cfg->dt;
         if (h <= 0.0) break;
         double v0t = ah_trace_speed(tr, t, &hint);
@@ -478,8 +482,8 @@ ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *su
         v = v1;
         mode = eo.mode;
         clutch = eo.clutch;
-        t += h;
     }
+    t = t_end;
 
     sum->duration = duration;
     sum->tank_final_pressure = rc.tank.p;

@@ -107,6 +107,7 @@ typedef int (*ah_row_fn)(void *ud, const ah_sim_row *row);
 
 typedef struct {
     int steps;
+    int has_tank;                    /* 0: a conventional engine, the tank fields mean nothing */
     double duration;                 /* s */
     double distance;                 /* m */
     double fuel_mass;                /* kg */

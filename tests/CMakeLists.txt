@@ -1,5 +1,5 @@
 # Unit tests (cmocka), one executable per module, each registered with ctest.
-set(AH_UNIT_TESTS cycles load physics trace)
+set(AH_UNIT_TESTS cycles load physics trace sim)
 foreach(t ${AH_UNIT_TESTS})
   add_executable(test_${t} unit/test_${t}.c)
   target_link_libraries(test_${t} PRIVATE ahcore PkgConfig::CMOCKA)
@@ -12,6 +12,10 @@ if(AH_PLOT)
   set_tests_properties(unit_plot PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()
+
+add_executable(test_report unit/test_report.c)
+target_link_libraries(test_report PRIVATE ahapp PkgConfig::CMOCKA)
+add_test(NAME unit_report COMMAND test_report)
 
 # Where the reference driving cycles live (a sibling of the project; tests skip without it).
 set(AH_CYCLES_DIR "${CMAKE_SOURCE_DIR}/../shared/cycles" CACHE PATH "reference cycle CSVs")
@@ -26,3 +30,6 @@ endforeach()
 # Every test sees the reference data directory.
 get_property(AH_ALL_TESTS DIRECTORY PROPERTY TESTS)
 set_property(TEST ${AH_ALL_TESTS} APPEND PROPERTY ENVIRONMENT "AH_CYCLES_DIR=${AH_CYCLES_DIR}")
+add_executable(test_cli_cycle unit/test_cli_cycle.c)
+target_link_libraries(test_cli_cycle PRIVATE ahapp PkgConfig::CMOCKA)
+add_test(NAME unit_cli_cycle COMMAND test_cli_cycle)

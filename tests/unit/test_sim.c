@@ -1,0 +1,243 @@
+/* test_sim.c — the drive simulation (eqs 55-61) against closed forms: road load at constant
+ * speed, a coast-down, energy and mass conservation over whole runs, time-step convergence. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "ahtest.h"
+#include "sim.h"
+#include "units.h"
+
+static char err[1024];
+
+static ah_trace flat(double v, double duration)
+{
+    ah_trace tr;
+    ah_trace_alloc(&tr, 2, 0, NULL, 0);
+    tr.t[0] = 0.0;
+    tr.t[1] = duration;
+    tr.v[0] = tr.v[1] = v;
+    return tr;
+}
+
+/* Fixed mode and gear. */
+typedef struct {
+    ah_mode mode;
+    int gear;
+} fixed;
+
+static int fixed_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
+{
+    (void)in, (void)e, (void)n;
+    const fixed *f = ud;
+    d->mode = f->mode;
+    d->gear = f->gear;
+    return 0;
+}
+
+/* The paper's gear rule with a conventional or simple hybrid mode choice. */
+static int rule_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
+{
+    (void)e, (void)n;
+    int hybrid = *(int *)ud;
+    int g = in->gear;
+    if (in->engine_speed > 2500 * AH_RPM && g < 5) g++;
+    else if (in->engine_speed < 1000 * AH_RPM && g > 1) g--;
+    d->gear = g;
+    if (in->speed < 0.01 && in->target_speed < 0.01) {
+        d->mode = hybrid ? AH_MODE_OFF : AH_MODE_IDLE;
+        d->gear = 1;
+        return 0;
+    }
+    d->has_fallback = 1;
+    d->fallback = AH_MODE_CONVENTIONAL;
+    if (!hybrid) d->mode = AH_MODE_CONVENTIONAL;
+    else if (in->force < 0) d->mode = AH_MODE_PUMP;
+    else if (in->engine_speed < 1200 * AH_RPM && in->tank_pressure > 0.6e6) d->mode = AH_MODE_MOTOR;
+    else if (in->soc_pressure < 0.8) d->mode = AH_MODE_UNDERCHARGE;
+    else d->mode = AH_MODE_CONVENTIONAL;
+    return 0;
+}
+
+static void test_cruise_road_load(void **state)
+{
+    (void)state;
+    /* at a constant 20 m/s the wheels deliver (F_r + F_a) per metre (eqs 57, 58) */
+    ah_trace tr = flat(20.0, 100.0);
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.trace = &tr;
+    c.dt = 0.1;
+    fixed f = {AH_MODE_CONVENTIONAL, 4};
+    ah_sim_summary s;
+    assert_int_equal(ah_sim_run(&c, fixed_strategy, &f, NULL, NULL, &s, err, sizeof err), AH_OK);
+    double fr = 800 * 9.81 * 0.00863, fa = 0.5 * 1.293 * 2.06 * 0.312 * 400.0;
+    assert_rel(s.distance, 2000.0, 1e-12);
+    assert_rel(s.wheel_positive_energy, (fr + fa) * 2000.0, 1e-9);
+    /* and the engine gave that through eta_d = 0.8 */
+    assert_rel(s.effective_work, (fr + fa) * 2000.0 / 0.8, 1e-9);
+    assert_close(s.max_speed_error, 0.0, 1e-9);
+    assert_close(s.energy_balance_residual, 0.0, 1e-9);
+    ah_trace_free(&tr);
+}
+
+static void test_coast_down_closed_form(void **state)
+{
+    (void)state;
+    /* engine off, the trace held at 100 km/h: nothing drives the car and the brakes never
+     * act, so m dv/dt = -(F_r + c v^2), whose solution is
+     * v(t) = sqrt(F_r/c) tan(atan(v0 sqrt(c/F_r)) - sqrt(F_r c) t / m). */
+    double v0 = 100.0 / 3.6, m = 800.0;
+    ah_trace tr = flat(v0, 60.0);
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.trace = &tr;
+    c.dt = 0.01;
+    fixed f = {AH_MODE_OFF, 5};
+    ah_sim_summary s;
+    assert_int_equal(ah_sim_run(&c, fixed_strategy, &f, NULL, NULL, &s, err, sizeof err), AH_OK);
+    double fr = m * 9.81 * 0.00863, cc = 0.5 * 1.293 * 2.06 * 0.312;
+    double a = sqrt(fr / cc), b = sqrt(fr * cc) / m;
+    double t = 60.0;
+    double vexp = a * tan(atan(v0 / a) - b * t);
+    /* the final speed, from the speed error against the flat trace */
+    double vend = v0 - s.max_speed_error;
+    /* forward Euler at dt = 0.01 s: error ~ dt/2 * |dv/dt| ~ 2e-3 m/s at most */
+    assert_close(vend, vexp, 5e-3);
+    /* distance: the integral of v, ln(cos(...)) closed form */
+    double dexp = (m / cc) * log(cos(atan(v0 / a) - b * t) / cos(atan(v0 / a)));
+    assert_rel(s.distance, dexp, 1e-3);
+    assert_true(s.brake_energy == 0.0);
+    assert_true(s.fuel_mass == 0.0);
+    /* the kinetic energy lost is all road load */
+    assert_rel(-s.kinetic_energy_change, s.rolling_energy + s.aero_energy, 1e-9);
+    assert_true(s.trace_miss_steps == 0); /* off is not a miss: the clamp is the strategy's */
+    ah_trace_free(&tr);
+}
+
+static ah_trace nedc_like(void)
+{
+    /* a hand-made urban trip with a grade: 0 -> 50 km/h, cruise uphill, brake hard */
+    static const double t[] = {0, 5, 15, 40, 45, 60, 70, 75};
+    static const double v[] = {0, 0, 13.9, 13.9, 13.9, 13.9, 0, 0};
+    static const double gr[] = {0, 0, 0.03, 0.03, -0.04, -0.04, 0, 0};
+    ah_trace tr;
+    ah_trace_alloc(&tr, 8, 1, NULL, 0);
+    for (int i = 0; i < 8; i++) {
+        tr.t[i] = t[i];
+        tr.v[i] = v[i];
+        tr.grade[i] = gr[i];
+    }
+    return tr;
+}
+
+static void test_energy_and_mass_conservation(void **state)
+{
+    (void)state;
+    ah_trace tr = nedc_like();
+    for (int hybrid = 0; hybrid < 2; hybrid++)
+        for (int k = 0; k < 3; k++) {
+            ah_sim_config c;
+            ah_sim_config_defaults(&c);
+            c.trace = &tr;
+            c.charging_valve = hybrid;
+            c.dt = k == 0 ? 0.5 : k == 1 ? 0.1 : 0.01;
+            c.tank.wall_conductance = k == 2 ? 3.0 : 0.0;
+            ah_sim_summary s;
+            ah_status rc = ah_sim_run(&c, rule_strategy, &hybrid, NULL, NULL, &s, err, sizeof err);
+            if (rc) fail_msg("%s", err);
+            if (!(fabs(s.energy_balance_residual) < 1e-9))
+                fail_msg("hybrid %d dt %g: energy residual %g", hybrid, c.dt,
+                         s.energy_balance_residual);
+            /* the tank's mass is what went in minus what came out */
+            assert_close(s.tank_final_mass, s.tank_initial_mass + s.tank_mass_in - s.tank_mass_out,
+                         1e-12 * s.tank_initial_mass);
+            if (hybrid) assert_true(s.tank_mass_in > 0 && s.tank_mass_out > 0);
+        }
+    ah_trace_free(&tr);
+}
+
+static void test_grade_potential_energy(void **state)
+{
+    (void)state;
+    /* climbing h = grade/sqrt(1+grade^2) * distance at constant speed stores m g h */
+    ah_trace tr = flat(10.0, 50.0);
+    tr.grade = calloc(2, sizeof(double));
+    tr.grade[0] = tr.grade[1] = 0.05;
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.trace = &tr;
+    fixed f = {AH_MODE_CONVENTIONAL, 3};
+    ah_sim_summary s;
+    assert_int_equal(ah_sim_run(&c, fixed_strategy, &f, NULL, NULL, &s, err, sizeof err), AH_OK);
+    assert_rel(s.grade_energy, 800 * 9.81 * 0.05 / sqrt(1.0025) * 500.0, 1e-9);
+    ah_trace_free(&tr);
+}
+
+static void test_idle_and_clutch_slip(void **state)
+{
+    (void)state;
+    /* a conventional start from rest: below 1000 rpm in first the clutch slips, the slip
+     * power of eq 61 is T (w_e - w_d); standing still the engine idles on fuel */
+    static const double t[] = {0, 10, 14, 20};
+    static const double v[] = {0, 0, 15 / 3.6, 15 / 3.6};
+    ah_trace tr;
+    ah_trace_alloc(&tr, 4, 0, NULL, 0);
+    memcpy(tr.t, t, sizeof t);
+    memcpy(tr.v, v, sizeof v);
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.charging_valve = 0;
+    c.trace = &tr;
+    int hybrid = 0;
+    ah_sim_summary s;
+    assert_int_equal(ah_sim_run(&c, rule_strategy, &hybrid, NULL, NULL, &s, err, sizeof err),
+                     AH_OK);
+    assert_close(s.time_in_mode[AH_MODE_IDLE], 10.0, 1e-9);
+    assert_true(s.clutch_slip_time > 0.5 && s.clutch_slip_energy > 0.0);
+    assert_true(s.fuel_mass > 0.0);
+    assert_close(s.max_speed_error, 0.0, 1e-9);
+    ah_trace_free(&tr);
+}
+
+static void test_errors_name_time(void **state)
+{
+    (void)state;
+    ah_trace tr = flat(10.0, 10.0);
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.trace = &tr;
+    fixed f = {AH_MODE_CONVENTIONAL, 9};
+    ah_sim_summary s;
+    assert_int_equal(ah_sim_run(&c, fixed_strategy, &f, NULL, NULL, &s, err, sizeof err),
+                     AH_ERR_RANGE);
+    assert_non_null(strstr(err, "gear 9"));
+    assert_non_null(strstr(err, "at t = 0.000 s"));
+    c.charging_valve = 0;
+    f.mode = AH_MODE_MOTOR;
+    f.gear = 2;
+    assert_int_equal(ah_sim_run(&c, fixed_strategy, &f, NULL, NULL, &s, err, sizeof err),
+                     AH_ERR_RANGE);
+    assert_non_null(strstr(err, "charging valve"));
+    /* an empty tank without a fallback is an error that says so */
+    c.charging_valve = 1;
+    c.tank_pressure = 0.21e6;
+    c.tank.min_pressure = 0.22e6;
+    assert_int_equal(ah_sim_run(&c, fixed_strategy, &f, NULL, NULL, &s, err, sizeof err),
+                     AH_ERR_UNREACHABLE);
+    assert_non_null(strstr(err, "the tank is empty"));
+    assert_non_null(strstr(err, "give the decision a fallback mode"));
+    ah_trace_free(&tr);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_cruise_road_load),
+        cmocka_unit_test(test_coast_down_closed_form),
+        cmocka_unit_test(test_energy_and_mass_conservation),
+        cmocka_unit_test(test_grade_potential_energy),
+        cmocka_unit_test(test_idle_and_clutch_slip),
+        cmocka_unit_test(test_errors_name_time),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
