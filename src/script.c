@@ -356,6 +356,12 @@ static void open_trusted(lua_State *L)
     }
     lua_rawseti(L, -2, 2);
     lua_pop(L, 2);
+    /* dofile/loadfile resolve relative paths against the calling file, as in the sandbox, so
+     * that composed scenarios (dofile("base.lua")) behave the same trusted or not */
+    lua_pushcfunction(L, l_dofile);
+    lua_setglobal(L, "dofile");
+    lua_pushcfunction(L, l_loadfile);
+    lua_setglobal(L, "loadfile");
 }
 
 void ah_script_opts_defaults(ah_script_opts *o)

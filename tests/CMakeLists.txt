@@ -27,6 +27,13 @@ foreach(f ${AH_LUA_TESTS})
   add_test(NAME lua_${n} COMMAND airhybrid lua --cycles ${AH_CYCLES_DIR} ${f} ${AH_CYCLES_DIR})
 endforeach()
 
+# Lua tests that need the full standard library (they write files): run with --trust.
+file(GLOB AH_LUA_TRUSTED CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lua_trusted/test_*.lua)
+foreach(f ${AH_LUA_TRUSTED})
+  get_filename_component(n ${f} NAME_WE)
+  add_test(NAME lua_trusted_${n} COMMAND airhybrid lua --trust ${f})
+endforeach()
+
 # Every test sees the reference data directory.
 get_property(AH_ALL_TESTS DIRECTORY PROPERTY TESTS)
 set_property(TEST ${AH_ALL_TESTS} APPEND PROPERTY ENVIRONMENT "AH_CYCLES_DIR=${AH_CYCLES_DIR}")

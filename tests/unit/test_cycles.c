@@ -289,6 +289,24 @@ static void test_supercharge_tank_air_and_peak(void **state)
     ah_controls d = ctl();
     ah_cycle_conventional(&E, &d, &conv, err, sizeof err);
     assert_true(cy.work > conv.work && cy.fuel > conv.fuel);
+    /* closing after the cylinder reached p_t pushes cylinder air back into the tank: it carries
+     * the cylinder's state, so T_12 = T_11 and m_12 = m_11 V_12 / V_10 (the consistent form of
+     * eqs 26-28; the paper's eq 27 with the tank's enthalpy would give 3.22 g at 646 K here) */
+    c.charging_close = 300e-6;
+    assert_int_equal(
+        ah_cycle_supercharge(&e2, (ah_reservoir){2e6, 300.0}, &c, &cy, err, sizeof err), AH_OK);
+    const ah_point *p11 = NULL, *p12 = NULL;
+    for (int i = 0; i < cy.n_points; i++) {
+        if (strcmp(cy.points[i].label, "11") == 0) p11 = &cy.points[i];
+        if (strcmp(cy.points[i].label, "12") == 0) p12 = &cy.points[i];
+    }
+    assert_non_null(p11);
+    assert_non_null(p12);
+    assert_rel(p12->T, p11->T, 1e-13);
+    assert_rel(p12->m, p11->m * 300e-6 / V10, 1e-13);
+    assert_close(p12->m * 1e3, 4.153, 0.001); /* hand value, docs/model.md 3.4 */
+    assert_close(p11->T, 501.6, 0.1);
+    c.charging_close = NAN;
     /* opening early in compression exceeds the peak-pressure limit and says so */
     c.charging_open = 1500e-6;
     assert_int_equal(

@@ -1,7 +1,11 @@
 -- The paper's hybrid rules (section 4.2), as literally as they can be read, with every
 -- threshold a parameter:
 --   1. "When the vehicle starts, use pneumatic motor mode as long as the tank is not empty.
---      Then switch to undercharge mode to fill up the tank to 80 % of its capacity."
+--      Then switch to undercharge mode to fill up the tank to 80 % of its capacity."  Two
+--      readings, parameter `launch`: "until_empty" (default, literal) = the motor drives from
+--      each start until the tank is empty or the driver brakes; "until_combustion_speed" =
+--      section 2.1's "pneumatic mode for a few cycles ... combustion as soon as the engine
+--      speed is high enough": the motor only until the engine reaches the clutch-slip speed.
 --   2. "If the tank is at 80 % of its capacity and speed is greater than 40 km/h, use
 --      conventional combustion mode."  Below 40 km/h with the tank full, the only mode left
 --      that the rules name is the motor ("low power in-city cruising", section 2.1): used.
@@ -39,6 +43,11 @@ return function(p)
     local stop = p.stop_speed or 0.01
     local supercharge = p.supercharge ~= false
     local low_speed_motor = p.low_speed_motor ~= false
+    local launch = p.launch or "until_empty"
+    if launch ~= "until_empty" and launch ~= "until_combustion_speed" then
+        error("paper_hybrid: launch = " .. tostring(launch)
+            .. " is not allowed: \"until_empty\" or \"until_combustion_speed\"", 2)
+    end
 
     local shift, demand_torque = airhybrid.shift, airhybrid.demand_torque
     local launching, charging = false, false
@@ -64,7 +73,9 @@ return function(p)
                 return "conventional", g
             end
             if launching then
-                if s.tank_pressure > e_empty then return "motor", g, fallback_conv end
+                local done = s.tank_pressure <= e_empty or
+                    (launch == "until_combustion_speed" and w >= s.clutch_slip_speed)
+                if not done then return "motor", g, fallback_conv end
                 launching = false
             end
             local soc = s[field]

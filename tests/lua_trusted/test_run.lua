@@ -1,0 +1,88 @@
+-- Whole runs from Lua (needs --trust: it writes a strategy file and re-runs it).
+--   * a strategy changed on disk changes the result, with no rebuild;
+--   * dividing the time step by 10 changes fuel and effective work by less than 0.5 %;
+--   * every run closes its energy balance to 1e-6 and conserves the tank's mass;
+--   * the summary has every field the issue names.
+local airhybrid = require "airhybrid"
+-- dofile resolves relative paths against this file
+local scen = "../../scenarios/"
+
+local n_ok, n_fail = 0, 0
+local function check(ok, what)
+    if ok then
+        n_ok = n_ok + 1
+        print("ok    " .. what)
+    else
+        n_fail = n_fail + 1
+        print("FAIL  " .. what)
+    end
+end
+
+-- 1. a strategy written to disk, run, rewritten, run again
+local dir = os.tmpname()
+os.remove(dir)
+assert(os.execute("mkdir -p '" .. dir .. "'"))
+local sfile = dir .. "/my_strategy.lua"
+local function write_strategy(upshift_rpm)
+    local f = assert(io.open(sfile, "w"))
+    f:write(([[
+local airhybrid = require "airhybrid"
+return { step = function(s)
+    if s.speed < 0.01 and s.target_speed < 0.01 then return "idle", 1 end
+    return "conventional", airhybrid.shift(s, 1000 * airhybrid.RPM, %d * airhybrid.RPM)
+end }
+]]):format(upshift_rpm))
+    f:close()
+end
+local function run_with_file()
+    local s = dofile(scen .. "paper_conventional.lua")
+    s.strategy = dofile(sfile) -- read from disk now, every time
+    return airhybrid.run(s)
+end
+write_strategy(2500)
+local a = run_with_file()
+write_strategy(1800)
+local b = run_with_file()
+check(a.fuel_energy_J ~= b.fuel_energy_J,
+    ("changing the strategy file changes the fuel (%.4f MJ -> %.4f MJ)"):format(
+        a.fuel_energy_J / 1e6, b.fuel_energy_J / 1e6))
+-- and the shipped rule is what the first file encodes
+local paper = airhybrid.run(dofile(scen .. "paper_conventional.lua"))
+check(paper.fuel_energy_J == a.fuel_energy_J, "the same rule from a user file gives bit-identical fuel")
+os.remove(sfile)
+os.remove(dir)
+
+-- 2. time step: 0.1 s -> 0.01 s
+for _, name in ipairs { "paper_conventional.lua", "paper_hybrid.lua" } do
+    local s1 = dofile(scen .. name)
+    s1.dt = 0.1
+    local r1 = airhybrid.run(s1)
+    local s2 = dofile(scen .. name)
+    s2.dt = 0.01
+    local r2 = airhybrid.run(s2)
+    local df = math.abs(r2.fuel_energy_J - r1.fuel_energy_J) / r1.fuel_energy_J
+    local dw = math.abs(r2.effective_work_J - r1.effective_work_J) / r1.effective_work_J
+    check(df < 0.005 and dw < 0.005,
+        ("%s: dt 0.1 -> 0.01 s changes fuel by %.3g %% and effective work by %.3g %%"):format(
+            name, 100 * df, 100 * dw))
+    for _, r in ipairs { r1, r2 } do
+        check(math.abs(r.energy_balance_residual) < 1e-6,
+            ("%s: energy balance residual %.3g"):format(name, r.energy_balance_residual))
+        if r.has_tank then
+            local m = r.tank_initial_mass_kg + r.tank_mass_in_kg - r.tank_mass_out_kg
+            check(math.abs(m - r.tank_final_mass_kg) <= 1e-12 * r.tank_initial_mass_kg,
+                ("%s: tank mass %.9g kg = initial + in - out"):format(name, r.tank_final_mass_kg))
+        end
+    end
+end
+
+-- 3. the JSON fields the issue names
+local required = { "fuel_energy_J", "fuel_mass_kg", "effective_work_J", "wheel_positive_energy_J",
+    "brake_energy_J", "clutch_slip_energy_J", "recovered_braking_energy_J", "efficiency",
+    "distance_m", "duration_s", "time_in_mode_s", "tank_initial_pressure_Pa",
+    "tank_final_pressure_Pa", "max_speed_error_mps", "energy_balance_residual" }
+for _, k in ipairs(required) do check(paper[k] ~= nil, "summary has " .. k) end
+check(math.abs(paper.distance_m - 11013.19) < 0.5, ("NEDC distance %.2f m"):format(paper.distance_m))
+
+print(("%d passed, %d failed"):format(n_ok, n_fail))
+if n_fail > 0 then error("test_run failed") end
