@@ -11,7 +11,8 @@ endif()
 option(AH_WERROR "Treat warnings as errors" OFF)
 option(AH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AH_FUZZ "Build the libFuzzer targets (clang only)" OFF)
-option(AH_PLOT "Build the figures (PLplot)" ON)
+# PLplot is required: the figures are part of every build (AH_PLOT stays for the test lists).
+set(AH_PLOT ON)
 
 set(AH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wundef -Wwrite-strings
     -Wmissing-prototypes -Wstrict-prototypes)
@@ -22,6 +23,17 @@ add_compile_options(${AH_WARNINGS})
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 if(AH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# AH_FUZZ: every library is built with libFuzzer's coverage and ASan + UBSan (clang only);
+# the fuzz targets themselves are defined in tests/fuzz (docs/security.md).
+if(AH_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AH_FUZZ needs clang (cmake -DCMAKE_C_COMPILER=clang -DAH_FUZZ=ON)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -65,4 +77,13 @@ add_subdirectory(tests)
 if(AH_PLOT)
   add_library(ahplot STATIC src/plot.c)
   target_link_libraries(ahplot PUBLIC ahcore PkgConfig::PLPLOT)
+endif()
+
+# The sandbox's tests and the bad-input corpus (tests/bad), and the fuzz targets under AH_FUZZ
+# (tests/fuzz).  The watchdog of the script budgets is a thread.
+find_package(Threads REQUIRED)
+target_link_libraries(ahapp PUBLIC Threads::Threads)
+add_subdirectory(tests/bad)
+if(AH_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

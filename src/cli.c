@@ -11,8 +11,11 @@ typedef struct {
 
 static const command commands[] = {
     {"run", ah_cmd_run, "run a scenario (no argument: the paper's NEDC comparison)"},
+    {"test", ah_cmd_test, "run the scenarios under PATHs and check their expectations"},
     {"cycle", ah_cmd_cycle, "evaluate one ideal engine cycle of a mode"},
+    {"cycle-info", ah_cmd_cycle_info, "statistics and traction energy of a driving cycle"},
     {"map", ah_cmd_map, "tabulate a mode's characteristics against tank pressure"},
+    {"pv", ah_cmd_pv, "draw the P-V diagram of a mode's cycle (Figures 2-6)"},
     {"lua", ah_cmd_lua, "run a Lua script with the airhybrid module loaded"},
 };
 
@@ -25,7 +28,8 @@ static void usage(FILE *f)
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(f, "  %-12s %s\n", commands[i].name, commands[i].summary);
     fprintf(f, "\n`airhybrid COMMAND --help` lists a command's options with units and defaults.\n"
-               "Exit status: 0 success, 1 a run or test failed, 2 bad command line or input.\n\n");
+               "Exit status: 0 success, 1 a run or test failed (including a scenario that does not\n"
+               "load), 2 a bad command line or an output that cannot be written.\n\n");
     ah_engine_opts_help(f);
 }
 

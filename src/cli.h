@@ -1,6 +1,7 @@
 /* cli.h — the command line: `airhybrid COMMAND [options]`, and the helpers every command
  * shares (option parsing, engine options, error output).  Exit codes: 0 success, 1 a run or
- * a test failed, 2 the command line or an input file was wrong.
+ * a test failed (a scenario that does not load or validate is a failed run), 2 the command
+ * line was wrong or an output cannot be written.
  */
 #ifndef AH_CLI_H
 #define AH_CLI_H

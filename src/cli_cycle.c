@@ -16,10 +16,13 @@
 #include <jansson.h>
 
 #include "cli_engine.h"
+#include "report.h"
+#include "report_figures.h"
 
-#define MAX_SETTINGS 256  /* combinations of the lists (map) */
-#define MAX_POINTS 100000 /* tank pressures per setting (map) */
-#define MAX_ROWS 1000000L /* settings x points */
+#define MAX_SETTINGS 256     /* combinations of the lists (map) */
+#define MAX_POINTS 100000    /* tank pressures per setting (map) */
+#define MAX_ROWS 1000000L    /* settings x points */
+#define MAX_PLOT_SETTINGS 12 /* curves on one --plot figure */
 
 /* ---- output ---------------------------------------------------------------------------- */
 
@@ -236,8 +239,11 @@ static void map_help(FILE *f)
             "Exit status: 0 at least one row evaluated; 1 none did; 2 a bad command line (or\n"
             "every row out of range).\n\n"
             "  --tank-pressure FROM:TO:N  the tank pressures, Pa (N from 1 to %d)\n"
-            "  --tank-temperature K       T_t (K, default 300)\n",
-            list, MAX_POINTS);
+            "  --tank-temperature K       T_t (K, default 300)\n"
+            "  --plot FILE                also draw the characteristic (xi, zeta or eta) and the\n"
+            "                             IMEP against tank pressure, one curve per setting (at\n"
+            "                             most %d): .svg, .png or .pdf\n",
+            list, MAX_POINTS, MAX_PLOT_SETTINGS);
     ah_cycle_opts_help(f, 1);
 }
 
@@ -282,10 +288,17 @@ typedef struct {
     long n;
 } pressure_sweep;
 
+typedef struct {
+    pressure_sweep sw;
+    const char *plot; /* --plot FILE */
+} map_args;
+
 /* --tank-pressure FROM:TO:N (or one PA) replaces the shared single tank pressure. */
 static int map_extra(void *ctx, ah_cycle_opts *co, ah_opts *o)
 {
-    pressure_sweep *sw = ctx;
+    map_args *ma = ctx;
+    pressure_sweep *sw = &ma->sw;
+    if (strcmp(o->name, "plot") == 0) return (ma->plot = ah_opt_value(o)) ? 1 : 2;
     if (strcmp(o->name, "tank-pressure") != 0) return 0;
     const char *v = ah_opt_value(o);
     if (!v) return 2;
@@ -343,12 +356,170 @@ static void csv_num(double x)
     if (isfinite(x)) printf("%.12g", x);
 }
 
+#ifdef AH_HAVE_PLOT
+/* The characteristic of the mode as drawn: the quantity, its unit and the scale from SI. */
+static ah_axis merit_axis(ah_mode m)
+{
+    switch (m) {
+    case AH_MODE_MOTOR:
+        return (ah_axis){.quantity = "specific work ξ", .unit = "kJ/kg", .scale = 1e-3};
+    case AH_MODE_PUMP: /* kg/J to g/kJ */
+        return (ah_axis){.quantity = "specific mass ζ", .unit = "g/kJ", .scale = 1e6};
+    default:
+        return (ah_axis){.quantity = "efficiency η", .unit = "%", .scale = 100.0};
+    }
+}
+
+/* Series for one setting's curve on panel pa: each run of evaluated points is a line (a
+ * lone point a marker), so that the pressures where the mode cannot run stay gaps. */
+static int add_curve(ah_panel *pa, ah_series *se, const double *x, const double *y, long n,
+                     const char *label, ah_style st)
+{
+    long i = 0;
+    int first = 1;
+    while (i < n) {
+        while (i < n && !isfinite(y[i]))
+            i++;
+        long j = i;
+        while (j < n && isfinite(y[j]))
+            j++;
+        if (j > i) {
+            if (pa->n_series >= AH_PLOT_MAX_SERIES) return -1;
+            ah_series *s = &se[pa->n_series++];
+            *s = (ah_series){.kind = j - i >= 2 ? AH_SERIES_LINE : AH_SERIES_POINTS,
+                             .label = first ? label : NULL,
+                             .style = st,
+                             .n = (size_t)(j - i),
+                             .x = x + i,
+                             .y = y + i};
+            if (s->kind == AH_SERIES_POINTS && st.marker == AH_MARKER_NONE)
+                s->style.marker = AH_MARKER_DISC;
+            first = 0;
+        }
+        i = j;
+    }
+    return 0;
+}
+
+/* Splits the setting names into what they share ("charging-close=0.00023", for the title)
+ * and what tells them apart (the legend): a word of the name is shared when every setting's
+ * name has it.  labels[s] is "" when nothing does. */
+static void split_names(char (*names)[512], long ns, char (*labels)[512], char *common,
+                        size_t commonsz)
+{
+    common[0] = '\0';
+    for (long s = 0; s < ns; s++)
+        labels[s][0] = '\0';
+    for (long s = 0; s < ns; s++) {
+        char buf[512];
+        snprintf(buf, sizeof buf, "%s", names[s]);
+        char *save = NULL;
+        for (char *w = strtok_r(buf, " ", &save); w; w = strtok_r(NULL, " ", &save)) {
+            int shared = strcmp(w, "default") != 0;
+            for (long o = 0; o < ns && shared; o++) {
+                /* a whole word of the other name */
+                const char *hit = names[o];
+                size_t len = strlen(w);
+                int found = 0;
+                while (!found && (hit = strstr(hit, w))) {
+                    found = (hit == names[o] || hit[-1] == ' ') && (hit[len] == ' ' || !hit[len]);
+                    hit++;
+                }
+                shared = found;
+            }
+            char *dst = shared ? (s == 0 ? common : NULL) : labels[s];
+            size_t dsz = shared ? commonsz : sizeof labels[s];
+            if (!dst) continue;
+            size_t used = strlen(dst);
+            snprintf(dst + used, dsz - used, "%s%s", used ? " " : "", w);
+        }
+    }
+}
+
+/* The --plot figure: the characteristic over the IMEP, sharing the tank-pressure axis. */
+static ah_status map_plot(const char *path, ah_mode mode, long ns, long n, const double *pt,
+                          const double *merit, const double *imep, char (*names)[512], char *err,
+                          size_t errsz)
+{
+    static const ah_dash dashes[] = {AH_DASH_SOLID,  AH_DASH_LONG,        AH_DASH_SHORT,
+                                     AH_DASH_DOT,    AH_DASH_LONG_TIGHT,  AH_DASH_DOT_WIDE,
+                                     AH_DASH_TRIPLE, AH_DASH_TRIPLE_TIGHT};
+    static const ah_marker marks[] = {
+        AH_MARKER_DISC,   AH_MARKER_SQUARE,      AH_MARKER_TRIANGLE,      AH_MARKER_DIAMOND,
+        AH_MARKER_CIRCLE, AH_MARKER_OPEN_SQUARE, AH_MARKER_OPEN_TRIANGLE, AH_MARKER_CROSS};
+    ah_series *se = calloc(2 * AH_PLOT_MAX_SERIES, sizeof *se);
+    if (!se) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", path);
+    ah_panel pa[2];
+    memset(pa, 0, sizeof pa);
+    /* the whole sweep asked for, so that pressures where the mode cannot run show as gaps */
+    ah_axis x = {.quantity = "tank pressure", .unit = "MPa", .scale = 1e-6};
+    double p0 = pt[0], p1 = pt[n - 1];
+    if (fabs(p1 - p0) > 1e-6 * fmax(fabs(p0), fabs(p1))) {
+        x.min = fmin(p0, p1) * 1e-6;
+        x.max = fmax(p0, p1) * 1e-6;
+    }
+    pa[0] = (ah_panel){.x = x, .y = merit_axis(mode), .series = se};
+    pa[1] = (ah_panel){.x = x,
+                       .y = {.quantity = "IMEP", .unit = "bar", .scale = 1e-5},
+                       .series = se + AH_PLOT_MAX_SERIES};
+    /* the legend (in the right margin, never over a curve) names what differs between the
+     * settings; what they share goes into the title */
+    char(*labels)[512] = calloc((size_t)ns, sizeof *labels);
+    char common[512];
+    if (!labels) {
+        free(se);
+        return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", path);
+    }
+    split_names(names, ns, labels, common, sizeof common);
+    pa[0].legend = ns > 1 ? AH_LEGEND_OUTSIDE_RIGHT : AH_LEGEND_NONE;
+    int bad = 0;
+    for (long s = 0; s < ns && !bad; s++) {
+        /* one colour per mode; the settings differ by dash and, on short sweeps, marker */
+        ah_style st = ah_plot_mode_style(mode);
+        st.dash = dashes[s % (long)(sizeof dashes / sizeof dashes[0])];
+        st.marker = n <= 25 ? marks[s % (long)(sizeof marks / sizeof marks[0])] : AH_MARKER_NONE;
+        st.width = 2.0;
+        const char *label = ns > 1 ? (labels[s][0] ? labels[s] : "default") : NULL;
+        bad = add_curve(&pa[0], se, pt + s * n, merit + s * n, n, label, st) ||
+              add_curve(&pa[1], se + AH_PLOT_MAX_SERIES, pt + s * n, imep + s * n, n, NULL, st);
+    }
+    if (bad) {
+        free(se);
+        free(labels);
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "%s: the curves break into more than %d pieces where the mode cannot "
+                       "run; plot fewer settings or a narrower pressure range.",
+                       path, AH_PLOT_MAX_SERIES);
+    }
+    char title[AH_PLOT_MAX_TEXT + 1], what[64];
+    static const char *const eqs[AH_MODE_COUNT] = {
+        [AH_MODE_MOTOR] = "Pneumatic motor (eq 11)",
+        [AH_MODE_PUMP] = "Pneumatic pump (eq 20)",
+        [AH_MODE_SUPERCHARGE] = "Pneumatic supercharging (eq 42)",
+        [AH_MODE_UNDERCHARGE] = "Undercharging (eq 45)",
+        [AH_MODE_CONVENTIONAL] = "Conventional combustion (eq 49)",
+        [AH_MODE_CUTOFF] = "Overrun fuel cut-off"};
+    snprintf(what, sizeof what, "%s", eqs[mode] ? eqs[mode] : ah_mode_name(mode));
+    if (common[0])
+        snprintf(title, sizeof title, "%s against tank pressure, %.60s", what, common);
+    else
+        snprintf(title, sizeof title, "%s against tank pressure", what);
+    ah_figure f = {.title = title, .panels = pa, .n_panels = 2, .share_x = 1, .height = 700};
+    ah_status rc = ah_report_plot(&f, path, err, errsz);
+    free(se);
+    free(labels);
+    return rc;
+}
+#endif
+
 int ah_cmd_map(int argc, char **argv)
 {
     ah_cycle_opts co;
-    pressure_sweep sw = {0, 0.0, 0.0, 0};
+    map_args ma = {{0, 0.0, 0.0, 0}, NULL};
+    static const char *const names[] = {"tank-pressure", "plot", NULL};
     ah_cycle_opts_init(&co, "airhybrid map", 1);
-    int rc = ah_cycle_opts_parse(&co, argc, argv, map_extra, &sw, NULL);
+    int rc = ah_cycle_opts_parse(&co, argc, argv, map_extra, &ma, names);
+    const pressure_sweep sw = ma.sw;
     if (rc == AH_PARSE_HELP) {
         map_help(stdout);
         return ah_cli_flush_stdout(co.cmd);
@@ -362,6 +533,34 @@ int ah_cmd_map(int argc, char **argv)
                               "%ld settings x %ld pressures is too many rows (at most %d "
                               "settings and %ld rows)",
                               ns, sw.n, MAX_SETTINGS, MAX_ROWS);
+    /* --plot: the curves are kept (NAN where the mode cannot run) and drawn at the end */
+    double *plot_x = NULL, *plot_merit = NULL, *plot_imep = NULL;
+    char(*plot_names)[512] = NULL;
+    if (ma.plot) {
+        if (ns > MAX_PLOT_SETTINGS)
+            return ah_usage_error(co.cmd, "--plot draws at most %d settings; %ld given",
+                                  MAX_PLOT_SETTINGS, ns);
+        if (!ah_report_available())
+            return ah_usage_error(co.cmd, "--plot: this airhybrid was built without PLplot");
+        char err[1024];
+        if (ah_out_check_writable(ma.plot, err, sizeof err)) {
+            fprintf(stderr, "%s: %s\n", co.cmd, err);
+            return 1;
+        }
+        size_t cells = (size_t)(ns * sw.n);
+        plot_x = malloc(cells * sizeof *plot_x);
+        plot_merit = malloc(cells * sizeof *plot_merit);
+        plot_imep = malloc(cells * sizeof *plot_imep);
+        plot_names = calloc((size_t)ns, sizeof *plot_names);
+        if (!plot_x || !plot_merit || !plot_imep || !plot_names) {
+            free(plot_x);
+            free(plot_merit);
+            free(plot_imep);
+            free(plot_names);
+            fprintf(stderr, "%s: out of memory\n", co.cmd);
+            return 1;
+        }
+    }
 
     const char *merit = ah_cycle_merit_key(co.mode);
     if (co.json)
@@ -375,6 +574,7 @@ int ah_cmd_map(int argc, char **argv)
         ah_controls c;
         char name[512];
         ah_cycle_opts_setting(&co, s, &c, name, sizeof name);
+        if (plot_names) snprintf(plot_names[s], sizeof plot_names[s], "%s", name);
         for (long k = 0; k < sw.n; k++) {
             double pt =
                 sw.n == 1 ? sw.from : sw.from + (sw.to - sw.from) * (double)k / (double)(sw.n - 1);
@@ -386,6 +586,11 @@ int ah_cmd_map(int argc, char **argv)
                 ok++;
             else if (st == AH_ERR_RANGE)
                 range_errors++;
+            if (plot_x) {
+                plot_x[s * sw.n + k] = pt;
+                plot_merit[s * sw.n + k] = st ? NAN : r.merit;
+                plot_imep[s * sw.n + k] = st ? NAN : r.imep;
+            }
             if (co.json) {
                 json_t *o = json_object();
                 json_object_set_new(o, "setting", json_string(name));
@@ -422,7 +627,22 @@ int ah_cmd_map(int argc, char **argv)
         }
     }
     if (co.json) fputs(rows ? "\n]\n" : "]\n", stdout);
-    if ((rc = ah_cli_flush_stdout(co.cmd))) return rc;
+    rc = ah_cli_flush_stdout(co.cmd);
+#ifdef AH_HAVE_PLOT
+    if (plot_x && ok > 0) {
+        char err[1024];
+        if (map_plot(ma.plot, co.mode, ns, sw.n, plot_x, plot_merit, plot_imep, plot_names, err,
+                     sizeof err)) {
+            fprintf(stderr, "%s: %s\n", co.cmd, err);
+            rc = 1;
+        }
+    }
+#endif
+    free(plot_x);
+    free(plot_merit);
+    free(plot_imep);
+    free(plot_names);
+    if (rc) return rc;
     if (ok > 0) return 0;
     fprintf(stderr, "%s: the %s mode could not run at any of the tank pressures (see the notes)\n",
             co.cmd, ah_mode_name(co.mode));

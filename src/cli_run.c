@@ -1,12 +1,13 @@
 /* cli_run.c — `airhybrid run [SCENARIO...]`: runs scenarios and prints their energy balance
  * (Tables IV and V); with no scenario, the paper's comparison of the conventional and the
- * hybrid car over the NEDC. */
+ * hybrid car over the NEDC, also written as a report with its figures (report_figures.h). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
 #include "report.h"
+#include "report_figures.h"
 #include "script.h"
 
 typedef struct {
@@ -15,6 +16,8 @@ typedef struct {
     const char *csv;  /* time series of a single scenario */
     int json;
     int no_correct;
+    const char *report; /* --report DIR */
+    int no_report;
 } run_opts;
 
 static void help(void)
@@ -28,11 +31,18 @@ static void help(void)
            "corrected by regression to zero net tank energy change.\n\n"
            "  --json              the summary as JSON on stdout (SI units)\n"
            "  --csv FILE          the time series of one scenario, one row per step (\"-\": stdout)\n"
+           "  --report DIR        write a report of one scenario, or the comparison of two, into\n"
+           "                      DIR (created if missing): summary.json, the time series, the\n"
+           "                      paper's Figures 7-11 and the operating points as SVG and PNG,\n"
+           "                      and report.html (default job: DIR is ./" AH_REPORT_DEFAULT_DIR ")\n"
+           "  --no-report         the default job without its report\n"
            "  --dt S              override the scenarios' time step (s)\n"
            "  --no-correct        skip the charge-balance correction runs\n"
            "  --trust             lift the Lua sandbox (your own scenarios)\n"
            "  --cycles DIR        a data directory scenarios may read (NAME.csv cycles)\n"
-           "  --memory-limit MIB  Lua memory ceiling (MiB, default 256)\n");
+           "  --memory-limit MIB  Lua memory ceiling (MiB, default 256)\n"
+           "  --time-budget S     CPU seconds each scenario load and each strategy call may take\n"
+           "                      (default 10 s per load, 1 s per call; 0: no budget)\n");
 }
 
 typedef struct {
@@ -40,10 +50,14 @@ typedef struct {
     int charging_valve;
     ah_tank_params tank;
     double tank_pressure;
+    double tank_temperature;
+    ah_engine engine;
 } run_info;
 
+/* keep: the rows are kept for the report (and passed on to the CSV); NULL: streamed only. */
 static ah_status run_one(const char *path, const run_opts *ro, double tank_p, FILE *csv,
-                         ah_sim_summary *sum, run_info *info, char *err, size_t errsz)
+                         ah_report_rows *keep, ah_sim_summary *sum, run_info *info, char *err,
+                         size_t errsz)
 {
     ah_script *S;
     ah_status rc = ah_script_new(&S, &ro->so, err, errsz);
@@ -58,12 +72,22 @@ static ah_status run_one(const char *path, const run_opts *ro, double tank_p, FI
             info->charging_valve = sc.config.charging_valve;
             info->tank = sc.config.tank;
             info->tank_pressure = sc.config.tank_pressure;
+            info->tank_temperature = sc.config.tank_temperature;
+            info->engine = sc.config.engine;
         }
         ah_ts_writer w;
         if (csv) rc = ah_timeseries_begin(&w, csv, err, errsz);
-        if (!rc)
-            rc = ah_script_simulate(S, &sc, csv ? ah_timeseries_row : NULL, csv ? &w : NULL,
-                                    sum, err, errsz);
+        ah_row_fn row = csv ? ah_timeseries_row : NULL;
+        void *rud = csv ? &w : NULL;
+        if (keep) {
+            keep->next = row;
+            keep->next_ud = rud;
+            row = ah_report_rows_add;
+            rud = keep;
+        }
+        if (!rc) rc = ah_script_simulate(S, &sc, row, rud, sum, err, errsz);
+        if (rc && keep && keep->nomem)
+            snprintf(err, errsz, "out of memory keeping the time series for the report");
         ah_scenario_free(S, &sc);
     }
     ah_script_free(S);
@@ -90,7 +114,7 @@ static void correct(const char *path, const run_opts *ro, const run_info *info,
         if (p <= info->tank.min_pressure) p = 0.5 * (p0 + info->tank.min_pressure);
         ah_sim_summary s2;
         char err[1024];
-        if (run_one(path, ro, p, NULL, &s2, NULL, err, sizeof err) == AH_OK) {
+        if (run_one(path, ro, p, NULL, NULL, &s2, NULL, err, sizeof err) == AH_OK) {
             N[n] = s2.tank_energy_change;
             F[n] = s2.fuel_energy;
             n++;
@@ -145,6 +169,10 @@ int ah_cmd_run(int argc, char **argv)
         } else if (strcmp(o.name, "dt") == 0) {
             if (ah_opt_number(&o, "s", &ro.dt)) return 2;
             if (!(ro.dt > 0)) return ah_usage_error(o.cmd, "--dt must be positive");
+        } else if (strcmp(o.name, "report") == 0) {
+            if (!(ro.report = ah_opt_value(&o))) return 2;
+        } else if (strcmp(o.name, "no-report") == 0) {
+            ro.no_report = 1;
         } else if (strcmp(o.name, "no-correct") == 0) {
             ro.no_correct = 1;
         } else if (strcmp(o.name, "trust") == 0) {
@@ -153,6 +181,11 @@ int ah_cmd_run(int argc, char **argv)
             const char *v = ah_opt_value(&o);
             if (!v) return 2;
             if (nd < 3) ro.so.data_dirs[nd++] = v;
+        } else if (strcmp(o.name, "time-budget") == 0) {
+            double sec;
+            if (ah_opt_number(&o, "s", &sec)) return 2;
+            if (!(sec >= 0)) return ah_usage_error(o.cmd, "--time-budget must be >= 0 (0: none)");
+            ro.so.time_budget = ro.so.call_budget = sec > 0 ? sec : AH_SCRIPT_NO_BUDGET;
         } else if (strcmp(o.name, "memory-limit") == 0) {
             double mib;
             if (ah_opt_number(&o, "MiB", &mib)) return 2;
@@ -176,8 +209,23 @@ int ah_cmd_run(int argc, char **argv)
     }
     if (ro.csv && np != 1)
         return ah_usage_error(o.cmd, "--csv writes the time series of one scenario; %d given", np);
+    if (ro.report && ro.no_report)
+        return ah_usage_error(o.cmd, "--report and --no-report exclude each other");
+    if (ro.report && np > 2)
+        return ah_usage_error(o.cmd,
+                              "--report shows one scenario or compares two; %d given", np);
 
     char err[4096];
+    /* The report's directory is made and checked before any simulation runs.  The default
+     * job writes one unless told not to (or unless this build cannot draw). */
+    const char *report = ro.report;
+    if (!report && compare && !ro.no_report && ah_report_available())
+        report = AH_REPORT_DEFAULT_DIR;
+    if (report && ah_report_prepare_dir(report, err, sizeof err)) {
+        fprintf(stderr, "airhybrid run: %s%s\n", err,
+                ro.report ? "" : " (--report DIR writes it elsewhere, --no-report skips it)");
+        return 2;
+    }
     ah_out csv_out;
     if (ro.csv && ah_out_open(&csv_out, ro.csv, err, sizeof err)) {
         fprintf(stderr, "airhybrid run: %s\n", err);
@@ -185,11 +233,12 @@ int ah_cmd_run(int argc, char **argv)
     }
     ah_sim_summary *sums = calloc((size_t)np, sizeof *sums);
     run_info *infos = calloc((size_t)np, sizeof *infos);
-    if (!sums || !infos) return 1;
+    ah_report_rows *kept = report ? calloc((size_t)np, sizeof *kept) : NULL;
+    if (!sums || !infos || (report && !kept)) return 1;
     int failed = 0;
     for (int i = 0; i < np; i++) {
-        ah_status rc = run_one(paths[i], &ro, 0.0, ro.csv ? csv_out.f : NULL, &sums[i],
-                               &infos[i], err, sizeof err);
+        ah_status rc = run_one(paths[i], &ro, 0.0, ro.csv ? csv_out.f : NULL,
+                               kept ? &kept[i] : NULL, &sums[i], &infos[i], err, sizeof err);
         if (rc) {
             fprintf(stderr, "airhybrid run: %s: %s\n", paths[i], err);
             failed = 1;
@@ -242,6 +291,30 @@ int ah_cmd_run(int argc, char **argv)
             }
         }
     }
+    if (!failed && report) {
+        ah_report_run runs[2];
+        for (int i = 0; i < np; i++)
+            runs[i] = (ah_report_run){.name = infos[i].name,
+                                      .sum = &sums[i],
+                                      .rows = kept[i].rows,
+                                      .n_rows = kept[i].n,
+                                      .engine = infos[i].engine,
+                                      .charging_valve = infos[i].charging_valve,
+                                      .tank_min_pressure = infos[i].tank.min_pressure,
+                                      .tank_max_pressure = infos[i].tank.max_pressure,
+                                      .tank_temperature = infos[i].tank_temperature};
+        if (ah_report_write(report, runs, (size_t)np, err, sizeof err)) {
+            fprintf(stderr, "airhybrid run: the report: %s\n", err);
+            failed = 1;
+        } else {
+            /* last line of the output; on stderr when stdout carries JSON or CSV */
+            int quiet = ro.json || (ro.csv && strcmp(ro.csv, "-") == 0);
+            fprintf(quiet ? stderr : stdout, "%sReport written to %s/report.html\n",
+                    quiet ? "" : "\n", report);
+        }
+    }
+    for (int i = 0; kept && i < np; i++) ah_report_rows_free(&kept[i]);
+    free(kept);
     free(sums);
     free(infos);
     fflush(stdout);

@@ -7,6 +7,10 @@
 #include "friction.h"
 #include "units.h"
 
+static ah_status four_point(const ah_load_model *lm, ah_reservoir tk, double p1, double Vo,
+                            double Vc, double mf, ah_operating_point *op, char *err,
+                            size_t errsz);
+
 void ah_load_model_init(ah_load_model *lm, const ah_engine *e)
 {
     lm->e = e;
@@ -15,6 +19,50 @@ void ah_load_model_init(ah_load_model *lm, const ah_engine *e)
     /* motored with the throttle closed: the closed part is reversible, what is left is the
      * pumping loop (p_e - p_min) V_M (docs/model.md, gas exchange) */
     lm->cutoff_work = (e->throttle_min_pressure - e->exhaust_pressure) * e->v_max;
+    ah_reservoir none = {NAN, NAN};
+    ah_operating_point a, b;
+    double p1 = e->intake_pressure, p2 = 0.5 * e->intake_pressure;
+    memset(&lm->conv_zero, 0, sizeof lm->conv_zero);
+    memset(&lm->conv_slope, 0, sizeof lm->conv_slope);
+    memset(&lm->cutoff, 0, sizeof lm->cutoff);
+    if (four_point(lm, none, p1, NAN, NAN, NAN, &a, NULL, 0) == AH_OK &&
+        four_point(lm, none, p2, NAN, NAN, NAN, &b, NULL, 0) == AH_OK) {
+#define AFFINE(f)                                                                           \
+    lm->conv_slope.f = (a.f - b.f) / (p1 - p2);                                            \
+    lm->conv_zero.f = a.f - lm->conv_slope.f * p1
+        AFFINE(work);
+        AFFINE(fuel);
+        AFFINE(heat);
+        AFFINE(intake_mass);
+        AFFINE(intake_enthalpy);
+        AFFINE(exhaust_mass);
+        AFFINE(exhaust_enthalpy);
+        AFFINE(peak_pressure);
+#undef AFFINE
+    }
+    ah_controls_default(&lm->cutoff.controls);
+    four_point(lm, none, e->throttle_min_pressure, NAN, NAN, 0.0, &lm->cutoff, NULL, 0);
+    lm->cutoff.mode = AH_MODE_CUTOFF;
+}
+
+/* The throttled conventional cycle at intake pressure p from the affine model. */
+static void conv_affine(const ah_load_model *lm, double p, ah_operating_point *op)
+{
+    const ah_operating_point *z = &lm->conv_zero, *k = &lm->conv_slope;
+#define SET(f) op->f = z->f + p * k->f
+    SET(work);
+    SET(fuel);
+    SET(heat);
+    SET(intake_mass);
+    SET(intake_enthalpy);
+    SET(exhaust_mass);
+    SET(exhaust_enthalpy);
+    SET(peak_pressure);
+#undef SET
+    op->tank_mass = op->tank_enthalpy = 0.0;
+    op->revolutions = 2;
+    op->controls.intake_pressure = p;
+    op->controls.fuel_mass = op->fuel;
 }
 
 static void op_clear(ah_operating_point *op, ah_mode mode)
@@ -53,49 +101,107 @@ void ah_load_from_cycle(const ah_load_model *lm, const ah_cycle *cy, double omeg
 
 /* ---- closed forms ------------------------------------------------------------------- */
 
-/* Conventional cycle (eqs 46-49, heat release 33-38) at intake pressure p1 and fuel mf:
- * the same process chain as cycle_fourstroke.c, in closed form. */
-static ah_status conv_point(const ah_load_model *lm, double p1, double mf,
-                            ah_operating_point *op, char *err, size_t errsz)
+/* The four-stroke cycle in closed form — the same process chain as cycle_fourstroke.c,
+ * without recording state points or entropy: intake at p1 and T_i; if Vo is not NAN the
+ * charging valve opens at Vo (tank air fills the cylinder, eqs 24-25, or the cylinder blows
+ * down into the tank) and closes at Vc <= Vo (cylinder air pushed into the tank at its own
+ * temperature, docs/model.md 3.4); compression (eqs 30-32 / 46-48); dual heat release of the
+ * fuel mf (NAN: the load-control model's default on the trapped air; eqs 33-38); expansion
+ * (eqs 39-40); the pumping loop (eq 41 with the clearance swept).  Used for conventional,
+ * idle, supercharge and undercharge; tests replay every solution through the full chain. */
+static ah_status four_point(const ah_load_model *lm, ah_reservoir tk, double p1, double Vo,
+                            double Vc, double mf, ah_operating_point *op, char *err,
+                            size_t errsz)
 {
     const ah_engine *e = lm->e;
     const ah_gas *g = &e->gas;
-    double Ti = e->intake_temperature, Vm = e->v_min, VM = e->v_max;
-    double m = p1 * VM / (g->r * Ti);
-    double T2 = Ti * lm->eps_g1;
-    double W = m * g->cv * (Ti - T2); /* eq 48 */
-    double Q = e->combustion_efficiency * mf * e->lhv;
-    double peak;
+    const double Ti = e->intake_temperature, Vm = e->v_min, VM = e->v_max, gm1 = g->gamma - 1.0;
+    double m1 = p1 * VM / (g->r * Ti);
+    double m = m1, T = Ti, p = p1, V = VM, W = 0.0;
+    double mtank = 0.0, htank = 0.0, peak = p1;
+    if (!isnan(Vo)) {
+        double ratio = VM / Vo, tr = pow(ratio, gm1);
+        double T10 = Ti * tr, p10 = p1 * tr * ratio;
+        W += m * g->cv * (Ti - T10); /* eq 23 */
+        T = T10;
+        p = p10;
+        V = Vo;
+        if (p10 > peak) peak = p10;
+        if (fabs(p10 - tk.p) <= 1e-12 * tk.p) {
+            /* undercharging: the cylinder reaches p_t as the valve opens (eq 44) */
+        } else if (p10 < tk.p) {
+            double dm = Vo * (tk.p - p10) / (g->gamma * g->r * tk.T); /* eq 25 */
+            m += dm;
+            T = tk.p * Vo / (g->r * m); /* eq 24 */
+            mtank -= dm;
+            htank -= dm * g->cp * tk.T;
+        } else {
+            double T2 = T * pow(tk.p / p, g->k);
+            double m2 = tk.p * V / (g->r * T2);
+            mtank += m - m2;
+            htank += g->cv * V * (p - tk.p) / g->r;
+            m = m2;
+            T = T2;
+        }
+        p = tk.p;
+        if (p > peak) peak = p;
+        if (Vc < Vo) {
+            double m2 = m * Vc / Vo; /* T_12 = T_11 */
+            W += p * (Vc - Vo);
+            mtank += m - m2;
+            htank += (m - m2) * g->cp * T;
+            m = m2;
+            V = Vc;
+        }
+    }
+    double ratio = V / Vm, tr = pow(ratio, gm1);
+    double T2 = T * tr, p2 = p * tr * ratio;
+    W += m * g->cv * (T - T2); /* eqs 32, 48 */
+    if (p2 > peak) peak = p2;
+    double max_fuel = m / e->afr_rich;
+    if (isnan(mf)) {
+        mf = e->control == AH_CONTROL_THROTTLE ? m / e->afr_stoich : max_fuel;
+    } else if (mf > max_fuel * (1.0 + 1e-12) || mf < 0.0) {
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "fuel_mass = %g kg is not allowed: with %g kg of air trapped it must lie "
+                       "between 0 and %g kg",
+                       mf, m, max_fuel);
+    }
+    double Q = e->combustion_efficiency * mf * e->lhv; /* eq 33 */
     if (Q > 0.0) {
-        double T3 = T2 + e->eps_v * Q / (m * g->cv);
+        double T3 = T2 + e->eps_v * Q / (m * g->cv); /* eq 36 */
         double p3 = m * g->r * T3 / Vm;
-        double T4 = T3 + (1.0 - e->eps_v) * Q / (m * g->cp);
+        double T4 = T3 + (1.0 - e->eps_v) * Q / (m * g->cp); /* eq 37 */
         double V4 = Vm * T4 / T3;
         if (V4 > VM)
             return ah_errf(AH_ERR_RANGE, err, errsz,
-                           "the constant-pressure heat release would end past BDC (V_4 = %g "
+                           "the constant-pressure heat release would end past BDC (V_4' = %g "
                            "m^3 > V_M = %g m^3)",
                            V4, VM);
-        double T5 = T4 * pow(V4 / VM, g->gamma - 1.0);
+        double T5 = T4 * pow(V4 / VM, gm1);
         W += p3 * (V4 - Vm) + m * g->cv * (T4 - T5); /* eqs 38, 40 */
-        peak = p3;
+        if (p3 > peak) peak = p3;
     } else {
-        W += m * g->cv * (T2 - Ti);
-        peak = p1 * lm->eps_g;
+        W += m * g->cv * (T2 - T2 / lm->eps_g1); /* motored: back down the same isentrope */
     }
-    W += (p1 - e->exhaust_pressure) * VM; /* pumping loop, eq 41 with the clearance swept */
+    W += (p1 - e->exhaust_pressure) * VM; /* the pumping loop, docs/model.md 3.3 */
     op->revolutions = 2;
     op->work = W;
     op->fuel = mf;
     op->heat = Q;
-    op->intake_mass = m;
-    op->intake_enthalpy = m * g->cp * Ti;
-    op->exhaust_mass = m;
-    op->exhaust_enthalpy = Q + op->intake_enthalpy - W; /* first law over the cycle */
-    op->tank_mass = op->tank_enthalpy = 0.0;
+    op->tank_mass = mtank;
+    op->tank_enthalpy = htank;
+    op->intake_mass = m1;
+    op->intake_enthalpy = m1 * g->cp * Ti;
+    op->exhaust_mass = m1 - mtank;
+    op->exhaust_enthalpy = Q + op->intake_enthalpy - htank - W; /* first law over the cycle */
     op->peak_pressure = peak;
     op->controls.intake_pressure = p1;
     op->controls.fuel_mass = mf;
+    if (!isnan(Vo)) {
+        op->controls.charging_open = Vo;
+        op->controls.charging_close = Vc;
+    }
     return AH_OK;
 }
 
@@ -219,14 +325,18 @@ static void controls_at(const path_ctx *pc, double x, ah_controls *c)
 
 static ah_status full_point(path_ctx *pc, double x, double omega, ah_operating_point *op)
 {
-    ah_cycle cy;
+    (void)omega;
+    const ah_engine *e = pc->lm->e;
     ah_controls c;
     controls_at(pc, x, &c);
-    ah_status rc = ah_cycle_eval(pc->lm->e, pc->mode, pc->tk, &c, &cy, pc->err, pc->errsz);
-    if (rc && rc != AH_ERR_PEAK) return rc;
-    ah_load_from_cycle(pc->lm, &cy, omega, op);
+    double p1 = isnan(c.intake_pressure) ? e->intake_pressure : c.intake_pressure;
+    double Vo = c.charging_open, Vc = c.charging_close;
+    if (pc->mode == AH_MODE_UNDERCHARGE && isnan(Vo))
+        Vo = e->v_max * pow(p1 / pc->tk.p, 1.0 / e->gas.gamma); /* eq 43 */
+    if (isnan(Vc)) Vc = Vo;
+    ah_status rc = four_point(pc->lm, pc->tk, p1, Vo, Vc, c.fuel_mass, op, pc->err, pc->errsz);
     op->controls = c;
-    return AH_OK;
+    return rc;
 }
 
 /* ---- the generic path ------------------------------------------------------------------ */
@@ -250,11 +360,9 @@ static ah_status point(solver *s, double x, ah_operating_point *op, char *err, s
     case AH_MODE_CONVENTIONAL:
     case AH_MODE_IDLE:
         if (e->control == AH_CONTROL_THROTTLE)
-            rc = conv_point(s->lm, x, x * e->v_max / (e->gas.r * e->intake_temperature) /
-                                          e->afr_stoich,
-                            op, err, errsz);
+            conv_affine(s->lm, x, op);
         else
-            rc = conv_point(s->lm, e->intake_pressure, x, op, err, errsz);
+            rc = four_point(s->lm, s->tk, e->intake_pressure, NAN, NAN, x, op, err, errsz);
         break;
     case AH_MODE_SUPERCHARGE:
     case AH_MODE_UNDERCHARGE:
@@ -368,18 +476,36 @@ static ah_status super_limit(solver *s, double x0, double *x1, char *err, size_t
     double limit = s->lm->e->peak_pressure_limit;
     if ((rc = point(s, *x1, &op, err, errsz))) return rc;
     if (op.peak_pressure <= limit) return AH_OK;
+    double fb = op.peak_pressure - limit;
     if ((rc = point(s, x0, &op, err, errsz))) return rc;
     if (op.peak_pressure > limit)
         return ah_errf(AH_ERR_PEAK, err, errsz,
                        "supercharging is not possible: even without tank air the peak "
                        "pressure %.4g MPa exceeds engine.peak_pressure_limit = %.4g MPa",
                        op.peak_pressure * 1e-6, limit * 1e-6);
-    double a = x0, b = *x1;
-    for (int i = 0; i < 60 && b - a > 1e-13 * s->lm->e->v_max; i++) {
-        double m = 0.5 * (a + b);
+    /* regula falsi (Illinois) on the peak pressure, monotone in the opening */
+    double a = x0, fa = op.peak_pressure - limit, b = *x1;
+    int side = 0;
+    for (int i = 0; i < 100 && b - a > 1e-12 * s->lm->e->v_max; i++) {
+        double m = (a * fb - b * fa) / (fb - fa);
+        if (!(m > a && m < b)) m = 0.5 * (a + b);
         if ((rc = point(s, m, &op, err, errsz))) return rc;
-        if (op.peak_pressure <= limit) a = m;
-        else b = m;
+        double fm = op.peak_pressure - limit;
+        if (fm <= 0.0 && fm > -1e-9 * limit) { /* feasible and close enough: the end */
+            a = m;
+            break;
+        }
+        if (fm <= 0.0) {
+            a = m;
+            fa = fm;
+            if (side == -1) fb *= 0.5;
+            side = -1;
+        } else {
+            b = m;
+            fb = fm;
+            if (side == 1) fa *= 0.5;
+            side = 1;
+        }
     }
     *x1 = a;
     return AH_OK;
@@ -473,6 +599,69 @@ static ah_status brent(solver *s, double a, double fa, double b, double fb, doub
     return AH_OK;
 }
 
+/* The motor and the pump have closed-form work along their paths (eqs 7-10, 14-19): the low
+ * segments are linear, the high ones smooth with an analytic derivative, so Newton's method
+ * (safeguarded by the bracket) needs 3-5 steps.  Returns 0 and the path position in *xout. */
+static int newton_pneumatic(const solver *s, double target, double tol, double *xout)
+{
+    const ah_engine *e = s->lm->e;
+    const ah_gas *g = &e->gas;
+    const double pe = e->exhaust_pressure, pi = e->intake_pressure, Vm = e->v_min,
+                 VM = e->v_max, Vd = e->displacement, pt = s->tk.p, gm1 = g->gamma - 1.0;
+    if (s->mode == AH_MODE_MOTOR) {
+        double k1 = Vm * (1.0 - 1.0 / s->lm->eps_g1) / gm1;
+        double w1 = k1 * pt - pe * Vd; /* closing at V_m with p_3 = p_t */
+        if (target <= w1) {
+            double p3 = (target + pe * Vd) / k1;
+            *xout = (p3 - pe) / (pt - pe);
+            return *xout >= 0.0 && *xout <= 1.0 ? 0 : -1;
+        }
+        double lo = Vm, hi = VM, V = Vm + (VM - Vm) * (target - w1) / ((pt - pe) * Vd - w1);
+        for (int it = 0; it < 50; it++) {
+            double r = pow(V / VM, gm1);
+            double W = pt * V * g->gamma / gm1 - pt * Vm - pt * V * r / gm1 - pe * Vd;
+            double f = W - target;
+            if (fabs(f) <= tol) {
+                *xout = 1.0 + (V - Vm) / Vd;
+                return 0;
+            }
+            if (f > 0) hi = V;
+            else lo = V;
+            double d = pt * g->gamma / gm1 * (1.0 - r);
+            double Vn = d > 0.0 ? V - f / d : 0.5 * (lo + hi);
+            V = (Vn > lo && Vn < hi) ? Vn : 0.5 * (lo + hi);
+        }
+        return -1;
+    }
+    /* pump: braking work is negative; its magnitude grows along the path */
+    double V1 = Vm * pow(pt / pi, 1.0 / g->gamma);
+    double T3 = e->intake_temperature * pow(pt / pi, g->k);
+    double dm_full = pi * (VM - V1) / (g->r * e->intake_temperature);
+    double w1 = -dm_full * g->cp * (T3 - e->intake_temperature);
+    if (target >= w1) {
+        *xout = w1 < 0.0 ? target / w1 : 0.0;
+        return *xout >= 0.0 && *xout <= 1.0 ? 0 : -1;
+    }
+    double V3n = VM * pow(pi / pt, 1.0 / g->gamma);
+    double wfix = pi * (VM - V1) + pi * VM / gm1 + (pt * Vm - pi * V1) / gm1 + pt * Vm;
+    double lo = V3n, hi = VM, V = 0.5 * (V3n + VM);
+    for (int it = 0; it < 50; it++) {
+        double p5 = pi * pow(VM / V, g->gamma);
+        double W = wfix - p5 * V / gm1 - pt * V; /* the closed form of pump_point, x > 1 */
+        double f = W - target;
+        if (fabs(f) <= tol) {
+            *xout = 1.0 + (V - V3n) / (VM - V3n);
+            return 0;
+        }
+        if (f < 0) hi = V;
+        else lo = V;
+        double d = p5 - pt; /* dW/dV_o */
+        double Vn = d != 0.0 ? V - f / d : 0.5 * (lo + hi);
+        V = (Vn > lo && Vn < hi) ? Vn : 0.5 * (lo + hi);
+    }
+    return -1;
+}
+
 ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
                         double torque, ah_operating_point *op, char *err, size_t errsz)
 {
@@ -482,12 +671,8 @@ ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_
         return AH_OK;
     }
     if (mode == AH_MODE_CUTOFF) {
-        op_clear(op, mode);
-        ah_cycle cy;
-        if ((rc = ah_cycle_cutoff(lm->e, &cy, err, errsz))) return rc;
-        ah_load_from_cycle(lm, &cy, omega, op);
-        op->controls.intake_pressure = lm->e->throttle_min_pressure;
-        op->controls.fuel_mass = 0.0;
+        *op = lm->cutoff; /* closed throttle, no fuel: speed-independent but for friction */
+        torques(lm, omega, op);
         op->fit = AH_FIT_EXACT;
         return AH_OK;
     }
@@ -500,6 +685,44 @@ ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_
     solver_init(&s, lm, mode, omega, tank);
     double x0, x1;
     if ((rc = path_range(&s, &x0, &x1, err, errsz))) return rc;
+    if (mode == AH_MODE_MOTOR || mode == AH_MODE_PUMP) {
+        /* the path's ends in closed form (no powers), then Newton inside */
+        const ah_engine *e = lm->e;
+        const ah_gas *g = &e->gas;
+        double tf = ah_friction_torque(e, omega), rev = 2.0 * AH_PI;
+        double w0, w2;
+        if (mode == AH_MODE_MOTOR) {
+            double k1 = e->v_min * (1.0 - 1.0 / lm->eps_g1) / (g->gamma - 1.0);
+            w0 = k1 * e->exhaust_pressure - e->exhaust_pressure * e->displacement;
+            w2 = (tank.p - e->exhaust_pressure) * e->displacement;
+        } else {
+            double pi = e->intake_pressure, VM = e->v_max, Vm = e->v_min, gm1 = g->gamma - 1.0;
+            double V1 = Vm * pow(tank.p / pi, 1.0 / g->gamma);
+            w0 = 0.0;
+            /* opening at BDC: the whole stroke at p_t after a fill at V_M (pump_point, x = 2) */
+            w2 = pi * (VM - V1) + (tank.p * Vm - pi * V1) / gm1 - tank.p * (VM - Vm);
+        }
+        double tmin = (w0 < w2 ? w0 : w2) / rev - tf, tmax = (w0 < w2 ? w2 : w0) / rev - tf;
+        double ttol = 1e-12 * (fabs(tmin) + fabs(tmax)) + 1e-12;
+        double xe = -1.0;
+        ah_load_fit fit = AH_FIT_EXACT;
+        if (torque >= tmax) {
+            xe = mode == AH_MODE_MOTOR ? x1 : x0;
+            if (torque > tmax + ttol) fit = AH_FIT_CLAMPED_MAX;
+        } else if (torque <= tmin) {
+            xe = mode == AH_MODE_MOTOR ? x0 : x1;
+            if (torque < tmin - ttol) fit = AH_FIT_CLAMPED_MIN;
+        }
+        double target = (torque + tf) * rev, tol = 1e-10 * fabs(w2 - w0) + 1e-12;
+        if (xe >= 0.0 || newton_pneumatic(&s, target, tol, &xe) == 0) {
+            if ((rc = point(&s, xe, op, err, errsz))) return rc;
+            if (fit != AH_FIT_EXACT || fabs(op->work - target) <= 1e3 * tol) {
+                op->fit = fit;
+                return AH_OK;
+            }
+        }
+        /* otherwise the general path below */
+    }
     if (mode == AH_MODE_SUPERCHARGE && (rc = super_limit(&s, x0, &x1, err, errsz))) return rc;
     ah_operating_point a, b;
     if ((rc = point(&s, x0, &a, err, errsz)) || (rc = point(&s, x1, &b, err, errsz))) return rc;
@@ -520,9 +743,56 @@ ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_
     /* indicated work per cycle that gives the requested brake torque */
     double target = (torque + a.friction_torque) * 2.0 * AH_PI * a.revolutions;
     double tol = 1e-10 * fabs(b.work - a.work) + 1e-12;
-    op->work = target;
-    if ((rc = brent(&s, x0, a.work - target, x1, b.work - target, tol, op, err, errsz)))
-        return rc;
+    if (mode == AH_MODE_CONVENTIONAL || mode == AH_MODE_IDLE) {
+        if (lm->e->control == AH_CONTROL_THROTTLE) {
+            /* affine in the intake pressure: solved directly */
+            double p = (target - lm->conv_zero.work) / lm->conv_slope.work;
+            if (p < x0) p = x0;
+            if (p > x1) p = x1;
+            if ((rc = point(&s, p, op, err, errsz))) return rc;
+            op->fit = AH_FIT_EXACT;
+            if (mode == AH_MODE_IDLE) op->torque = 0.0;
+            return AH_OK;
+        }
+    }
+    if (mode == AH_MODE_MOTOR || mode == AH_MODE_PUMP) {
+        double x;
+        if (newton_pneumatic(&s, target, tol, &x) == 0) {
+            if ((rc = point(&s, x, op, err, errsz))) return rc;
+            if (fabs(op->work - target) <= 1e3 * tol) {
+                op->fit = AH_FIT_EXACT;
+                return AH_OK;
+            }
+        }
+    }
+    double xa = x0, wa = a.work, xb = x1, wb = b.work;
+    if (mode == AH_MODE_MOTOR || mode == AH_MODE_PUMP || mode == AH_MODE_UNDERCHARGE) {
+        /* two segments joined at x = 1: pick the one that holds the target */
+        ah_operating_point j;
+        if ((rc = point(&s, 1.0, &j, err, errsz))) return rc;
+        if ((target - wa) * (target - j.work) <= 0.0) {
+            xb = 1.0;
+            wb = j.work;
+        } else {
+            xa = 1.0;
+            wa = j.work;
+        }
+    }
+    /* one secant step: exact where the work is linear in the control (throttle, the motor's
+     * low branch, the pump's intake closing), a good bracket elsewhere */
+    double xs = wb != wa ? xa + (target - wa) * (xb - xa) / (wb - wa) : 0.5 * (xa + xb);
+    if ((rc = point(&s, xs, op, err, errsz))) return rc;
+    if (fabs(op->work - target) > tol) {
+        if ((op->work - target) * (wa - target) <= 0.0) {
+            xb = xs;
+            wb = op->work;
+        } else {
+            xa = xs;
+            wa = op->work;
+        }
+        op->work = target;
+        if ((rc = brent(&s, xa, wa - target, xb, wb - target, tol, op, err, errsz))) return rc;
+    }
     op->fit = AH_FIT_EXACT;
     if (mode == AH_MODE_IDLE) op->torque = 0.0; /* by definition, not to the solver's tolerance */
     return AH_OK;

@@ -15,27 +15,11 @@
 
 #include "cycle.h"
 
-typedef struct {
-    const ah_engine *e;
-    double eps_g1;       /* (V_M / V_m)^(gamma - 1) */
-    double eps_g;        /* (V_M / V_m)^gamma */
-    double cutoff_work;  /* J per cycle, motored with the throttle closed */
-} ah_load_model;
-
-/* e must outlive lm and already be ah_engine_init'ed. */
-void ah_load_model_init(ah_load_model *lm, const ah_engine *e);
-
 typedef enum {
     AH_FIT_EXACT = 0,   /* the requested torque is delivered */
     AH_FIT_CLAMPED_MAX, /* above the envelope: its greatest torque is delivered */
     AH_FIT_CLAMPED_MIN  /* below the envelope: its least torque is delivered */
 } ah_load_fit;
-
-typedef struct {
-    double torque_min; /* N m, brake (after friction) */
-    double torque_max; /* N m */
-    double x_min, x_max; /* the control path's ends */
-} ah_envelope;
 
 /* What one operating point costs and delivers, per engine cycle. */
 typedef struct {
@@ -57,6 +41,29 @@ typedef struct {
     double exhaust_enthalpy;  /* J per cycle to the exhaust (net) */
     double peak_pressure;     /* Pa */
 } ah_operating_point;
+
+typedef struct {
+    const ah_engine *e;
+    double eps_g1;       /* (V_M / V_m)^(gamma - 1) */
+    double eps_g;        /* (V_M / V_m)^gamma */
+    double cutoff_work;  /* J per cycle, motored with the throttle closed */
+    /* Throttle control: with stoichiometric fuel no temperature of the conventional cycle
+     * depends on the intake pressure, so every per-cycle quantity is affine in it:
+     * q(p) = conv_zero.q + p conv_slope.q (exact, docs/model.md 3.3). */
+    ah_operating_point conv_zero, conv_slope;
+    ah_operating_point cutoff; /* the cut-off cycle (without the speed-dependent friction) */
+} ah_load_model;
+
+/* e must outlive lm and already be ah_engine_init'ed. */
+void ah_load_model_init(ah_load_model *lm, const ah_engine *e);
+
+
+typedef struct {
+    double torque_min; /* N m, brake (after friction) */
+    double torque_max; /* N m */
+    double x_min, x_max; /* the control path's ends */
+} ah_envelope;
+
 
 /* Least and greatest brake torque of a mode at engine speed omega (rad/s) and tank state.
  * AH_ERR_UNREACHABLE, with the reason in err, when the mode cannot run at all (an empty or

@@ -34,6 +34,7 @@ _Static_assert(sizeof(PLFLT) == sizeof(double), "PLplot must be built with doubl
 
 #define LIMIT_SPANS 1000.0 /* overflow guard, see ah_draw in plot.h */
 #define MAX_MAGNITUDE 1e250 /* larger drawn values could overflow the guard arithmetic */
+#define MIN_REL_SPAN 1e-9   /* narrower windows (relative to their values) are degenerate */
 #define ENVELOPE_ALPHA 0.25 /* envelope tint, so grid lines and scattered points show through */
 #define MARKER_SCALE 0.7    /* marker glyph size relative to the text height */
 #define LABEL_SCALE 0.9     /* point labels */
@@ -277,6 +278,11 @@ static ah_status check_axis(const ah_axis *a, const char *who, char *err, size_t
         if (fabs(a->min) > MAX_MAGNITUDE || fabs(a->max) > MAX_MAGNITUDE)
             return ah_errf(AH_ERR_RANGE, err, errsz, "%s range %g..%g exceeds %g in magnitude.",
                            who, a->min, a->max, MAX_MAGNITUDE);
+        double lo = a->log ? log10(a->min) : a->min, hi = a->log ? log10(a->max) : a->max;
+        if (hi - lo <= MIN_REL_SPAN * fmax(fabs(lo), fabs(hi)))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s range %.17g..%.17g is narrower than the drawing can resolve.",
+                           who, a->min, a->max);
     }
     return AH_OK;
 }
@@ -378,6 +384,8 @@ typedef struct {
     int ncol;
     double *buf, *buf2; /* scratch: transformed arrays, clipped arrays */
     size_t cap, cap2;
+    double (*labels)[4]; /* point labels placed so far in panel label_panel: pixel boxes */
+    size_t n_labels, cap_labels, label_panel;
     PLINT pl_code;      /* plsError: set when PLplot aborted an operation */
     char pl_msg[1024];  /* plsError: its message */
     char *err;
@@ -426,10 +434,13 @@ static void finish_range(const ah_axis *a, double *lo, double *hi, double pad)
         return;
     }
     double span = *hi - *lo;
-    if (span == 0.0) {
-        double d = a->log ? 0.5 : (*lo != 0.0 ? 0.1 * fabs(*lo) : 1.0);
-        *lo -= d;
-        *hi += d;
+    /* A span of a few ulps (a constant computed with round-off) counts as none: PLplot's
+     * tick loop never ends on a window narrower than its own arithmetic resolves. */
+    if (span <= MIN_REL_SPAN * fmax(fabs(*lo), fabs(*hi))) {
+        double mid = 0.5 * (*lo + *hi);
+        double d = a->log ? 0.5 : (mid != 0.0 ? 0.1 * fabs(mid) : 1.0);
+        *lo = mid - d;
+        *hi = mid + d;
     } else {
         *lo -= pad * span;
         *hi += pad * span;
@@ -440,13 +451,49 @@ static void finish_range(const ah_axis *a, double *lo, double *hi, double pad)
  * with the figure. */
 #define M_LEFT 100.0
 #define M_RIGHT 30.0
-#define M_RIGHT_LEGEND 235.0
+#define M_RIGHT_LEGEND 235.0 /* at least; wider for long legend texts, see legend_margin */
+#define LEGEND_CHAR_PX 10.0   /* advance of a legend character, generous (DejaVu Sans) */
+#define LEGEND_FIXED_PX 95.0  /* gap to the frame, sample, padding, box */
+#define TITLE_CHAR_PX 10.0    /* advance of a title character, generous */
 #define M_TOP_TITLE 50.0
 #define M_TOP 25.0
 #define M_BOTTOM 60.0
 #define M_GAP_SHARED 14.0
 #define M_GAP 70.0
 #define MIN_PANEL_PX 40.0
+
+static size_t utf8_chars(const char *s)
+{
+    size_t n = 0;
+    for (const unsigned char *c = (const unsigned char *)s; c && *c; c++) n += (*c & 0xC0) != 0x80;
+    return n;
+}
+
+/* The right margin a legend outside the frame needs: its longest entry, within 235 pixels
+ * and 45 % of the figure. */
+static double legend_margin(const ah_figure *f, double W)
+{
+    size_t longest = 0;
+    for (size_t p = 0; p < f->n_panels; p++) {
+        const ah_panel *pa = &f->panels[p];
+        if (pa->legend != AH_LEGEND_OUTSIDE_RIGHT) continue;
+        for (size_t s = 0; s < pa->n_series; s++) {
+            const ah_series *se = &pa->series[s];
+            size_t n = se->kind == AH_SERIES_BAND ? 0 : utf8_chars(se->label);
+            if (n > longest) longest = n;
+            if (se->kind != AH_SERIES_BAND) continue;
+            for (size_t c = 0; c < se->n_categories; c++) {
+                size_t k = 0;
+                while (k < se->n && se->category[k] != (int)c) k++;
+                if (k < se->n && (n = utf8_chars(se->categories[c].name)) > longest) longest = n;
+            }
+        }
+    }
+    double m = LEGEND_FIXED_PX + LEGEND_CHAR_PX * (double)longest;
+    if (m < M_RIGHT_LEGEND) m = M_RIGHT_LEGEND;
+    if (m > 0.45 * W) m = 0.45 * W;
+    return m;
+}
 
 static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
 {
@@ -550,7 +597,7 @@ static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
                            p, h, rc->height);
         geom *g = &rc->g[p];
         g->vx0 = M_LEFT / W;
-        g->vx1 = 1.0 - (rc->right_legend ? M_RIGHT_LEGEND : M_RIGHT) / W;
+        g->vx1 = 1.0 - (rc->right_legend ? legend_margin(f, W) : M_RIGHT) / W;
         g->vy1 = y / H;
         g->vy0 = (y - h) / H;
         y -= h + gap;
@@ -878,6 +925,178 @@ static ah_status draw_line(rctx *rc, size_t p, size_t s, const ah_series *se)
     return AH_OK;
 }
 
+/* ---- point labels ----------------------------------------------------------------------- *
+ * Each label goes to the one of eight places around its point (right-up first) that
+ * collides least with what the panel shows: other labels already placed (worst), other
+ * markers, the lines' segments, and the frame.  Sizes are estimated from the text height the
+ * figure is drawn at, so the dry run places them exactly where the drawing does. */
+
+#define LABEL_PX (13.0 * LABEL_SCALE) /* text height on the page, pixels */
+#define LABEL_CHAR_PX (0.7 * LABEL_PX)
+#define MARKER_PX 4.0                  /* marker radius */
+
+typedef struct {
+    double x0, y0, x1, y1;
+} box;
+
+static double px_x(const rctx *rc, size_t p, double wx)
+{
+    const geom *g = &rc->g[p];
+    return (g->vx0 + (wx - g->xmin) / (g->xmax - g->xmin) * (g->vx1 - g->vx0)) * rc->width;
+}
+
+static double px_y(const rctx *rc, size_t p, double wy)
+{
+    const geom *g = &rc->g[p];
+    return (g->vy0 + (wy - g->ymin) / (g->ymax - g->ymin) * (g->vy1 - g->vy0)) * rc->height;
+}
+
+static int boxes_meet(const box *a, const box *b)
+{
+    return a->x0 < b->x1 && b->x0 < a->x1 && a->y0 < b->y1 && b->y0 < a->y1;
+}
+
+/* Does segment (ax, ay)-(bx, by) cross box r?  Liang-Barsky on the box. */
+static int segment_meets(const box *r, double ax, double ay, double bx, double by)
+{
+    double lim[4] = {r->x0, r->x1, r->y0, r->y1};
+    int c0, c1;
+    return clip_segment(lim, &ax, &ay, &bx, &by, &c0, &c1);
+}
+
+/* Every marker and line vertex of panel p in pixels: xy[2k], xy[2k+1]; line[k] tells whether
+ * vertex k starts a segment to vertex k+1. */
+static ah_status panel_obstacles(rctx *rc, size_t p, double **xy_out, unsigned char **seg_out,
+                                 size_t *n_out)
+{
+    const ah_panel *pa = &rc->f->panels[p];
+    const ah_axis *ax = x_axis(rc, p), *ay = &pa->y;
+    size_t n = 0;
+    for (size_t s = 0; s < pa->n_series; s++)
+        if (pa->series[s].kind == AH_SERIES_LINE || pa->series[s].kind == AH_SERIES_POINTS)
+            n += pa->series[s].n;
+    double *xy = malloc((2 * n + 2) * sizeof *xy);
+    unsigned char *seg = malloc(n + 1);
+    if (!xy || !seg) {
+        free(xy);
+        free(seg);
+        return nomem(rc);
+    }
+    size_t k = 0;
+    for (size_t s = 0; s < pa->n_series; s++) {
+        const ah_series *se = &pa->series[s];
+        if (se->kind != AH_SERIES_LINE && se->kind != AH_SERIES_POINTS) continue;
+        for (size_t i = 0; i < se->n; i++, k++) {
+            xy[2 * k] = px_x(rc, p, to_world(ax, se->x[i]));
+            xy[2 * k + 1] = px_y(rc, p, to_world(ay, se->y[i]));
+            seg[k] = se->kind == AH_SERIES_LINE && i + 1 < se->n;
+        }
+    }
+    *xy_out = xy;
+    *seg_out = seg;
+    *n_out = k;
+    return AH_OK;
+}
+
+static ah_status place_labels(rctx *rc, size_t p, size_t s, const ah_series *se, const double *x,
+                              const double *y)
+{
+    double lim[4];
+    limits(rc, p, lim);
+    if (rc->label_panel != p) {
+        rc->n_labels = 0;
+        rc->label_panel = p;
+    }
+    double *xy = NULL;
+    unsigned char *seg = NULL;
+    size_t nob = 0;
+    ah_status st = panel_obstacles(rc, p, &xy, &seg, &nob);
+    if (st) return st;
+    const geom *g = &rc->g[p];
+    /* inside the frame by a few pixels: the text must not touch its lines */
+    box frame = {g->vx0 * rc->width + 3.0, g->vy0 * rc->height + 3.0, g->vx1 * rc->width - 3.0,
+                 g->vy1 * rc->height - 3.0};
+    char buf[TEXT_BUF];
+    if (rc->live) {
+        plcol0(COL_FG);
+        plschr(0.0, LABEL_SCALE);
+    }
+    for (size_t i = 0; i < se->n && !st; i++) {
+        if (!se->text[i] || !*se->text[i] || !inside(lim, x[i], y[i])) continue;
+        /* width from the characters (UTF-8 continuation bytes do not count) */
+        size_t chars = 0;
+        for (const unsigned char *c = (const unsigned char *)se->text[i]; *c; c++)
+            chars += (*c & 0xC0) != 0x80;
+        double w = chars * LABEL_CHAR_PX + 2.0, h = LABEL_PX, gap = MARKER_PX + 2.0;
+        double px = px_x(rc, p, x[i]), py = px_y(rc, p, y[i]);
+        /* the box's lower-left corner for each candidate: right-up, left-up, right-down,
+         * left-down, right, left, up, down */
+        const double cx[8] = {px + gap,     px - gap - w, px + gap,         px - gap - w,
+                              px + gap,     px - gap - w, px - w / 2,       px - w / 2};
+        const double cy[8] = {py + gap / 2, py + gap / 2, py - gap / 2 - h, py - gap / 2 - h,
+                              py - h / 2,   py - h / 2,   py + gap,         py - gap - h};
+        int best = 0;
+        double best_cost = INFINITY;
+        for (int c = 0; c < 8; c++) {
+            box b = {cx[c], cy[c], cx[c] + w, cy[c] + h};
+            double cost = c * 0.01; /* ties keep the preferred order */
+            if (b.x0 < frame.x0 || b.x1 > frame.x1 || b.y0 < frame.y0 || b.y1 > frame.y1)
+                cost += 1000.0;
+            for (size_t k = 0; k < rc->n_labels; k++) {
+                box o = {rc->labels[k][0], rc->labels[k][1], rc->labels[k][2],
+                         rc->labels[k][3]};
+                if (boxes_meet(&b, &o)) cost += 100.0;
+            }
+            int crossings = 0;
+            for (size_t k = 0; k < nob; k++) {
+                double mx = xy[2 * k], my = xy[2 * k + 1];
+                if (fabs(mx - px) < 0.5 && fabs(my - py) < 0.5) continue; /* its own point */
+                box m = {mx - MARKER_PX, my - MARKER_PX, mx + MARKER_PX, my + MARKER_PX};
+                if (!seg[k] && boxes_meet(&b, &m)) cost += 20.0;
+                if (seg[k] && crossings < 20 &&
+                    segment_meets(&b, mx, my, xy[2 * k + 2], xy[2 * k + 3]))
+                    crossings++;
+            }
+            cost += 3.0 * crossings;
+            if (cost < best_cost) {
+                best_cost = cost;
+                best = c;
+            }
+        }
+        if (rc->n_labels == rc->cap_labels) {
+            size_t cap = rc->cap_labels ? 2 * rc->cap_labels : 32;
+            double(*nl)[4] = realloc(rc->labels, cap * sizeof *nl);
+            if (!nl) {
+                st = nomem(rc);
+                break;
+            }
+            rc->labels = nl;
+            rc->cap_labels = cap;
+        }
+        double *L = rc->labels[rc->n_labels++];
+        L[0] = cx[best];
+        L[1] = cy[best];
+        L[2] = cx[best] + w;
+        L[3] = cy[best] + h;
+        /* plptex's reference, at half the text's height: its end nearest the point (the
+         * left end right of the point, the right end left of it, the middle above or below),
+         * so that a text wider than estimated grows away from its point */
+        static const double just[8] = {0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.5, 0.5};
+        double ax = cx[best] + just[best] * w;
+        double tx[1] = {g->xmin + (ax / rc->width - g->vx0) / (g->vx1 - g->vx0) *
+                                      (g->xmax - g->xmin)};
+        double ty[1] = {g->ymin + ((cy[best] + h / 2) / rc->height - g->vy0) /
+                                      (g->vy1 - g->vy0) * (g->ymax - g->ymin)};
+        trace(rc, AH_DRAW_TEXT, p, s, i, -1, 1, tx, ty, se->text[i]);
+        if (rc->live)
+            plptex(tx[0], ty[0], 1.0, 0.0, just[best], pl_text(buf, sizeof buf, se->text[i]));
+    }
+    if (rc->live) plschr(0.0, 1.0);
+    free(xy);
+    free(seg);
+    return st;
+}
+
 static ah_status draw_points(rctx *rc, size_t p, size_t s, const ah_series *se)
 {
     double *x, *y;
@@ -888,24 +1107,7 @@ static ah_status draw_points(rctx *rc, size_t p, size_t s, const ah_series *se)
     if ((st = emit_points(rc, p, s, se->n, x, y, se->style.marker))) return st;
     if (!se->text) return AH_OK;
 
-    /* Labels up and to the right of their point, a fixed fraction of the window away. */
-    const geom *g = &rc->g[p];
-    double dx = 0.008 * (g->xmax - g->xmin), dy = 0.018 * (g->ymax - g->ymin);
-    double lim[4];
-    limits(rc, p, lim);
-    char buf[TEXT_BUF];
-    if (rc->live) {
-        plcol0(COL_FG);
-        plschr(0.0, LABEL_SCALE);
-    }
-    for (size_t i = 0; i < se->n; i++) {
-        if (!se->text[i] || !*se->text[i] || !inside(lim, x[i], y[i])) continue;
-        double tx[1] = {x[i] + dx}, ty[1] = {y[i] + dy};
-        trace(rc, AH_DRAW_TEXT, p, s, i, -1, 1, tx, ty, se->text[i]);
-        if (rc->live) plptex(tx[0], ty[0], 1.0, 0.0, 0.0, pl_text(buf, sizeof buf, se->text[i]));
-    }
-    if (rc->live) plschr(0.0, 1.0);
-    return AH_OK;
+    return place_labels(rc, p, s, se, x, y);
 }
 
 static ah_status draw_envelope(rctx *rc, size_t p, size_t s, const ah_series *se)
@@ -1055,8 +1257,15 @@ static void draw_axes(const rctx *rc, size_t p)
     }
     axis_label(label, sizeof label, ay);
     plmtex("l", g->band_only ? 1.5 : 5.0, 0.5, 0.5, pl_text(buf, sizeof buf, label));
-    if (p == 0 && f->title && *f->title)
-        plmtex("t", 1.5, 0.5, 0.5, pl_text(buf, sizeof buf, f->title));
+    if (p == 0 && f->title && *f->title) {
+        /* over the frame; a title wider than the frame (a legend in the right margin
+         * narrows it) is centred on the page instead, so that it does not run off the left */
+        double frame = (g->vx1 - g->vx0) * rc->width;
+        double pos = 0.5;
+        if (TITLE_CHAR_PX * (double)utf8_chars(f->title) > frame - 20.0)
+            pos = (0.5 - g->vx0) / (g->vx1 - g->vx0);
+        plmtex("t", 1.5, pos, 0.5, pl_text(buf, sizeof buf, f->title));
+    }
 }
 
 typedef struct {
@@ -1075,6 +1284,16 @@ typedef struct {
     const char *symbols[MAX_LEGEND];
     int second_pass;
 } legend;
+
+/* The entry with this text, or -1. */
+static int legend_find(legend *L, const char *text)
+{
+    char buf[TEXT_BUF];
+    pl_text(buf, sizeof buf, text);
+    for (int k = 0; k < L->n; k++)
+        if (strcmp(L->textbuf[k], buf) == 0) return k;
+    return -1;
+}
 
 /* Adds an entry unless one with the same text exists (two bands may share categories). */
 static int legend_add(legend *L, const char *text)
@@ -1134,7 +1353,18 @@ static ah_status legend_build(rctx *rc, size_t p, legend *L)
             }
             continue;
         }
-        if (!se->label || !*se->label || (i = legend_add(L, se->label)) < 0) continue;
+        if (!se->label || !*se->label) continue;
+        if (se->kind == AH_SERIES_POINTS && (i = legend_find(L, se->label)) >= 0) {
+            /* markers over a line or envelope of the same label: one entry shows both */
+            if (L->opt[i] & PL_LEGEND_SYMBOL) continue;
+            if ((st = colour(rc, ss->colour, 1.0, &ci))) break;
+            L->opt[i] |= PL_LEGEND_SYMBOL;
+            L->symbol_colors[i] = ci;
+            L->symbols[i] = marker_glyph(ss->marker);
+            L->symbol_numbers[i] = 1;
+            continue;
+        }
+        if ((i = legend_add(L, se->label)) < 0) continue;
         if ((st = colour(rc, ss->colour, 1.0, &ci))) break;
         L->line_colors[i] = L->symbol_colors[i] = ci;
         L->line_styles[i] = (PLINT)ss->dash + 1;
@@ -1266,8 +1496,10 @@ static void release(rctx *rc)
 {
     free(rc->buf);
     free(rc->buf2);
+    free(rc->labels);
     rc->buf = rc->buf2 = NULL;
-    rc->cap = rc->cap2 = 0;
+    rc->labels = NULL;
+    rc->cap = rc->cap2 = rc->n_labels = rc->cap_labels = 0;
 }
 
 ah_status ah_plot_layout(const ah_figure *f, char *err, size_t errsz)
@@ -1364,6 +1596,13 @@ static ah_status draw_file(rctx *rc, const char *dev, const char *tmp, const cha
     plscol0a(COL_GRID, 0xDD, 0xDD, 0xDD, 1.0);
     plscol0a(COL_CLEAR, 0, 0, 0, 0.0);
     plinit();
+    /* PLplot sizes its default text by the page's mean side (plP_subpInit); the margins here
+     * are fixed in pixels, so the text is held at its size on a 1000 x 600 page instead, and a
+     * taller figure gets more room rather than larger letters that overrun the margins. */
+    PLFLT def_mm, ht_mm;
+    plgchr(&def_mm, &ht_mm);
+    plschr(def_mm * (AH_PLOT_DEFAULT_WIDTH + AH_PLOT_DEFAULT_HEIGHT) / (rc->width + rc->height),
+           1.0);
     rc->live = 1;
     ah_status st = render(rc);
     plend1();

@@ -4,7 +4,9 @@
  * after the call) and calls ah_plot_write.  A figure is 1-3 panels stacked vertically,
  * optionally sharing the x axis; a panel holds series of four kinds:
  *   - LINE: y(x) polyline, optional markers on the vertices;
- *   - POINTS: markers with an optional text label each (numbered P-V state points);
+ *   - POINTS: markers with an optional text label each (numbered P-V state points), each
+ *     label put at the one of eight places around its point that collides least with the
+ *     other labels, markers, lines and the frame;
  *   - BAND: a horizontal strip of coloured segments over x (the operating-mode timeline
  *     under the speed trace of Figures 8-9; overlays such as clutch slip in their own row);
  *   - ENVELOPE: the region between y_lower(x) and y_upper(x) (torque envelope of a mode).
@@ -113,7 +115,9 @@ typedef enum {
 
 typedef struct {
     ah_series_kind kind;
-    const char *label; /* legend text (LINE, POINTS, ENVELOPE); NULL or "": not in the legend */
+    const char *label; /* legend text (LINE, POINTS, ENVELOPE); NULL or "": not in the legend.
+                          Series of equal labels share the first one's entry; a POINTS series
+                          adds its marker to the entry of a LINE or ENVELOPE before it */
     ah_style style;    /* LINE, POINTS, ENVELOPE */
     size_t n;          /* points (LINE >= 2, POINTS >= 1, ENVELOPE >= 2) or BAND segments (>= 1) */
     const double *x;   /* n values; BAND: n + 1 non-decreasing segment edges */
@@ -163,7 +167,7 @@ typedef enum {
     AH_DRAW_LINE,   /* plline: a LINE series, a marker-less outline of an ENVELOPE */
     AH_DRAW_POINTS, /* plstring: POINTS markers, LINE markers */
     AH_DRAW_FILL,   /* plfill: an ENVELOPE polygon, one BAND segment (run) rectangle */
-    AH_DRAW_TEXT    /* plptex: one point label at (x[0], y[0]) */
+    AH_DRAW_TEXT    /* plptex: one point label, its end nearest the point at (x[0], y[0]) */
 } ah_draw_kind;
 
 typedef struct {

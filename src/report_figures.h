@@ -36,8 +36,8 @@
 typedef struct {
     ah_sim_row *rows;
     size_t n, cap;
-    int nomem;       /* an allocation failed: the run stops, the report is not written */
-    ah_row_fn next;  /* every row is passed on (the --csv stream); NULL: none */
+    int nomem;      /* an allocation failed: the run stops, the report is not written */
+    ah_row_fn next; /* every row is passed on (the --csv stream); NULL: none */
     void *next_ud;
 } ah_report_rows;
 
@@ -50,9 +50,9 @@ void ah_report_rows_free(ah_report_rows *rr);
 
 /* One run as the report shows it. */
 typedef struct {
-    const char *name;         /* scenario name */
+    const char *name; /* scenario name */
     const ah_sim_summary *sum;
-    const ah_sim_row *rows;   /* in time order, at least 2 */
+    const ah_sim_row *rows; /* in time order, at least 2 */
     size_t n_rows;
     ah_engine engine;         /* the scenario's engine, ah_engine_init'ed (torque envelopes) */
     int charging_valve;       /* 0: conventional engine, no tank */
@@ -70,16 +70,22 @@ ah_status ah_report_prepare_dir(const char *dir, char *err, size_t errsz);
 
 /* Writes the report of 1 or 2 runs into dir (already prepared).  Every file is written
  * atomically.  The file names are those ah_report_files lists. */
-ah_status ah_report_write(const char *dir, const ah_report_run *runs, size_t n_runs,
-                          char *err, size_t errsz);
+ah_status ah_report_write(const char *dir, const ah_report_run *runs, size_t n_runs, char *err,
+                          size_t errsz);
 
 /* The files ah_report_write writes for these runs, NULL-terminated, in a static buffer
  * (valid until the next call): for tests and the page's file list. */
 const char *const *ah_report_files(const ah_report_run *runs, size_t n_runs);
 
+/* The file of run k of n: "STEM.EXT" for one run, "STEM_NAME.EXT" for each of two (NAME
+ * is the run's name with other characters than letters, digits, '-' and '_' made '_').
+ * ext NULL: no extension. */
+void ah_report_file_name(char *out, size_t sz, const ah_report_run *runs, size_t n, size_t k,
+                         const char *stem, const char *ext);
+
 /* report_html.c: report.html into dir, referencing only the files named by ah_report_files. */
-ah_status ah_report_write_html(const char *dir, const ah_report_run *runs, size_t n_runs,
-                               char *err, size_t errsz);
+ah_status ah_report_write_html(const char *dir, const ah_report_run *runs, size_t n_runs, char *err,
+                               size_t errsz);
 
 /* The mean tank pressure over a run's rows (Pa): the state the torque envelopes of the
  * operating-point figure are computed at.  NAN without a tank. */
@@ -114,12 +120,12 @@ typedef struct {
     ah_figure fig;
     ah_panel panel;
     ah_series series[2 * AH_REPORT_PV_MAX_CURVES];
-    double *buf;                           /* every x and y array */
-    const char **text;                     /* point labels */
-    char (*labels)[16];                    /* storage of merged labels ("4=5") */
+    double *buf;        /* every x and y array */
+    const char **text;  /* point labels */
+    char (*labels)[16]; /* storage of merged labels ("4=5") */
     char legend[AH_REPORT_PV_MAX_CURVES][AH_PLOT_MAX_TEXT + 1];
     char title[AH_PLOT_MAX_TEXT + 1];
-    int dropped_zero;                      /* log axes: V = 0 points were left out */
+    int dropped_zero; /* log axes: V = 0 points were left out */
 } ah_report_pv;
 
 /* Builds the P-V diagram of n cycles (1..AH_REPORT_PV_MAX_CURVES): for curve k, series 2k is the

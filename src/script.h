@@ -4,18 +4,25 @@
  * library under lua/), sandboxed unless trusted: only base (without file loaders), math,
  * string, table, utf8 and coroutine; `require` and `dofile` confined to the scenario's
  * directory, the shipped library and declared data directories; text chunks only; a memory
- * ceiling.  Scenario files return a plain table; it is validated field by field and turned
- * into an ah_sim_config, a driving cycle and a strategy callback.
+ * ceiling; a CPU-time budget per file load and per strategy call (docs/security.md).
+ * Scenario files return a plain table; it is validated field by field and turned into an
+ * ah_sim_config, a driving cycle and a strategy callback.
+ *
+ * A script state belongs to the thread that created it: create, use and free it there.
  */
 #ifndef AH_SCRIPT_H
 #define AH_SCRIPT_H
 
 #include "sim.h"
 
+/* A budget of this value (or any negative one) means no budget at all. */
+#define AH_SCRIPT_NO_BUDGET (-1.0)
+
 typedef struct {
     int trusted;             /* 1: full standard library, no path confinement */
     size_t memory_limit;     /* bytes; 0 = 256 MiB */
-    double time_budget;      /* s of CPU per strategy call and per file load; 0 = 10 s */
+    double time_budget;      /* s of CPU per file load, script and strategy init; 0 = 10 s */
+    double call_budget;      /* s of CPU per strategy call; 0 = 1 s */
     const char *data_dirs[4];/* extra readable directories (CSV cycles), NULL-terminated */
 } ah_script_opts;
 

@@ -1,8 +1,13 @@
-/* script_internal.h — shared between the script_*.c files (the Lua boundary) only. */
+/* script_internal.h — shared between the script_*.c files (the Lua boundary) only: the state
+ * behind an ah_script (memory ceiling, sandbox roots, CPU-time budgets) and the helpers the
+ * scenario loader, the strategy call and the airhybrid.core module use. */
 #ifndef AH_SCRIPT_INTERNAL_H
 #define AH_SCRIPT_INTERNAL_H
 
 #include <limits.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <time.h>
 
 #include <lauxlib.h>
 #include <lua.h>
@@ -17,25 +22,113 @@
 #define AH_MAX_ROOTS 12
 #define AH_MAX_LOADED 32
 
+/* ---- budgets ----------------------------------------------------------------------------- *
+ * Every entry into Lua (a file load, a script, a strategy's setup, init and each call) is a
+ * level on a small stack.  The Lua thread only stores an id per level and the depth (no clock
+ * read, no syscall: the strategy call is the hot path); a watchdog thread polls every 10 ms,
+ * reads the Lua thread's CPU clock and, when one level has run past its budget, signals the
+ * Lua thread, whose handler arms a hook (lua_sethook is safe from a signal handler, as lua.c's
+ * SIGINT handler relies on; it is not safe from another thread).  The hook raises the error. */
+#define AH_BUDGET_DEPTH 16       /* levels tracked; deeper ones are covered by the outer ones */
+#define AH_MAX_COROUTINES 64     /* coroutines resumed inside one another */
+
+typedef enum {
+    AH_ENTRY_LOAD = 0, /* a scenario file */
+    AH_ENTRY_SCRIPT,   /* `airhybrid lua FILE` */
+    AH_ENTRY_SETUP,    /* the strategy's state table and engine model */
+    AH_ENTRY_INIT,     /* strategy:init(scenario) */
+    AH_ENTRY_CALL,     /* one strategy call */
+    AH_ENTRY_KINDS
+} ah_entry_kind;
+
+/* An id carries its kind in the low bits. */
+#define AH_ENTRY_BITS 3
+
 struct ah_script {
     lua_State *L;
     ah_script_opts opts;
-    size_t mem, mem_peak, mem_limit;
-    int mem_exceeded;
+    size_t mem, mem_peak, mem_limit; /* bytes counted by the allocator (and trace arrays) */
+    int mem_exceeded;                /* the ceiling refused an allocation since the entry */
+    char mem_where[256];             /* "file:line" of the first refusal, or "" */
     int nroots;
     char roots[AH_MAX_ROOTS][PATH_MAX]; /* readable directories, resolved */
     int nloaded;
     char loaded[AH_MAX_LOADED][PATH_MAX]; /* files run so far (to locate fields by line) */
+    int print_stderr;                /* print() goes to stderr (scenario runs keep stdout) */
+
+    /* budgets, in CPU microseconds (<= 0: none), by entry kind */
+    long budget_us[AH_ENTRY_KINDS];
+    atomic_int b_depth;                      /* written by the Lua thread only */
+    atomic_ulong b_id[AH_BUDGET_DEPTH];      /* written by the Lua thread only */
+    unsigned long b_counter;                 /* Lua thread only */
+    atomic_int fire_level;                   /* written by the watchdog */
+    atomic_ulong fire_id;
+    atomic_int fire_pending;                 /* the signal handler should arm the hook */
+    unsigned long hit_id;                    /* Lua thread: the id whose budget error was raised */
+    unsigned budget_hits;                    /* Lua thread: budget errors raised so far */
+    char hit_msg[512];
+    /* the watchdog */
+    pthread_t owner;
+    clockid_t owner_cpu;
+    int have_cpu_clock;
+    int watchdog_state;                      /* 0 not started, 1 running, -1 could not start */
+    pthread_t watchdog;
+    pthread_mutex_t wd_mu;
+    pthread_cond_t wd_cv;
+    int wd_stop;
+    int sync_init;
+    ah_script *tnext;                        /* the owner thread's scripts (signal handler) */
+    /* coroutines being resumed, innermost last, so that the hook reaches them too */
+    lua_State *volatile co[AH_MAX_COROUTINES];
+    volatile int nco;
 };
 
-/* The script that owns a Lua state. */
+/* The script that owns a Lua state (coroutines share the main thread's extra space). */
 static inline ah_script *ah_script_of(lua_State *L)
 {
     return *(ah_script **)lua_getextraspace(L);
 }
 
-/* Message handler for lua_pcall: appends a traceback. */
+/* Opens a budget level (not for the hot path: may start the watchdog).  Returns the level to
+ * give to ah_budget_leave. */
+int ah_budget_enter(ah_script *S, ah_entry_kind kind);
+
+/* The same for one strategy call: two relaxed stores and a release store. */
+static inline int ah_budget_enter_call(ah_script *S)
+{
+    int d = atomic_load_explicit(&S->b_depth, memory_order_relaxed);
+    if (d < AH_BUDGET_DEPTH)
+        atomic_store_explicit(&S->b_id[d], (++S->b_counter << AH_ENTRY_BITS) | AH_ENTRY_CALL,
+                              memory_order_relaxed);
+    S->mem_exceeded = 0;
+    atomic_store_explicit(&S->b_depth, d + 1, memory_order_release);
+    return d;
+}
+
+static inline void ah_budget_leave(ah_script *S, int level)
+{
+    atomic_store_explicit(&S->b_depth, level, memory_order_release);
+}
+
+/* The status and message of a failed protected call whose error object is on the top of the
+ * stack: AH_ERR_BUDGET (a budget error was raised since S->budget_hits was `hits`), AH_ERR_NOMEM
+ * (naming the ceiling and where it was reached) or AH_ERR_SCRIPT. */
+ah_status ah_script_error(lua_State *L, int status, unsigned hits, char *err, size_t errsz);
+
+/* Message handler for lua_pcall: appends a traceback (once), cleans and shortens the text. */
 int ah_lua_msgh(lua_State *L);
+
+/* Describes the value at idx for a message without running any Lua code: strings quoted,
+ * escaped and shortened, numbers in full, other types by name.  Returns buf. */
+const char *ah_lua_describe(lua_State *L, int idx, char *buf, size_t n);
+
+/* Pushes the original `require` (saved at start-up, so a script that replaces the global
+ * cannot redirect the loader's own requires). */
+void ah_lua_push_require(lua_State *L);
+
+/* Counts bytes held outside Lua (trace arrays) against the memory ceiling: 0, or -1 when
+ * they do not fit.  Negative n releases. */
+int ah_script_account(ah_script *S, long long n);
 
 /* Allows reading below dir (resolved).  Returns 0, or -1 if the directory does not exist. */
 int ah_script_add_root(ah_script *S, const char *dir);
@@ -45,12 +138,12 @@ int ah_script_add_root(ah_script *S, const char *dir);
 int ah_script_path_allowed(ah_script *S, const char *path, char *resolved, char *err,
                            size_t errsz);
 
-/* Reads a whole file (allowed paths only).  Caller frees *buf. */
+/* Reads a whole file (allowed paths only, at most the memory ceiling).  Caller frees *buf. */
 int ah_script_read(ah_script *S, const char *path, char **buf, size_t *len, char *resolved,
                    char *err, size_t errsz);
 
-/* Loads a Lua text chunk from an allowed file and pushes it (0), or pushes an error message
- * (non-zero). */
+/* Loads a Lua text chunk from an allowed file and pushes it onto S->L (0), or pushes an error
+ * message (non-zero).  The chunk runs as a budget level of its own (AH_ENTRY_LOAD). */
 int ah_script_loadfile(ah_script *S, const char *path);
 
 /* The airhybrid.core module (script_module.c). */
@@ -73,14 +166,19 @@ void ah_lua_push_summary(lua_State *L, const ah_sim_summary *s, const char *name
 typedef struct {
     ah_script *S;
     lua_State *L;
-    int fn_idx;     /* absolute stack index of the step function */
-    int state_idx;  /* absolute stack index of the reused state table */
+    int call_idx;   /* absolute stack index of the protected step closure */
     int msgh_idx;   /* absolute stack index of the message handler */
     const ah_vehicle *vehicle;
     char where[256]; /* "file.lua:42" where the step function is defined */
+    /* the step in progress (read by the protected closure) */
+    const ah_sim_input *in;
+    ah_decision *d;
+    char *err;
+    size_t errsz;
+    int refused;     /* the decision was refused; err says why */
 } ah_lua_strategy;
 
-/* Pushes the message handler, step function and state table; fills st. */
+/* Pushes the message handler and the protected step closure; fills st.  Raises on error. */
 void ah_lua_strategy_begin(lua_State *L, ah_scenario *sc, ah_lua_strategy *st);
 int ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
                          size_t errsz);

@@ -1,6 +1,8 @@
 /* script_scenario.c — scenario tables: every field validated (type, unit, range), unknown
- * fields refused with a "did you mean", messages naming file:line and the field path; the
- * table turned into an ah_sim_config, a driving cycle and a strategy. */
+ * fields refused with a "did you mean", messages naming file:line, the field path, the value
+ * and what is allowed; the table turned into an ah_sim_config, a driving cycle and a
+ * strategy.  Validation runs as a budget level of its own wherever it is called from (a
+ * cycle's `fn` or a table's __index is the script's code). */
 #define _XOPEN_SOURCE 700
 #include <ctype.h>
 #include <stdarg.h>
@@ -19,7 +21,7 @@ static int is_ident(int c)
     return isalnum(c) || c == '_';
 }
 
-/* Line (1-based) of `key =` in text, at or after line `from`; 0 if none. */
+/* Line (1-based) of `key =` in text, at or after line `from`, outside comments; 0 if none. */
 static int find_key(const char *text, const char *key, int from)
 {
     size_t kn = strlen(key);
@@ -27,6 +29,33 @@ static int find_key(const char *text, const char *key, int from)
     for (const char *p = text; *p; p++) {
         if (*p == '\n') {
             line++;
+            continue;
+        }
+        if (p[0] == '-' && p[1] == '-') { /* a comment: to the end of the line or its ]] */
+            const char *q = p + 2;
+            int level = -1;
+            if (*q == '[') {
+                const char *r = q + 1;
+                int eq = 0;
+                while (*r == '=') r++, eq++;
+                if (*r == '[') level = eq, q = r + 1;
+            }
+            for (; *q; q++) {
+                if (*q == '\n') {
+                    if (level < 0) break;
+                    line++;
+                } else if (level >= 0 && *q == ']') {
+                    const char *r = q + 1;
+                    int eq = 0;
+                    while (*r == '=') r++, eq++;
+                    if (*r == ']' && eq == level) {
+                        q = r;
+                        break;
+                    }
+                }
+            }
+            if (!*q) break;
+            p = level < 0 ? q - 1 : q;
             continue;
         }
         if (line < from) continue;
@@ -129,14 +158,14 @@ static void check_known(lua_State *L, int t, const char *path, const char *const
     lua_pushnil(L);
     while (lua_next(L, t)) {
         lua_pop(L, 1);
-        if (lua_type(L, -1) != LUA_TSTRING) {
-            char p[160];
-            snprintf(p, sizeof p, "%s", path);
-            lua_pushvalue(L, -1);
-            const char *k = luaL_tolstring(L, -1, NULL);
-            field_error(L, p, "%s has a key %s that is not a field name", path, k);
+        size_t kl = 0;
+        const char *k = lua_type(L, -1) == LUA_TSTRING ? lua_tolstring(L, -1, &kl) : NULL;
+        if (!k || strlen(k) != kl || kl > 100) {
+            char d[120];
+            ah_lua_describe(L, -1, d, sizeof d);
+            field_error(L, path, "%s has a key %s that is not a field name",
+                        path[0] ? path : "the scenario", d);
         }
-        const char *k = lua_tostring(L, -1);
         int ok = 0;
         const char *best = NULL;
         size_t bd = 99;
@@ -182,13 +211,15 @@ static int get_number(lua_State *L, int t, const char *path, const char *key, co
         return 0;
     }
     if (ty != LUA_TNUMBER) {
-        const char *v = luaL_tolstring(L, -1, NULL);
+        char d[120];
         field_error(L, p, "%s must be a number (%s), not the %s %s", p, unit,
-                    lua_typename(L, ty), v);
+                    lua_typename(L, ty), ah_lua_describe(L, -1, d, sizeof d));
     }
     double v = lua_tonumber(L, -1);
     lua_pop(L, 1);
-    if (!isfinite(v)) field_error(L, p, "%s = %g is not allowed: it must be finite", p, v);
+    if (!isfinite(v))
+        field_error(L, p, "%s = %s %s is not allowed: it must be a finite number", p,
+                    isnan(v) ? "nan" : v > 0 ? "inf" : "-inf", unit);
     *out = v;
     return 1;
 }
@@ -204,8 +235,9 @@ static int get_bool(lua_State *L, int t, const char *path, const char *key, int 
         return 0;
     }
     if (ty != LUA_TBOOLEAN) {
-        const char *v = luaL_tolstring(L, -1, NULL);
-        field_error(L, p, "%s must be true or false, not the %s %s", p, lua_typename(L, ty), v);
+        char d[120];
+        field_error(L, p, "%s must be true or false, not the %s %s", p, lua_typename(L, ty),
+                    ah_lua_describe(L, -1, d, sizeof d));
     }
     *out = lua_toboolean(L, -1);
     lua_pop(L, 1);
@@ -222,8 +254,9 @@ static int push_table(lua_State *L, int t, const char *path, const char *key, in
     if (ty == LUA_TTABLE) return 1;
     if (ty == LUA_TNIL && !required) return 0;
     if (ty == LUA_TNIL) field_error(L, path[0] ? path : key, "%s is missing (a table)", p);
-    const char *v = luaL_tolstring(L, -1, NULL);
-    return field_error(L, p, "%s must be a table, not the %s %s", p, lua_typename(L, ty), v);
+    char d[120];
+    return field_error(L, p, "%s must be a table, not the %s %s", p, lua_typename(L, ty),
+                       ah_lua_describe(L, -1, d, sizeof d));
 }
 
 /* ---- sections ---------------------------------------------------------------------------- */
@@ -264,9 +297,11 @@ void ah_lua_engine(lua_State *L, int idx, const char *path, ah_engine *e, int *c
         snprintf(p, sizeof p, "%s.load_control", path);
         if (s && strcmp(s, "throttle") == 0) e->control = AH_CONTROL_THROTTLE;
         else if (s && strcmp(s, "quality") == 0) e->control = AH_CONTROL_QUALITY;
-        else
+        else {
+            char d[120];
             field_error(L, p, "%s = %s is not allowed: \"throttle\" or \"quality\"", p,
-                        luaL_tolstring(L, -1, NULL));
+                        ah_lua_describe(L, -1, d, sizeof d));
+        }
     }
     lua_pop(L, 1);
     int cv = 1;
@@ -350,9 +385,11 @@ static void lua_vehicle(lua_State *L, int idx, ah_vehicle *v)
         lua_rawgeti(L, -1, i);
         char p[64];
         snprintf(p, sizeof p, "vehicle.gear_ratios[%d]", (int)i);
-        if (lua_type(L, -1) != LUA_TNUMBER)
+        if (lua_type(L, -1) != LUA_TNUMBER) {
+            char d[120];
             field_error(L, p, "%s must be a number (overall engine-to-wheel ratio), not %s", p,
-                        luaL_tolstring(L, -1, NULL));
+                        ah_lua_describe(L, -1, d, sizeof d));
+        }
         v->gear_ratios[i - 1] = lua_tonumber(L, -1);
         lua_pop(L, 1);
     }
@@ -363,14 +400,21 @@ static void lua_vehicle(lua_State *L, int idx, ah_vehicle *v)
 
 /* ---- driving cycles ---------------------------------------------------------------------- */
 
+static size_t trace_bytes(const ah_trace *tr)
+{
+    return tr->n * sizeof(double) * (tr->grade ? 3 : 2);
+}
+
 static int trace_gc(lua_State *L)
 {
     ah_trace *tr = lua_touserdata(L, 1);
+    ah_script_account(ah_script_of(L), -(long long)trace_bytes(tr));
     ah_trace_free(tr);
     return 0;
 }
 
-/* A userdata that owns the trace's arrays until the state closes (no leak on errors). */
+/* A userdata that owns the trace's arrays until the state closes (no leak on errors).  The
+ * arrays count against the memory ceiling like the script's own memory. */
 static ah_trace *new_trace_box(lua_State *L, size_t n, int grade, const char *path)
 {
     ah_trace *tr = lua_newuserdatauv(L, sizeof *tr, 0);
@@ -380,8 +424,17 @@ static ah_trace *new_trace_box(lua_State *L, size_t n, int grade, const char *pa
         lua_setfield(L, -2, "__gc");
     }
     lua_setmetatable(L, -2);
+    ah_script *S = ah_script_of(L);
+    long long bytes = (long long)n * (long long)sizeof(double) * (grade ? 3 : 2);
+    if (ah_script_account(S, bytes))
+        field_error(L, path, "%s: %zu samples (%.0f MiB) do not fit in the memory ceiling of %g "
+                             "MiB (--memory-limit)",
+                    path, n, (double)bytes / 1048576.0, (double)S->mem_limit / 1048576.0);
     char msg[256];
-    if (ah_trace_alloc(tr, n, grade, msg, sizeof msg)) field_error(L, path, "%s", msg);
+    if (ah_trace_alloc(tr, n, grade, msg, sizeof msg)) {
+        ah_script_account(S, -bytes);
+        field_error(L, path, "%s", msg);
+    }
     return tr;
 }
 
@@ -392,14 +445,34 @@ static void read_array(lua_State *L, int t, const char *path, const char *key, d
     for (size_t i = 0; i < n; i++) {
         lua_rawgeti(L, -1, (lua_Integer)i + 1);
         if (lua_type(L, -1) != LUA_TNUMBER) {
-            char p[200];
-            snprintf(p, sizeof p, "%s.%s[%d]", path, key, (int)i + 1);
-            field_error(L, p, "%s must be a number, not %s", p, luaL_tolstring(L, -1, NULL));
+            char p[200], d[120];
+            snprintf(p, sizeof p, "%s.%s[%zu]", path, key, i + 1);
+            field_error(L, p, "%s must be a number, not %s", p,
+                        ah_lua_describe(L, -1, d, sizeof d));
         }
         dst[i] = lua_tonumber(L, -1);
         lua_pop(L, 1);
     }
     lua_pop(L, 1);
+}
+
+/* Samples the most a cycle may have (about 1.2 GB of arrays, beyond any memory ceiling). */
+#define TRACE_MAX_SAMPLES 50000000.0
+
+/* "cycle: sample 4: time ..." from ah_trace_check, as "cycle.time[4]: ..." with its line. */
+static int trace_error(lua_State *L, const char *path, const char *msg)
+{
+    const char *q = strstr(msg, ": sample ");
+    if (q) {
+        unsigned long i = strtoul(q + 9, NULL, 10);
+        const char *what = strstr(q, ": time ")    ? "time"
+                           : strstr(q, ": speed ") ? "speed"
+                                                   : "grade";
+        char p[200];
+        snprintf(p, sizeof p, "%s.%s[%lu]", path, what, i);
+        return field_error(L, p, "%s", msg);
+    }
+    return field_error(L, path, "%s", msg);
 }
 
 static void trace_from_table(lua_State *L, int idx, const char *path, double dt, ah_trace *out)
@@ -411,16 +484,28 @@ static void trace_from_table(lua_State *L, int idx, const char *path, double dt,
     lua_getfield(L, idx, "fn");
     int is_fn = lua_isfunction(L, -1);
     lua_pop(L, 1);
+    char msg[512];
     if (is_fn) {
         /* a function of time, sampled at the time step */
         double dur = 0.0, step = dt;
         get_number(L, idx, path, "duration", "s", 1, &dur);
         get_number(L, idx, path, "step", "s", 0, &step);
-        if (!(dur > 0.0) || !(step > 0.0))
-            field_error(L, path, "%s: duration and step must be positive", path);
-        size_t n = (size_t)ceil(dur / step - 1e-9) + 1;
-        if (n > 50000000)
-            field_error(L, path, "%s: %zu samples is too many (duration / step)", path, n);
+        char p[200];
+        if (!(dur > 0.0)) {
+            snprintf(p, sizeof p, "%s.duration", path);
+            field_error(L, p, "%s = %g s is not allowed: it must be positive", p, dur);
+        }
+        if (!(step > 0.0)) {
+            snprintf(p, sizeof p, "%s.step", path);
+            field_error(L, p, "%s = %g s is not allowed: it must be positive", p, step);
+        }
+        double ns = ceil(dur / step - 1e-9) + 1.0;
+        if (!(ns <= TRACE_MAX_SAMPLES))
+            field_error(L, path,
+                        "%s: duration / step = %g / %g gives %.3g samples: at most %.0f are "
+                        "allowed",
+                        path, dur, step, ns, TRACE_MAX_SAMPLES);
+        size_t n = (size_t)ns;
         ah_trace *tr = new_trace_box(L, n, 1, path);
         int box = lua_gettop(L);
         for (size_t i = 0; i < n; i++) {
@@ -428,14 +513,22 @@ static void trace_from_table(lua_State *L, int idx, const char *path, double dt,
             lua_getfield(L, idx, "fn");
             lua_pushnumber(L, t);
             lua_call(L, 1, 2);
-            if (lua_type(L, -2) != LUA_TNUMBER)
+            if (lua_type(L, -2) != LUA_TNUMBER) {
+                char d[120];
                 field_error(L, path, "%s.fn(%g) returned %s, not a speed in m/s", path, t,
-                            luaL_tolstring(L, -2, NULL));
+                            ah_lua_describe(L, -2, d, sizeof d));
+            }
+            if (!lua_isnil(L, -1) && lua_type(L, -1) != LUA_TNUMBER) {
+                char d[120];
+                field_error(L, path, "%s.fn(%g) returned the grade %s, not a number", path, t,
+                            ah_lua_describe(L, -1, d, sizeof d));
+            }
             tr->t[i] = t;
             tr->v[i] = lua_tonumber(L, -2);
             tr->grade[i] = lua_type(L, -1) == LUA_TNUMBER ? lua_tonumber(L, -1) : 0.0;
             lua_pop(L, 2);
         }
+        if (ah_trace_check(tr, path, msg, sizeof msg)) field_error(L, path, "%s.fn: %s", path, msg);
         *out = *tr;
         lua_pushvalue(L, box);
         luaL_ref(L, LUA_REGISTRYINDEX); /* keep the arrays alive with the state */
@@ -452,19 +545,27 @@ static void trace_from_table(lua_State *L, int idx, const char *path, double dt,
     if (n != nv)
         field_error(L, path, "%s: time has %zu samples and speed %zu: they must match", path, n,
                     nv);
+    if ((double)n > TRACE_MAX_SAMPLES)
+        field_error(L, path, "%s: %zu samples: at most %.0f are allowed", path, n,
+                    TRACE_MAX_SAMPLES);
     lua_getfield(L, idx, "grade");
     int grade = lua_istable(L, -1);
     if (grade && lua_rawlen(L, -1) != n)
-        field_error(L, path, "%s: grade has %zu samples, time %zu", path,
+        field_error(L, path, "%s: grade has %zu samples, time %zu: they must match", path,
                     (size_t)lua_rawlen(L, -1), n);
+    if (!grade && !lua_isnil(L, -1)) {
+        char p[200], d[120];
+        snprintf(p, sizeof p, "%s.grade", path);
+        field_error(L, p, "%s must be an array of grades (rise over run), not %s", p,
+                    ah_lua_describe(L, -1, d, sizeof d));
+    }
     lua_pop(L, 1);
     ah_trace *tr = new_trace_box(L, n, grade, path);
     int box = lua_gettop(L);
     read_array(L, idx, path, "time", tr->t, n);
     read_array(L, idx, path, "speed", tr->v, n);
     if (grade) read_array(L, idx, path, "grade", tr->grade, n);
-    char msg[512];
-    if (ah_trace_check(tr, path, msg, sizeof msg)) field_error(L, path, "%s", msg);
+    if (ah_trace_check(tr, path, msg, sizeof msg)) trace_error(L, path, msg);
     *out = *tr;
     lua_pushvalue(L, box);
     luaL_ref(L, LUA_REGISTRYINDEX);
@@ -477,58 +578,153 @@ static int ends_with(const char *s, const char *suf)
     return a >= b && strcasecmp(s + a - b, suf) == 0;
 }
 
+typedef struct {
+    const char *path;
+    double dt;
+    ah_trace *out;
+    ah_scenario *sc;
+} check_args;
+
+/* Arguments: the cycle value, the check_args (light userdata). */
+static int trace_protected(lua_State *L)
+{
+    check_args *a = lua_touserdata(L, 2);
+    lua_settop(L, 1);
+    int ty = lua_type(L, 1);
+    if (ty == LUA_TTABLE) {
+        trace_from_table(L, 1, a->path, a->dt, a->out);
+        return 0;
+    }
+    if (ty != LUA_TSTRING) {
+        char d[120];
+        field_error(L, a->path,
+                    "%s must be a cycle table, a shipped cycle name or a CSV path, not the %s %s",
+                    a->path, lua_typename(L, ty), ah_lua_describe(L, 1, d, sizeof d));
+    }
+    const char *s = lua_tostring(L, 1);
+    /* the library through the require saved at start-up, not a global the script may have
+     * replaced */
+    ah_lua_push_require(L);
+    lua_pushstring(L, "airhybrid");
+    lua_call(L, 1, 1);
+    if (!lua_istable(L, -1))
+        field_error(L, a->path, "%s: the airhybrid module is not a table (package.loaded was "
+                                "changed?)",
+                    a->path);
+    lua_getfield(L, -1, "cycles");
+    if (!lua_istable(L, -1))
+        field_error(L, a->path, "%s: airhybrid.cycles is not a table", a->path);
+    lua_getfield(L, -1, ends_with(s, ".csv") ? "csv" : "named");
+    lua_pushvalue(L, 1);
+    lua_call(L, 1, 1);
+    trace_from_table(L, -1, a->path, a->dt, a->out);
+    return 0;
+}
+
+/* Runs f(value at idx, a) protected, as a budget level of its own, and raises its error. */
+static void run_checked(lua_State *L, lua_CFunction f, int idx, check_args *a)
+{
+    ah_script *S = ah_script_of(L);
+    idx = lua_absindex(L, idx);
+    lua_pushcfunction(L, ah_lua_msgh);
+    int msgh = lua_gettop(L);
+    lua_pushcfunction(L, f);
+    lua_pushvalue(L, idx);
+    lua_pushlightuserdata(L, a);
+    int level = ah_budget_enter(S, AH_ENTRY_LOAD);
+    int rc = lua_pcall(L, 2, 0, msgh);
+    if (rc == LUA_ERRMEM) {
+        char m[512];
+        ah_script_error(L, rc, S->budget_hits, m, sizeof m);
+        lua_pushstring(L, m);
+    }
+    ah_budget_leave(S, level);
+    if (rc != LUA_OK) lua_error(L);
+    lua_pop(L, 1);
+}
+
 void ah_lua_trace(lua_State *L, int idx, const char *path, double dt, ah_trace *out)
 {
-    idx = lua_absindex(L, idx);
-    int ty = lua_type(L, idx);
-    if (ty == LUA_TTABLE) {
-        trace_from_table(L, idx, path, dt, out);
-        return;
-    }
-    if (ty != LUA_TSTRING)
-        field_error(L, path, "%s must be a cycle table, a shipped cycle name or a CSV path, not "
-                             "the %s %s",
-                    path, lua_typename(L, ty), luaL_tolstring(L, idx, NULL));
-    const char *s = lua_tostring(L, idx);
-    if (ends_with(s, ".csv")) {
-        lua_getglobal(L, "require");
-        lua_pushstring(L, "airhybrid");
-        lua_call(L, 1, 1);
-        lua_getfield(L, -1, "cycles");
-        lua_getfield(L, -1, "csv");
-        lua_pushvalue(L, idx);
-        lua_call(L, 1, 1);
-    } else {
-        lua_getglobal(L, "require");
-        lua_pushstring(L, "airhybrid");
-        lua_call(L, 1, 1);
-        lua_getfield(L, -1, "cycles");
-        lua_getfield(L, -1, "named");
-        lua_pushvalue(L, idx);
-        lua_call(L, 1, 1);
-    }
-    trace_from_table(L, -1, path, dt, out);
-    lua_pop(L, 3);
+    check_args a = {path, dt, out, NULL};
+    run_checked(L, trace_protected, idx, &a);
 }
 
 /* ---- the scenario ------------------------------------------------------------------------ */
 
-void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc)
+/* strategy:init(scenario), called by the simulation, as a budget level of its own.
+ * Upvalue 1: the strategy table; arguments: the proxy (ignored) and the scenario. */
+static int budgeted_init(lua_State *L)
+{
+    ah_script *S = ah_script_of(L);
+    lua_settop(L, 2);
+    lua_pushcfunction(L, ah_lua_msgh); /* 3 */
+    lua_pushvalue(L, lua_upvalueindex(1));
+    lua_getfield(L, -1, "init");       /* 4 table, 5 init */
+    lua_insert(L, 4);                  /* 4 init, 5 table */
+    lua_pushvalue(L, 2);
+    int level = ah_budget_enter(S, AH_ENTRY_INIT);
+    int rc = lua_pcall(L, 2, 0, 3);
+    if (rc == LUA_ERRMEM) {
+        char m[512];
+        ah_script_error(L, rc, S->budget_hits, m, sizeof m);
+        lua_pushstring(L, m);
+    }
+    ah_budget_leave(S, level);
+    if (rc != LUA_OK) return lua_error(L);
+    return 0;
+}
+
+/* The smallest spacing of the cycle's samples (s) and the (1-based) sample that ends it. */
+static double min_spacing(const ah_trace *tr, size_t *at)
+{
+    double m = INFINITY;
+    *at = 0;
+    for (size_t i = 1; i < tr->n; i++)
+        if (tr->t[i] - tr->t[i - 1] < m) {
+            m = tr->t[i] - tr->t[i - 1];
+            *at = i + 1;
+        }
+    return m;
+}
+
+static int scenario_protected(lua_State *L)
 {
     static const char *const known[] = {"name", "description", "engine", "tank", "vehicle",
                                         "driveline", "driver", "cycle", "strategy", "dt",
-                                        "expect", "compare", "tags", NULL};
-    idx = lua_absindex(L, idx);
+                                        "allow_coarse_dt", "expect", "compare", "tags", NULL};
+    check_args *a = lua_touserdata(L, 2);
+    ah_scenario *sc = a->sc;
+    const int idx = 1;
+    lua_settop(L, 1);
     if (!lua_istable(L, idx))
         luaL_error(L, "%s: a scenario file must return a table (it returned %s)",
                    sc->path[0] ? sc->path : "scenario", luaL_typename(L, idx));
     check_known(L, idx, "", known);
     ah_sim_config *c = &sc->config;
     ah_sim_config_defaults(c);
+    char d[120];
 
     lua_getfield(L, idx, "name");
-    if (lua_type(L, -1) == LUA_TSTRING) snprintf(sc->name, sizeof sc->name, "%s", lua_tostring(L, -1));
-    else if (!lua_isnil(L, -1)) field_error(L, "name", "name must be a string");
+    if (lua_type(L, -1) == LUA_TSTRING) {
+        size_t len;
+        const char *nm = lua_tolstring(L, -1, &len);
+        int printable = len > 0 && len < sizeof sc->name;
+        for (size_t i = 0; printable && i < len; i++)
+            printable = (unsigned char)nm[i] >= 0x20 && nm[i] != 0x7f;
+        if (!printable)
+            field_error(L, "name",
+                        "name = %s is not allowed: 1 to %zu printable characters are",
+                        ah_lua_describe(L, -1, d, sizeof d), sizeof sc->name - 1);
+        snprintf(sc->name, sizeof sc->name, "%s", nm);
+    } else if (!lua_isnil(L, -1)) {
+        field_error(L, "name", "name must be a string, not %s",
+                    ah_lua_describe(L, -1, d, sizeof d));
+    }
+    lua_pop(L, 1);
+    lua_getfield(L, idx, "description");
+    if (!lua_isnil(L, -1) && lua_type(L, -1) != LUA_TSTRING)
+        field_error(L, "description", "description must be a string, not %s",
+                    ah_lua_describe(L, -1, d, sizeof d));
     lua_pop(L, 1);
 
     push_table(L, idx, "", "engine", 1);
@@ -558,27 +754,45 @@ void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc)
                    &c->driver.response_time);
         get_number(L, lua_gettop(L), "driver", "integral_time", "s", 0,
                    &c->driver.integral_time);
-        if (c->driver.response_time < 0.0 || c->driver.integral_time < 0.0)
-            field_error(L, "driver", "driver.response_time and driver.integral_time must be >= 0");
+        if (!(c->driver.response_time >= 0.0))
+            field_error(L, "driver.response_time",
+                        "driver.response_time = %g s is not allowed: it must be >= 0",
+                        c->driver.response_time);
+        if (!(c->driver.integral_time >= 0.0))
+            field_error(L, "driver.integral_time",
+                        "driver.integral_time = %g s is not allowed: it must be >= 0",
+                        c->driver.integral_time);
     }
     lua_pop(L, 1);
     c->dt = 0.1;
     lua_getfield(L, idx, "dt");
     if (!lua_isnil(L, -1)) {
         if (lua_type(L, -1) != LUA_TNUMBER)
-            field_error(L, "dt", "dt must be a number (s), not %s", luaL_tolstring(L, -1, NULL));
+            field_error(L, "dt", "dt must be a number (s), not %s",
+                        ah_lua_describe(L, -1, d, sizeof d));
         c->dt = lua_tonumber(L, -1);
         if (!(c->dt > 0.0) || !isfinite(c->dt))
-            field_error(L, "dt", "dt = %g s is not allowed: the time step must be positive",
+            field_error(L, "dt", "dt = %g s is not allowed: the time step must be positive and "
+                                 "finite",
                         c->dt);
     }
     lua_pop(L, 1);
+    int coarse = 0;
+    get_bool(L, idx, "", "allow_coarse_dt", &coarse);
 
     lua_getfield(L, idx, "cycle");
     if (lua_isnil(L, -1)) field_error(L, "cycle", "cycle is missing (a driving cycle)");
     ah_lua_trace(L, -1, "cycle", c->dt, &sc->trace);
     lua_pop(L, 1);
     c->trace = &sc->trace;
+    size_t at;
+    double gap = min_spacing(&sc->trace, &at);
+    if (!coarse && c->dt > gap * (1.0 + 1e-9))
+        field_error(L, "dt",
+                    "dt = %g s is not allowed: it is larger than the cycle's sample spacing of "
+                    "%g s (samples %zu and %zu, at t = %g s), so steps would skip parts of the "
+                    "trace; set allow_coarse_dt = true to allow it",
+                    c->dt, gap, at - 1, at, sc->trace.t[at - 1]);
 
     lua_getfield(L, idx, "strategy");
     int ty = lua_type(L, -1);
@@ -586,20 +800,48 @@ void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc)
     if (ty == LUA_TFUNCTION) {
         sc->strategy_ref = luaL_ref(L, LUA_REGISTRYINDEX);
     } else if (ty == LUA_TTABLE) {
-        lua_getfield(L, -1, "step");
+        int t = lua_gettop(L);
+        lua_getfield(L, t, "step");
         if (!lua_isfunction(L, -1))
             field_error(L, "strategy", "strategy must be a function or a table with a step "
-                                       "function");
+                                       "function; its step is %s",
+                        ah_lua_describe(L, -1, d, sizeof d));
         sc->strategy_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+        lua_getfield(L, t, "init");
+        int has_init = lua_isfunction(L, -1);
+        if (!has_init && !lua_isnil(L, -1))
+            field_error(L, "strategy.init", "strategy.init must be a function, not %s",
+                        ah_lua_describe(L, -1, d, sizeof d));
+        lua_pop(L, 1);
+        if (has_init) {
+            /* the simulation calls obj:init(scenario); a proxy whose init is budgeted (the
+             * rest of the table is reached through __index) */
+            lua_createtable(L, 0, 1);
+            lua_pushvalue(L, t);
+            lua_pushcclosure(L, budgeted_init, 1);
+            lua_setfield(L, -2, "init");
+            lua_createtable(L, 0, 1);
+            lua_pushvalue(L, t);
+            lua_setfield(L, -2, "__index");
+            lua_setmetatable(L, -2);
+            lua_replace(L, t);
+        }
         sc->strategy_obj = luaL_ref(L, LUA_REGISTRYINDEX);
     } else {
         field_error(L, "strategy",
                     "strategy must be a function (state) -> mode, gear or a table with a step "
                     "function, not %s",
-                    ty == LUA_TNIL ? "missing" : luaL_tolstring(L, -1, NULL));
+                    ty == LUA_TNIL ? "missing" : ah_lua_describe(L, -1, d, sizeof d));
     }
     lua_pushvalue(L, idx);
     sc->table_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+    return 0;
+}
+
+void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc)
+{
+    check_args a = {"", 0.0, NULL, sc};
+    run_checked(L, scenario_protected, idx, &a);
 }
 
 typedef struct {
@@ -634,19 +876,20 @@ ah_status ah_script_load_scenario(ah_script *S, const char *path, ah_scenario *s
     if (slash) *slash = '\0';
     else snprintf(dir, sizeof dir, ".");
     ah_script_add_root(S, dir);
+    S->print_stderr = 1; /* stdout carries the run's JSON or CSV */
 
     int top = lua_gettop(L);
     lua_pushcfunction(L, ah_lua_msgh);
     lua_pushcfunction(L, load_protected);
     load_args a = {path, sc};
     lua_pushlightuserdata(L, &a);
+    unsigned hits = S->budget_hits;
     int rc = lua_pcall(L, 1, 0, top + 1);
     if (rc != LUA_OK) {
-        const char *m = lua_tostring(L, -1);
-        ah_errf(S->mem_exceeded ? AH_ERR_NOMEM : AH_ERR_SCRIPT, err, errsz, "%s",
-                m ? m : "error");
+        ah_status st = ah_script_error(L, rc, hits, err, errsz);
         lua_settop(L, top);
-        return S->mem_exceeded ? AH_ERR_NOMEM : AH_ERR_SCRIPT;
+        ah_scenario_free(S, sc);
+        return st;
     }
     lua_settop(L, top);
     return AH_OK;

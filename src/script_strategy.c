@@ -1,90 +1,125 @@
-/* script_strategy.c — the strategy called every step: the state is written into one reused
- * table, the step function is called from fixed stack slots under lua_pcall, and the
- * decision is checked field by field (mode, gear, fallback, valve events). */
+/* script_strategy.c — the strategy called every step.  One protected call per step runs a C
+ * closure that writes the state into one reused table (raw sets: a strategy's metatable on
+ * the state cannot run code there), calls the step function and checks the decision field by
+ * field (mode, gear, fallback, strict, valve events) without running any Lua code of the
+ * script's, so a longjmp never crosses the physics.  The step allocates nothing and reads no
+ * clock: its CPU-time budget costs two stores (script_internal.h). */
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "script_internal.h"
 
-void ah_lua_strategy_begin(lua_State *L, ah_scenario *sc, ah_lua_strategy *st)
-{
-    st->S = ah_script_of(L);
-    st->L = L;
-    st->vehicle = &sc->config.vehicle;
-    lua_pushcfunction(L, ah_lua_msgh);
-    st->msgh_idx = lua_gettop(L);
-    lua_rawgeti(L, LUA_REGISTRYINDEX, sc->strategy_ref);
-    st->fn_idx = lua_gettop(L);
-    lua_Debug ar;
-    lua_pushvalue(L, st->fn_idx);
-    lua_getinfo(L, ">S", &ar);
-    snprintf(st->where, sizeof st->where, "%s:%d", ar.short_src, ar.linedefined);
+/* ---- describing what the strategy returned ----------------------------------------------- */
 
-    /* the state table: fields that never change are set once */
-    const ah_sim_config *c = &sc->config;
-    lua_createtable(L, 0, 40);
-    st->state_idx = lua_gettop(L);
-    lua_pushinteger(L, c->vehicle.n_gears);
-    lua_setfield(L, -2, "n_gears");
-    lua_createtable(L, c->vehicle.n_gears, 0);
-    for (int i = 0; i < c->vehicle.n_gears; i++) {
-        lua_pushnumber(L, c->vehicle.gear_ratios[i]);
-        lua_rawseti(L, -2, i + 1);
-    }
-    lua_setfield(L, -2, "gear_ratios");
-    lua_pushnumber(L, c->vehicle.wheel_radius);
-    lua_setfield(L, -2, "wheel_radius");
-    lua_pushnumber(L, c->vehicle.mass);
-    lua_setfield(L, -2, "mass");
-    lua_pushnumber(L, c->vehicle.driveline_efficiency);
-    lua_setfield(L, -2, "driveline_efficiency");
-    lua_pushnumber(L, c->engine.idle_speed);
-    lua_setfield(L, -2, "idle_speed");
-    lua_pushnumber(L, c->engine.max_speed);
-    lua_setfield(L, -2, "max_speed");
-    lua_pushnumber(L, c->driveline.clutch_slip_speed);
-    lua_setfield(L, -2, "clutch_slip_speed");
-    lua_pushnumber(L, c->tank.max_pressure);
-    lua_setfield(L, -2, "tank_max_pressure");
-    lua_pushnumber(L, c->tank.min_pressure);
-    lua_setfield(L, -2, "tank_min_pressure");
-    lua_pushboolean(L, c->charging_valve);
-    lua_setfield(L, -2, "charging_valve");
-    /* the engine model, for strategies that ask what a torque costs */
-    lua_rawgeti(L, LUA_REGISTRYINDEX, sc->table_ref);
-    lua_getfield(L, -1, "engine");
-    lua_getglobal(L, "require");
-    lua_pushstring(L, "airhybrid.core");
-    lua_call(L, 1, 1);
-    lua_getfield(L, -1, "engine_model");
-    lua_pushvalue(L, -3);
-    lua_call(L, 1, 1);
-    lua_setfield(L, st->state_idx, "engine");
-    lua_pop(L, 3);
+static int is_alpha(char c)
+{
+    return c == '_' || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
 }
+
+static int is_name(const char *s, size_t n)
+{
+    if (n == 0 || n > 40 || !is_alpha(s[0])) return 0;
+    for (size_t i = 0; i < n; i++)
+        if (!is_alpha(s[i]) && !(s[i] >= '0' && s[i] <= '9')) return 0;
+    return 1;
+}
+
+/* Appends a description of the value at idx: tables one level deep, {k = v, ...}. */
+static void describe_into(lua_State *L, int idx, char *buf, size_t n, int depth)
+{
+    size_t k = strlen(buf);
+    if (k + 8 >= n) return;
+    if (lua_type(L, idx) != LUA_TTABLE || depth > 0) {
+        char d[120];
+        if (lua_type(L, idx) == LUA_TTABLE) snprintf(d, sizeof d, "{...}");
+        else ah_lua_describe(L, idx, d, sizeof d);
+        snprintf(buf + k, n - k, "%s", d);
+        return;
+    }
+    idx = lua_absindex(L, idx);
+    snprintf(buf + k, n - k, "{");
+    int count = 0;
+    lua_pushnil(L);
+    while (lua_next(L, idx)) {
+        k = strlen(buf);
+        if (count == 8 || k + 16 >= n) {
+            snprintf(buf + k, n - k, ", ...");
+            lua_pop(L, 2);
+            break;
+        }
+        if (count++) snprintf(buf + k, n - k, ", ");
+        size_t len;
+        const char *key = lua_type(L, -2) == LUA_TSTRING ? lua_tolstring(L, -2, &len) : NULL;
+        k = strlen(buf);
+        if (key && is_name(key, len)) {
+            snprintf(buf + k, n - k, "%s = ", key);
+        } else {
+            char d[80];
+            snprintf(buf + k, n - k, "[%s] = ", ah_lua_describe(L, -2, d, sizeof d));
+        }
+        describe_into(L, -1, buf, n, depth + 1);
+        lua_pop(L, 1);
+    }
+    k = strlen(buf);
+    if (k + 2 < n) snprintf(buf + k, n - k, "}");
+}
+
+/* Formats the refusal: what is wrong, what the strategy returned, where it is defined. */
+static int refuse(ah_lua_strategy *st, int base, int nres, const char *fmt, ...)
+{
+    lua_State *L = st->L;
+    char msg[640], got[400] = "";
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    for (int i = 0; i < nres; i++) {
+        if (i) strncat(got, ", ", sizeof got - strlen(got) - 1);
+        describe_into(L, base + i, got, sizeof got, 0);
+    }
+    snprintf(st->err, st->errsz, "%s (the strategy defined at %s returned %s)", msg, st->where,
+             got);
+    st->refused = 1;
+    return 1;
+}
+
+/* ---- checking the decision ----------------------------------------------------------------- */
 
 static const char *const mode_list = "off, idle, cutoff, conventional, motor, pump, supercharge, "
                                      "undercharge";
 
 static int parse_mode(lua_State *L, int idx, ah_mode *m)
 {
+    size_t len;
     if (lua_type(L, idx) != LUA_TSTRING) return -1;
-    return ah_mode_parse(lua_tostring(L, idx), m);
+    const char *s = lua_tolstring(L, idx, &len);
+    if (strlen(s) != len) return -1; /* an embedded NUL is not a mode */
+    return ah_mode_parse(s, m);
 }
 
-static int bad(ah_lua_strategy *st, char *err, size_t errsz, const char *fmt, ...)
+/* A gear: a whole finite number from 1 to n. */
+static int parse_gear(lua_State *L, int idx, int n, int *g)
 {
-    char msg[512];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    snprintf(err, errsz, "%s (strategy defined at %s)", msg, st->where);
-    return 1;
+    if (lua_type(L, idx) != LUA_TNUMBER) return -1;
+    if (lua_isinteger(L, idx)) {
+        lua_Integer i = lua_tointeger(L, idx);
+        if (i < 1 || i > n) return -1;
+        *g = (int)i;
+        return 0;
+    }
+    double x = lua_tonumber(L, idx);
+    if (!isfinite(x) || x != floor(x) || x < 1 || x > n) return -1;
+    *g = (int)x;
+    return 0;
 }
 
-static int read_controls(ah_lua_strategy *st, int idx, ah_decision *d, char *err, size_t errsz)
+typedef struct {
+    int base, nres; /* the results, for messages */
+} results;
+
+static int read_controls(ah_lua_strategy *st, const results *r, int idx, ah_decision *d)
 {
     lua_State *L = st->L;
     static const struct {
@@ -104,24 +139,29 @@ static int read_controls(ah_lua_strategy *st, int idx, ah_decision *d, char *err
     d->has_controls = 1;
     lua_pushnil(L);
     while (lua_next(L, idx)) {
-        const char *k = lua_type(L, -2) == LUA_TSTRING ? lua_tostring(L, -2) : NULL;
+        size_t len = 0;
+        const char *k = lua_type(L, -2) == LUA_TSTRING ? lua_tolstring(L, -2, &len) : NULL;
         size_t i;
         for (i = 0; k && i < sizeof f / sizeof f[0]; i++)
-            if (strcmp(k, f[i].name) == 0) break;
+            if (strlen(f[i].name) == len && strcmp(k, f[i].name) == 0) break;
         if (!k || i == sizeof f / sizeof f[0]) {
+            char kd[80];
+            ah_lua_describe(L, -2, kd, sizeof kd);
             lua_pop(L, 2);
-            return bad(st, err, errsz,
-                       "the decision's controls has an unknown field %s; allowed: "
-                       "charging_open, charging_close, charging_close_pressure, intake_close, "
-                       "exhaust_open, exhaust_close, intake_pressure, fuel_mass (SI units)",
-                       k ? k : "(not a name)");
+            return refuse(st, r->base, r->nres,
+                          "the decision's controls has an unknown field %s; allowed: "
+                          "charging_open, charging_close, charging_close_pressure, "
+                          "intake_close, exhaust_open, exhaust_close, intake_pressure, "
+                          "fuel_mass (SI units)",
+                          kd);
         }
         if (lua_type(L, -1) != LUA_TNUMBER || !isfinite(lua_tonumber(L, -1))) {
-            const char *v = luaL_tolstring(L, -1, NULL);
-            int r = bad(st, err, errsz, "the decision's controls.%s = %s is not a finite number",
-                        k, v);
-            lua_pop(L, 3);
-            return r;
+            char vd[120];
+            ah_lua_describe(L, -1, vd, sizeof vd);
+            lua_pop(L, 2);
+            return refuse(st, r->base, r->nres,
+                          "the decision's controls.%s = %s is not allowed: a finite number is",
+                          f[i].name, vd);
         }
         *(double *)((char *)&d->controls + f[i].off) = lua_tonumber(L, -1);
         lua_pop(L, 1);
@@ -129,63 +169,167 @@ static int read_controls(ah_lua_strategy *st, int idx, ah_decision *d, char *err
     return 0;
 }
 
-static int read_options(ah_lua_strategy *st, int idx, ah_decision *d, char *err, size_t errsz)
+static int read_options(ah_lua_strategy *st, const results *r, int idx, ah_decision *d,
+                        int *has_mode)
 {
     lua_State *L = st->L;
     lua_pushnil(L);
     while (lua_next(L, idx)) {
-        const char *k = lua_type(L, -2) == LUA_TSTRING ? lua_tostring(L, -2) : "";
+        size_t len = 0;
+        const char *k = lua_type(L, -2) == LUA_TSTRING ? lua_tolstring(L, -2, &len) : "";
+        if (strlen(k) != len) k = "";
         int vi = lua_gettop(L);
+        char vd[120];
         if (strcmp(k, "mode") == 0) {
+            *has_mode = 1;
             if (parse_mode(L, vi, &d->mode)) {
-                const char *v = luaL_tolstring(L, vi, NULL);
-                int r = bad(st, err, errsz, "the strategy returned mode %s: allowed modes are %s",
-                            v, mode_list);
-                lua_pop(L, 3);
-                return r;
+                ah_lua_describe(L, vi, vd, sizeof vd);
+                lua_pop(L, 2);
+                return refuse(st, r->base, r->nres,
+                              "the decision's mode %s is not allowed: the modes are %s", vd,
+                              mode_list);
             }
         } else if (strcmp(k, "gear") == 0) {
-            if (!lua_isinteger(L, vi) &&
-                !(lua_type(L, vi) == LUA_TNUMBER && lua_tonumber(L, vi) == floor(lua_tonumber(L, vi)))) {
-                const char *v = luaL_tolstring(L, vi, NULL);
-                int r = bad(st, err, errsz, "the strategy returned gear %s: a whole number from "
-                                            "1 to %d is allowed",
-                            v, st->vehicle->n_gears);
-                lua_pop(L, 3);
-                return r;
+            if (parse_gear(L, vi, st->vehicle->n_gears, &d->gear)) {
+                ah_lua_describe(L, vi, vd, sizeof vd);
+                lua_pop(L, 2);
+                return refuse(st, r->base, r->nres,
+                              "the decision's gear %s is not allowed: a whole number from 1 to "
+                              "%d is",
+                              vd, st->vehicle->n_gears);
             }
-            double g = lua_tonumber(L, vi);
-            d->gear = fabs(g) < 1e6 ? (int)g : -1;
         } else if (strcmp(k, "fallback") == 0) {
             if (parse_mode(L, vi, &d->fallback)) {
-                const char *v = luaL_tolstring(L, vi, NULL);
-                int r = bad(st, err, errsz,
-                            "the decision's fallback %s is not a mode: allowed modes are %s", v,
-                            mode_list);
-                lua_pop(L, 3);
-                return r;
+                ah_lua_describe(L, vi, vd, sizeof vd);
+                lua_pop(L, 2);
+                return refuse(st, r->base, r->nres,
+                              "the decision's fallback %s is not allowed: the modes are %s", vd,
+                              mode_list);
             }
             d->has_fallback = 1;
         } else if (strcmp(k, "strict") == 0) {
+            if (lua_type(L, vi) != LUA_TBOOLEAN) {
+                ah_lua_describe(L, vi, vd, sizeof vd);
+                lua_pop(L, 2);
+                return refuse(st, r->base, r->nres,
+                              "the decision's strict %s is not allowed: true or false is", vd);
+            }
             d->strict = lua_toboolean(L, vi);
         } else if (strcmp(k, "controls") == 0) {
             if (!lua_istable(L, vi)) {
+                ah_lua_describe(L, vi, vd, sizeof vd);
                 lua_pop(L, 2);
-                return bad(st, err, errsz, "the decision's controls must be a table");
+                return refuse(st, r->base, r->nres,
+                              "the decision's controls %s is not allowed: a table of valve "
+                              "events is",
+                              vd);
             }
-            if (read_controls(st, vi, d, err, errsz)) {
+            if (read_controls(st, r, vi, d)) {
                 lua_pop(L, 2);
                 return 1;
             }
         } else {
+            ah_lua_describe(L, -2, vd, sizeof vd);
             lua_pop(L, 2);
-            return bad(st, err, errsz,
-                       "the decision has an unknown field '%s'; allowed: mode, gear, fallback, "
-                       "strict, controls",
-                       k);
+            return refuse(st, r->base, r->nres,
+                          "the decision has an unknown field %s; allowed: mode, gear, fallback, "
+                          "strict, controls",
+                          vd);
         }
         lua_pop(L, 1);
     }
+    return 0;
+}
+
+/* The three results at base: (mode [, gear [, options]]) or ({mode = ..., ...}). */
+static int read_decision(ah_lua_strategy *st, int base, ah_decision *d)
+{
+    lua_State *L = st->L;
+    int nres = lua_isnil(L, base + 2) ? (lua_isnil(L, base + 1) ? 1 : 2) : 3;
+    results r = {base, nres};
+    char vd[120];
+    int has_mode = 0;
+    if (lua_istable(L, base)) {
+        if (read_options(st, &r, base, d, &has_mode)) return 1;
+        if (!has_mode)
+            return refuse(st, base, nres, "the decision table has no mode: the modes are %s",
+                          mode_list);
+        return 0;
+    }
+    if (parse_mode(L, base, &d->mode)) {
+        if (lua_isnil(L, base))
+            return refuse(st, base, nres, "the strategy returned no mode: the modes are %s",
+                          mode_list);
+        ah_lua_describe(L, base, vd, sizeof vd);
+        return refuse(st, base, nres, "the strategy returned mode %s: the modes are %s", vd,
+                      mode_list);
+    }
+    if (!lua_isnil(L, base + 1) && parse_gear(L, base + 1, st->vehicle->n_gears, &d->gear)) {
+        ah_lua_describe(L, base + 1, vd, sizeof vd);
+        return refuse(st, base, nres,
+                      "the strategy returned gear %s: a whole number from 1 to %d is allowed",
+                      vd, st->vehicle->n_gears);
+    }
+    if (lua_istable(L, base + 2)) {
+        if (read_options(st, &r, base + 2, d, &has_mode)) return 1;
+        if (has_mode) /* the positional mode is the decision's; a second one is a mistake */
+            return refuse(st, base, nres,
+                          "the strategy returned a mode and an options table with another "
+                          "mode: give it once");
+        return 0;
+    }
+    if (!lua_isnil(L, base + 2)) {
+        ah_lua_describe(L, base + 2, vd, sizeof vd);
+        return refuse(st, base, nres,
+                      "the strategy's third result %s is not allowed: an options table is", vd);
+    }
+    return 0;
+}
+
+/* ---- the protected step ------------------------------------------------------------------ */
+
+/* The state's per-step fields, in the order step_closure writes them.  Their key strings are
+ * upvalues of the closure, so a write hashes nothing. */
+static const char *const step_keys[] = {
+    "t", "dt", "speed", "target_speed", "target_accel", "grade", "force", "power",
+    "engine_speed", "tank_pressure", "tank_temperature", "tank_mass", "soc", "soc_pressure",
+    "soc_exergy", "distance", "fuel_mass", "step", "gear", "mode", "clutch"};
+#define NKEYS ((int)(sizeof step_keys / sizeof step_keys[0]))
+#define KEY(i) lua_upvalueindex(4 + (i))
+
+/* Upvalues: 1 the step function, 2 the state table, 3 the ah_lua_strategy (light), 4... the
+ * keys. */
+static int step_closure(lua_State *L)
+{
+    ah_lua_strategy *st = lua_touserdata(L, lua_upvalueindex(3));
+    const ah_sim_input *in = st->in;
+    lua_pushvalue(L, lua_upvalueindex(2)); /* 1: the state */
+    const double num[] = {in->t, in->dt, in->speed, in->target_speed, in->target_accel,
+                          in->grade, in->force, in->power, in->engine_speed, in->tank_pressure,
+                          in->tank_temperature, in->tank_mass, in->soc, in->soc_pressure,
+                          in->soc_exergy, in->distance, in->fuel_mass};
+    int k = 0;
+    for (; k < (int)(sizeof num / sizeof num[0]); k++) {
+        lua_pushvalue(L, KEY(k));
+        lua_pushnumber(L, num[k]);
+        lua_rawset(L, 1);
+    }
+    lua_pushvalue(L, KEY(k++));
+    lua_pushinteger(L, in->step);
+    lua_rawset(L, 1);
+    lua_pushvalue(L, KEY(k++));
+    lua_pushinteger(L, in->gear);
+    lua_rawset(L, 1);
+    lua_pushvalue(L, KEY(k++));
+    lua_pushstring(L, ah_mode_name(in->mode));
+    lua_rawset(L, 1);
+    lua_pushvalue(L, KEY(k++));
+    lua_pushstring(L, ah_clutch_name(in->clutch));
+    lua_rawset(L, 1);
+    lua_pushvalue(L, lua_upvalueindex(1));
+    lua_pushvalue(L, 1);
+    lua_call(L, 1, 3); /* 2, 3, 4: the decision */
+    read_decision(st, 2, st->d);
     return 0;
 }
 
@@ -194,70 +338,105 @@ int ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char 
 {
     ah_lua_strategy *st = ud;
     lua_State *L = st->L;
-    int s = st->state_idx;
-#define SETN(k, v)                                                                          \
-    lua_pushnumber(L, (v));                                                                \
-    lua_setfield(L, s, k)
-    SETN("t", in->t);
-    SETN("dt", in->dt);
-    SETN("speed", in->speed);
-    SETN("target_speed", in->target_speed);
-    SETN("target_accel", in->target_accel);
-    SETN("grade", in->grade);
-    SETN("force", in->force);
-    SETN("power", in->power);
-    SETN("engine_speed", in->engine_speed);
-    SETN("tank_pressure", in->tank_pressure);
-    SETN("tank_temperature", in->tank_temperature);
-    SETN("tank_mass", in->tank_mass);
-    SETN("soc", in->soc);
-    SETN("soc_pressure", in->soc_pressure);
-    SETN("soc_exergy", in->soc_exergy);
-    SETN("distance", in->distance);
-    SETN("fuel_mass", in->fuel_mass);
-#undef SETN
-    lua_pushinteger(L, in->step);
-    lua_setfield(L, s, "step");
-    lua_pushinteger(L, in->gear);
-    lua_setfield(L, s, "gear");
-    lua_pushstring(L, ah_mode_name(in->mode));
-    lua_setfield(L, s, "mode");
-    lua_pushstring(L, ah_clutch_name(in->clutch));
-    lua_setfield(L, s, "clutch");
-
-    int top = lua_gettop(L);
-    lua_pushvalue(L, st->fn_idx);
-    lua_pushvalue(L, s);
-    if (lua_pcall(L, 1, 3, st->msgh_idx) != LUA_OK) {
-        snprintf(err, errsz, "%s%s", lua_tostring(L, -1),
-                 st->S->mem_exceeded ? " (memory ceiling reached)" : "");
-        lua_settop(L, top);
+    ah_script *S = st->S;
+    st->in = in;
+    st->d = d;
+    st->err = err;
+    st->errsz = errsz;
+    st->refused = 0;
+    lua_pushvalue(L, st->call_idx);
+    unsigned hits = S->budget_hits;
+    int level = ah_budget_enter_call(S);
+    int rc = lua_pcall(L, 0, 0, st->msgh_idx);
+    ah_budget_leave(S, level);
+    if (rc != LUA_OK) {
+        ah_script_error(L, rc, hits, err, errsz);
+        lua_pop(L, 1);
         return 1;
     }
-    int r = 0;
-    if (lua_istable(L, top + 1)) {
-        r = read_options(st, top + 1, d, err, errsz);
-    } else {
-        if (parse_mode(L, top + 1, &d->mode)) {
-            const char *v = lua_isnil(L, top + 1) ? "nothing" : luaL_tolstring(L, top + 1, NULL);
-            r = bad(st, err, errsz, "the strategy returned mode %s: allowed modes are %s", v,
-                    mode_list);
-        } else if (!lua_isnil(L, top + 2)) {
-            if (lua_type(L, top + 2) != LUA_TNUMBER ||
-                lua_tonumber(L, top + 2) != floor(lua_tonumber(L, top + 2)) ||
-                fabs(lua_tonumber(L, top + 2)) > 1e6) {
-                const char *v = luaL_tolstring(L, top + 2, NULL);
-                r = bad(st, err, errsz,
-                        "the strategy returned gear %s: a whole number from 1 to %d is allowed",
-                        v, st->vehicle->n_gears);
-            } else {
-                d->gear = (int)lua_tonumber(L, top + 2);
-            }
-        }
-        if (!r && lua_istable(L, top + 3)) r = read_options(st, top + 3, d, err, errsz);
-        else if (!r && !lua_isnil(L, top + 3))
-            r = bad(st, err, errsz, "the strategy's third result must be an options table");
+    return st->refused;
+}
+
+/* ---- setting up -------------------------------------------------------------------------- */
+
+/* Builds the state table and the step closure: pushes the closure.  Arguments: the scenario
+ * and the strategy (light userdata). */
+static int setup_protected(lua_State *L)
+{
+    ah_scenario *sc = lua_touserdata(L, 1);
+    ah_lua_strategy *st = lua_touserdata(L, 2);
+    lua_settop(L, 0);
+    lua_rawgeti(L, LUA_REGISTRYINDEX, sc->strategy_ref); /* 1: the step function */
+    if (!lua_isfunction(L, 1))
+        return luaL_error(L, "the scenario's strategy is not loaded (no step function)");
+    lua_Debug ar;
+    lua_pushvalue(L, 1);
+    lua_getinfo(L, ">S", &ar);
+    snprintf(st->where, sizeof st->where, "%s:%d", ar.short_src, ar.linedefined);
+
+    /* 2: the state table; fields that never change are set once */
+    const ah_sim_config *c = &sc->config;
+    lua_createtable(L, 0, 40);
+    lua_pushinteger(L, c->vehicle.n_gears);
+    lua_setfield(L, 2, "n_gears");
+    lua_createtable(L, c->vehicle.n_gears, 0);
+    for (int i = 0; i < c->vehicle.n_gears; i++) {
+        lua_pushnumber(L, c->vehicle.gear_ratios[i]);
+        lua_rawseti(L, -2, i + 1);
     }
-    lua_settop(L, top);
-    return r;
+    lua_setfield(L, 2, "gear_ratios");
+#define SETN(k, v)                                                                          \
+    lua_pushnumber(L, (v));                                                                \
+    lua_setfield(L, 2, k)
+    SETN("wheel_radius", c->vehicle.wheel_radius);
+    SETN("mass", c->vehicle.mass);
+    SETN("driveline_efficiency", c->vehicle.driveline_efficiency);
+    SETN("idle_speed", c->engine.idle_speed);
+    SETN("max_speed", c->engine.max_speed);
+    SETN("clutch_slip_speed", c->driveline.clutch_slip_speed);
+    SETN("tank_max_pressure", c->tank.max_pressure);
+    SETN("tank_min_pressure", c->tank.min_pressure);
+#undef SETN
+    lua_pushboolean(L, c->charging_valve);
+    lua_setfield(L, 2, "charging_valve");
+    /* the engine model, for strategies that ask what a torque costs; the module is opened
+     * afresh, not found through package.loaded, which the script can change */
+    lua_pushcfunction(L, ah_luaopen_core);
+    lua_call(L, 0, 1);
+    lua_getfield(L, -1, "engine_model");
+    lua_rawgeti(L, LUA_REGISTRYINDEX, sc->table_ref);
+    lua_getfield(L, -1, "engine");
+    lua_remove(L, -2);
+    lua_call(L, 1, 1);
+    lua_setfield(L, 2, "engine");
+    lua_settop(L, 2);
+
+    lua_pushlightuserdata(L, st);
+    luaL_checkstack(L, NKEYS, "the strategy's state keys");
+    for (int i = 0; i < NKEYS; i++) lua_pushstring(L, step_keys[i]);
+    lua_pushcclosure(L, step_closure, 3 + NKEYS);
+    return 1;
+}
+
+void ah_lua_strategy_begin(lua_State *L, ah_scenario *sc, ah_lua_strategy *st)
+{
+    memset(st, 0, sizeof *st);
+    st->S = ah_script_of(L);
+    st->L = L;
+    st->vehicle = &sc->config.vehicle;
+    lua_pushcfunction(L, ah_lua_msgh);
+    st->msgh_idx = lua_gettop(L);
+    lua_pushcfunction(L, setup_protected);
+    lua_pushlightuserdata(L, sc);
+    lua_pushlightuserdata(L, st);
+    int level = ah_budget_enter(st->S, AH_ENTRY_SETUP);
+    int rc = lua_pcall(L, 2, 1, st->msgh_idx);
+    if (rc == LUA_ERRMEM) {
+        char m[512];
+        ah_script_error(L, rc, st->S->budget_hits, m, sizeof m);
+        lua_pushstring(L, m);
+    }
+    ah_budget_leave(st->S, level);
+    if (rc != LUA_OK) lua_error(L); /* the caller's protected call reports it */
+    st->call_idx = lua_gettop(L);
 }

@@ -173,6 +173,9 @@ static ah_status engine_mode(run_ctx *rc, ah_mode m, int gear, double v, double 
     return AH_OK;
 }
 
+/* Every number of the summary must be finite, except the ratios that have no value when their
+ * denominator is zero (efficiency, charge balance, L/100 km, corrected fuel: NaN, written as
+ * null), which must still not be infinite.  Returns 0 and names the first bad field. */
 static int finite_summary(const ah_sim_summary *s, const char **bad)
 {
 #define CHK(f)                                                                              \
@@ -180,20 +183,58 @@ static int finite_summary(const ah_sim_summary *s, const char **bad)
         *bad = #f;                                                                         \
         return 0;                                                                          \
     }
-    CHK(distance) CHK(fuel_mass) CHK(fuel_energy) CHK(effective_work) CHK(indicated_work)
-    CHK(friction_work) CHK(brake_energy) CHK(clutch_slip_energy) CHK(driveline_loss)
-    CHK(rolling_energy) CHK(aero_energy) CHK(kinetic_energy_change) CHK(exhaust_energy)
-    CHK(tank_energy_change) CHK(tank_final_pressure) CHK(tank_final_temperature)
-    CHK(max_speed_error)
+#define CHK_OR_NAN(f)                                                                       \
+    if (isinf(s->f)) {                                                                     \
+        *bad = #f;                                                                         \
+        return 0;                                                                          \
+    }
+    CHK(duration) CHK(distance) CHK(fuel_mass) CHK(fuel_energy) CHK(effective_work)
+    CHK(engine_brake_work) CHK(indicated_work) CHK(friction_work) CHK(wheel_positive_energy)
+    CHK(wheel_negative_energy) CHK(brake_energy) CHK(clutch_slip_energy) CHK(driveline_loss)
+    CHK(rolling_energy) CHK(aero_energy) CHK(grade_energy) CHK(kinetic_energy_change)
+    CHK(exhaust_energy) CHK(combustion_loss) CHK(tank_energy_change) CHK(tank_wall_heat)
+    CHK(recovered_braking_energy) CHK(pump_wheel_energy) CHK(energy_balance_residual)
+    CHK(clutch_slip_time) CHK(brake_time) CHK(trace_miss_time) CHK(max_speed_error)
+    CHK(tank_initial_pressure) CHK(tank_final_pressure) CHK(tank_initial_temperature)
+    CHK(tank_final_temperature) CHK(tank_initial_mass) CHK(tank_final_mass)
+    CHK(tank_min_pressure) CHK(tank_max_pressure) CHK(tank_initial_exergy)
+    CHK(tank_final_exergy) CHK(tank_mass_in) CHK(tank_mass_out)
+    CHK_OR_NAN(efficiency) CHK_OR_NAN(charge_balance) CHK_OR_NAN(corrected_fuel_energy)
+    CHK_OR_NAN(fuel_consumption_l100km)
 #undef CHK
+#undef CHK_OR_NAN
+    for (int m = 0; m < AH_MODE_COUNT; m++)
+        if (!isfinite(s->time_in_mode[m])) {
+            *bad = "time_in_mode";
+            return 0;
+        }
     return 1;
 }
+
+#ifndef NDEBUG
+/* Debug builds check the step's state before anything is written: the first non-finite
+ * quantity stops the run with its name and the time. */
+static ah_status check_step(double t, const double *x, const char *const *names, int n,
+                            const ah_sim_summary *sum, char *err, size_t errsz)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(x[i]))
+            return ah_errf(AH_ERR_NUMERIC, err, errsz,
+                           "at t = %.3f s the step produced a non-finite %s (%g)", t, names[i],
+                           x[i]);
+    const char *bad;
+    if (!finite_summary(sum, &bad))
+        return ah_errf(AH_ERR_NUMERIC, err, errsz,
+                       "at t = %.3f s the step made the summary's %s non-finite", t, bad);
+    return AH_OK;
+}
+#endif
 
 ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *sud,
                      ah_row_fn row, void *rud, ah_sim_summary *sum, char *err, size_t errsz)
 {
     ah_status st;
-    char why[512];
+    char why[4096]; /* a strategy's traceback fits */
     run_ctx rc;
     memset(sum, 0, sizeof *sum);
     sum->corrected_fuel_energy = NAN;
@@ -228,6 +269,10 @@ ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *su
         ah_tank_init(&rc.tank, &tp, g, eng.intake_pressure, tp.ambient_temperature, NULL, 0);
     }
     double p0 = cfg->ambient_pressure > 0.0 ? cfg->ambient_pressure : eng.intake_pressure;
+    /* the exergy of a full tank at ambient temperature, once: the per-step SOC divides by it */
+    ah_tank full;
+    ah_tank_init(&full, &tp, g, tp.max_pressure, tp.ambient_temperature, NULL, 0);
+    const double x_full = ah_tank_exergy(&full, g, p0, tp.ambient_temperature);
 
     const ah_trace *tr = cfg->trace;
     double t = tr->t[0], t_end = tr->t[tr->n - 1];
@@ -280,7 +325,7 @@ ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *su
         in.tank_mass = rc.tank.m;
         in.soc = ah_tank_soc_mass(&rc.tank, &tp, g);
         in.soc_pressure = ah_tank_soc_pressure(&rc.tank, &tp);
-        in.soc_exergy = ah_tank_soc_exergy(&rc.tank, &tp, g, p0);
+        in.soc_exergy = ah_tank_exergy(&rc.tank, g, p0, tp.ambient_temperature) / x_full;
         in.distance = sum->distance;
         in.fuel_mass = sum->fuel_mass;
 
@@ -310,7 +355,7 @@ ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *su
             ah_decision d2 = d;
             d2.has_controls = 0;
             engine_out eo2;
-            char why2[512];
+            char why2[4096];
             ah_status st2 = engine_mode(&rc, d.fallback, gear, v, fdem, &d2, &eo2, why2,
                                         sizeof why2);
             if (st2 == AH_OK) {
@@ -443,6 +488,22 @@ ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *su
         if (rc.tank.p < sum->tank_min_pressure) sum->tank_min_pressure = rc.tank.p;
         if (rc.tank.p > sum->tank_max_pressure) sum->tank_max_pressure = rc.tank.p;
 
+#ifndef NDEBUG
+        {
+            static const char *const names[] = {
+                "speed", "acceleration", "engine force", "brake force", "rolling force",
+                "aerodynamic force", "grade force", "engine speed", "engine torque",
+                "friction torque", "fuel", "tank mass flow", "tank enthalpy flow",
+                "tank pressure", "tank temperature", "tank mass"};
+            const double x[] = {v1,          acc,       fe,        fb,     fr,  fa,
+                                fg,          omega_e,   op->torque, op->friction_torque,
+                                fuel,        tdm,       tdh,       rc.tank.p,
+                                rc.tank.T,   rc.tank.m};
+            if ((st = check_step(t + h, x, names, (int)(sizeof x / sizeof x[0]), sum, err,
+                                 errsz)))
+                return st;
+        }
+#endif
         if (row) {
             ah_sim_row r;
             r.step = (int)k;

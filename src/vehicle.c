@@ -68,7 +68,8 @@ ah_status ah_vehicle_check(const ah_vehicle *v, char *err, size_t errsz)
 
 double ah_vehicle_rolling_force(const ah_vehicle *v, double grade)
 {
-    return v->mass * v->gravity * v->rolling_coefficient / hypot(1.0, grade);
+    double f = v->mass * v->gravity * v->rolling_coefficient;
+    return grade == 0.0 ? f : f / hypot(1.0, grade); /* a flat road is the common case */
 }
 
 double ah_vehicle_aero_force(const ah_vehicle *v, double speed)
@@ -78,5 +79,5 @@ double ah_vehicle_aero_force(const ah_vehicle *v, double speed)
 
 double ah_vehicle_grade_force(const ah_vehicle *v, double grade)
 {
-    return v->mass * v->gravity * grade / hypot(1.0, grade);
+    return grade == 0.0 ? 0.0 : v->mass * v->gravity * grade / hypot(1.0, grade);
 }

@@ -40,3 +40,41 @@ set_property(TEST ${AH_ALL_TESTS} APPEND PROPERTY ENVIRONMENT "AH_CYCLES_DIR=${A
 add_executable(test_cli_cycle unit/test_cli_cycle.c)
 target_link_libraries(test_cli_cycle PRIVATE ahapp PkgConfig::CMOCKA)
 add_test(NAME unit_cli_cycle COMMAND test_cli_cycle)
+
+# The benchmark (timings, never part of the pass/fail suite): cmake --build build --target bench
+add_executable(ahbench EXCLUDE_FROM_ALL bench/bench.c)
+target_link_libraries(ahbench PRIVATE ahapp)
+target_compile_definitions(ahbench PRIVATE AH_BENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  AH_BENCH_BINARY="$<TARGET_FILE:airhybrid>")
+add_custom_target(bench COMMAND ahbench DEPENDS ahbench airhybrid USES_TERMINAL
+  COMMENT "airhybrid benchmark")
+
+# The run report, `airhybrid pv` and `airhybrid map --plot`: files, drawn data against the
+# CSV, P-V areas against the cycle work.  Fontconfig's leaks are suppressed as for unit_plot.
+if(AH_PLOT)
+  add_executable(test_report_figures unit/test_report_figures.c)
+  target_link_libraries(test_report_figures PRIVATE ahapp PkgConfig::CMOCKA)
+  target_compile_definitions(test_report_figures PRIVATE
+    AH_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_test(NAME unit_report_figures COMMAND test_report_figures)
+  set_tests_properties(unit_report_figures PROPERTIES TIMEOUT 300
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+endif()
+
+# The scenario suite (docs/scenarios.md): every scenario's expectations, the reference cycles
+# from AH_CYCLES_DIR (skipped, not failed, where it is missing); the runner's own tests
+# (fixtures that must pass and must fail, with their exact messages); `cycle-info` against
+# SOURCES.md and the CSV layouts.
+add_test(NAME scenario_suite COMMAND airhybrid test ${CMAKE_SOURCE_DIR}/scenarios
+  --cycles ${AH_CYCLES_DIR} --junit ${CMAKE_CURRENT_BINARY_DIR}/scenario_suite.xml)
+# the same in one process: the workers' code under a leak checker (the forked workers _exit)
+add_test(NAME scenario_suite_no_fork COMMAND airhybrid test ${CMAKE_SOURCE_DIR}/scenarios
+  --cycles ${AH_CYCLES_DIR} --no-fork)
+add_test(NAME scenario_runner COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_runner.sh
+  $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
+add_executable(test_cli_test unit/test_cli_test.c)
+target_link_libraries(test_cli_test PRIVATE ahapp PkgConfig::CMOCKA)
+target_compile_definitions(test_cli_test PRIVATE AH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME unit_cli_test COMMAND test_cli_test)
+set_property(TEST scenario_suite scenario_suite_no_fork scenario_runner unit_cli_test APPEND PROPERTY ENVIRONMENT
+  "AH_CYCLES_DIR=${AH_CYCLES_DIR}")

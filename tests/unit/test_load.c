@@ -48,7 +48,9 @@ static void round_trip(const ah_load_model *lm, ah_mode mode, double omega, ah_r
                      "%.12g",
                      ah_mode_name(mode), tk.p, back.torque, t);
         assert_rel(back.fuel, op.fuel, 1e-9);
-        if (fabs(op.tank_mass) > 0.0) assert_rel(back.tank_mass, op.tank_mass, 1e-9);
+        /* relative to the air the cycle moves: the tank's share can be zero to rounding */
+        assert_close(back.tank_mass, op.tank_mass,
+                     1e-9 * (fabs(op.tank_mass) + fabs(op.intake_mass)) + 1e-18);
         assert_close(back.tank_enthalpy, op.tank_enthalpy, 1e-7 * fabs(op.work) + 1e-9);
         assert_close(back.exhaust_enthalpy, op.exhaust_enthalpy,
                      1e-7 * (fabs(op.work) + fabs(op.heat)) + 1e-9);

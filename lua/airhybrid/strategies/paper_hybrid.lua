@@ -51,6 +51,7 @@ return function(p)
 
     local shift, demand_torque = airhybrid.shift, airhybrid.demand_torque
     local launching, charging = false, false
+    local wot_floor -- N m, set at the first step
     local fallback_conv = { fallback = "conventional" }
 
     return {
@@ -92,9 +93,17 @@ return function(p)
                 mode = "conventional"
             end
             if supercharge and mode ~= "motor" and w >= s.clutch_slip_speed then
-                local _, tmax = s.engine:envelope("conventional", w)
-                if tmax and torque > tmax then
-                    return "supercharge", g, fallback_conv
+                -- full-load torque falls with speed (friction), so its value at the greatest
+                -- speed is a floor: only above it is the engine model asked
+                if not wot_floor then
+                    local _, t = s.engine:envelope("conventional", s.max_speed)
+                    wot_floor = t or 0
+                end
+                if torque > wot_floor then
+                    local _, tmax = s.engine:envelope("conventional", w)
+                    if tmax and torque > tmax then
+                        return "supercharge", g, fallback_conv
+                    end
                 end
             end
             return mode, g, fallback_conv

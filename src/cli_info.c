@@ -1,0 +1,208 @@
+/* cli_info.c — `airhybrid cycle-info CYCLE`: the statistics of a driving cycle that the
+ * regulations and the literature quote (duration, distance, speeds, idling, stops,
+ * accelerations, relative positive acceleration) and the positive traction energy per km a
+ * vehicle needs to follow it (eqs 55, 57, 58 with the Table III car by default). */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "cli.h"
+#include "report.h"
+#include "script.h"
+#include "script_test.h"
+
+static void help(void)
+{
+    printf("usage: airhybrid cycle-info CYCLE [options]\n\n"
+           "Statistics of a driving cycle: duration, distance, maximum and mean speed (idling\n"
+           "included), idle time (intervals with both ends at rest), stops, maximum\n"
+           "acceleration and deceleration between samples, relative positive acceleration\n"
+           "(RPA = sum of v a+ dt / distance) and the positive traction energy at the wheels\n"
+           "per km for a vehicle (eqs 55, 57, 58; default the paper's Table III car).\n\n"
+           "CYCLE is a shipped cycle (nedc, ece15, eudc), NAME for NAME.csv in a --cycles\n"
+           "directory, a Lua file returning a cycle table (or a scenario: its cycle), or a CSV\n"
+           "file (time_s,speed_kmh | time_s,speed_mps[,grade] | t;v in m/s; see\n"
+           "docs/scenarios.md).\n\n"
+           "  --json               the statistics as JSON on stdout (SI units)\n"
+           "  --vehicle FILE.lua   take the vehicle of this scenario for the traction energy\n"
+           "  --cycles DIR         a data directory to find NAME.csv in\n"
+           "  --trust              lift the Lua sandbox\n");
+}
+
+static int ends_with(const char *s, const char *suf)
+{
+    size_t a = strlen(s), b = strlen(suf);
+    return a >= b && strcasecmp(s + a - b, suf) == 0;
+}
+
+static ah_status read_csv(const char *path, ah_trace *tr, char *err, size_t errsz)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return ah_errf(AH_ERR_IO, err, errsz, "cannot open '%s': %s", path, strerror(errno));
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap);
+    for (;;) {
+        if (!buf) {
+            fclose(f);
+            return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory reading '%s'", path);
+        }
+        n += fread(buf + n, 1, cap - n, f);
+        if (n < cap) break;
+        char *p = realloc(buf, cap * 2);
+        if (!p) free(buf);
+        buf = p;
+        cap *= 2;
+    }
+    int bad = ferror(f);
+    fclose(f);
+    if (bad) {
+        free(buf);
+        return ah_errf(AH_ERR_IO, err, errsz, "cannot read '%s'", path);
+    }
+    ah_status rc = ah_trace_parse_csv(buf, n, path, tr, err, errsz);
+    free(buf);
+    return rc;
+}
+
+int ah_cmd_cycle_info(int argc, char **argv)
+{
+    ah_script_opts so;
+    ah_script_opts_defaults(&so);
+    ah_opts o;
+    ah_opts_init(&o, argc, argv, "airhybrid cycle-info");
+    const char *cycle = NULL, *vehicle_file = NULL;
+    int json = 0, nd = 0, r;
+    while ((r = ah_opt_next(&o)) >= 0) {
+        if (r == 0) {
+            if (o.i < argc) {
+                if (cycle) return ah_usage_error(o.cmd, "one cycle at a time ('%s' and '%s')",
+                                                 cycle, argv[o.i]);
+                cycle = argv[o.i++];
+            }
+            continue;
+        }
+        if (strcmp(o.name, "help") == 0) {
+            help();
+            return 0;
+        } else if (strcmp(o.name, "json") == 0) {
+            json = 1;
+        } else if (strcmp(o.name, "vehicle") == 0) {
+            if (!(vehicle_file = ah_opt_value(&o))) return 2;
+        } else if (strcmp(o.name, "trust") == 0) {
+            so.trusted = 1;
+        } else if (strcmp(o.name, "cycles") == 0) {
+            const char *v = ah_opt_value(&o);
+            if (!v) return 2;
+            if (nd < 3) so.data_dirs[nd++] = v;
+        } else {
+            return ah_usage_error(o.cmd, "unknown option --%s (airhybrid cycle-info --help)",
+                                  o.name);
+        }
+    }
+    if (!cycle) return ah_usage_error(o.cmd, "which cycle? (airhybrid cycle-info --help)");
+    if (nd == 0) {
+        const char *env = getenv("AH_CYCLES_DIR");
+        if (env && env[0]) so.data_dirs[nd++] = env;
+    }
+
+    char err[4096], name[128];
+    ah_trace tr;
+    memset(&tr, 0, sizeof tr);
+    ah_status rc;
+    if (ends_with(cycle, ".csv")) {
+        rc = read_csv(cycle, &tr, err, sizeof err);
+        const char *base = strrchr(cycle, '/');
+        snprintf(name, sizeof name, "%s", base ? base + 1 : cycle);
+    } else {
+        ah_script *S;
+        rc = ah_script_new(&S, &so, err, sizeof err);
+        if (!rc) {
+            rc = ah_script_load_cycle(S, cycle, &tr, name, sizeof name, err, sizeof err);
+            ah_script_free(S);
+        }
+    }
+    if (rc) {
+        fprintf(stderr, "airhybrid cycle-info: %s\n", err);
+        return 2;
+    }
+
+    ah_vehicle veh;
+    ah_vehicle_defaults(&veh);
+    char vehicle_name[160] = "Table III";
+    if (vehicle_file) {
+        ah_script *S;
+        ah_scenario sc;
+        rc = ah_script_new(&S, &so, err, sizeof err);
+        if (!rc) {
+            rc = ah_script_load_scenario(S, vehicle_file, &sc, err, sizeof err);
+            if (!rc) {
+                veh = sc.config.vehicle;
+                snprintf(vehicle_name, sizeof vehicle_name, "%s", sc.name);
+                ah_scenario_free(S, &sc);
+            }
+            ah_script_free(S);
+        }
+        if (rc) {
+            ah_trace_free(&tr);
+            fprintf(stderr, "airhybrid cycle-info: --vehicle: %s\n", err);
+            return 2;
+        }
+    }
+
+    ah_trace_stats st;
+    ah_trace_stats_compute(&tr, &veh, &st);
+    double energy = st.traction_energy_per_km * st.distance / 1000.0;
+    int failed = 0;
+    if (json) {
+        json_t *j = json_object(), *jv = json_object();
+        json_object_set_new(j, "cycle", json_string(name));
+        json_object_set_new(j, "samples", json_integer((json_int_t)tr.n));
+        json_object_set_new(j, "duration_s", json_real(st.duration));
+        json_object_set_new(j, "distance_m", json_real(st.distance));
+        json_object_set_new(j, "max_speed_mps", json_real(st.max_speed));
+        json_object_set_new(j, "mean_speed_mps", json_real(st.mean_speed));
+        json_object_set_new(j, "idle_time_s", json_real(st.idle_time));
+        json_object_set_new(j, "stops", json_integer(st.stops));
+        json_object_set_new(j, "max_accel_mps2", json_real(st.max_accel));
+        json_object_set_new(j, "max_decel_mps2", json_real(st.max_decel));
+        json_object_set_new(j, "rpa_mps2", json_real(st.rpa));
+        double per_km = st.traction_energy_per_km;
+        json_object_set_new(j, "traction_energy_J_per_km",
+                            isfinite(per_km) ? json_real(per_km) : json_null());
+        json_object_set_new(j, "traction_energy_J", isfinite(energy) ? json_real(energy)
+                                                                     : json_null());
+        json_object_set_new(jv, "source", json_string(vehicle_name));
+        json_object_set_new(jv, "mass_kg", json_real(veh.mass));
+        json_object_set_new(j, "vehicle", jv);
+        ah_out so_out;
+        if (ah_out_open(&so_out, "-", err, sizeof err) ||
+            ah_json_dump(&so_out, j, err, sizeof err) || ah_out_commit(&so_out, err, sizeof err)) {
+            fprintf(stderr, "airhybrid cycle-info: %s\n", err);
+            failed = 1;
+        }
+        json_decref(j);
+    } else {
+        printf("Driving cycle %s (%zu samples%s)\n", name, tr.n, tr.grade ? ", with grade" : "");
+        printf("  Duration (s)                          %10.1f\n", st.duration);
+        printf("  Distance (km)                         %10.4f   (%.1f m)\n", st.distance / 1e3,
+               st.distance);
+        printf("  Maximum speed (km/h)                  %10.2f\n", st.max_speed * 3.6);
+        printf("  Mean speed, idling included (km/h)    %10.3f\n", st.mean_speed * 3.6);
+        printf("  Idle time (s)                         %10.1f   (%.1f %% of the duration)\n",
+               st.idle_time, st.duration > 0 ? 100.0 * st.idle_time / st.duration : 0.0);
+        printf("  Stops                                 %10d\n", st.stops);
+        printf("  Maximum acceleration (m/s^2)          %10.3f\n", st.max_accel);
+        printf("  Maximum deceleration (m/s^2)          %10.3f\n", st.max_decel);
+        printf("  Relative positive acceleration (m/s^2)%10.4f\n", st.rpa);
+        printf("  Positive traction energy (kJ/km)      %10.1f   (%.3f MJ over the cycle)\n",
+               st.traction_energy_per_km / 1e3, energy / 1e6);
+        printf("    for the vehicle of %s: %.0f kg, k_r %g, A_f C_x %.4g m^2\n", vehicle_name,
+               veh.mass, veh.rolling_coefficient, veh.frontal_area * veh.drag_coefficient);
+    }
+    ah_trace_free(&tr);
+    fflush(stdout);
+    return failed ? 1 : 0;
+}

@@ -1,0 +1,1126 @@
+/* report_figures.c — the run report (see report_figures.h): its directory and files, the
+ * paper's Figures 7-11 and the operating points over the torque envelopes of load.h (eq 51
+ * friction included: brake torque) built from the rows of the run, and the P-V diagram of
+ * Figures 2-6 built from the cycles of cycle.h.  The HTML page is report_html.c.
+ *
+ * The figures draw the rows as they are, one vertex per time step (11 800 over the NEDC at
+ * 0.1 s): PLplot takes that in about 50 ms a file, and the drawn data stay exactly the CSV's,
+ * which the tests check through the trace hook.  Only the operating-point scatter is thinned,
+ * to one marker per cell of a 400 x 400 grid, about two pixels: a marker is eight pixels
+ * wide, so nothing visible is lost, and each marker is a glyph that costs far more than a
+ * line vertex.
+ */
+#include "report_figures.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "load.h"
+#include "report.h"
+#include "units.h"
+
+/* ---- rows kept for the figures ----------------------------------------------------------- */
+
+int ah_report_rows_add(void *ud, const ah_sim_row *r)
+{
+    ah_report_rows *rr = ud;
+    if (rr->n == rr->cap) {
+        size_t cap = rr->cap ? 2 * rr->cap : 4096;
+        ah_sim_row *p = realloc(rr->rows, cap * sizeof *p);
+        if (!p) {
+            rr->nomem = 1;
+            return 1;
+        }
+        rr->rows = p;
+        rr->cap = cap;
+    }
+    rr->rows[rr->n++] = *r;
+    return rr->next ? rr->next(rr->next_ud, r) : 0;
+}
+
+void ah_report_rows_free(ah_report_rows *rr)
+{
+    free(rr->rows);
+    rr->rows = NULL;
+    rr->n = rr->cap = 0;
+}
+
+/* ---- directory and file names ------------------------------------------------------------ */
+
+int ah_report_available(void)
+{
+#ifdef AH_HAVE_PLOT
+    return 1;
+#else
+    return 0;
+#endif
+}
+
+#define PATH_MAX_ 4096
+
+ah_status ah_report_prepare_dir(const char *dir, char *err, size_t errsz)
+{
+    if (!dir || !*dir) return ah_errf(AH_ERR_IO, err, errsz, "the report directory is empty.");
+    if (strlen(dir) > PATH_MAX_ - 256)
+        return ah_errf(AH_ERR_IO, err, errsz, "the report directory name is too long.");
+    if (strstr(dir, "%n")) /* PLplot reads it as a family-member placeholder */
+        return ah_errf(AH_ERR_IO, err, errsz,
+                       "the report directory %s contains \"%%n\", which PLplot rewrites.", dir);
+    if (!ah_report_available())
+        return ah_errf(AH_ERR_IO, err, errsz,
+                       "this airhybrid was built without PLplot (AH_PLOT=OFF), so it cannot "
+                       "draw the report's figures.");
+    char path[PATH_MAX_];
+    snprintf(path, sizeof path, "%s", dir);
+    /* mkdir -p: each ancestor, then the directory itself; existing ones are fine */
+    for (char *s = path + 1; *s; s++) {
+        if (*s != '/') continue;
+        *s = '\0';
+        if (mkdir(path, 0777) != 0 && errno != EEXIST) {
+            int e = errno;
+            return ah_errf(AH_ERR_IO, err, errsz, "cannot create the report directory %s: %s: %s.",
+                           dir, path, strerror(e));
+        }
+        *s = '/';
+    }
+    if (mkdir(path, 0777) != 0 && errno != EEXIST) {
+        int e = errno;
+        return ah_errf(AH_ERR_IO, err, errsz, "cannot create the report directory %s: %s.", dir,
+                       strerror(e));
+    }
+    struct stat st;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
+        return ah_errf(AH_ERR_IO, err, errsz,
+                       "the report directory %s exists and is not a directory.", dir);
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    return ah_out_check_writable(path, err, errsz);
+}
+
+/* A run's name as a file-name part: letters, digits, '-' and '_' kept, the rest '_'. */
+static void slug(char *out, size_t sz, const char *name)
+{
+    size_t k = 0;
+    for (const char *p = name && *name ? name : "run"; *p && k + 1 < sz && k < 64; p++) {
+        char c = *p;
+        int ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                 c == '-' || c == '_';
+        out[k++] = ok ? c : '_';
+    }
+    out[k] = '\0';
+}
+
+void ah_report_file_name(char *out, size_t sz, const ah_report_run *runs, size_t n, size_t k,
+                         const char *stem, const char *ext)
+{
+    const char *dot = ext ? "." : "";
+    if (!ext) ext = "";
+    if (n == 1) {
+        snprintf(out, sz, "%s%s%s", stem, dot, ext);
+        return;
+    }
+    char s[72], o[72];
+    slug(s, sizeof s, runs[k].name);
+    int dup = 0;
+    for (size_t j = 0; j < n; j++) {
+        slug(o, sizeof o, runs[j].name);
+        dup |= j != k && strcmp(o, s) == 0;
+    }
+    if (dup)
+        snprintf(out, sz, "%s_%s_%zu%s%s", stem, s, k + 1, dot, ext);
+    else
+        snprintf(out, sz, "%s_%s%s%s", stem, s, dot, ext);
+}
+
+static int any_tank(const ah_report_run *runs, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        if (runs[k].sum->has_tank) return 1;
+    return 0;
+}
+
+#define MAX_FILES 40
+#define FILE_NAME 160
+
+const char *const *ah_report_files(const ah_report_run *runs, size_t n_runs)
+{
+    static char names[MAX_FILES][FILE_NAME];
+    static const char *list[MAX_FILES + 1];
+    size_t m = 0;
+#define ADD(...) snprintf(names[m++], FILE_NAME, __VA_ARGS__)
+    ADD("report.html");
+    ADD("summary.json");
+    for (size_t k = 0; k < n_runs && k < 2; k++)
+        ah_report_file_name(names[m++], FILE_NAME, runs, n_runs, k, "timeseries", "csv");
+    static const char *const figs[] = {"speed", "modes", "tank", "fuel"};
+    for (size_t i = 0; i < sizeof figs / sizeof figs[0]; i++) {
+        if (strcmp(figs[i], "tank") == 0 && !any_tank(runs, n_runs)) continue;
+        ADD("%s.svg", figs[i]);
+        ADD("%s.png", figs[i]);
+    }
+    for (size_t k = 0; k < n_runs && k < 2; k++) {
+        ah_report_file_name(names[m++], FILE_NAME, runs, n_runs, k, "operating_points", "svg");
+        ah_report_file_name(names[m++], FILE_NAME, runs, n_runs, k, "operating_points", "png");
+    }
+#undef ADD
+    for (size_t i = 0; i < m; i++)
+        list[i] = names[i];
+    list[m] = NULL;
+    return list;
+}
+
+double ah_report_envelope_pressure(const ah_report_run *run)
+{
+    if (!run->sum->has_tank || run->n_rows == 0) return NAN;
+    double s = 0.0;
+    for (size_t i = 0; i < run->n_rows; i++)
+        s += run->rows[i].tank_pressure;
+    return s / (double)run->n_rows;
+}
+
+/* ---- summary and time series ------------------------------------------------------------- */
+
+static ah_status write_timeseries(const char *path, const ah_report_run *run, char *err,
+                                  size_t errsz)
+{
+    ah_out o;
+    ah_ts_writer w;
+    ah_status rc = ah_out_open(&o, path, err, errsz);
+    if (rc) return rc;
+    if ((rc = ah_timeseries_begin(&w, o.f, err, errsz))) {
+        ah_out_abort(&o);
+        return rc;
+    }
+    for (size_t i = 0; i < run->n_rows; i++)
+        if (ah_timeseries_row(&w, &run->rows[i])) {
+            ah_out_abort(&o);
+            return ah_errf(AH_ERR_IO, err, errsz, "cannot write %s: %s.", path, strerror(w.err_no));
+        }
+    return ah_out_commit(&o, err, errsz);
+}
+
+/* Two runs: the layout of `airhybrid run --json` for the paper's comparison. */
+static ah_status write_summary_pair(const char *path, const ah_report_run *runs, char *err,
+                                    size_t errsz)
+{
+    json_t *j = json_object(), *arr = json_array();
+    if (!j || !arr) {
+        json_decref(j);
+        json_decref(arr);
+        return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory writing %s.", path);
+    }
+    for (size_t k = 0; k < 2; k++)
+        json_array_append_new(arr, ah_summary_json(runs[k].sum, runs[k].name));
+    json_object_set_new(j, "scenarios", arr);
+    double a = runs[0].sum->fuel_energy, b = runs[1].sum->fuel_energy;
+    json_object_set_new(j, "fuel_saving",
+                        isfinite((a - b) / a) ? json_real((a - b) / a) : json_null());
+    double ca = ah_summary_corrected_fuel(runs[0].sum), cb = ah_summary_corrected_fuel(runs[1].sum);
+    json_object_set_new(j, "fuel_saving_corrected",
+                        isfinite(ca) && isfinite(cb) ? json_real((ca - cb) / ca) : json_null());
+    ah_out o;
+    ah_status rc = ah_out_open(&o, path, err, errsz);
+    if (!rc && (rc = ah_json_dump(&o, j, err, errsz))) ah_out_abort(&o);
+    if (!rc) rc = ah_out_commit(&o, err, errsz);
+    json_decref(j);
+    return rc;
+}
+
+#ifdef AH_HAVE_PLOT
+
+/* ---- the trace hook --------------------------------------------------------------------- */
+
+static ah_report_trace_fn trace_fn;
+static void *trace_ctx;
+static const char *trace_path;
+
+void ah_report_set_trace(ah_report_trace_fn fn, void *ctx)
+{
+    trace_fn = fn;
+    trace_ctx = ctx;
+}
+
+static void trace_relay(void *ctx, const ah_draw *d)
+{
+    (void)ctx;
+    if (trace_fn) trace_fn(trace_ctx, trace_path, d);
+}
+
+ah_status ah_report_plot(const ah_figure *f, const char *path, char *err, size_t errsz)
+{
+    ah_figure g = *f;
+    g.trace = trace_fn ? trace_relay : NULL;
+    g.trace_ctx = NULL;
+    trace_path = path;
+    ah_status rc = ah_plot_write(&g, path, err, errsz);
+    trace_path = NULL;
+    return rc;
+}
+
+/* ---- figure storage ------------------------------------------------------------------------ */
+
+#define MAX_ALLOCS 64
+
+typedef struct {
+    ah_figure f;
+    ah_panel pa[AH_PLOT_MAX_PANELS];
+    ah_series se[AH_PLOT_MAX_PANELS][AH_PLOT_MAX_SERIES];
+    char title[AH_PLOT_MAX_TEXT + 1];
+    char text[AH_PLOT_MAX_SERIES][AH_PLOT_MAX_TEXT + 1]; /* series labels */
+    size_t ntext;
+    void *mem[MAX_ALLOCS];
+    size_t nmem;
+    int nomem;
+} figbuf;
+
+static void fb_init(figbuf *fb)
+{
+    memset(fb, 0, sizeof *fb);
+    fb->f.panels = fb->pa;
+    for (size_t p = 0; p < AH_PLOT_MAX_PANELS; p++)
+        fb->pa[p].series = fb->se[p];
+}
+
+static void *fb_alloc(figbuf *fb, size_t bytes)
+{
+    void *p = fb->nmem < MAX_ALLOCS ? malloc(bytes ? bytes : 1) : NULL;
+    if (!p) {
+        fb->nomem = 1;
+        return NULL;
+    }
+    fb->mem[fb->nmem++] = p;
+    return p;
+}
+
+static void fb_free(figbuf *fb)
+{
+    for (size_t i = 0; i < fb->nmem; i++)
+        free(fb->mem[i]);
+    fb->nmem = 0;
+}
+
+/* A label kept in the figure's own storage (the legend needs it until the write). */
+static const char *fb_text(figbuf *fb, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+static const char *fb_text(figbuf *fb, const char *fmt, ...)
+{
+    if (fb->ntext >= AH_PLOT_MAX_SERIES) return "";
+    char *t = fb->text[fb->ntext++];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(t, AH_PLOT_MAX_TEXT + 1, fmt, ap);
+    va_end(ap);
+    return t;
+}
+
+/* Appends a series to panel p; NULL when the panel is full. */
+static ah_series *fb_series(figbuf *fb, size_t p)
+{
+    ah_panel *pa = &fb->pa[p];
+    if (pa->n_series >= AH_PLOT_MAX_SERIES) return NULL;
+    ah_series *s = &fb->se[p][pa->n_series++];
+    memset(s, 0, sizeof *s);
+    return s;
+}
+
+/* Writes DIR/STEM.svg and DIR/STEM.png. */
+static ah_status fb_write(figbuf *fb, const char *dir, const char *stem, char *err, size_t errsz)
+{
+    if (fb->nomem) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
+    static const char *const ext[2] = {"svg", "png"};
+    for (int k = 0; k < 2; k++) {
+        char path[PATH_MAX_];
+        snprintf(path, sizeof path, "%s/%s.%s", dir, stem, ext[k]);
+        ah_status rc = ah_report_plot(&fb->f, path, err, errsz);
+        if (rc) return rc;
+    }
+    return AH_OK;
+}
+
+/* ---- the columns the figures draw ---------------------------------------------------------- */
+
+/* N: the brakes count as on above this, as in sim.c's brake time and events (below it the
+ * brake force is round-off of the force balance, e.g. holding the car at rest). */
+#define BRAKE_ON 1.0
+
+typedef struct {
+    size_t n;
+    double *t;     /* s, end of each step */
+    double *edges; /* n + 1 step boundaries: the band segments */
+    double *v, *target, *fuel, *ptank;
+    int *mode, *slip, *brake; /* band categories (-1: nothing in that row) */
+} columns;
+
+static int columns_make(columns *c, const ah_report_run *run)
+{
+    size_t n = run->n_rows;
+    memset(c, 0, sizeof *c);
+    c->n = n;
+    c->t = malloc(n * sizeof *c->t);
+    c->edges = malloc((n + 1) * sizeof *c->edges);
+    c->v = malloc(n * sizeof *c->v);
+    c->target = malloc(n * sizeof *c->target);
+    c->fuel = malloc(n * sizeof *c->fuel);
+    c->ptank = malloc(n * sizeof *c->ptank);
+    c->mode = malloc(n * sizeof *c->mode);
+    c->slip = malloc(n * sizeof *c->slip);
+    c->brake = malloc(n * sizeof *c->brake);
+    if (!c->t || !c->edges || !c->v || !c->target || !c->fuel || !c->ptank || !c->mode ||
+        !c->slip || !c->brake)
+        return -1;
+    const ah_sim_row *r = run->rows;
+    for (size_t i = 0; i < n; i++) {
+        c->t[i] = r[i].t;
+        c->v[i] = r[i].speed;
+        c->target[i] = r[i].target_speed;
+        c->fuel[i] = r[i].fuel_mass;
+        c->ptank[i] = r[i].tank_pressure;
+        c->mode[i] = (int)r[i].mode;
+        c->slip[i] = r[i].clutch == AH_CLUTCH_SLIPPING ? AH_OVERLAY_CLUTCH_SLIP : -1;
+        c->brake[i] = r[i].force_brake > BRAKE_ON ? AH_OVERLAY_FRICTION_BRAKE : -1;
+        c->edges[i + 1] = r[i].t;
+    }
+    /* each row ends its step: the first step starts one step before the first row */
+    double dt = n >= 2 ? r[1].t - r[0].t : 0.0;
+    c->edges[0] = r[0].t - (dt > 0.0 ? dt : 0.0);
+    return 0;
+}
+
+static void columns_free(columns *c)
+{
+    free(c->t);
+    free(c->edges);
+    free(c->v);
+    free(c->target);
+    free(c->fuel);
+    free(c->ptank);
+    free(c->mode);
+    free(c->slip);
+    free(c->brake);
+    memset(c, 0, sizeof *c);
+}
+
+/* ---- styles ------------------------------------------------------------------------------ */
+
+/* Runs are not modes: they are drawn in black and grey, solid and dashed, so that the mode
+ * colours keep their one meaning. */
+static ah_style run_style(size_t k)
+{
+    ah_style s;
+    memset(&s, 0, sizeof s);
+    if (k == 0) {
+        s.colour = (ah_rgb){0x10, 0x10, 0x10};
+        s.width = 1.6;
+    } else {
+        /* dashed and drawn after the first: where the two coincide both stay visible */
+        s.colour = (ah_rgb){0x78, 0x78, 0x78};
+        s.dash = AH_DASH_LONG;
+        s.width = 2.2;
+    }
+    return s;
+}
+
+static ah_style target_style(void)
+{
+    ah_style s;
+    memset(&s, 0, sizeof s);
+    s.colour = (ah_rgb){0xC4, 0xC4, 0xC4}; /* a wide pale halo the vehicle's line sits on */
+    s.width = 6.0;
+    return s;
+}
+
+/* Time from the start of the first step to the end of the last, over every run drawn. */
+static ah_axis time_axis(const columns *c, size_t n)
+{
+    ah_axis a = {.quantity = "time", .unit = "s"};
+    a.min = c[0].edges[0];
+    a.max = c[0].t[c[0].n - 1];
+    for (size_t k = 1; k < n; k++) {
+        if (c[k].edges[0] < a.min) a.min = c[k].edges[0];
+        if (c[k].t[c[k].n - 1] > a.max) a.max = c[k].t[c[k].n - 1];
+    }
+    return a;
+}
+static const ah_axis speed_axis = {.quantity = "vehicle speed", .unit = "km/h", .scale = 3.6};
+
+static const char *run_label(figbuf *fb, const ah_report_run *runs, size_t n, size_t k,
+                             const char *single)
+{
+    return n == 1 ? single : fb_text(fb, "%s", runs[k].name);
+}
+
+/* ---- Figure 7: vehicle speed against the driving cycle -------------------------------------- */
+
+static ah_status figure_speed(const char *dir, const ah_report_run *runs, const columns *c,
+                              size_t n, char *err, size_t errsz)
+{
+    figbuf *fb = calloc(1, sizeof *fb);
+    if (!fb) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing speed.");
+    fb_init(fb);
+    fb->f.title = "Vehicle speed against the driving cycle (paper Figure 7)";
+    fb->f.n_panels = 1;
+    ah_panel *pa = &fb->pa[0];
+    pa->x = time_axis(c, n);
+    pa->y = speed_axis;
+    pa->legend = AH_LEGEND_OUTSIDE_RIGHT; /* any driving cycle: never over the trace */
+    ah_series *s = fb_series(fb, 0);
+    *s = (ah_series){.kind = AH_SERIES_LINE,
+                     .label = "target speed",
+                     .n = c[0].n,
+                     .x = c[0].t,
+                     .y = c[0].target,
+                     .style = target_style()};
+    for (size_t k = 0; k < n; k++) {
+        s = fb_series(fb, 0);
+        *s = (ah_series){.kind = AH_SERIES_LINE,
+                         .label = run_label(fb, runs, n, k, "vehicle"),
+                         .n = c[k].n,
+                         .x = c[k].t,
+                         .y = c[k].v,
+                         .style = run_style(k)};
+    }
+    ah_status rc = fb_write(fb, dir, "speed", err, errsz);
+    fb_free(fb);
+    free(fb);
+    return rc;
+}
+
+/* ---- Figures 8-9: operating modes under the speed trace -------------------------------------- */
+
+/* The band's y label: short enough to stand beside a band a hundred pixels tall.  The
+ * paper's pair is "conventional" and "hybrid"; other pairs are "run 1" and "run 2", named in
+ * full in the speed legend. */
+static int pair_by_engine(const ah_report_run *runs, size_t n)
+{
+    return n == 2 && runs[0].charging_valve != runs[1].charging_valve;
+}
+
+static const char *band_label(figbuf *fb, const ah_report_run *runs, size_t n, size_t k)
+{
+    if (n == 1) return "mode";
+    if (pair_by_engine(runs, n)) return runs[k].charging_valve ? "hybrid" : "conventional";
+    return fb_text(fb, "run %zu", k + 1);
+}
+
+static const char *speed_label(figbuf *fb, const ah_report_run *runs, size_t n, size_t k)
+{
+    if (n == 1) return "vehicle speed";
+    if (pair_by_engine(runs, n)) return band_label(fb, runs, n, k);
+    return fb_text(fb, "run %zu: %.22s", k + 1, runs[k].name);
+}
+
+static ah_status figure_modes(const char *dir, const ah_report_run *runs, const columns *c,
+                              size_t n, char *err, size_t errsz)
+{
+    figbuf *fb = calloc(1, sizeof *fb);
+    if (!fb) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing modes.");
+    fb_init(fb);
+    int conv = 0, hyb = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (runs[k].charging_valve)
+            hyb = 1;
+        else
+            conv = 1;
+    }
+    fb->f.title = conv && hyb ? "Operating modes (paper Figures 8 and 9)"
+                  : hyb       ? "Operating modes of the hybrid engine (paper Figure 9)"
+                              : "Operating modes of the conventional engine (paper Figure 8)";
+    fb->f.n_panels = 1 + n;
+    fb->f.share_x = 1;
+    fb->f.height = n == 1 ? 600 : 720;
+    ah_panel *pa = &fb->pa[0];
+    pa->x = time_axis(c, n);
+    pa->y = speed_axis;
+    pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
+    for (size_t k = 0; k < n; k++) {
+        ah_series *s = fb_series(fb, 0);
+        *s = (ah_series){.kind = AH_SERIES_LINE,
+                         .label = speed_label(fb, runs, n, k),
+                         .n = c[k].n,
+                         .x = c[k].t,
+                         .y = c[k].v,
+                         .style = run_style(k)};
+    }
+    const ah_band_category *modes = ah_plot_mode_categories();
+    const ah_band_category *over = ah_plot_overlay_categories();
+
+    /* One legend for every band, in the right margin from the top panel down: a legend
+     * beside each band would have to fit its hundred pixels.  The legend lists the
+     * categories a band uses, so two bands of zero-width segments (drawn as nothing) carry
+     * every category used below. */
+    int *used = fb_alloc(fb, (AH_MODE_COUNT + AH_OVERLAY_COUNT) * sizeof *used);
+    double *zero = fb_alloc(fb, (AH_MODE_COUNT + AH_OVERLAY_COUNT + 1) * sizeof *zero);
+    if (used && zero) {
+        int seen[AH_MODE_COUNT + AH_OVERLAY_COUNT] = {0};
+        for (size_t k = 0; k < n; k++)
+            for (size_t i = 0; i < c[k].n; i++) {
+                if (c[k].mode[i] >= 0 && c[k].mode[i] < AH_MODE_COUNT) seen[c[k].mode[i]] = 1;
+                if (c[k].slip[i] >= 0) seen[AH_MODE_COUNT + c[k].slip[i]] = 1;
+                if (c[k].brake[i] >= 0) seen[AH_MODE_COUNT + c[k].brake[i]] = 1;
+            }
+        size_t nm = 0, no = 0;
+        for (int m = 0; m < AH_MODE_COUNT; m++)
+            if (seen[m]) used[nm++] = m;
+        for (int v = 0; v < AH_OVERLAY_COUNT; v++)
+            if (seen[AH_MODE_COUNT + v]) used[nm + no++] = v;
+        for (size_t i = 0; i <= nm + no; i++)
+            zero[i] = c[0].edges[0];
+        ah_series *s;
+        if (nm && (s = fb_series(fb, 0)))
+            *s = (ah_series){.kind = AH_SERIES_BAND,
+                             .n = nm,
+                             .x = zero,
+                             .category = used,
+                             .categories = modes,
+                             .n_categories = AH_MODE_COUNT};
+        if (no && (s = fb_series(fb, 0)))
+            *s = (ah_series){.kind = AH_SERIES_BAND,
+                             .n = no,
+                             .x = zero,
+                             .category = used + nm,
+                             .categories = over,
+                             .n_categories = AH_OVERLAY_COUNT};
+    }
+    for (size_t k = 0; k < n; k++) {
+        ah_panel *pb = &fb->pa[1 + k];
+        pb->x = time_axis(c, n);
+        pb->y = (ah_axis){.quantity = band_label(fb, runs, n, k)};
+        pb->height = n == 1 ? 0.55 : 0.45;
+        /* the modes fill the lower strip; clutch slip and friction braking, which happen
+         * during a mode, have a row each above it, widened to 2 pixels so that a one-step
+         * event stays visible */
+        ah_series *s = fb_series(fb, 1 + k);
+        *s = (ah_series){.kind = AH_SERIES_BAND,
+                         .n = c[k].n,
+                         .x = c[k].edges,
+                         .category = c[k].mode,
+                         .categories = modes,
+                         .n_categories = AH_MODE_COUNT,
+                         .row_lo = 0.0,
+                         .row_hi = 0.6};
+        s = fb_series(fb, 1 + k);
+        *s = (ah_series){.kind = AH_SERIES_BAND,
+                         .n = c[k].n,
+                         .x = c[k].edges,
+                         .category = c[k].slip,
+                         .categories = over,
+                         .n_categories = AH_OVERLAY_COUNT,
+                         .row_lo = 0.66,
+                         .row_hi = 0.81,
+                         .min_px = 2.0};
+        s = fb_series(fb, 1 + k);
+        *s = (ah_series){.kind = AH_SERIES_BAND,
+                         .n = c[k].n,
+                         .x = c[k].edges,
+                         .category = c[k].brake,
+                         .categories = over,
+                         .n_categories = AH_OVERLAY_COUNT,
+                         .row_lo = 0.85,
+                         .row_hi = 1.0,
+                         .min_px = 2.0};
+    }
+    ah_status rc = fb_write(fb, dir, "modes", err, errsz);
+    fb_free(fb);
+    free(fb);
+    return rc;
+}
+
+/* ---- Figure 10: tank pressure ------------------------------------------------------------ */
+
+static ah_status figure_tank(const char *dir, const ah_report_run *runs, const columns *c, size_t n,
+                             char *err, size_t errsz)
+{
+    figbuf *fb = calloc(1, sizeof *fb);
+    if (!fb) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing tank.");
+    fb_init(fb);
+    fb->f.title = "Air tank pressure (paper Figure 10)";
+    fb->f.n_panels = 1;
+    ah_panel *pa = &fb->pa[0];
+    pa->x = time_axis(c, n);
+    pa->y = (ah_axis){.quantity = "tank pressure", .unit = "MPa", .scale = 1e-6};
+    pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
+    int labelled = 0;
+    size_t drawn = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (!runs[k].sum->has_tank) continue;
+        ah_series *s = fb_series(fb, 0);
+        *s = (ah_series){.kind = AH_SERIES_LINE,
+                         .label = run_label(fb, runs, n, k, "tank pressure"),
+                         .n = c[k].n,
+                         .x = c[k].t,
+                         .y = c[k].ptank,
+                         .style = run_style(drawn++)};
+        /* the tank's limits: below the least it counts as empty, no mode fills it past the
+         * greatest */
+        const double lim[2] = {runs[k].tank_min_pressure, runs[k].tank_max_pressure};
+        for (int j = 0; j < 2; j++) {
+            if (!isfinite(lim[j])) continue;
+            double *x = fb_alloc(fb, 2 * sizeof *x), *y = fb_alloc(fb, 2 * sizeof *y);
+            ah_series *l = fb_series(fb, 0);
+            if (!x || !y || !l) break;
+            x[0] = c[k].edges[0];
+            x[1] = c[k].t[c[k].n - 1];
+            y[0] = y[1] = lim[j];
+            *l = (ah_series){.kind = AH_SERIES_LINE,
+                             .n = 2,
+                             .x = x,
+                             .y = y,
+                             .label = labelled ? NULL : "tank limits"};
+            l->style.colour = (ah_rgb){0x90, 0x90, 0x90};
+            l->style.dash = AH_DASH_SHORT;
+            l->style.width = 1.5;
+            labelled = 1;
+        }
+    }
+    ah_status rc = fb_write(fb, dir, "tank", err, errsz);
+    fb_free(fb);
+    free(fb);
+    return rc;
+}
+
+/* ---- Figure 11: fuel mass consumed -------------------------------------------------------- */
+
+static ah_status figure_fuel(const char *dir, const ah_report_run *runs, const columns *c, size_t n,
+                             char *err, size_t errsz)
+{
+    figbuf *fb = calloc(1, sizeof *fb);
+    if (!fb) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing fuel.");
+    fb_init(fb);
+    fb->f.title = "Fuel mass consumed (paper Figure 11)";
+    fb->f.n_panels = 1;
+    ah_panel *pa = &fb->pa[0];
+    pa->x = time_axis(c, n);
+    pa->y = (ah_axis){.quantity = "fuel mass consumed", .unit = "g", .scale = 1e3};
+    pa->legend = AH_LEGEND_UPPER_LEFT;
+    for (size_t k = 0; k < n; k++) {
+        ah_series *s = fb_series(fb, 0);
+        *s = (ah_series){.kind = AH_SERIES_LINE,
+                         .label = run_label(fb, runs, n, k, "fuel"),
+                         .n = c[k].n,
+                         .x = c[k].t,
+                         .y = c[k].fuel,
+                         .style = run_style(k)};
+    }
+    ah_status rc = fb_write(fb, dir, "fuel", err, errsz);
+    fb_free(fb);
+    free(fb);
+    return rc;
+}
+
+/* ---- operating points over the torque envelopes ------------------------------------------- */
+
+#define ENV_GRID 61
+
+static int has_envelope(ah_mode m)
+{
+    return m == AH_MODE_CONVENTIONAL || m == AH_MODE_MOTOR || m == AH_MODE_PUMP ||
+           m == AH_MODE_SUPERCHARGE || m == AH_MODE_UNDERCHARGE || m == AH_MODE_CUTOFF;
+}
+
+/* The engine cannot fire below its idle speed (section 4.1: no torque at 0 rpm); the
+ * pneumatic modes run from standstill. */
+static int pneumatic(ah_mode m)
+{
+    return m == AH_MODE_MOTOR || m == AH_MODE_PUMP;
+}
+
+typedef struct {
+    uint64_t key;
+    size_t i;
+} cell;
+
+static int cell_cmp(const void *a, const void *b)
+{
+    const cell *x = a, *y = b;
+    if (x->key != y->key) return x->key < y->key ? -1 : 1;
+    return x->i < y->i ? -1 : x->i > y->i;
+}
+
+static int index_cmp(const void *a, const void *b)
+{
+    const cell *x = a, *y = b;
+    return x->i < y->i ? -1 : x->i > y->i;
+}
+
+/* The rows of mode m, one per cell of a grid `res` cells across each axis range (about two
+ * figure pixels): the first row in time of each occupied cell. */
+static size_t thin_points(const ah_report_run *run, ah_mode m, double wmax, double tlo, double thi,
+                          double *x, double *y, cell *scratch)
+{
+    const double res = 400.0;
+    size_t k = 0;
+    for (size_t i = 0; i < run->n_rows; i++) {
+        const ah_sim_row *r = &run->rows[i];
+        if (r->mode != m || !isfinite(r->engine_speed) || !isfinite(r->engine_torque)) continue;
+        double fx = r->engine_speed / wmax, fy = (r->engine_torque - tlo) / (thi - tlo);
+        if (fx < 0.0) fx = 0.0;
+        if (fx > 1.0) fx = 1.0;
+        if (fy < 0.0) fy = 0.0;
+        if (fy > 1.0) fy = 1.0;
+        scratch[k].key = (uint64_t)(fx * res) * 4096u + (uint64_t)(fy * res);
+        scratch[k].i = i;
+        k++;
+    }
+    qsort(scratch, k, sizeof *scratch, cell_cmp);
+    size_t u = 0;
+    for (size_t j = 0; j < k; j++)
+        if (u == 0 || scratch[j].key != scratch[u - 1].key) scratch[u++] = scratch[j];
+    qsort(scratch, u, sizeof *scratch, index_cmp);
+    for (size_t j = 0; j < u; j++) {
+        x[j] = run->rows[scratch[j].i].engine_speed;
+        y[j] = run->rows[scratch[j].i].engine_torque;
+    }
+    return u;
+}
+
+static ah_status figure_points(const char *dir, const char *stem, const ah_report_run *run,
+                               char *err, size_t errsz)
+{
+    ah_engine e = run->engine;
+    char msg[256];
+    if (ah_engine_init(&e, msg, sizeof msg))
+        return ah_errf(AH_ERR_RANGE, err, errsz, "%s: %s", run->name, msg);
+    ah_load_model lm;
+    ah_load_model_init(&lm, &e);
+    double pt = ah_report_envelope_pressure(run);
+    ah_reservoir tank = {isfinite(pt) ? pt : e.intake_pressure, run->tank_temperature};
+
+    /* the speed range: the run's, with room, within the engine's */
+    double wmax = e.idle_speed * 1.5;
+    double tlo = INFINITY, thi = -INFINITY;
+    int used[AH_MODE_COUNT] = {0};
+    for (size_t i = 0; i < run->n_rows; i++) {
+        const ah_sim_row *r = &run->rows[i];
+        if (r->engine_speed > wmax) wmax = r->engine_speed;
+        if (r->mode >= 0 && r->mode < AH_MODE_COUNT) used[r->mode] = 1;
+        if (r->mode != AH_MODE_OFF && isfinite(r->engine_torque)) {
+            if (r->engine_torque < tlo) tlo = r->engine_torque;
+            if (r->engine_torque > thi) thi = r->engine_torque;
+        }
+    }
+    wmax *= 1.1;
+    if (wmax > e.max_speed) wmax = e.max_speed;
+
+    figbuf *fb = calloc(1, sizeof *fb);
+    cell *scratch = malloc((run->n_rows ? run->n_rows : 1) * sizeof *scratch);
+    if (!fb || !scratch) {
+        free(fb);
+        free(scratch);
+        return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
+    }
+    fb_init(fb);
+    if (isfinite(pt))
+        snprintf(fb->title, sizeof fb->title,
+                 "Operating points of %.40s, envelopes at p_t = %.3g MPa", run->name, pt * 1e-6);
+    else
+        snprintf(fb->title, sizeof fb->title, "Operating points and torque envelopes of %.40s",
+                 run->name);
+    fb->f.title = fb->title;
+    fb->f.n_panels = 1;
+    fb->f.height = 640;
+    ah_panel *pa = &fb->pa[0];
+    pa->x = (ah_axis){.quantity = "engine speed", .unit = "rpm", .scale = 1.0 / AH_RPM};
+    pa->y = (ah_axis){.quantity = "brake torque", .unit = "N m"};
+    pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
+
+    /* envelopes underneath, in the palette's order */
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        if (!used[m] || !has_envelope((ah_mode)m)) continue;
+        double w0 = pneumatic((ah_mode)m) ? 0.0 : e.idle_speed;
+        double *x = fb_alloc(fb, ENV_GRID * sizeof *x), *lo = fb_alloc(fb, ENV_GRID * sizeof *lo),
+               *hi = fb_alloc(fb, ENV_GRID * sizeof *hi);
+        if (!x || !lo || !hi) break;
+        size_t k = 0;
+        for (int g = 0; g < ENV_GRID; g++) {
+            double w = w0 + (wmax - w0) * g / (ENV_GRID - 1.0);
+            ah_envelope env;
+            /* a speed where the mode cannot run (an empty tank...) is left out */
+            if (ah_load_envelope(&lm, (ah_mode)m, w, tank, &env, msg, sizeof msg)) continue;
+            x[k] = w;
+            lo[k] = env.torque_min;
+            hi[k] = env.torque_max;
+            k++;
+        }
+        if (k < 2) continue;
+        ah_series *s = fb_series(fb, 0);
+        if (!s) break;
+        /* tints and dashed outlines only: the hatches of five overlapping envelopes would
+         * bury the points */
+        ah_style st = ah_plot_mode_style((ah_mode)m);
+        st.marker = AH_MARKER_NONE;
+        st.hatch = AH_HATCH_NONE;
+        st.width = 1.5;
+        /* cutoff has one torque per speed: a line */
+        *s = (ah_series){.kind = m == AH_MODE_CUTOFF ? AH_SERIES_LINE : AH_SERIES_ENVELOPE,
+                         .n = k,
+                         .x = x,
+                         .y = lo,
+                         .y_upper = m == AH_MODE_CUTOFF ? NULL : hi,
+                         .style = st,
+                         .label = ah_mode_name((ah_mode)m)};
+        for (size_t i = 0; i < k; i++) {
+            if (lo[i] < tlo) tlo = lo[i];
+            if (hi[i] > thi) thi = hi[i];
+        }
+    }
+    if (!(tlo < thi)) {
+        tlo = -1.0;
+        thi = 1.0;
+    }
+    /* the operating points on top, one series per mode */
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        if (!used[m] || m == AH_MODE_OFF) continue;
+        double *x = fb_alloc(fb, run->n_rows * sizeof *x),
+               *y = fb_alloc(fb, run->n_rows * sizeof *y);
+        if (!x || !y) break;
+        size_t k = thin_points(run, (ah_mode)m, wmax, tlo, thi, x, y, scratch);
+        if (k == 0) continue;
+        ah_series *s = fb_series(fb, 0);
+        if (!s) break;
+        ah_style st = ah_plot_mode_style((ah_mode)m);
+        /* the same label: the legend shows the envelope and the marker in one entry */
+        *s = (ah_series){.kind = AH_SERIES_POINTS,
+                         .n = k,
+                         .x = x,
+                         .y = y,
+                         .style = st,
+                         .label = ah_mode_name((ah_mode)m)};
+    }
+    free(scratch);
+    ah_status rc = pa->n_series ? fb_write(fb, dir, stem, err, errsz)
+                                : ah_errf(AH_ERR_RANGE, err, errsz,
+                                          "%s: no operating point to draw.", run->name);
+    fb_free(fb);
+    free(fb);
+    return rc;
+}
+
+/* ---- P-V diagrams --------------------------------------------------------------------------- */
+
+static int near(double a, double b, double tol)
+{
+    double s = fabs(a) > fabs(b) ? fabs(a) : fabs(b);
+    return fabs(a - b) <= tol * s;
+}
+
+static int same_state(const ah_point *a, const ah_point *b, double tol)
+{
+    return near(a->p, b->p, tol) && near(a->V, b->V, tol);
+}
+
+/* Log axes cannot show the empty cylinder of the four-stroke gas exchange. */
+static int drawable(const ah_point *p, int log_axes)
+{
+    return !log_axes || (p->V > 0.0 && p->p > 0.0);
+}
+
+static ah_style pv_style(const ah_report_pv_curve *cv, size_t k, int have_reference)
+{
+    /* one colour per mode; the settings of a mode differ by dash, solid first, or dashed
+     * beside a reference as in the paper's Figures 2, 5 and 6 */
+    static const ah_dash dashes[] = {AH_DASH_SOLID,  AH_DASH_LONG,        AH_DASH_SHORT,
+                                     AH_DASH_DOT,    AH_DASH_LONG_TIGHT,  AH_DASH_DOT_WIDE,
+                                     AH_DASH_TRIPLE, AH_DASH_TRIPLE_TIGHT};
+    ah_style s = ah_plot_mode_style(cv->reference ? AH_MODE_CONVENTIONAL : cv->cy->mode);
+    s.marker = AH_MARKER_NONE;
+    s.width = 2.0;
+    size_t d = cv->reference ? 0 : k + (have_reference ? 1 : 0);
+    s.dash = dashes[d % (sizeof dashes / sizeof dashes[0])];
+    return s;
+}
+
+ah_status ah_report_pv_build(ah_report_pv *pv, const ah_report_pv_curve *curves, size_t n,
+                             int log_axes, const char *title, char *err, size_t errsz)
+{
+    memset(pv, 0, sizeof *pv);
+    if (n < 1 || n > AH_REPORT_PV_MAX_CURVES)
+        return ah_errf(AH_ERR_RANGE, err, errsz, "a P-V diagram takes 1 to %d cycles, not %zu.",
+                       AH_REPORT_PV_MAX_CURVES, n);
+    size_t nd = 0, np = 0;
+    int have_reference = 0;
+    for (size_t k = 0; k < n; k++) {
+        const ah_cycle *cy = curves[k].cy;
+        if (!cy || cy->n_points < 2 || cy->n_points > AH_CYCLE_MAX_POINTS)
+            return ah_errf(AH_ERR_RANGE, err, errsz, "P-V cycle %zu has no state points.", k);
+        nd += 2 * ((size_t)cy->n_points * AH_REPORT_PV_SAMPLES + 1) + 2 * (size_t)cy->n_points;
+        np += (size_t)cy->n_points;
+        have_reference |= curves[k].reference;
+    }
+    pv->buf = malloc(nd * sizeof *pv->buf);
+    pv->text = calloc(np, sizeof *pv->text);
+    pv->labels = calloc(np, sizeof *pv->labels);
+    if (!pv->buf || !pv->text || !pv->labels) {
+        ah_report_pv_free(pv);
+        return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing a P-V diagram.");
+    }
+    char dropped[64] = "";
+    double *b = pv->buf;
+    size_t t0 = 0, k_non_ref = 0;
+    for (size_t k = 0; k < n; k++) {
+        const ah_cycle *cy = curves[k].cy;
+        const ah_point *pt = cy->points;
+        const int npt = cy->n_points;
+        size_t cap = (size_t)npt * AH_REPORT_PV_SAMPLES + 1;
+        double *x = b, *y = b + cap;
+        b += 2 * cap;
+        size_t m = 0;
+        /* the process path: from each point to the next, the last back to the first */
+        if (drawable(&pt[0], log_axes)) {
+            x[m] = pt[0].V;
+            y[m++] = pt[0].p;
+        }
+        for (int i = 0; i < npt; i++) {
+            const ah_point *a = &pt[i], *z = &pt[(i + 1) % npt];
+            if (cy->procs[i].kind == AH_PROC_ISENTROPE && a->V > 0.0 && z->V > 0.0 && a->p > 0.0 &&
+                z->p > 0.0 && a->V != z->V) {
+                /* p V^g = const through both ends: the exponent is read off the ends, which
+                 * is gamma for every isentrope the cycles produce */
+                double g = log(z->p / a->p) / log(a->V / z->V);
+                for (int j = 1; j < AH_REPORT_PV_SAMPLES; j++) {
+                    double V = a->V * pow(z->V / a->V, j / (AH_REPORT_PV_SAMPLES - 1.0));
+                    x[m] = V;
+                    y[m++] = a->p * pow(a->V / V, g);
+                }
+                x[m - 1] = z->V; /* the end exactly */
+                y[m - 1] = z->p;
+            } else if (drawable(z, log_axes)) {
+                x[m] = z->V;
+                y[m++] = z->p;
+            }
+        }
+        ah_series *ln = &pv->series[2 * k], *ps = &pv->series[2 * k + 1];
+        ah_style st = pv_style(&curves[k], curves[k].reference ? 0 : k_non_ref++, have_reference);
+        snprintf(pv->legend[k], sizeof pv->legend[k], "%.150s: W = %.1f J",
+                 curves[k].label ? curves[k].label : ah_mode_name(cy->mode), cy->work);
+        *ln = (ah_series){
+            .kind = AH_SERIES_LINE, .label = pv->legend[k], .style = st, .n = m, .x = x, .y = y};
+
+        /* the numbered state points: coinciding points share one label ("4=5"), and a
+         * point already labelled by an earlier cycle is not labelled again */
+        double *px = b, *py = b + npt;
+        b += 2 * (size_t)npt;
+        size_t q = 0;
+        for (int i = 0; i < npt; i++) {
+            if (!drawable(&pt[i], log_axes)) {
+                if (!strstr(dropped, pt[i].label) && strlen(dropped) + 8 < sizeof dropped) {
+                    if (*dropped) strcat(dropped, ", ");
+                    strcat(dropped, pt[i].label);
+                }
+                continue;
+            }
+            int first = 1;
+            for (int j = 0; j < i && first; j++)
+                first = !same_state(&pt[j], &pt[i], 1e-9);
+            int shown = 0;
+            for (size_t kk = 0; kk < k && !shown; kk++)
+                for (int j = 0; j < curves[kk].cy->n_points && !shown; j++)
+                    shown = same_state(&curves[kk].cy->points[j], &pt[i], 1e-6);
+            char *lab = pv->labels[t0 + q];
+            if (first && !shown) {
+                snprintf(lab, sizeof pv->labels[0], "%s", pt[i].label);
+                for (int j = i + 1; j < npt; j++)
+                    if (same_state(&pt[j], &pt[i], 1e-9) &&
+                        strlen(lab) + strlen(pt[j].label) + 2 <= sizeof pv->labels[0]) {
+                        strcat(lab, "=");
+                        strcat(lab, pt[j].label);
+                    }
+                pv->text[t0 + q] = lab;
+            }
+            px[q] = pt[i].V;
+            py[q] = pt[i].p;
+            q++;
+        }
+        ah_style pst = st;
+        pst.marker = AH_MARKER_DISC;
+        *ps = (ah_series){.kind = AH_SERIES_POINTS,
+                          .style = pst,
+                          .n = q,
+                          .x = px,
+                          .y = py,
+                          .text = pv->text + t0};
+        t0 += q;
+    }
+    if (log_axes && *dropped) {
+        pv->dropped_zero = 1;
+        snprintf(pv->title, sizeof pv->title, "%.100s; log-log, %s at V = 0 not drawn",
+                 title ? title : "P-V diagram", dropped);
+    } else {
+        snprintf(pv->title, sizeof pv->title, "%.180s", title ? title : "P-V diagram");
+    }
+    pv->panel = (ah_panel){
+        .x = {.quantity = "cylinder volume", .unit = "cm³", .scale = 1e6, .log = log_axes},
+        .y = {.quantity = "cylinder pressure", .unit = "MPa", .scale = 1e-6, .log = log_axes},
+        .legend = AH_LEGEND_UPPER_RIGHT,
+        .series = pv->series,
+        .n_series = 2 * n};
+    pv->fig = (ah_figure){
+        .title = pv->title, .width = 1000, .height = 700, .panels = &pv->panel, .n_panels = 1};
+    return AH_OK;
+}
+
+void ah_report_pv_free(ah_report_pv *pv)
+{
+    free(pv->buf);
+    free(pv->text);
+    free(pv->labels);
+    pv->buf = NULL;
+    pv->text = NULL;
+    pv->labels = NULL;
+}
+
+#endif /* AH_HAVE_PLOT */
+
+/* ---- the whole report ------------------------------------------------------------------- */
+
+ah_status ah_report_write(const char *dir, const ah_report_run *runs, size_t n_runs, char *err,
+                          size_t errsz)
+{
+    if (n_runs < 1 || n_runs > 2)
+        return ah_errf(AH_ERR_RANGE, err, errsz, "a report shows 1 or 2 runs, not %zu.", n_runs);
+    for (size_t k = 0; k < n_runs; k++)
+        if (runs[k].n_rows < 2)
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: the run has %zu time steps; a report needs at least 2.",
+                           runs[k].name, runs[k].n_rows);
+    char path[PATH_MAX_], name[FILE_NAME];
+    ah_status rc;
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    rc = n_runs == 1 ? ah_summary_write_json(runs[0].sum, runs[0].name, path, err, errsz)
+                     : write_summary_pair(path, runs, err, errsz);
+    if (rc) return rc;
+    for (size_t k = 0; k < n_runs; k++) {
+        ah_report_file_name(name, sizeof name, runs, n_runs, k, "timeseries", "csv");
+        snprintf(path, sizeof path, "%s/%s", dir, name);
+        if ((rc = write_timeseries(path, &runs[k], err, errsz))) return rc;
+    }
+#ifdef AH_HAVE_PLOT
+    columns c[2];
+    memset(c, 0, sizeof c);
+    for (size_t k = 0; k < n_runs && !rc; k++)
+        if (columns_make(&c[k], &runs[k]))
+            rc = ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing the figures.");
+    if (!rc) rc = figure_speed(dir, runs, c, n_runs, err, errsz);
+    if (!rc) rc = figure_modes(dir, runs, c, n_runs, err, errsz);
+    if (!rc && any_tank(runs, n_runs)) rc = figure_tank(dir, runs, c, n_runs, err, errsz);
+    if (!rc) rc = figure_fuel(dir, runs, c, n_runs, err, errsz);
+    for (size_t k = 0; k < n_runs && !rc; k++) {
+        ah_report_file_name(name, sizeof name, runs, n_runs, k, "operating_points", NULL);
+        rc = figure_points(dir, name, &runs[k], err, errsz);
+    }
+    for (size_t k = 0; k < n_runs; k++)
+        columns_free(&c[k]);
+    if (rc) return rc;
+#else
+    return ah_errf(AH_ERR_IO, err, errsz, "this airhybrid was built without PLplot.");
+#endif
+    return ah_report_write_html(dir, runs, n_runs, err, errsz);
+}

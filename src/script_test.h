@@ -1,0 +1,41 @@
+/* script_test.h — the Lua side of `airhybrid test` and `airhybrid cycle-info`: loading a
+ * scenario file to learn what it holds (probe), running one of its scenarios with the time
+ * series collected and its expectations (lua/airhybrid/expect.lua) evaluated, and loading a
+ * driving cycle by itself.  Results are JSON objects, so that a forked worker can send them
+ * through a pipe; nothing here includes lua.h for its callers.
+ */
+#ifndef AH_SCRIPT_TEST_H
+#define AH_SCRIPT_TEST_H
+
+#include <jansson.h>
+
+#include "script.h"
+#include "trace.h"
+
+/* Loads the file in S (a fresh state) without running any simulation and tells what it holds:
+ *   {"kind": "scenarios", "entries": [{"name", "skip"?, "error"?, "no_expect"?,
+ *                                      "deps": [{"raw", "path"?, "error"?}]}]}
+ *   {"kind": "none", "reason": "..."}       (not a scenario: the runner ignores the file)
+ * deps are the other scenario files the entry's `compare` expectations name, resolved
+ * (realpath) relative to the file's directory.  A file that does not load is AH_ERR_SCRIPT
+ * with the message in err.  *out is owned by the caller. */
+ah_status ah_script_test_probe(ah_script *S, const char *path, json_t **out, char *err,
+                               size_t errsz);
+
+/* Runs entry `index` (0-based, in the order the probe listed) of path in S, a fresh state.
+ * others maps resolved paths of compared scenarios to {"summary": {...}} or {"error": "..."};
+ * with evaluate = 0 the expectations are not evaluated (a run only to give its summary to
+ * others).  On success *out = {"name", "summary", "results": [{"name", "status", "text",
+ * "detail"?}]} or {"name", "skip": "why"}.  A scenario that fails to load or stops mid-run
+ * returns its status with the message in err, and *out = {"name"} when the name is known. */
+ah_status ah_script_test_run(ah_script *S, const char *path, int index, const json_t *others,
+                             int evaluate, json_t **out, char *err, size_t errsz);
+
+/* A driving cycle by itself (script_cycle.c): a shipped name (nedc, ece15, eudc), NAME of
+ * NAME.csv in a declared data directory, or a Lua file returning a cycle table (or a scenario
+ * table, whose cycle is taken).  The samples are copied into out (free with ah_trace_free);
+ * name gets the cycle's name.  Messages name the file and the field. */
+ah_status ah_script_load_cycle(ah_script *S, const char *spec, ah_trace *out, char *name,
+                               size_t namesz, char *err, size_t errsz);
+
+#endif

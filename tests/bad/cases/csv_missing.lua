@@ -1,0 +1,7 @@
+-- csv missing
+-- expect-exit: 1
+-- expect-message: cannot open
+-- expect-message: nothere.csv
+local s = dofile("_base.lua")
+s.cycle = "nothere.csv"
+return s

@@ -1,0 +1,105 @@
+/* fuzz_scenario.c — libFuzzer target (b): the scenario loader.  The input is a Lua text, loaded
+ * as a scenario in a fresh sandboxed state with a small memory ceiling and small time budgets;
+ * a scenario that loads and is short is also run.  Whatever the text, the result is a status
+ * with a message, never a crash, a leak or a hang.  Texts that call the string library's
+ * pattern functions are skipped: one backtracking match runs in C where no budget can stop it,
+ * and the watchdog then ends the process on purpose (test_sandbox.c, test_hard_stop), which
+ * would end the fuzzing too.  Build with -DAH_FUZZ=ON. */
+#define _XOPEN_SOURCE 700
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "script.h"
+
+int LLVMFuzzerInitialize(int *argc, char ***argv);
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+static char dir[64] = "/tmp/ah_fuzz_scenario_XXXXXX";
+static char path[128];
+
+/* The bad corpus's helpers, so that its cases load as they do in tests/bad/cases. */
+static void copy_helper(const char *name)
+{
+    char from[4096], to[256];
+    snprintf(from, sizeof from, "%s/tests/bad/cases/%s", AH_SOURCE_DIR, name);
+    snprintf(to, sizeof to, "%s/%s", dir, name);
+    FILE *in = fopen(from, "rb"), *out = in ? fopen(to, "wb") : NULL;
+    char buf[4096];
+    size_t n;
+    while (in && out && (n = fread(buf, 1, sizeof buf, in)) > 0) fwrite(buf, 1, n, out);
+    if (in) fclose(in);
+    if (out) fclose(out);
+}
+
+static void cleanup(void)
+{
+    static const char *const names[] = {"fuzz.lua", "_base.lua", "junk.csv", "noheader.csv"};
+    char p[256];
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+        snprintf(p, sizeof p, "%s/%s", dir, names[i]);
+        unlink(p);
+    }
+    rmdir(dir);
+}
+
+int LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+    (void)argc, (void)argv;
+    if (!mkdtemp(dir)) abort();
+    atexit(cleanup);
+    snprintf(path, sizeof path, "%s/fuzz.lua", dir);
+    copy_helper("_base.lua");
+    copy_helper("junk.csv");
+    copy_helper("noheader.csv");
+    return 0;
+}
+
+static int contains(const uint8_t *data, size_t size, const char *word)
+{
+    size_t n = strlen(word);
+    for (size_t i = 0; i + n <= size; i++)
+        if (memcmp(data + i, word, n) == 0) return 1;
+    return 0;
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    if (size > 1 << 16) return 0;
+    if (contains(data, size, "find") || contains(data, size, "match") ||
+        contains(data, size, "gsub"))
+        return 0;
+    FILE *f = fopen(path, "wb");
+    if (!f) abort();
+    if (size && fwrite(data, 1, size, f) != size) abort();
+    fclose(f);
+
+    ah_script_opts o;
+    ah_script_opts_defaults(&o);
+    o.memory_limit = (size_t)32 << 20;
+    o.time_budget = 0.5;
+    o.call_budget = 0.05;
+    ah_script *S;
+    char err[4096];
+    if (ah_script_new(&S, &o, err, sizeof err)) abort();
+    ah_scenario sc;
+    err[0] = '\0';
+    ah_status rc = ah_script_load_scenario(S, path, &sc, err, sizeof err);
+    if (rc == AH_OK) {
+        const ah_trace *tr = &sc.trace;
+        double steps = (tr->t[tr->n - 1] - tr->t[0]) / sc.config.dt;
+        if (steps <= 400) {
+            ah_sim_summary sum;
+            err[0] = '\0';
+            rc = ah_script_simulate(S, &sc, NULL, NULL, &sum, err, sizeof err);
+            if (rc != AH_OK && err[0] == '\0') abort(); /* a failure says why */
+        }
+        ah_scenario_free(S, &sc);
+    } else if (err[0] == '\0') {
+        abort();
+    }
+    ah_script_free(S);
+    return 0;
+}

@@ -1,0 +1,928 @@
+/* test_report_figures.c — the run report, `airhybrid pv` and `airhybrid map --plot`, run
+ * in-process with their output captured.
+ *
+ * The report directory holds every file it lists, SVGs are well-formed XML (xmllint), PNGs
+ * have their size in the IHDR chunk, and report.html refers only to files inside the
+ * directory.  What the figures draw is compared with timeseries.csv through the trace hook
+ * (the arrays handed to PLplot), not by reading pixels: speed, fuel and tank pressure equal
+ * the CSV columns times the drawing scale, bit for bit, and the mode band's runs are the
+ * CSV's mode column.  Each P-V polygon is closed and its area (shoelace over the drawn
+ * polyline) equals the cycle work of cycle.h within 0.5 %, for every mode at two tank
+ * pressures: the isentropes are drawn as chords of 400 samples, whose area error is about
+ * 1e-5 of the work under the curve, far inside that tolerance.
+ *
+ * Set AH_REPORT_KEEP=1 to keep the written files (their directory is printed). */
+#include <dirent.h>
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "ahtest.h"
+#include "cli.h"
+#include "report.h"
+#include "report_figures.h"
+#include "units.h"
+
+#ifndef AH_TEST_SOURCE_DIR
+#error "AH_TEST_SOURCE_DIR must name the source tree (tests/CMakeLists.txt sets it)"
+#endif
+
+static char tmp[256];
+static char err[1024];
+
+/* ---- running a command with its output captured ------------------------------------- */
+
+typedef struct {
+    int rc;
+    char *out;
+    char *err;
+} result;
+
+static result R;
+
+static char *slurp(FILE *f)
+{
+    fflush(f);
+    long n = ftell(f);
+    char *buf = malloc((size_t)(n > 0 ? n : 0) + 1);
+    rewind(f);
+    size_t got = n > 0 ? fread(buf, 1, (size_t)n, f) : 0;
+    buf[got] = '\0';
+    fclose(f);
+    return buf;
+}
+
+static void run(int (*fn)(int, char **), const char *const *args)
+{
+    free(R.out);
+    free(R.err);
+    int argc = 0;
+    while (args[argc])
+        argc++;
+    char **argv = calloc((size_t)argc + 1, sizeof *argv);
+    for (int i = 0; i < argc; i++)
+        argv[i] = strdup(args[i]);
+    FILE *fo = tmpfile(), *fe = tmpfile();
+    assert_non_null(fo);
+    assert_non_null(fe);
+    fflush(stdout);
+    fflush(stderr);
+    int so = dup(1), se = dup(2);
+    dup2(fileno(fo), 1);
+    dup2(fileno(fe), 2);
+    R.rc = fn(argc, argv);
+    fflush(stdout);
+    fflush(stderr);
+    dup2(so, 1);
+    dup2(se, 2);
+    close(so);
+    close(se);
+    R.out = slurp(fo);
+    R.err = slurp(fe);
+    for (int i = 0; i < argc; i++)
+        free(argv[i]);
+    free(argv);
+}
+
+#define RUN(...) run(ah_cmd_run, (const char *const[]){"run", __VA_ARGS__, NULL})
+#define PV(...) run(ah_cmd_pv, (const char *const[]){"pv", __VA_ARGS__, NULL})
+#define MAP(...) run(ah_cmd_map, (const char *const[]){"map", __VA_ARGS__, NULL})
+
+static void expect_ok(void)
+{
+    if (R.rc != 0) fail_msg("exit %d, stderr: %s", R.rc, R.err);
+}
+
+/* ---- capture of the trace hook --------------------------------------------------------- */
+
+typedef struct {
+    char path[512];
+    ah_draw d;
+    double *x, *y;
+    char text[AH_PLOT_MAX_TEXT + 1];
+} rec;
+
+typedef struct {
+    rec *r;
+    size_t n, cap;
+} capture;
+
+static capture C;
+
+static void cap_fn(void *ctx, const char *path, const ah_draw *d)
+{
+    capture *c = ctx;
+    if (c->n == c->cap) {
+        c->cap = c->cap ? 2 * c->cap : 256;
+        c->r = realloc(c->r, c->cap * sizeof *c->r);
+        assert_non_null(c->r);
+    }
+    rec *r = &c->r[c->n++];
+    snprintf(r->path, sizeof r->path, "%s", path ? path : "");
+    r->d = *d;
+    r->x = malloc((d->n ? d->n : 1) * sizeof *r->x);
+    r->y = malloc((d->n ? d->n : 1) * sizeof *r->y);
+    assert_true(r->x && r->y);
+    memcpy(r->x, d->x, d->n * sizeof *r->x);
+    memcpy(r->y, d->y, d->n * sizeof *r->y);
+    snprintf(r->text, sizeof r->text, "%s", d->text ? d->text : "");
+}
+
+static void cap_free(capture *c)
+{
+    for (size_t i = 0; i < c->n; i++) {
+        free(c->r[i].x);
+        free(c->r[i].y);
+    }
+    free(c->r);
+    memset(c, 0, sizeof *c);
+}
+
+static int ends_with(const char *s, const char *end)
+{
+    size_t a = strlen(s), b = strlen(end);
+    return a >= b && strcmp(s + a - b, end) == 0;
+}
+
+/* The LINE records of one series of one file, joined (a line reaches PLplot in one call
+ * unless the overflow guard splits it, which normal data never meets). */
+static size_t line_of(const capture *c, const char *file, size_t panel, size_t series, double **x,
+                      double **y)
+{
+    size_t n = 0;
+    *x = NULL;
+    *y = NULL;
+    for (size_t i = 0; i < c->n; i++) {
+        const rec *r = &c->r[i];
+        if (!ends_with(r->path, file) || r->d.kind != AH_DRAW_LINE || r->d.panel != panel ||
+            r->d.series != series)
+            continue;
+        *x = realloc(*x, (n + r->d.n) * sizeof **x);
+        *y = realloc(*y, (n + r->d.n) * sizeof **y);
+        memcpy(*x + n, r->x, r->d.n * sizeof **x);
+        memcpy(*y + n, r->y, r->d.n * sizeof **y);
+        n += r->d.n;
+    }
+    return n;
+}
+
+/* ---- files ------------------------------------------------------------------------------ */
+
+static char *read_all(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) fail_msg("cannot open %s: %s", path, strerror(errno));
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    rewind(f);
+    char *b = malloc((size_t)n + 1);
+    assert_int_equal(fread(b, 1, (size_t)n, f), (size_t)n);
+    b[n] = '\0';
+    fclose(f);
+    if (len) *len = (size_t)n;
+    return b;
+}
+
+static unsigned long be32(const unsigned char *b)
+{
+    return (unsigned long)b[0] << 24 | (unsigned long)b[1] << 16 | (unsigned long)b[2] << 8 | b[3];
+}
+
+static void png_size(const char *path, unsigned long *w, unsigned long *h)
+{
+    unsigned char b[24];
+    FILE *fp = fopen(path, "rb");
+    if (!fp) fail_msg("missing %s", path);
+    assert_int_equal(fread(b, 1, sizeof b, fp), sizeof b);
+    fclose(fp);
+    assert_memory_equal(b, "\x89PNG\r\n\x1a\n", 8);
+    assert_int_equal(be32(b + 8), 13);
+    assert_memory_equal(b + 12, "IHDR", 4);
+    *w = be32(b + 16);
+    *h = be32(b + 20);
+}
+
+static int have_xmllint(void)
+{
+    return system("command -v xmllint >/dev/null 2>&1") == 0;
+}
+
+static void check_svg(const char *path)
+{
+    size_t n;
+    char *b = read_all(path, &n);
+    assert_true(n > 5 && memcmp(b, "<?xml", 5) == 0);
+    free(b);
+    if (have_xmllint()) {
+        char cmd[700];
+        snprintf(cmd, sizeof cmd, "xmllint --noout '%s'", path);
+        if (system(cmd) != 0) fail_msg("%s is not well-formed XML (xmllint)", path);
+    } else {
+        print_message("xmllint not installed: %s checked for its XML header only\n", path);
+    }
+}
+
+/* Every src= and href= of the page names a plain file in dir: no scheme, no directory, no
+ * parent, and the file exists.  Returns how many references there were. */
+static int check_html_refs(const char *dir, const char *html)
+{
+    int refs = 0;
+    for (const char *p = html; (p = strpbrk(p, "sh")); p++) {
+        size_t k = strncmp(p, "src=\"", 5) == 0 ? 5 : strncmp(p, "href=\"", 6) == 0 ? 6 : 0;
+        if (!k || (p > html && (p[-1] != ' ' && p[-1] != '<'))) continue;
+        const char *v = p + k, *e = strchr(v, '"');
+        assert_non_null(e);
+        char ref[256];
+        snprintf(ref, sizeof ref, "%.*s", (int)(e - v), v);
+        if (!*ref || strchr(ref, '/') || strchr(ref, ':') || strchr(ref, '\\') || ref[0] == '.' ||
+            strchr(ref, '?') || strchr(ref, '#'))
+            fail_msg("report.html refers to \"%s\", not a file inside the directory", ref);
+        char path[600];
+        snprintf(path, sizeof path, "%s/%s", dir, ref);
+        if (access(path, R_OK) != 0) fail_msg("report.html refers to %s, which is missing", ref);
+        refs++;
+    }
+    return refs;
+}
+
+/* The directory holds exactly the report's files; each is checked by its kind. */
+static void check_report_dir(const char *dir, const ah_report_run *runs, size_t n)
+{
+    const char *const *files = ah_report_files(runs, n);
+    size_t listed = 0;
+    for (const char *const *f = files; *f; f++, listed++) {
+        char path[600];
+        snprintf(path, sizeof path, "%s/%s", dir, *f);
+        struct stat st;
+        if (stat(path, &st) != 0 || st.st_size == 0) fail_msg("%s is missing or empty", path);
+        if (ends_with(*f, ".svg")) check_svg(path);
+        if (ends_with(*f, ".png")) {
+            unsigned long w, h;
+            png_size(path, &w, &h);
+            assert_int_equal(w, 1000);
+            assert_true(h >= 600 && h <= 720);
+        }
+    }
+    /* nothing else: no temporary left behind */
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    struct dirent *e;
+    size_t found = 0;
+    while ((e = readdir(d))) {
+        if (e->d_name[0] == '.' && (!e->d_name[1] || (e->d_name[1] == '.' && !e->d_name[2])))
+            continue;
+        int ok = 0;
+        for (const char *const *f = files; *f && !ok; f++)
+            ok = strcmp(*f, e->d_name) == 0;
+        if (!ok) fail_msg("unexpected file %s in the report directory", e->d_name);
+        found++;
+    }
+    closedir(d);
+    assert_int_equal(found, listed);
+
+    char path[600];
+    snprintf(path, sizeof path, "%s/report.html", dir);
+    char *html = read_all(path, NULL);
+    assert_non_null(strstr(html, "<!DOCTYPE html>"));
+    assert_null(strstr(html, "http:"));
+    assert_null(strstr(html, "https:"));
+    assert_true(check_html_refs(dir, html) >= 10);
+    /* every PNG is shown, every SVG and CSV linked */
+    for (const char *const *f = files; *f; f++) {
+        if (strcmp(*f, "report.html") == 0) continue;
+        char needle[200];
+        snprintf(needle, sizeof needle, ends_with(*f, ".png") ? "src=\"%s\"" : "href=\"%s\"", *f);
+        if (!strstr(html, needle)) fail_msg("report.html does not show %s", *f);
+    }
+    if (have_xmllint()) {
+        char cmd[700];
+        /* silent: not a single complaint of the HTML parser */
+        snprintf(cmd, sizeof cmd, "test -z \"$(xmllint --html --noout '%s' 2>&1)\"", path);
+        if (system(cmd) != 0) fail_msg("%s does not parse cleanly as HTML (xmllint --html)", path);
+    }
+    free(html);
+}
+
+static ah_timeseries read_csv(const char *path)
+{
+    size_t n;
+    char *text = read_all(path, &n);
+    ah_timeseries ts;
+    if (ah_timeseries_read(text, n, &ts, err, sizeof err)) fail_msg("%s: %s", path, err);
+    free(text);
+    return ts;
+}
+
+/* The runs as the report saw them, for the file list (names and tank only matter). */
+static void runs_for_list(ah_report_run *runs, ah_sim_summary *sums, size_t n,
+                          const char *const *names, const int *tank)
+{
+    memset(runs, 0, n * sizeof *runs);
+    memset(sums, 0, n * sizeof *sums);
+    for (size_t k = 0; k < n; k++) {
+        sums[k].has_tank = tank[k];
+        runs[k].name = names[k];
+        runs[k].sum = &sums[k];
+        runs[k].charging_valve = tank[k];
+    }
+}
+
+/* ---- the single-run report -------------------------------------------------------------- */
+
+static void test_report_hybrid(void **state)
+{
+    (void)state;
+    char dir[300], scen[400];
+    snprintf(dir, sizeof dir, "%s/hybrid/new/dir", tmp); /* parents created too */
+    snprintf(scen, sizeof scen, "%s/scenarios/paper_hybrid.lua", AH_TEST_SOURCE_DIR);
+    char csv[300];
+    snprintf(csv, sizeof csv, "%s/hybrid.csv", tmp);
+    ah_report_set_trace(cap_fn, &C);
+    RUN(scen, "--report", dir, "--csv", csv);
+    ah_report_set_trace(NULL, NULL);
+    expect_ok();
+    /* the table, then the report's place on the last line */
+    assert_non_null(strstr(R.out, "Energy balance: paper_hybrid"));
+    char last[400];
+    snprintf(last, sizeof last, "Report written to %s/report.html\n", dir);
+    assert_true(ends_with(R.out, last));
+
+    ah_report_run runs[1];
+    ah_sim_summary sums[1];
+    runs_for_list(runs, sums, 1, (const char *const[]){"paper_hybrid"}, (const int[]){1});
+    check_report_dir(dir, runs, 1);
+
+    char path[400];
+    snprintf(path, sizeof path, "%s/timeseries.csv", dir);
+    ah_timeseries ts = read_csv(path);
+    assert_true(ts.n > 1000);
+    /* the report's time series is the --csv stream, byte for byte */
+    size_t na, nb;
+    char *from_report = read_all(path, &na), *from_csv = read_all(csv, &nb);
+    assert_int_equal(na, nb);
+    assert_memory_equal(from_report, from_csv, na);
+    free(from_report);
+    free(from_csv);
+
+    /* Figure 7: series 0 the target, 1 the vehicle, in km/h as drawn */
+    double *x, *y;
+    size_t n = line_of(&C, "/speed.png", 0, 0, &x, &y);
+    assert_int_equal(n, ts.n);
+    for (size_t i = 0; i < n; i++) {
+        assert_true(x[i] == ts.col[AH_TS_TIME][i]);
+        assert_true(y[i] == ts.col[AH_TS_TARGET_SPEED][i] * 3.6);
+    }
+    free(x);
+    free(y);
+    n = line_of(&C, "/speed.png", 0, 1, &x, &y);
+    assert_int_equal(n, ts.n);
+    for (size_t i = 0; i < n; i++)
+        assert_true(y[i] == ts.col[AH_TS_SPEED][i] * 3.6);
+    free(x);
+    free(y);
+    /* Figure 11 in g, Figure 10 in MPa */
+    n = line_of(&C, "/fuel.png", 0, 0, &x, &y);
+    assert_int_equal(n, ts.n);
+    for (size_t i = 0; i < n; i++) {
+        assert_true(x[i] == ts.col[AH_TS_TIME][i]);
+        assert_true(y[i] == ts.col[AH_TS_FUEL_MASS][i] * 1e3);
+    }
+    free(x);
+    free(y);
+    n = line_of(&C, "/tank.png", 0, 0, &x, &y);
+    assert_int_equal(n, ts.n);
+    for (size_t i = 0; i < n; i++)
+        assert_true(y[i] == ts.col[AH_TS_TANK_PRESSURE][i] * 1e-6);
+    free(x);
+    free(y);
+    /* the SVG draws what the PNG draws */
+    n = line_of(&C, "/fuel.svg", 0, 0, &x, &y);
+    assert_int_equal(n, ts.n);
+    free(x);
+    free(y);
+
+    /* Figure 9: the mode band (panel 1, series 0) is one rectangle per run of equal modes;
+     * each covers its rows' steps and has their mode */
+    size_t fills = 0, next = 0;
+    int overlay_slip = 0, overlay_brake = 0;
+    for (size_t i = 0; i < C.n; i++) {
+        const rec *r = &C.r[i];
+        if (!ends_with(r->path, "/modes.png") || r->d.kind != AH_DRAW_FILL || r->d.panel != 1)
+            continue;
+        size_t k = r->d.index;
+        if (r->d.series == 0) {
+            assert_int_equal(k, next); /* contiguous: every step has a mode */
+            size_t j = k;
+            while (j < ts.n && ts.col[AH_TS_MODE][j] == r->d.category)
+                j++;
+            assert_true(j > k);
+            /* the rectangle spans the run's steps, from the start of its first to the end of
+             * its last */
+            double t0 = k ? ts.col[AH_TS_TIME][k - 1] : 0.0, t1 = ts.col[AH_TS_TIME][j - 1];
+            assert_close(r->x[0], t0, 1e-9);
+            assert_close(r->x[1], t1, 1e-9);
+            next = j;
+            fills++;
+        } else if (r->d.series == 1) {
+            assert_int_equal(r->d.category, AH_OVERLAY_CLUTCH_SLIP);
+            assert_int_equal(ts.col[AH_TS_CLUTCH][k], AH_CLUTCH_SLIPPING);
+            overlay_slip++;
+        } else if (r->d.series == 2) {
+            assert_int_equal(r->d.category, AH_OVERLAY_FRICTION_BRAKE);
+            assert_true(ts.col[AH_TS_FORCE_BRAKE][k] > 1.0);
+            overlay_brake++;
+        }
+    }
+    assert_int_equal(next, ts.n);
+    assert_true(fills > 20);
+    /* the runs of the CSV's overlays are the rectangles of the overlay rows */
+    int runs_slip = 0, runs_brake = 0;
+    for (size_t i = 0; i < ts.n; i++) {
+        int s = ts.col[AH_TS_CLUTCH][i] == AH_CLUTCH_SLIPPING;
+        int b = ts.col[AH_TS_FORCE_BRAKE][i] > 1.0;
+        int ps = i && ts.col[AH_TS_CLUTCH][i - 1] == AH_CLUTCH_SLIPPING;
+        int pb = i && ts.col[AH_TS_FORCE_BRAKE][i - 1] > 1.0;
+        runs_slip += s && !ps;
+        runs_brake += b && !pb;
+    }
+    assert_int_equal(overlay_slip, runs_slip);
+    assert_int_equal(overlay_brake, runs_brake);
+    assert_true(runs_brake > 0 && runs_slip > 0);
+
+    /* operating points: every marker is a step of its mode, at its speed and torque */
+    size_t markers = 0;
+    for (size_t i = 0; i < C.n; i++) {
+        const rec *r = &C.r[i];
+        if (!ends_with(r->path, "/operating_points.png") || r->d.kind != AH_DRAW_POINTS) continue;
+        for (size_t m = 0; m < r->d.n; m++, markers++) {
+            int hit = 0;
+            for (size_t j = 0; j < ts.n && !hit; j++)
+                hit = r->x[m] == ts.col[AH_TS_ENGINE_SPEED][j] * (1.0 / AH_RPM) &&
+                      r->y[m] == ts.col[AH_TS_ENGINE_TORQUE][j];
+            if (!hit)
+                fail_msg("operating point %zu (%g rpm, %g N m) is no step of the run", m, r->x[m],
+                         r->y[m]);
+        }
+    }
+    assert_true(markers > 50);
+    ah_timeseries_free(&ts);
+    cap_free(&C);
+}
+
+static void test_report_conventional_no_tank(void **state)
+{
+    (void)state;
+    char dir[300], scen[400];
+    snprintf(dir, sizeof dir, "%s/conv", tmp);
+    snprintf(scen, sizeof scen, "%s/scenarios/paper_conventional.lua", AH_TEST_SOURCE_DIR);
+    RUN(scen, "--report", dir, "--json");
+    expect_ok();
+    /* stdout stays JSON; the report's line goes to stderr */
+    assert_int_equal(R.out[0], '{');
+    assert_non_null(strstr(R.err, "Report written to"));
+    ah_report_run runs[1];
+    ah_sim_summary sums[1];
+    runs_for_list(runs, sums, 1, (const char *const[]){"paper_conventional"}, (const int[]){0});
+    check_report_dir(dir, runs, 1);
+    char path[400];
+    snprintf(path, sizeof path, "%s/tank.png", dir);
+    assert_int_not_equal(access(path, F_OK), 0); /* no tank, no Figure 10 */
+    snprintf(path, sizeof path, "%s/report.html", dir);
+    char *html = read_all(path, NULL);
+    assert_non_null(strstr(html, "no air tank"));
+    free(html);
+    /* the summary is the one --json printed */
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char *js = read_all(path, NULL);
+    assert_string_equal(js, R.out);
+    free(js);
+}
+
+/* ---- the default job: the comparison ----------------------------------------------------- */
+
+static void test_default_comparison(void **state)
+{
+    (void)state;
+    char dir[300], cwd[1024];
+    snprintf(dir, sizeof dir, "%s/default", tmp);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    assert_non_null(getcwd(cwd, sizeof cwd));
+    assert_int_equal(chdir(dir), 0);
+    ah_report_set_trace(cap_fn, &C);
+    run(ah_cmd_run, (const char *const[]){"run", NULL});
+    ah_report_set_trace(NULL, NULL);
+    assert_int_equal(chdir(cwd), 0);
+    expect_ok();
+    assert_true(ends_with(R.out, "\nReport written to " AH_REPORT_DEFAULT_DIR "/report.html\n"));
+
+    char rdir[400];
+    snprintf(rdir, sizeof rdir, "%s/" AH_REPORT_DEFAULT_DIR, dir);
+    ah_report_run runs[2];
+    ah_sim_summary sums[2];
+    runs_for_list(runs, sums, 2, (const char *const[]){"paper_conventional", "paper_hybrid"},
+                  (const int[]){0, 1});
+    check_report_dir(rdir, runs, 2);
+
+    /* both fuel curves on one Figure 11, each equal to its CSV */
+    static const char *const csv[2] = {"timeseries_paper_conventional.csv",
+                                       "timeseries_paper_hybrid.csv"};
+    double fuel_end[2];
+    for (size_t k = 0; k < 2; k++) {
+        char path[600];
+        snprintf(path, sizeof path, "%s/%s", rdir, csv[k]);
+        ah_timeseries ts = read_csv(path);
+        double *x, *y;
+        size_t n = line_of(&C, "/fuel.png", 0, k, &x, &y);
+        assert_int_equal(n, ts.n);
+        for (size_t i = 0; i < n; i++)
+            assert_true(y[i] == ts.col[AH_TS_FUEL_MASS][i] * 1e3);
+        fuel_end[k] = y[n - 1];
+        free(x);
+        free(y);
+        /* both mode bands: panel 1 the conventional car's, panel 2 the hybrid's */
+        size_t next = 0;
+        for (size_t i = 0; i < C.n; i++) {
+            const rec *r = &C.r[i];
+            if (!ends_with(r->path, "/modes.png") || r->d.kind != AH_DRAW_FILL ||
+                r->d.panel != 1 + k || r->d.series != 0)
+                continue;
+            assert_int_equal(r->d.index, next);
+            while (next < ts.n && ts.col[AH_TS_MODE][next] == r->d.category)
+                next++;
+        }
+        assert_int_equal(next, ts.n);
+        ah_timeseries_free(&ts);
+    }
+    assert_true(fuel_end[1] < fuel_end[0]); /* the hybrid saves fuel */
+    /* both balances side by side, with the saving */
+    char path[600];
+    snprintf(path, sizeof path, "%s/report.html", rdir);
+    char *html = read_all(path, NULL);
+    assert_non_null(strstr(html, "<th>paper_conventional</th><th>paper_hybrid</th>"));
+    assert_non_null(strstr(html, "Fuel saving of paper_hybrid against paper_conventional"));
+    assert_non_null(strstr(html, "charge-sustaining"));
+    /* the table's numbers are the text table's: each row of the terminal's table appears as
+     * the same cells */
+    char *line = strstr(R.out, "  Total energy consumed (MJ)");
+    assert_non_null(line);
+    char a[32], b[32], d[32];
+    assert_int_equal(sscanf(line + 28, "%31s %31s %31s", a, b, d), 3);
+    char row[200];
+    snprintf(row, sizeof row,
+             "<td>Total energy consumed (MJ)</td><td>%s</td><td>%s</td><td>%s</td>", a, b, d);
+    assert_non_null(strstr(html, row));
+    free(html);
+    cap_free(&C);
+
+    /* --no-report: no directory */
+    snprintf(dir, sizeof dir, "%s/none", tmp);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    assert_int_equal(chdir(dir), 0);
+    run(ah_cmd_run, (const char *const[]){"run", "--no-report", NULL});
+    assert_int_equal(chdir(cwd), 0);
+    expect_ok();
+    assert_null(strstr(R.out, "Report written"));
+    snprintf(path, sizeof path, "%s/" AH_REPORT_DEFAULT_DIR, dir);
+    assert_int_not_equal(access(path, F_OK), 0);
+}
+
+/* An unwritable directory is refused before any simulation: nothing is printed but the
+ * error. */
+static void test_report_unwritable(void **state)
+{
+    (void)state;
+    char file[300], dir[400], scen[400];
+    snprintf(file, sizeof file, "%s/plain_file", tmp);
+    FILE *f = fopen(file, "w");
+    assert_non_null(f);
+    fclose(f);
+    snprintf(dir, sizeof dir, "%s/sub", file); /* a directory under a file */
+    snprintf(scen, sizeof scen, "%s/scenarios/paper_hybrid.lua", AH_TEST_SOURCE_DIR);
+    RUN(scen, "--report", dir);
+    assert_int_equal(R.rc, 2);
+    assert_string_equal(R.out, "");
+    assert_non_null(strstr(R.err, "cannot create the report directory"));
+    assert_non_null(strstr(R.err, "Not a directory"));
+    RUN(scen, "--report", file);
+    assert_int_equal(R.rc, 2);
+    assert_string_equal(R.out, "");
+    assert_non_null(strstr(R.err, "is not a directory"));
+    RUN(scen, scen, scen, "--report", tmp);
+    assert_int_equal(R.rc, 2);
+    assert_non_null(strstr(R.err, "one scenario or compares two"));
+    RUN("--report", tmp, "--no-report");
+    assert_int_equal(R.rc, 2);
+}
+
+/* ---- P-V diagrams -------------------------------------------------------------------------- */
+
+static capture PVC;
+
+static void pv_trace(void *ctx, const ah_draw *d)
+{
+    cap_fn(ctx, "pv", d);
+}
+
+/* Signed area of a closed polygon (counter-clockwise positive). */
+static double shoelace(const double *x, const double *y, size_t n)
+{
+    double a = 0.0;
+    for (size_t i = 0; i + 1 < n; i++)
+        a += x[i] * y[i + 1] - x[i + 1] * y[i];
+    a += x[n - 1] * y[0] - x[0] * y[n - 1];
+    return 0.5 * a;
+}
+
+/* Draws one cycle through the dry run and returns the polyline of its series 0. */
+static size_t pv_polyline(const ah_cycle *cy, int log_axes, double **x, double **y,
+                          ah_report_pv *pv)
+{
+    ah_report_pv_curve cv = {cy, "test", 0};
+    if (ah_report_pv_build(pv, &cv, 1, log_axes, "test", err, sizeof err))
+        fail_msg("pv build: %s", err);
+    pv->fig.trace = pv_trace;
+    pv->fig.trace_ctx = &PVC;
+    if (ah_plot_layout(&pv->fig, err, sizeof err)) fail_msg("pv layout: %s", err);
+    return line_of(&PVC, "pv", 0, 0, x, y);
+}
+
+static void test_pv_area_every_mode(void **state)
+{
+    (void)state;
+    ah_engine e;
+    ah_engine_defaults(&e);
+    assert_int_equal(ah_engine_init(&e, err, sizeof err), AH_OK);
+    /* a setting per mode that runs at both tank pressures, besides the defaults */
+    struct {
+        ah_mode mode;
+        double open, close, intake_close, intake_pressure;
+    } cases[] = {
+        {AH_MODE_MOTOR, NAN, NAN, NAN, NAN},         {AH_MODE_MOTOR, NAN, 6e-4, NAN, NAN},
+        {AH_MODE_PUMP, NAN, NAN, NAN, NAN},          {AH_MODE_PUMP, NAN, NAN, 1.9e-3, NAN},
+        {AH_MODE_PUMP, 9e-4, 2.3e-4, NAN, NAN},      {AH_MODE_SUPERCHARGE, NAN, NAN, NAN, NAN},
+        {AH_MODE_SUPERCHARGE, -1.08, NAN, NAN, NAN}, /* 8 % before compression reaches p_t */
+        {AH_MODE_UNDERCHARGE, NAN, NAN, NAN, NAN},   {AH_MODE_UNDERCHARGE, NAN, 2.3e-4, NAN, NAN},
+        {AH_MODE_CONVENTIONAL, NAN, NAN, NAN, NAN},  {AH_MODE_CONVENTIONAL, NAN, NAN, NAN, 0.04e6},
+        {AH_MODE_CUTOFF, NAN, NAN, NAN, NAN},
+    };
+    const double pts[2] = {1.0e6, 2.0e6};
+    int modes_seen[AH_MODE_COUNT] = {0};
+    double worst = 0.0;
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++)
+        for (int k = 0; k < 2; k++) {
+            ah_controls ctl;
+            ah_controls_default(&ctl);
+            /* a negative opening: that factor times V_10, where compression reaches p_t */
+            ctl.charging_open = cases[c].open < 0.0 ? -cases[c].open * e.v_max *
+                                                          pow(e.intake_pressure / pts[k], 1.0 / 1.4)
+                                                    : cases[c].open;
+            ctl.charging_close = cases[c].close;
+            ctl.intake_close = cases[c].intake_close;
+            ctl.intake_pressure = cases[c].intake_pressure;
+            ah_cycle cy;
+            ah_reservoir tank = {pts[k], 300.0};
+            if (ah_cycle_eval(&e, cases[c].mode, tank, &ctl, &cy, err, sizeof err))
+                fail_msg("%s case %zu at %g Pa: %s", ah_mode_name(cases[c].mode), c, pts[k], err);
+            ah_report_pv pv;
+            double *x, *y;
+            size_t n = pv_polyline(&cy, 0, &x, &y, &pv);
+            assert_true(n > 100);
+            /* closed: it ends where it starts */
+            assert_true(x[0] == x[n - 1] && y[0] == y[n - 1]);
+            /* clockwise encloses positive work: W = -(signed area), cm^3 x MPa = J */
+            double w = -shoelace(x, y, n);
+            if (fabs(w - cy.work) > worst * fabs(cy.work))
+                worst = fabs(w - cy.work) / fabs(cy.work);
+            if (!(fabs(w - cy.work) <= 0.005 * fabs(cy.work)))
+                fail_msg("%s case %zu at p_t = %g Pa: drawn area %.6g J, cycle work %.6g J",
+                         ah_mode_name(cases[c].mode), c, pts[k], w, cy.work);
+            /* the state points are drawn and labelled as in the paper */
+            size_t labels = 0;
+            for (size_t i = 0; i < PVC.n; i++)
+                if (PVC.r[i].d.kind == AH_DRAW_TEXT) {
+                    int known = 0;
+                    for (int j = 0; j < cy.n_points && !known; j++)
+                        known = strncmp(PVC.r[i].text, cy.points[j].label,
+                                        strlen(cy.points[j].label)) == 0;
+                    assert_true(known);
+                    labels++;
+                }
+            assert_true(labels >= 3);
+            free(x);
+            free(y);
+            cap_free(&PVC);
+            ah_report_pv_free(&pv);
+
+            /* log axes: no V = 0 vertex reaches PLplot (it would be -inf), and the title
+             * says which points were left out */
+            n = pv_polyline(&cy, 1, &x, &y, &pv);
+            for (size_t i = 0; i < n; i++)
+                assert_true(isfinite(x[i]) && isfinite(y[i]));
+            int four = cy.revolutions == 2;
+            assert_int_equal(pv.dropped_zero, four);
+            if (four) assert_non_null(strstr(pv.title, "7', 8' at V = 0 not drawn"));
+            free(x);
+            free(y);
+            cap_free(&PVC);
+            ah_report_pv_free(&pv);
+            modes_seen[cases[c].mode] = 1;
+        }
+    for (int m = AH_MODE_CUTOFF; m < AH_MODE_COUNT; m++)
+        assert_true(modes_seen[m]);
+    print_message("largest relative difference of drawn area and cycle work: %.2g\n", worst);
+}
+
+static void test_pv_command(void **state)
+{
+    (void)state;
+    char out[300];
+    snprintf(out, sizeof out, "%s/fig2.png", tmp);
+    ah_report_set_trace(cap_fn, &C);
+    PV("motor", "--charging-close", "2.5e-4,4e-4,1e-3", "--out", out);
+    ah_report_set_trace(NULL, NULL);
+    expect_ok();
+    unsigned long w, h;
+    png_size(out, &w, &h);
+    assert_int_equal(w, 1000);
+    assert_int_equal(h, 700);
+    assert_non_null(strstr(R.out, "3 cycles of the motor mode"));
+    /* three closed curves (series 0, 2, 4), the later ones enclosing more work */
+    double prev = 0.0;
+    for (size_t k = 0; k < 3; k++) {
+        double *x, *y;
+        size_t n = line_of(&C, "/fig2.png", 0, 2 * k, &x, &y);
+        assert_true(n > 100);
+        double wk = -shoelace(x, y, n);
+        assert_true(wk > prev);
+        prev = wk;
+        free(x);
+        free(y);
+    }
+    cap_free(&C);
+    /* Figure 5 on log axes, with the atmospheric cycle */
+    snprintf(out, sizeof out, "%s/fig5.svg", tmp);
+    PV("supercharge", "--charging-open", "2.8e-4", "--reference", "--log", "--out", out);
+    expect_ok();
+    check_svg(out);
+    assert_non_null(strstr(R.out, "V = 0 points left out"));
+    /* errors */
+    PV("motor");
+    assert_int_equal(R.rc, 2);
+    assert_non_null(strstr(R.err, "needs --out"));
+    PV("motor", "--reference", "--out", out);
+    assert_int_equal(R.rc, 2);
+    PV("motor", "--lgo", "--out", out);
+    assert_int_equal(R.rc, 2);
+    assert_non_null(strstr(R.err, "did you mean --log?"));
+    PV("supercharge", "--charging-open", "1.2e-3", "--out", out);
+    assert_int_equal(R.rc, 1);
+    assert_non_null(strstr(R.err, "peak_pressure_limit"));
+    snprintf(out, sizeof out, "%s/plain_file/x.png", tmp);
+    PV("motor", "--out", out);
+    assert_int_equal(R.rc, 1);
+    PV("motor", "--help");
+    expect_ok();
+    assert_non_null(strstr(R.out, "usage: airhybrid pv MODE"));
+}
+
+/* ---- map --plot -------------------------------------------------------------------------- */
+
+static void test_map_plot(void **state)
+{
+    (void)state;
+    MAP("pump", "--tank-pressure", "2e5:2e6:10", "--charging-close", "2.3e-4,2.4e-4");
+    expect_ok();
+    char *plain = strdup(R.out);
+    char out[300];
+    snprintf(out, sizeof out, "%s/map.svg", tmp);
+    ah_report_set_trace(cap_fn, &C);
+    MAP("pump", "--tank-pressure", "2e5:2e6:10", "--charging-close", "2.3e-4,2.4e-4", "--plot",
+        out);
+    ah_report_set_trace(NULL, NULL);
+    expect_ok();
+    assert_string_equal(R.out, plain); /* the table is unchanged */
+    check_svg(out);
+    /* the top panel draws the CSV's specific mass (kg/J) in g/kJ, the bottom its IMEP in bar */
+    const char *p = strchr(plain, '\n') + 1;
+    for (size_t s = 0; s < 2; s++) {
+        double *x, *y, *xi, *yi;
+        size_t n = line_of(&C, "/map.svg", 0, s, &x, &y);
+        size_t ni = line_of(&C, "/map.svg", 1, s, &xi, &yi);
+        assert_int_equal(n, 10);
+        assert_int_equal(ni, 10);
+        for (size_t i = 0; i < n; i++) {
+            double pt, work, imep, tm, fuel, zeta;
+            const char *c = strchr(p, ',');
+            assert_int_equal(
+                sscanf(c, ",%lf,%lf,%lf,%lf,%lf,%lf", &pt, &work, &imep, &tm, &fuel, &zeta), 6);
+            /* the CSV has 12 digits: compare at that precision */
+            assert_rel(x[i], pt * 1e-6, 1e-11);
+            assert_rel(y[i], zeta * 1e6, 1e-11);
+            assert_rel(yi[i], imep * 1e-5, 1e-11);
+            p = strchr(p, '\n') + 1;
+        }
+        free(x);
+        free(y);
+        free(xi);
+        free(yi);
+    }
+    free(plain);
+    cap_free(&C);
+    /* gaps where the mode cannot run; a bad path fails before the table */
+    snprintf(out, sizeof out, "%s/map2.png", tmp);
+    MAP("undercharge", "--tank-pressure", "1e6:5e6:9", "--plot", out);
+    expect_ok();
+    unsigned long w, h;
+    png_size(out, &w, &h);
+    assert_int_equal(h, 700);
+    snprintf(out, sizeof out, "%s/plain_file/m.png", tmp);
+    MAP("motor", "--tank-pressure", "1e6:2e6:3", "--plot", out);
+    assert_int_equal(R.rc, 1);
+    assert_string_equal(R.out, "");
+    MAP("motor", "--tank-pressure", "1e6:2e6:3", "--plto", out);
+    assert_int_equal(R.rc, 2);
+    assert_non_null(strstr(R.err, "did you mean --plot?"));
+}
+
+/* ---- plot.c regressions found by these figures -------------------------------------------- */
+
+/* What broke: `map undercharge --plot` with its default setting (no tank charging) draws an
+ * efficiency that is constant up to round-off; the window was then a few ulps wide and
+ * PLplot's grid loop never ended.  Such a span now opens like an exactly constant one, and a
+ * fixed range that narrow is refused. */
+static void test_plot_nearly_constant(void **state)
+{
+    (void)state;
+    double x[4] = {0, 1, 2, 3}, y[4] = {0.4643036874, 0.4643036874, 0.4643036874, 0.4643036874};
+    y[1] = nextafter(y[1], 1.0);
+    y[3] = nextafter(y[3], 0.0);
+    ah_series s = {.kind = AH_SERIES_LINE, .label = "eta", .n = 4, .x = x, .y = y};
+    ah_panel pa = {.x = {.quantity = "x"},
+                   .y = {.quantity = "eta", .unit = "%", .scale = 100.0},
+                   .series = &s,
+                   .n_series = 1};
+    ah_figure f = {.panels = &pa, .n_panels = 1, .trace = pv_trace, .trace_ctx = &PVC};
+    assert_int_equal(ah_plot_layout(&f, err, sizeof err), AH_OK);
+    const rec *w = NULL;
+    for (size_t i = 0; i < PVC.n && !w; i++)
+        if (PVC.r[i].d.kind == AH_DRAW_WINDOW) w = &PVC.r[i];
+    assert_non_null(w);
+    assert_true(w->y[1] - w->y[0] > 1.0); /* +-10 % of 46.4 % */
+    cap_free(&PVC);
+    f.trace = NULL;
+    char out[300];
+    snprintf(out, sizeof out, "%s/flat.png", tmp);
+    assert_int_equal(ah_plot_write(&f, out, err, sizeof err), AH_OK);
+    pa.y.min = 46.43036874;
+    pa.y.max = nextafter(pa.y.min, 100.0);
+    assert_int_equal(ah_plot_layout(&f, err, sizeof err), AH_ERR_RANGE);
+    assert_non_null(strstr(err, "narrower than the drawing can resolve"));
+}
+
+/* ---- fixtures --------------------------------------------------------------------------- */
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(tmp, sizeof tmp, "/tmp/ah_report_test.XXXXXX");
+    if (!mkdtemp(tmp)) return -1;
+    char file[300];
+    snprintf(file, sizeof file, "%s/plain_file", tmp);
+    FILE *f = fopen(file, "w");
+    if (!f) return -1;
+    fclose(f);
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    free(R.out);
+    free(R.err);
+    R.out = R.err = NULL;
+    const char *keep = getenv("AH_REPORT_KEEP");
+    if (keep && *keep && strcmp(keep, "0") != 0) {
+        print_message("kept %s\n", tmp);
+        return 0;
+    }
+    char cmd[400];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmp);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_report_hybrid),
+        cmocka_unit_test(test_report_conventional_no_tank),
+        cmocka_unit_test(test_default_comparison),
+        cmocka_unit_test(test_report_unwritable),
+        cmocka_unit_test(test_pv_area_every_mode),
+        cmocka_unit_test(test_pv_command),
+        cmocka_unit_test(test_map_plot),
+        cmocka_unit_test(test_plot_nearly_constant),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
