@@ -176,6 +176,11 @@ typedef struct {
     char *err;
     size_t errsz;
     int refused;     /* the decision was refused; err says why */
+    /* what was last written into the state table: a field is written only when it changes */
+    int written;     /* 0 until the first step has written every field */
+    double last_num[17];
+    lua_Integer last_step, last_gear;
+    int last_mode, last_clutch;
 } ah_lua_strategy;
 
 /* Pushes the message handler and the protected step closure; fills st.  Raises on error. */

@@ -99,6 +99,10 @@ static int parse_mode(lua_State *L, int idx, ah_mode *m)
     return ah_mode_parse(s, m);
 }
 
+/* Inside the step closure the mode names are upvalues: a mode returned as a literal is the
+ * same interned string, so identity finds it without comparing characters. */
+static int parse_mode_fast(lua_State *L, int idx, ah_mode *m);
+
 /* A gear: a whole finite number from 1 to n. */
 static int parse_gear(lua_State *L, int idx, int n, int *g)
 {
@@ -182,7 +186,7 @@ static int read_options(ah_lua_strategy *st, const results *r, int idx, ah_decis
         char vd[120];
         if (strcmp(k, "mode") == 0) {
             *has_mode = 1;
-            if (parse_mode(L, vi, &d->mode)) {
+            if (parse_mode_fast(L, vi, &d->mode)) {
                 ah_lua_describe(L, vi, vd, sizeof vd);
                 lua_pop(L, 2);
                 return refuse(st, r->base, r->nres,
@@ -199,7 +203,7 @@ static int read_options(ah_lua_strategy *st, const results *r, int idx, ah_decis
                               vd, st->vehicle->n_gears);
             }
         } else if (strcmp(k, "fallback") == 0) {
-            if (parse_mode(L, vi, &d->fallback)) {
+            if (parse_mode_fast(L, vi, &d->fallback)) {
                 ah_lua_describe(L, vi, vd, sizeof vd);
                 lua_pop(L, 2);
                 return refuse(st, r->base, r->nres,
@@ -256,7 +260,7 @@ static int read_decision(ah_lua_strategy *st, int base, ah_decision *d)
                           mode_list);
         return 0;
     }
-    if (parse_mode(L, base, &d->mode)) {
+    if (parse_mode_fast(L, base, &d->mode)) {
         if (lua_isnil(L, base))
             return refuse(st, base, nres, "the strategy returned no mode: the modes are %s",
                           mode_list);
@@ -295,39 +299,76 @@ static const char *const step_keys[] = {
     "engine_speed", "tank_pressure", "tank_temperature", "tank_mass", "soc", "soc_pressure",
     "soc_exergy", "distance", "fuel_mass", "step", "gear", "mode", "clutch"};
 #define NKEYS ((int)(sizeof step_keys / sizeof step_keys[0]))
+#define NNUM 17 /* the numeric fields, first in step_keys */
 #define KEY(i) lua_upvalueindex(4 + (i))
+#define MODE_NAME(m) lua_upvalueindex(4 + NKEYS + (m))
+#define CLUTCH_NAME(c) lua_upvalueindex(4 + NKEYS + AH_MODE_COUNT + (c))
+#define NCLUTCH 3
+#define PROXY lua_upvalueindex(4 + NKEYS + AH_MODE_COUNT + NCLUTCH)
+
+static int parse_mode_fast(lua_State *L, int idx, ah_mode *m)
+{
+    if (lua_type(L, idx) != LUA_TSTRING) return -1;
+    for (int k = 0; k < AH_MODE_COUNT; k++)
+        if (lua_rawequal(L, idx, MODE_NAME(k))) {
+            *m = (ah_mode)k;
+            return 0;
+        }
+    return parse_mode(L, idx, m); /* a string built at run time: compare its characters */
+}
 
 /* Upvalues: 1 the step function, 2 the state table, 3 the ah_lua_strategy (light), 4... the
- * keys. */
+ * keys, then the mode names and the clutch names. */
 static int step_closure(lua_State *L)
 {
     ah_lua_strategy *st = lua_touserdata(L, lua_upvalueindex(3));
     const ah_sim_input *in = st->in;
     lua_pushvalue(L, lua_upvalueindex(2)); /* 1: the state */
-    const double num[] = {in->t, in->dt, in->speed, in->target_speed, in->target_accel,
-                          in->grade, in->force, in->power, in->engine_speed, in->tank_pressure,
-                          in->tank_temperature, in->tank_mass, in->soc, in->soc_pressure,
-                          in->soc_exergy, in->distance, in->fuel_mass};
-    int k = 0;
-    for (; k < (int)(sizeof num / sizeof num[0]); k++) {
+    const double num[NNUM] = {in->t, in->dt, in->speed, in->target_speed, in->target_accel,
+                              in->grade, in->force, in->power, in->engine_speed,
+                              in->tank_pressure, in->tank_temperature, in->tank_mass, in->soc,
+                              in->soc_pressure, in->soc_exergy, in->distance, in->fuel_mass};
+    /* only what changed since the last step is written (a strategy must not assign to the
+     * state: docs/scripting.md) */
+    int all = !st->written;
+    for (int k = 0; k < NNUM; k++) {
+        if (!all && memcmp(&num[k], &st->last_num[k], sizeof num[k]) == 0) continue;
+        st->last_num[k] = num[k];
         lua_pushvalue(L, KEY(k));
         lua_pushnumber(L, num[k]);
         lua_rawset(L, 1);
     }
-    lua_pushvalue(L, KEY(k++));
-    lua_pushinteger(L, in->step);
-    lua_rawset(L, 1);
-    lua_pushvalue(L, KEY(k++));
-    lua_pushinteger(L, in->gear);
-    lua_rawset(L, 1);
-    lua_pushvalue(L, KEY(k++));
-    lua_pushstring(L, ah_mode_name(in->mode));
-    lua_rawset(L, 1);
-    lua_pushvalue(L, KEY(k++));
-    lua_pushstring(L, ah_clutch_name(in->clutch));
-    lua_rawset(L, 1);
+    int k = NNUM;
+    if (all || in->step != st->last_step) {
+        st->last_step = in->step;
+        lua_pushvalue(L, KEY(k));
+        lua_pushinteger(L, in->step);
+        lua_rawset(L, 1);
+    }
+    k++;
+    if (all || in->gear != st->last_gear) {
+        st->last_gear = in->gear;
+        lua_pushvalue(L, KEY(k));
+        lua_pushinteger(L, in->gear);
+        lua_rawset(L, 1);
+    }
+    k++;
+    if (all || (int)in->mode != st->last_mode) {
+        st->last_mode = (int)in->mode;
+        lua_pushvalue(L, KEY(k));
+        lua_pushvalue(L, MODE_NAME(in->mode));
+        lua_rawset(L, 1);
+    }
+    k++;
+    if (all || (int)in->clutch != st->last_clutch) {
+        st->last_clutch = (int)in->clutch;
+        lua_pushvalue(L, KEY(k));
+        lua_pushvalue(L, CLUTCH_NAME(in->clutch));
+        lua_rawset(L, 1);
+    }
+    st->written = 1;
     lua_pushvalue(L, lua_upvalueindex(1));
-    lua_pushvalue(L, 1);
+    lua_pushvalue(L, PROXY);
     lua_call(L, 1, 3); /* 2, 3, 4: the decision */
     read_decision(st, 2, st->d);
     return 0;
@@ -361,6 +402,34 @@ int ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char 
 
 /* Builds the state table and the step closure: pushes the closure.  Arguments: the scenario
  * and the strategy (light userdata). */
+/* The strategy's view of the state is read-only: a write is refused (so the program can skip
+ * writing fields that did not change, and a strategy cannot corrupt its next input). */
+static int state_newindex(lua_State *L)
+{
+    char k[64];
+    ah_lua_describe(L, 2, k, sizeof k);
+    return luaL_error(L, "the strategy's state is read-only: it assigned to s[%s] (keep your own "
+                         "values in local variables of the strategy)",
+                      k);
+}
+
+static int luaB_next_compat(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    lua_settop(L, 2);
+    if (lua_next(L, 1)) return 2;
+    lua_pushnil(L);
+    return 1;
+}
+
+static int state_pairs(lua_State *L)
+{
+    lua_pushcfunction(L, luaB_next_compat);
+    lua_pushvalue(L, lua_upvalueindex(1));
+    lua_pushnil(L);
+    return 3;
+}
+
 static int setup_protected(lua_State *L)
 {
     ah_scenario *sc = lua_touserdata(L, 1);
@@ -412,9 +481,24 @@ static int setup_protected(lua_State *L)
     lua_settop(L, 2);
 
     lua_pushlightuserdata(L, st);
-    luaL_checkstack(L, NKEYS, "the strategy's state keys");
+    luaL_checkstack(L, NKEYS + AH_MODE_COUNT + NCLUTCH + 8, "the strategy's state keys");
     for (int i = 0; i < NKEYS; i++) lua_pushstring(L, step_keys[i]);
-    lua_pushcclosure(L, step_closure, 3 + NKEYS);
+    for (int m = 0; m < AH_MODE_COUNT; m++) lua_pushstring(L, ah_mode_name((ah_mode)m));
+    for (int k = 0; k < NCLUTCH; k++) lua_pushstring(L, ah_clutch_name((ah_clutch)k));
+    /* the proxy the strategy reads through */
+    lua_createtable(L, 0, 0);
+    lua_createtable(L, 0, 4);
+    lua_pushvalue(L, 2);
+    lua_setfield(L, -2, "__index");
+    lua_pushcfunction(L, state_newindex);
+    lua_setfield(L, -2, "__newindex");
+    lua_pushvalue(L, 2);
+    lua_pushcclosure(L, state_pairs, 1);
+    lua_setfield(L, -2, "__pairs");
+    lua_pushliteral(L, "the strategy's state (read-only)");
+    lua_setfield(L, -2, "__metatable");
+    lua_setmetatable(L, -2);
+    lua_pushcclosure(L, step_closure, 3 + NKEYS + AH_MODE_COUNT + NCLUTCH + 1);
     return 1;
 }
 

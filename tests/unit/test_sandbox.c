@@ -609,11 +609,26 @@ static void test_decisions(void **state)
 static void test_state_raw(void **state)
 {
     (void)state;
+    /* the state is read-only: a strategy that assigns to it, or replaces its metatable, stops
+     * with a message naming its line (the program skips writing unchanged fields) */
     assert_int_equal(run_scenario("local s = dofile('base.lua')\n"
                                   "s.strategy = function(st)\n"
                                   "  st.speed = nil\n"
+                                  "  return 'conventional', 1 end\nreturn s\n"),
+                     AH_ERR_SCRIPT);
+    assert_contains(err, "s.lua:3: the strategy's state is read-only: it assigned to s[\"speed\"]");
+    assert_int_equal(run_scenario("local s = dofile('base.lua')\n"
+                                  "s.strategy = function(st)\n"
                                   "  setmetatable(st, {__newindex = function() error('ran') end,\n"
                                   "                    __index = function() error('ran') end})\n"
+                                  "  return 'conventional', 1 end\nreturn s\n"),
+                     AH_ERR_SCRIPT);
+    assert_contains(err, "cannot change a protected metatable");
+    /* reading goes through, pairs lists the fields */
+    assert_int_equal(run_scenario("local s = dofile('base.lua')\n"
+                                  "s.strategy = function(st)\n"
+                                  "  local n = 0 for k in pairs(st) do n = n + 1 end\n"
+                                  "  assert(n > 20 and st.n_gears == 5 and st.speed >= 0)\n"
                                   "  return 'conventional', 1 end\nreturn s\n"),
                      AH_OK);
 }

@@ -49,33 +49,46 @@ return function(p)
             .. " is not allowed: \"until_empty\" or \"until_combustion_speed\"", 2)
     end
 
-    local shift, demand_torque = airhybrid.shift, airhybrid.demand_torque
     local launching, charging = false, false
     local wot_floor -- N m, set at the first step
     local fallback_conv = { fallback = "conventional" }
+
+    -- what never changes during a run, read from the state once (each read of the read-only
+    -- state costs a lookup through its view)
+    local ratios, rw, eta, n_gears, e_empty, slip, vmax, engine
 
     return {
         name = "paper_hybrid",
         braking = braking,
         step = function(s)
-            local e_empty = empty or s.tank_min_pressure * 1.05
-            if s.speed < stop and s.target_speed < stop then
+            if not ratios then
+                ratios, rw, eta, n_gears = s.gear_ratios, s.wheel_radius, s.driveline_efficiency,
+                    s.n_gears
+                e_empty = empty or s.tank_min_pressure * 1.05
+                slip, vmax, engine = s.clutch_slip_speed, s.max_speed, s.engine
+            end
+            local speed = s.speed
+            if speed < stop and s.target_speed < stop then
                 launching = true -- the next start is on the motor
                 return "off", 1
             end
-            local g = shift(s, down, up)
-            local w = airhybrid.gear_speed(s, g)
-            local torque = demand_torque(s, g)
-            if s.force < 0 then
+            -- the paper's gear rule (airhybrid.shift), then eq 56 inverted (airhybrid.demand_torque)
+            local g, we = s.gear, s.engine_speed
+            if we > up and g < n_gears then g = g + 1 elseif we < down and g > 1 then g = g - 1 end
+            local w = ratios[g] * speed / rw
+            local k = ratios[g] / rw
+            local force = s.force
+            local torque = force >= 0 and force / (k * eta) or force * eta / k
+            if force < 0 then
                 launching = false
                 if braking == "decel" then return "pump", g, fallback_conv end
-                local cut = s.engine:envelope("cutoff", w)
+                local cut = engine:envelope("cutoff", w)
                 if torque < cut then return "pump", g, fallback_conv end
                 return "conventional", g
             end
+            local p_t = s.tank_pressure
             if launching then
-                local done = s.tank_pressure <= e_empty or
-                    (launch == "until_combustion_speed" and w >= s.clutch_slip_speed)
+                local done = p_t <= e_empty or (launch == "until_combustion_speed" and w >= slip)
                 if not done then return "motor", g, fallback_conv end
                 launching = false
             end
@@ -85,22 +98,22 @@ return function(p)
             local mode
             if charging then
                 mode = "undercharge"
-            elseif s.speed > cruise then
+            elseif speed > cruise then
                 mode = "conventional"
-            elseif low_speed_motor and s.tank_pressure > e_empty then
+            elseif low_speed_motor and p_t > e_empty then
                 mode = "motor"
             else
                 mode = "conventional"
             end
-            if supercharge and mode ~= "motor" and w >= s.clutch_slip_speed then
+            if supercharge and mode ~= "motor" and w >= slip then
                 -- full-load torque falls with speed (friction), so its value at the greatest
                 -- speed is a floor: only above it is the engine model asked
                 if not wot_floor then
-                    local _, t = s.engine:envelope("conventional", s.max_speed)
+                    local _, t = engine:envelope("conventional", vmax)
                     wot_floor = t or 0
                 end
                 if torque > wot_floor then
-                    local _, tmax = s.engine:envelope("conventional", w)
+                    local _, tmax = engine:envelope("conventional", w)
                     if tmax and torque > tmax then
                         return "supercharge", g, fallback_conv
                     end
