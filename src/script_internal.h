@@ -181,6 +181,10 @@ typedef struct {
     double last_num[17];
     lua_Integer last_step, last_gear;
     int last_mode, last_clutch;
+    /* the interned mode names and decision keys (kept alive as the step closure's upvalues):
+     * a literal returned by the strategy is the same string, found by pointer */
+    const char *mode_str[AH_MODE_COUNT];
+    const char *opt_key[5]; /* mode, gear, fallback, strict, controls */
 } ah_lua_strategy;
 
 /* Pushes the message handler and the protected step closure; fills st.  Raises on error. */

@@ -102,6 +102,7 @@ static int parse_mode(lua_State *L, int idx, ah_mode *m)
 /* Inside the step closure the mode names are upvalues: a mode returned as a literal is the
  * same interned string, so identity finds it without comparing characters. */
 static int parse_mode_fast(lua_State *L, int idx, ah_mode *m);
+static int option_key(const ah_lua_strategy *st, const char *k);
 
 /* A gear: a whole finite number from 1 to n. */
 static int parse_gear(lua_State *L, int idx, int n, int *g)
@@ -184,7 +185,8 @@ static int read_options(ah_lua_strategy *st, const results *r, int idx, ah_decis
         if (strlen(k) != len) k = "";
         int vi = lua_gettop(L);
         char vd[120];
-        if (strcmp(k, "mode") == 0) {
+        int which = option_key(st, k);
+        if (which == 0) {
             *has_mode = 1;
             if (parse_mode_fast(L, vi, &d->mode)) {
                 ah_lua_describe(L, vi, vd, sizeof vd);
@@ -193,7 +195,7 @@ static int read_options(ah_lua_strategy *st, const results *r, int idx, ah_decis
                               "the decision's mode %s is not allowed: the modes are %s", vd,
                               mode_list);
             }
-        } else if (strcmp(k, "gear") == 0) {
+        } else if (which == 1) {
             if (parse_gear(L, vi, st->vehicle->n_gears, &d->gear)) {
                 ah_lua_describe(L, vi, vd, sizeof vd);
                 lua_pop(L, 2);
@@ -202,7 +204,7 @@ static int read_options(ah_lua_strategy *st, const results *r, int idx, ah_decis
                               "%d is",
                               vd, st->vehicle->n_gears);
             }
-        } else if (strcmp(k, "fallback") == 0) {
+        } else if (which == 2) {
             if (parse_mode_fast(L, vi, &d->fallback)) {
                 ah_lua_describe(L, vi, vd, sizeof vd);
                 lua_pop(L, 2);
@@ -211,7 +213,7 @@ static int read_options(ah_lua_strategy *st, const results *r, int idx, ah_decis
                               mode_list);
             }
             d->has_fallback = 1;
-        } else if (strcmp(k, "strict") == 0) {
+        } else if (which == 3) {
             if (lua_type(L, vi) != LUA_TBOOLEAN) {
                 ah_lua_describe(L, vi, vd, sizeof vd);
                 lua_pop(L, 2);
@@ -219,7 +221,7 @@ static int read_options(ah_lua_strategy *st, const results *r, int idx, ah_decis
                               "the decision's strict %s is not allowed: true or false is", vd);
             }
             d->strict = lua_toboolean(L, vi);
-        } else if (strcmp(k, "controls") == 0) {
+        } else if (which == 4) {
             if (!lua_istable(L, vi)) {
                 ah_lua_describe(L, vi, vd, sizeof vd);
                 lua_pop(L, 2);
@@ -304,17 +306,30 @@ static const char *const step_keys[] = {
 #define MODE_NAME(m) lua_upvalueindex(4 + NKEYS + (m))
 #define CLUTCH_NAME(c) lua_upvalueindex(4 + NKEYS + AH_MODE_COUNT + (c))
 #define NCLUTCH 3
-#define PROXY lua_upvalueindex(4 + NKEYS + AH_MODE_COUNT + NCLUTCH)
+#define PROXY lua_upvalueindex(4 + NKEYS + AH_MODE_COUNT + NCLUTCH + 5)
 
 static int parse_mode_fast(lua_State *L, int idx, ah_mode *m)
 {
     if (lua_type(L, idx) != LUA_TSTRING) return -1;
+    const ah_lua_strategy *st = lua_touserdata(L, lua_upvalueindex(3));
+    const char *s = lua_tostring(L, idx);
     for (int k = 0; k < AH_MODE_COUNT; k++)
-        if (lua_rawequal(L, idx, MODE_NAME(k))) {
+        if (s == st->mode_str[k]) {
             *m = (ah_mode)k;
             return 0;
         }
     return parse_mode(L, idx, m); /* a string built at run time: compare its characters */
+}
+
+/* Which decision key k is: 0..4 by pointer (interned literals), else by characters, -1. */
+static int option_key(const ah_lua_strategy *st, const char *k)
+{
+    static const char *const names[5] = {"mode", "gear", "fallback", "strict", "controls"};
+    for (int i = 0; i < 5; i++)
+        if (k == st->opt_key[i]) return i;
+    for (int i = 0; i < 5; i++)
+        if (strcmp(k, names[i]) == 0) return i;
+    return -1;
 }
 
 /* Upvalues: 1 the step function, 2 the state table, 3 the ah_lua_strategy (light), 4... the
@@ -481,10 +496,18 @@ static int setup_protected(lua_State *L)
     lua_settop(L, 2);
 
     lua_pushlightuserdata(L, st);
-    luaL_checkstack(L, NKEYS + AH_MODE_COUNT + NCLUTCH + 8, "the strategy's state keys");
+    luaL_checkstack(L, NKEYS + AH_MODE_COUNT + NCLUTCH + 5 + 8, "the strategy's state keys");
     for (int i = 0; i < NKEYS; i++) lua_pushstring(L, step_keys[i]);
-    for (int m = 0; m < AH_MODE_COUNT; m++) lua_pushstring(L, ah_mode_name((ah_mode)m));
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        lua_pushstring(L, ah_mode_name((ah_mode)m));
+        st->mode_str[m] = lua_tostring(L, -1);
+    }
     for (int k = 0; k < NCLUTCH; k++) lua_pushstring(L, ah_clutch_name((ah_clutch)k));
+    static const char *const opt_names[5] = {"mode", "gear", "fallback", "strict", "controls"};
+    for (int k = 0; k < 5; k++) {
+        lua_pushstring(L, opt_names[k]);
+        st->opt_key[k] = lua_tostring(L, -1);
+    }
     /* the proxy the strategy reads through */
     lua_createtable(L, 0, 0);
     lua_createtable(L, 0, 4);
@@ -498,7 +521,7 @@ static int setup_protected(lua_State *L)
     lua_pushliteral(L, "the strategy's state (read-only)");
     lua_setfield(L, -2, "__metatable");
     lua_setmetatable(L, -2);
-    lua_pushcclosure(L, step_closure, 3 + NKEYS + AH_MODE_COUNT + NCLUTCH + 1);
+    lua_pushcclosure(L, step_closure, 3 + NKEYS + AH_MODE_COUNT + NCLUTCH + 5 + 1);
     return 1;
 }
 

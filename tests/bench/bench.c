@@ -228,6 +228,7 @@ static void bench_scenarios(void)
 /* Runs argv with stdout to /dev/null; returns wall seconds, sets *maxrss_kb. */
 static double spawn(char *const argv[], long *maxrss_kb, int *status)
 {
+    fflush(stdout); /* the child must not inherit (and flush again) what is buffered */
     double t0 = now();
     pid_t pid = fork();
     if (pid < 0) return -1;
@@ -269,26 +270,43 @@ static void bench_memory(void)
     char scen1[4096], scen100[4096];
     snprintf(scen1, sizeof scen1, "%s/scenarios/paper_hybrid.lua", AH_BENCH_SOURCE_DIR);
     snprintf(scen100, sizeof scen100, "%s/tests/bench/nedc_x100.lua", AH_BENCH_SOURCE_DIR);
+    /* --trust: the x100 file composes the paper's scenario from another directory */
     char *a1[] = {(char *)AH_BENCH_BINARY, (char *)"run", scen1, (char *)"--json",
-                  (char *)"--no-correct", (char *)"--csv", (char *)"/dev/null", NULL};
+                  (char *)"--no-correct", (char *)"--trust", (char *)"--csv", (char *)"/dev/null",
+                  NULL};
     char *a100[] = {(char *)AH_BENCH_BINARY, (char *)"run", scen100, (char *)"--json",
-                    (char *)"--no-correct", (char *)"--csv", (char *)"/dev/null", NULL};
-    long m1, m100;
-    int st1, st100;
+                    (char *)"--no-correct", (char *)"--trust", (char *)"--csv",
+                    (char *)"/dev/null", NULL};
+    /* 100 times the steps over the same cycle: what the run itself keeps per step */
+    char *afine[] = {(char *)AH_BENCH_BINARY, (char *)"run", scen1, (char *)"--json",
+                     (char *)"--no-correct", (char *)"--trust", (char *)"--dt", (char *)"0.001",
+                     (char *)"--csv", (char *)"/dev/null", NULL};
+    long m1, m100, mfine;
+    int st1, st100, stfine;
     double t1 = spawn(a1, &m1, &st1), t100 = spawn(a100, &m100, &st100);
+    double tfine = spawn(afine, &mfine, &stfine);
     printf("\n## peak memory (maxrss), time series streamed to /dev/null\n\n");
     printf("| run | wall s | peak RSS KiB | exit |\n| --- | ---: | ---: | ---: |\n");
     printf("| NEDC x1 | %.3f | %ld | %d |\n", t1, m1, WEXITSTATUS(st1));
-    printf("| NEDC x100 | %.3f | %ld | %d |\n", t100, m100, WEXITSTATUS(st100));
-    printf("ratio x100 / x1: %.3f\n", (double)m100 / (double)m1);
+    printf("| NEDC x100 (a 100x longer cycle: 118 000 samples) | %.3f | %ld | %d |\n", t100,
+           m100, WEXITSTATUS(st100));
+    printf("| NEDC x1 at dt = 0.001 s (100x the steps) | %.3f | %ld | %d |\n", tfine, mfine,
+           WEXITSTATUS(stfine));
+    printf("ratio x100 cycle / x1: %.3f; ratio 100x steps / x1: %.3f\n", (double)m100 / (double)m1,
+           (double)mfine / (double)m1);
 }
 
 static void bench_test_runner(void)
 {
-    char dir[4096];
+    char dir[4096], cyc[4096];
     snprintf(dir, sizeof dir, "%s/scenarios", AH_BENCH_SOURCE_DIR);
-    char *a1[] = {(char *)AH_BENCH_BINARY, (char *)"test", (char *)"-j", (char *)"1", dir, NULL};
-    char *a2[] = {(char *)AH_BENCH_BINARY, (char *)"test", (char *)"-j", (char *)"2", dir, NULL};
+    /* the whole catalogue, with the reference cycles when they are there (52 scenarios) */
+    const char *env = getenv("AH_CYCLES_DIR");
+    snprintf(cyc, sizeof cyc, "%s", env ? env : AH_BENCH_SOURCE_DIR "/../shared/cycles");
+    char *a1[] = {(char *)AH_BENCH_BINARY, (char *)"test", (char *)"-j", (char *)"1",
+                  (char *)"--cycles", cyc, dir, NULL};
+    char *a2[] = {(char *)AH_BENCH_BINARY, (char *)"test", (char *)"-j", (char *)"2",
+                  (char *)"--cycles", cyc, dir, NULL};
     int st;
     double t = spawn(a1, NULL, &st);
     if (WIFEXITED(st) && WEXITSTATUS(st) == 2) {
@@ -322,10 +340,8 @@ static void bench_sumo(void)
     snprintf(script, sizeof script, "%s/tests/bench/nedc_sumo.lua", AH_BENCH_SOURCE_DIR);
     char *wr[] = {(char *)AH_BENCH_BINARY, (char *)"lua", (char *)"--trust", script, nedc, NULL};
     spawn(wr, NULL, NULL);
-    char *argv[] = {(char *)sumo, (char *)"-e", (char *)"HBEFA3/PC_G_EU4", (char *)"-t", nedc,
-                    (char *)"-o", out, (char *)"--kmh", (char *)"false", NULL};
-    (void)argv;
-    char *args[] = {(char *)sumo, (char *)"-t", nedc, (char *)"-o", out, NULL};
+    /* -a: the acceleration from the speed trace, as our driver does */
+    char *args[] = {(char *)sumo, (char *)"-t", nedc, (char *)"-o", out, (char *)"-a", NULL};
     int n = quick ? 3 : 11;
     double t[16];
     spawn(args, NULL, NULL);
