@@ -159,6 +159,10 @@ void ah_lua_trace(lua_State *L, int idx, const char *path, double dt, ah_trace *
 /* Scenario table at idx -> scenario (script_scenario.c); raises Lua errors. */
 void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc);
 
+/* A JSON value -> the equivalent Lua value (objects and arrays as tables, null as nil). */
+struct json_t;
+void ah_lua_push_json(lua_State *L, const struct json_t *j);
+
 /* Summary -> Lua table with the JSON field names (script_module.c). */
 void ah_lua_push_summary(lua_State *L, const ah_sim_summary *s, const char *name);
 

@@ -328,16 +328,16 @@ static int l_find_data(lua_State *L)
     return 0;
 }
 
-static void push_json(lua_State *L, json_t *j)
+void ah_lua_push_json(lua_State *L, const json_t *j)
 {
     switch (json_typeof(j)) {
     case JSON_OBJECT: {
         lua_createtable(L, 0, (int)json_object_size(j));
         const char *k;
         json_t *v;
-        json_object_foreach(j, k, v)
+        json_object_foreach((json_t *)j, k, v)
         {
-            push_json(L, v);
+            ah_lua_push_json(L, v);
             lua_setfield(L, -2, k);
         }
         break;
@@ -348,7 +348,7 @@ static void push_json(lua_State *L, json_t *j)
         json_t *v;
         json_array_foreach(j, i, v)
         {
-            push_json(L, v);
+            ah_lua_push_json(L, v);
             lua_rawseti(L, -2, (lua_Integer)i + 1);
         }
         break;
@@ -369,7 +369,7 @@ void ah_lua_push_summary(lua_State *L, const ah_sim_summary *s, const char *name
         lua_pushnil(L);
         return;
     }
-    push_json(L, j);
+    ah_lua_push_json(L, j);
     json_decref(j);
 }
 

@@ -339,41 +339,6 @@ static void open_testing(lua_State *L)
 
 /* ---- JSON <-> Lua ------------------------------------------------------------------------ */
 
-/* A JSON value as Lua (null -> nil).  script_module.c has the same walk, static there. */
-static void push_json(lua_State *L, const json_t *j)
-{
-    switch (json_typeof(j)) {
-    case JSON_OBJECT: {
-        lua_createtable(L, 0, (int)json_object_size(j));
-        const char *k;
-        json_t *v;
-        json_object_foreach((json_t *)j, k, v)
-        {
-            push_json(L, v);
-            lua_setfield(L, -2, k);
-        }
-        break;
-    }
-    case JSON_ARRAY: {
-        lua_createtable(L, (int)json_array_size(j), 0);
-        size_t i;
-        json_t *v;
-        json_array_foreach(j, i, v)
-        {
-            push_json(L, v);
-            lua_rawseti(L, -2, (lua_Integer)i + 1);
-        }
-        break;
-    }
-    case JSON_STRING: lua_pushstring(L, json_string_value(j)); break;
-    case JSON_INTEGER: lua_pushinteger(L, (lua_Integer)json_integer_value(j)); break;
-    case JSON_REAL: lua_pushnumber(L, json_real_value(j)); break;
-    case JSON_TRUE: lua_pushboolean(L, 1); break;
-    case JSON_FALSE: lua_pushboolean(L, 0); break;
-    case JSON_NULL: lua_pushnil(L); break;
-    }
-}
-
 /* The summary's field names and kinds, from the JSON of an empty summary: name -> "number" |
  * "integer" | "boolean" | "string" | { nested }. */
 static void push_field_kinds(lua_State *L, const json_t *o)
@@ -680,7 +645,7 @@ static int run_eval_protected(lua_State *L)
     lua_getfield(L, -1, "evaluate");
     lua_pushvalue(L, e->plan_idx);
     lua_createtable(L, 0, 4); /* ctx */
-    push_json(L, e->summary);
+    ah_lua_push_json(L, e->summary);
     lua_setfield(L, -2, "summary");
     push_cycle_stats(L, &e->a->sc->trace, &e->a->sc->config.vehicle);
     lua_setfield(L, -2, "cycle");
@@ -703,7 +668,7 @@ static int run_eval_protected(lua_State *L)
             const json_t *s = o ? json_object_get(o, "summary") : NULL;
             const json_t *er = o ? json_object_get(o, "error") : NULL;
             if (s) {
-                push_json(L, s);
+                ah_lua_push_json(L, s);
                 lua_setfield(L, -2, "summary");
             } else {
                 lua_pushstring(L, er && json_is_string(er) ? json_string_value(er)
