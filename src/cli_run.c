@@ -284,6 +284,9 @@ int ah_cmd_run(int argc, char **argv)
         } else if (compare) {
             printf("The paper's comparison over the NEDC (Tables IV and V)\n\n");
             ah_summary_print_compare(stdout, &sums[0], infos[0].name, &sums[1], infos[1].name);
+            printf("The paper reports 26.4 MJ and 22.4 MJ (Tables IV and V), a saving of more "
+                   "than 15 %%;\ndocs/validation.md sets our figures beside them and explains "
+                   "the differences.\n");
         } else {
             for (int i = 0; i < np; i++) {
                 if (i) printf("\n");
