@@ -48,7 +48,7 @@ endif()
 
 # The physics: pure functions over plain structs, no Lua, no I/O.
 set(AH_CORE_SOURCES
-  src/status.c src/gas.c src/engine.c src/cylinder.c src/cycle.c
+  src/status.c src/text.c src/gas.c src/engine.c src/cylinder.c src/cycle.c
   src/cycle_motor.c src/cycle_pump.c src/cycle_fourstroke.c
   src/friction.c src/tank.c src/vehicle.c src/trace.c src/load.c
   src/driveline.c src/driver.c src/sim.c

@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "text.h"
 #include "cli_engine.h"
 #include "friction.h"
 #include "units.h"
@@ -147,31 +148,6 @@ void ah_cycle_opts_init(ah_cycle_opts *co, const char *cmd, int lists)
     co->rod_ratio = 0.3;
 }
 
-/* Optimal-string-alignment distance (Levenshtein plus adjacent transpositions, the commonest
- * typing slip), for the "did you mean" of unknown options and modes. */
-static size_t edit_distance(const char *a, const char *b)
-{
-    enum { L = 64 };
-    size_t na = strlen(a), nb = strlen(b);
-    if (na >= L || nb >= L) return (size_t)-1;
-    size_t d[L + 1][L + 1];
-    for (size_t i = 0; i <= na; i++)
-        d[i][0] = i;
-    for (size_t j = 0; j <= nb; j++)
-        d[0][j] = j;
-    for (size_t i = 1; i <= na; i++)
-        for (size_t j = 1; j <= nb; j++) {
-            size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
-            size_t v = d[i - 1][j] + 1;
-            if (d[i][j - 1] + 1 < v) v = d[i][j - 1] + 1;
-            if (d[i - 1][j - 1] + cost < v) v = d[i - 1][j - 1] + cost;
-            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] &&
-                d[i - 2][j - 2] + 1 < v)
-                v = d[i - 2][j - 2] + 1;
-            d[i][j] = v;
-        }
-    return d[na][nb];
-}
 
 typedef struct {
     const char *word;
@@ -185,7 +161,7 @@ static void suggest_consider(suggestion *sg, const char *cand, size_t len)
     if (len == 0 || len >= sizeof buf) return;
     memcpy(buf, cand, len);
     buf[len] = '\0';
-    size_t d = edit_distance(sg->word, buf);
+    size_t d = ah_edit_distance(sg->word, buf);
     /* a word the user cut short is as good as one slip */
     size_t wl = strlen(sg->word);
     if (wl >= 3 && wl < len && strncmp(buf, sg->word, wl) == 0 && d > 1) d = 1;
@@ -294,7 +270,7 @@ static int parse_mode(ah_cycle_opts *co, const char *word)
     size_t best = (size_t)-1;
     const char *near = NULL;
     for (size_t i = 0; i < N_CLI_MODES; i++) {
-        size_t d = edit_distance(word, ah_mode_name(cli_modes[i]));
+        size_t d = ah_edit_distance(word, ah_mode_name(cli_modes[i]));
         if (d < best) {
             best = d;
             near = ah_mode_name(cli_modes[i]);

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "text.h"
 #include "script_internal.h"
 
 /* ---- locating a field in the files that built the table ---------------------------------- */
@@ -134,23 +135,6 @@ static int physics_error(lua_State *L, const char *msg)
 
 /* ---- did you mean ------------------------------------------------------------------------ */
 
-static size_t edit_distance(const char *a, const char *b)
-{
-    size_t na = strlen(a), nb = strlen(b);
-    if (na > 63 || nb > 63) return 99;
-    size_t d[64][64];
-    for (size_t i = 0; i <= na; i++) d[i][0] = i;
-    for (size_t j = 0; j <= nb; j++) d[0][j] = j;
-    for (size_t i = 1; i <= na; i++)
-        for (size_t j = 1; j <= nb; j++) {
-            size_t c = d[i - 1][j - 1] + (tolower((unsigned char)a[i - 1]) !=
-                                          tolower((unsigned char)b[j - 1]));
-            if (d[i - 1][j] + 1 < c) c = d[i - 1][j] + 1;
-            if (d[i][j - 1] + 1 < c) c = d[i][j - 1] + 1;
-            d[i][j] = c;
-        }
-    return d[na][nb];
-}
 
 static void check_known(lua_State *L, int t, const char *path, const char *const *known)
 {
@@ -174,7 +158,7 @@ static void check_known(lua_State *L, int t, const char *path, const char *const
                 ok = 1;
                 break;
             }
-            size_t dd = edit_distance(k, *n);
+            size_t dd = ah_edit_distance(k, *n);
             if (dd < bd) {
                 bd = dd;
                 best = *n;

@@ -12,6 +12,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "text.h"
 #include "report.h"
 #include "script_internal.h"
 #include "script_test.h"
@@ -99,22 +100,6 @@ static void push_cell(lua_State *L, const ah_sim_row *r, int col)
     lua_pushnumber(L, x);
 }
 
-static size_t edit_distance(const char *a, const char *b)
-{
-    size_t na = strlen(a), nb = strlen(b);
-    if (na > 63 || nb > 63) return 99;
-    size_t d[64][64];
-    for (size_t i = 0; i <= na; i++) d[i][0] = i;
-    for (size_t j = 0; j <= nb; j++) d[0][j] = j;
-    for (size_t i = 1; i <= na; i++)
-        for (size_t j = 1; j <= nb; j++) {
-            size_t c = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
-            if (d[i - 1][j] + 1 < c) c = d[i - 1][j] + 1;
-            if (d[i][j - 1] + 1 < c) c = d[i][j - 1] + 1;
-            d[i][j] = c;
-        }
-    return d[na][nb];
-}
 
 static int series_each(lua_State *L);
 
@@ -137,7 +122,7 @@ static int series_index(lua_State *L)
         const char *best = NULL;
         size_t bd = 99;
         for (int c = 0; c < AH_TS_NCOLS; c++) {
-            size_t d = edit_distance(k, ah_timeseries_column_name(c));
+            size_t d = ah_edit_distance(k, ah_timeseries_column_name(c));
             if (d < bd) bd = d, best = ah_timeseries_column_name(c);
         }
         if (best && bd <= 3 && bd < strlen(k))
