@@ -1,10 +1,11 @@
 /* fuzz_scenario.c — libFuzzer target (b): the scenario loader.  The input is a Lua text, loaded
  * as a scenario in a fresh sandboxed state with a small memory ceiling and small time budgets;
  * a scenario that loads and is short is also run.  Whatever the text, the result is a status
- * with a message, never a crash, a leak or a hang.  Texts that call the string library's
- * pattern functions are skipped: one backtracking match runs in C where no budget can stop it,
- * and the watchdog then ends the process on purpose (test_sandbox.c, test_hard_stop), which
- * would end the fuzzing too.  Build with -DAH_FUZZ=ON. */
+ * with a message, never a crash, a leak or a hang.  The library functions that can run
+ * unbounded inside C, where no budget can stop them (pattern matching, the parser behind
+ * `load`, `table.sort`), are removed from the state first: the watchdog would end the process
+ * on purpose (test_sandbox.c, test_hard_stop), which would end the fuzzing too, and they are
+ * Lua's, not ours.  Build with -DAH_FUZZ=ON. */
 #define _XOPEN_SOURCE 700
 #include <stdint.h>
 #include <stdio.h>
@@ -18,7 +19,11 @@ int LLVMFuzzerInitialize(int *argc, char ***argv);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 static char dir[64] = "/tmp/ah_fuzz_scenario_XXXXXX";
-static char path[128];
+static char path[128], prelude[128];
+
+static const char prelude_text[] =
+    "string.find, string.match, string.gmatch, string.gsub = nil, nil, nil, nil\n"
+    "load, table.sort = nil, nil\n";
 
 /* The bad corpus's helpers, so that its cases load as they do in tests/bad/cases. */
 static void copy_helper(const char *name)
@@ -36,7 +41,8 @@ static void copy_helper(const char *name)
 
 static void cleanup(void)
 {
-    static const char *const names[] = {"fuzz.lua", "_base.lua", "junk.csv", "noheader.csv"};
+    static const char *const names[] = {"fuzz.lua", "_base.lua", "junk.csv", "noheader.csv",
+                                        "_prelude.lua"};
     char p[256];
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         snprintf(p, sizeof p, "%s/%s", dir, names[i]);
@@ -51,26 +57,21 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     if (!mkdtemp(dir)) abort();
     atexit(cleanup);
     snprintf(path, sizeof path, "%s/fuzz.lua", dir);
+    snprintf(prelude, sizeof prelude, "%s/_prelude.lua", dir);
+    FILE *pf = fopen(prelude, "wb");
+    if (!pf || fwrite(prelude_text, 1, sizeof prelude_text - 1, pf) != sizeof prelude_text - 1)
+        abort();
+    fclose(pf);
     copy_helper("_base.lua");
     copy_helper("junk.csv");
     copy_helper("noheader.csv");
     return 0;
 }
 
-static int contains(const uint8_t *data, size_t size, const char *word)
-{
-    size_t n = strlen(word);
-    for (size_t i = 0; i + n <= size; i++)
-        if (memcmp(data + i, word, n) == 0) return 1;
-    return 0;
-}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     if (size > 1 << 16) return 0;
-    if (contains(data, size, "find") || contains(data, size, "match") ||
-        contains(data, size, "gsub"))
-        return 0;
     FILE *f = fopen(path, "wb");
     if (!f) abort();
     if (size && fwrite(data, 1, size, f) != size) abort();
@@ -84,6 +85,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     ah_script *S;
     char err[4096];
     if (ah_script_new(&S, &o, err, sizeof err)) abort();
+    if (ah_script_run_file(S, prelude, 0, NULL, err, sizeof err)) abort();
     ah_scenario sc;
     err[0] = '\0';
     ah_status rc = ah_script_load_scenario(S, path, &sc, err, sizeof err);
