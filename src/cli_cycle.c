@@ -26,18 +26,6 @@
 
 /* ---- output ---------------------------------------------------------------------------- */
 
-static const char *kind_name(ah_proc_kind k)
-{
-    switch (k) {
-    case AH_PROC_ISENTROPE:
-        return "isentrope";
-    case AH_PROC_ISOBAR:
-        return "isobar";
-    case AH_PROC_ISOCHORE:
-        return "isochore";
-    }
-    return "?";
-}
 
 static const char *port_name(ah_port p)
 {
@@ -93,7 +81,7 @@ static void print_cycle_table(const ah_cycle_opts *co, const ah_controls *c,
         char proc[16];
         snprintf(proc, sizeof proc, "%s -> %s", p->label, cy->points[(i + 1) % cy->n_points].label);
         printf("%-5s %10.5f %10.3f %9.2f %9.5f | %-10s %-9s %-8s %10.3f %10.3f\n", p->label,
-               p->p * 1e-6, p->V * 1e6, p->T, p->m * 1e3, proc, kind_name(pr->kind),
+               p->p * 1e-6, p->V * 1e6, p->T, p->m * 1e3, proc, ah_proc_kind_name(pr->kind),
                port_name(pr->port), pr->work, pr->heat);
     }
     /* the ledger sums to round-off where the cycle is reversible: show that as zero */
@@ -182,7 +170,7 @@ static json_t *cycle_json(const ah_cycle_opts *co, const ah_controls *c, const a
         json_object_set_new(jp, "V_m3", jnum(p->V));
         json_object_set_new(jp, "T_K", jnum(p->T));
         json_object_set_new(jp, "m_kg", jnum(p->m));
-        json_object_set_new(jr, "kind", json_string(kind_name(pr->kind)));
+        json_object_set_new(jr, "kind", json_string(ah_proc_kind_name(pr->kind)));
         json_object_set_new(jr, "port", json_string(port_name(pr->port)));
         json_object_set_new(jr, "work_J", jnum(pr->work));
         json_object_set_new(jr, "heat_J", jnum(pr->heat));

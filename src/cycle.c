@@ -23,6 +23,16 @@ int ah_mode_parse(const char *name, ah_mode *m)
     return -1;
 }
 
+const char *ah_proc_kind_name(ah_proc_kind k)
+{
+    switch (k) {
+    case AH_PROC_ISENTROPE: return "isentrope";
+    case AH_PROC_ISOBAR: return "isobar";
+    case AH_PROC_ISOCHORE: return "isochore";
+    }
+    return "?";
+}
+
 void ah_controls_default(ah_controls *c)
 {
     c->charging_open = NAN;

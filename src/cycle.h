@@ -51,6 +51,9 @@ typedef struct {
 void ah_controls_default(ah_controls *c);
 
 typedef enum { AH_PROC_ISENTROPE = 0, AH_PROC_ISOBAR, AH_PROC_ISOCHORE } ah_proc_kind;
+
+/* "isentrope", "isobar", "isochore". */
+const char *ah_proc_kind_name(ah_proc_kind k);
 typedef enum { AH_PORT_NONE = 0, AH_PORT_INTAKE, AH_PORT_EXHAUST, AH_PORT_TANK } ah_port;
 
 typedef struct {

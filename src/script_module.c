@@ -212,7 +212,6 @@ static int l_cycle(lua_State *L)
     lua_pushboolean(L, rc == AH_ERR_PEAK);
     lua_setfield(L, -2, "over_peak_limit");
     lua_createtable(L, cy.n_points, 0);
-    static const char *const kinds[] = {"isentrope", "isobar", "isochore"};
     for (int i = 0; i < cy.n_points; i++) {
         const ah_point *p = &cy.points[i];
         lua_createtable(L, 0, 7);
@@ -226,7 +225,7 @@ static int l_cycle(lua_State *L)
         lua_setfield(L, -2, "T");
         lua_pushnumber(L, p->m);
         lua_setfield(L, -2, "m");
-        lua_pushstring(L, kinds[cy.procs[i].kind]);
+        lua_pushstring(L, ah_proc_kind_name(cy.procs[i].kind));
         lua_setfield(L, -2, "process");
         lua_pushnumber(L, cy.procs[i].work);
         lua_setfield(L, -2, "work");
