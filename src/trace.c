@@ -60,16 +60,32 @@ ah_status ah_trace_check(const ah_trace *tr, const char *source, char *err, size
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "%s: sample %zu: time %.10g s is not allowed: time must be finite", src,
                            i + 1, tr->t[i]);
+        if (!(fabs(tr->t[i]) <= AH_TRACE_TIME_MAX_S))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: sample %zu: time %.10g s is not allowed: time must be within "
+                           "+-%g s",
+                           src, i + 1, tr->t[i], AH_TRACE_TIME_MAX_S);
         if (i > 0 && !(tr->t[i] > tr->t[i - 1]))
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "%s: sample %zu: time %.10g s is not after the previous sample "
                            "(%.10g s): time must increase strictly",
                            src, i + 1, tr->t[i], tr->t[i - 1]);
+        if (i > 0 && !(tr->t[i] - tr->t[i - 1] >= AH_TRACE_STEP_MIN_S))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: sample %zu: time %.10g s is %.3g s after the previous sample: "
+                           "samples must be at least %g s apart",
+                           src, i + 1, tr->t[i], tr->t[i] - tr->t[i - 1], AH_TRACE_STEP_MIN_S);
         if (!isfinite(tr->v[i]) || !(tr->v[i] >= 0.0))
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "%s: sample %zu: speed %.10g m/s is not allowed: speed must be "
                            "finite and >= 0",
                            src, i + 1, tr->v[i]);
+        if (tr->v[i] > AH_TRACE_SPEED_MAX_MPS)
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: sample %zu: speed %.10g m/s is not allowed: speed must be at "
+                           "most %g m/s (%g km/h)",
+                           src, i + 1, tr->v[i], AH_TRACE_SPEED_MAX_MPS,
+                           AH_TRACE_SPEED_MAX_MPS * 3.6);
         if (tr->grade && !isfinite(tr->grade[i]))
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "%s: sample %zu: grade %.10g is not allowed: grade must be finite", src,

@@ -24,8 +24,15 @@ typedef struct {
 ah_status ah_trace_alloc(ah_trace *tr, size_t n, int with_grade, char *err, size_t errsz);
 void ah_trace_free(ah_trace *tr);
 
-/* At least two samples; time finite and strictly increasing; speed finite and >= 0; grade
- * finite.  The message names the sample (1-based) and the value. */
+/* Bounds far beyond any road vehicle or speed logger that keep every statistic finite
+ * (distance <= 2e12 m, |acceleration| <= 1e9 m/s^2) and a simulation finite in length. */
+#define AH_TRACE_TIME_MAX_S 1e9      /* |t|, about 32 years */
+#define AH_TRACE_SPEED_MAX_MPS 1000.0 /* 3600 km/h */
+#define AH_TRACE_STEP_MIN_S 1e-6     /* samples closer than 1 us */
+
+/* At least two samples; time finite, |t| <= AH_TRACE_TIME_MAX_S and strictly increasing by at
+ * least AH_TRACE_STEP_MIN_S; speed in [0, AH_TRACE_SPEED_MAX_MPS]; grade finite.  The message
+ * names the sample (1-based) and the value. */
 ah_status ah_trace_check(const ah_trace *tr, const char *source, char *err, size_t errsz);
 
 /* Parses a CSV text.  Accepted layouts (header required, case-insensitive):

@@ -5,6 +5,8 @@
 --     { name = "NEDC", time = {t1, t2, ...}, speed = {v1, v2, ...}, grade = {...} or nil }
 --
 -- time in s (strictly increasing), speed in m/s (>= 0), grade (optional) as rise over run.
+-- The scenario loader (ah_trace_check in C) also bounds |time| <= 1e9 s, steps >= 1 us and
+-- speed <= 1000 m/s, so those limits are not repeated here.
 -- Speed between two samples is linear in time: the C side interpolates linearly, so a cycle
 -- is fully described by its samples.  Builders that follow regulation tables take km/h and
 -- say so in the argument names (to_kmh, start_kmh); everything they return is SI.

@@ -149,7 +149,35 @@ static void test_check_messages(void **state)
     tr.v[6] = INFINITY;
     assert_int_equal(ah_trace_check(&tr, "x", err, sizeof err), AH_ERR_RANGE);
     assert_contains(err, "sample 7: speed inf m/s");
+    tr.v[6] = 1000.0; /* the largest allowed speed */
+    assert_int_equal(ah_trace_check(&tr, "x", err, sizeof err), AH_OK);
+    tr.v[6] = 1000.5;
+    assert_int_equal(ah_trace_check(&tr, "x", err, sizeof err), AH_ERR_RANGE);
+    assert_contains(err, "sample 7: speed 1000.5 m/s is not allowed: speed must be at most "
+                         "1000 m/s (3600 km/h)");
     tr.v[6] = 6.0;
+
+    /* Beyond 1e9 s a trace is refused whichever end it is at. */
+    tr.t[12] = 1e9;
+    assert_int_equal(ah_trace_check(&tr, "x", err, sizeof err), AH_OK);
+    tr.t[12] = 1.5e9;
+    assert_int_equal(ah_trace_check(&tr, "x", err, sizeof err), AH_ERR_RANGE);
+    assert_contains(err, "sample 13: time 1500000000 s is not allowed: time must be within +-1e+09 s");
+    tr.t[12] = t[12];
+    const double t0 = tr.t[0];
+    tr.t[0] = -2e9;
+    assert_int_equal(ah_trace_check(&tr, "x", err, sizeof err), AH_ERR_RANGE);
+    assert_contains(err, "sample 1: time -2000000000 s");
+    tr.t[0] = t0;
+
+    /* Samples 1 us apart pass, 0.5 us apart do not. */
+    tr.t[2] = tr.t[1] + 1e-6;
+    assert_int_equal(ah_trace_check(&tr, "x", err, sizeof err), AH_OK);
+    tr.t[2] = tr.t[1] + 5e-7;
+    assert_int_equal(ah_trace_check(&tr, "x", err, sizeof err), AH_ERR_RANGE);
+    assert_contains(err, "sample 3: time ");
+    assert_contains(err, "s after the previous sample: samples must be at least 1e-06 s apart");
+    tr.t[2] = t[2];
     ah_trace_free(&tr);
 
     const double g[] = {0, 0, 0};
