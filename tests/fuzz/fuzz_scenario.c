@@ -3,9 +3,9 @@
  * a scenario that loads and is short is also run.  Whatever the text, the result is a status
  * with a message, never a crash, a leak or a hang.  The library functions that can run
  * unbounded inside C, where no budget can stop them (pattern matching, the parser behind
- * `load`, `table.sort`), are removed from the state first: the watchdog would end the process
- * on purpose (test_sandbox.c, test_hard_stop), which would end the fuzzing too, and they are
- * Lua's, not ours.  Build with -DAH_FUZZ=ON. */
+ * `load`, `table.sort`), are removed from the state first, and `string.rep` of an empty string
+ * is capped: the watchdog would end the process on purpose (test_sandbox.c, test_hard_stop),
+ * which would end the fuzzing too, and they are Lua's, not ours.  Build with -DAH_FUZZ=ON. */
 #define _XOPEN_SOURCE 700
 #include <stdint.h>
 #include <stdio.h>
@@ -23,7 +23,16 @@ static char path[128], prelude[128];
 
 static const char prelude_text[] =
     "string.find, string.match, string.gmatch, string.gsub = nil, nil, nil, nil\n"
-    "load, table.sort = nil, nil\n";
+    "load, table.sort = nil, nil\n"
+    /* an empty string repeated 2^60 times is a loop of 2^60 empty copies in C */
+    "do\n"
+    "    local rep = string.rep\n"
+    "    string.rep = function(s, n, sep)\n"
+    "        if type(n) == 'number' and n > 1048576 and tostring(s) == ''\n"
+    "            and (sep == nil or tostring(sep) == '') then n = 1 end\n"
+    "        return rep(s, n, sep)\n"
+    "    end\n"
+    "end\n";
 
 /* The bad corpus's helpers, so that its cases load as they do in tests/bad/cases. */
 static void copy_helper(const char *name)
@@ -65,6 +74,9 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     copy_helper("_base.lua");
     copy_helper("junk.csv");
     copy_helper("noheader.csv");
+    /* the hard stop ends the process with _exit, before libFuzzer can save the input: say
+     * where the last one stays (.ci/run keeps it) */
+    fprintf(stderr, "fuzz_scenario: each input is written to %s before it runs\n", path);
     return 0;
 }
 
@@ -79,7 +91,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
     ah_script_opts o;
     ah_script_opts_defaults(&o);
-    o.memory_limit = (size_t)32 << 20;
+    /* every shipped scenario loads and runs in 4 MiB; a small ceiling also keeps the C work of
+     * a runaway input (Lua's stack and call list growing for a deep recursion) short */
+    o.memory_limit = (size_t)8 << 20;
     o.time_budget = 0.5;
     o.call_budget = 0.05;
     ah_script *S;
