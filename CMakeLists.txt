@@ -46,43 +46,38 @@ if(AH_PLOT)
   pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 endif()
 
-# The physics: pure functions over plain structs, no Lua, no I/O.
-set(AH_CORE_SOURCES
-  src/status.c src/text.c src/gas.c src/engine.c src/cylinder.c src/cycle.c
-  src/cycle_motor.c src/cycle_pump.c src/cycle_fourstroke.c
-  src/friction.c src/tank.c src/vehicle.c src/trace.c src/load.c
-  src/driveline.c src/driver.c src/sim.c
-)
-add_library(ahcore STATIC ${AH_CORE_SOURCES})
-target_include_directories(ahcore PUBLIC src)
-target_link_libraries(ahcore PUBLIC m)
+# One library per layer of src/ (docs/layout.md), bottom up.  Each links the layers below it
+# and exports only its own folder, so an include that points up does not compile;
+# tests/layers.sh checks the rest of the rules (Lua only in script/, no I/O in the physics).
+function(ah_layer name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.c)
+  list(FILTER sources EXCLUDE REGEX "/main\\.c$")
+  add_library(ah_${name} STATIC ${sources})
+  target_include_directories(ah_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src/${name})
+  target_link_libraries(ah_${name} PUBLIC ${ARGN})
+endfunction()
 
-# The application: the Lua boundary, reports and the command line.
-file(GLOB AH_APP_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_SOURCE_DIR}/src/cli*.c ${CMAKE_SOURCE_DIR}/src/script*.c
-  ${CMAKE_SOURCE_DIR}/src/report*.c)
-add_library(ahapp STATIC ${AH_APP_SOURCES})
-target_include_directories(ahapp PUBLIC src ${LUA_INCLUDE_DIR})
-target_link_libraries(ahapp PUBLIC ahcore ${LUA_LIBRARIES} PkgConfig::JANSSON)
-target_compile_definitions(ahapp PRIVATE AH_SOURCE_LUA_DIR="${CMAKE_SOURCE_DIR}/lua")
-if(AH_PLOT)
-  target_link_libraries(ahapp PUBLIC ahplot)
-  target_compile_definitions(ahapp PUBLIC AH_HAVE_PLOT=1)
-endif()
-add_executable(airhybrid src/main.c)
-target_link_libraries(airhybrid PRIVATE ahapp)
+# The physics: pure functions over plain structs, no Lua, no I/O.
+ah_layer(base m)
+ah_layer(engine ah_base)
+ah_layer(drive ah_engine)
+# Outputs: tables, JSON, CSV, figures (PLplot), HTML.
+ah_layer(report ah_drive PkgConfig::JANSSON PkgConfig::PLPLOT)
+target_compile_definitions(ah_report PUBLIC AH_HAVE_PLOT=1)
+# The Lua boundary: the only layer that sees the Lua headers.
+find_package(Threads REQUIRED)
+ah_layer(script ah_report ${LUA_LIBRARIES} Threads::Threads)
+target_include_directories(ah_script PRIVATE ${LUA_INCLUDE_DIR})
+target_compile_definitions(ah_script PRIVATE AH_SOURCE_LUA_DIR="${CMAKE_SOURCE_DIR}/lua")
+# The command line.
+ah_layer(cli ah_script)
+add_executable(airhybrid src/cli/main.c)
+target_link_libraries(airhybrid PRIVATE ah_cli)
 
 enable_testing()
 add_subdirectory(tests)
-if(AH_PLOT)
-  add_library(ahplot STATIC src/plot.c)
-  target_link_libraries(ahplot PUBLIC ahcore PkgConfig::PLPLOT)
-endif()
-
 # The sandbox's tests and the bad-input corpus (tests/bad), and the fuzz targets under AH_FUZZ
 # (tests/fuzz).  The watchdog of the script budgets is a thread.
-find_package(Threads REQUIRED)
-target_link_libraries(ahapp PUBLIC Threads::Threads)
 add_subdirectory(tests/bad)
 if(AH_FUZZ)
   add_subdirectory(tests/fuzz)

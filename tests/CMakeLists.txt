@@ -2,19 +2,19 @@
 set(AH_UNIT_TESTS cycles load physics trace sim)
 foreach(t ${AH_UNIT_TESTS})
   add_executable(test_${t} unit/test_${t}.c)
-  target_link_libraries(test_${t} PRIVATE ahcore PkgConfig::CMOCKA)
+  target_link_libraries(test_${t} PRIVATE ah_drive PkgConfig::CMOCKA)
   add_test(NAME unit_${t} COMMAND test_${t})
 endforeach()
 if(AH_PLOT)
   add_executable(test_plot unit/test_plot.c)
-  target_link_libraries(test_plot PRIVATE ahplot PkgConfig::CMOCKA)
+  target_link_libraries(test_plot PRIVATE ah_report PkgConfig::CMOCKA)
   add_test(NAME unit_plot COMMAND test_plot)
   set_tests_properties(unit_plot PROPERTIES
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()
 
 add_executable(test_report unit/test_report.c)
-target_link_libraries(test_report PRIVATE ahapp PkgConfig::CMOCKA)
+target_link_libraries(test_report PRIVATE ah_cli PkgConfig::CMOCKA)
 add_test(NAME unit_report COMMAND test_report)
 
 # Where the reference driving cycles live (a sibling of the project; tests skip without it).
@@ -38,12 +38,12 @@ endforeach()
 get_property(AH_ALL_TESTS DIRECTORY PROPERTY TESTS)
 set_property(TEST ${AH_ALL_TESTS} APPEND PROPERTY ENVIRONMENT "AH_CYCLES_DIR=${AH_CYCLES_DIR}")
 add_executable(test_cli_cycle unit/test_cli_cycle.c)
-target_link_libraries(test_cli_cycle PRIVATE ahapp PkgConfig::CMOCKA)
+target_link_libraries(test_cli_cycle PRIVATE ah_cli PkgConfig::CMOCKA)
 add_test(NAME unit_cli_cycle COMMAND test_cli_cycle)
 
 # The benchmark (timings, never part of the pass/fail suite): cmake --build build --target bench
 add_executable(ahbench EXCLUDE_FROM_ALL bench/bench.c)
-target_link_libraries(ahbench PRIVATE ahapp)
+target_link_libraries(ahbench PRIVATE ah_cli)
 target_compile_definitions(ahbench PRIVATE AH_BENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   AH_BENCH_BINARY="$<TARGET_FILE:airhybrid>")
 add_custom_target(bench COMMAND ahbench DEPENDS ahbench airhybrid USES_TERMINAL
@@ -53,7 +53,7 @@ add_custom_target(bench COMMAND ahbench DEPENDS ahbench airhybrid USES_TERMINAL
 # CSV, P-V areas against the cycle work.  Fontconfig's leaks are suppressed as for unit_plot.
 if(AH_PLOT)
   add_executable(test_report_figures unit/test_report_figures.c)
-  target_link_libraries(test_report_figures PRIVATE ahapp PkgConfig::CMOCKA)
+  target_link_libraries(test_report_figures PRIVATE ah_cli PkgConfig::CMOCKA)
   target_compile_definitions(test_report_figures PRIVATE
     AH_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_test(NAME unit_report_figures COMMAND test_report_figures)
@@ -73,8 +73,13 @@ add_test(NAME scenario_suite_no_fork COMMAND airhybrid test ${CMAKE_SOURCE_DIR}/
 add_test(NAME scenario_runner COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_runner.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
 add_executable(test_cli_test unit/test_cli_test.c)
-target_link_libraries(test_cli_test PRIVATE ahapp PkgConfig::CMOCKA)
+target_link_libraries(test_cli_test PRIVATE ah_cli PkgConfig::CMOCKA)
 target_compile_definitions(test_cli_test PRIVATE AH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME unit_cli_test COMMAND test_cli_test)
 set_property(TEST scenario_suite scenario_suite_no_fork scenario_runner unit_cli_test APPEND PROPERTY ENVIRONMENT
   "AH_CYCLES_DIR=${AH_CYCLES_DIR}")
+
+# The layout's rules (docs/layout.md): includes point down, Lua only in src/script/, no I/O and
+# no mutable globals in the physics layers.
+add_test(NAME layout_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout/layers.sh
+  ${CMAKE_SOURCE_DIR}/src)

@@ -2,8 +2,8 @@
 # corpus (one ctest test running every case), and the output checks (byte-identical reruns,
 # pipes, unwritable paths).
 add_executable(test_sandbox ${CMAKE_SOURCE_DIR}/tests/unit/test_sandbox.c)
-target_link_libraries(test_sandbox PRIVATE ahapp PkgConfig::CMOCKA)
-target_include_directories(test_sandbox PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit)
+target_link_libraries(test_sandbox PRIVATE ah_cli PkgConfig::CMOCKA)
+target_include_directories(test_sandbox PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit ${LUA_INCLUDE_DIR})
 add_test(NAME unit_sandbox COMMAND test_sandbox)
 
 add_test(NAME bad_inputs

@@ -11,6 +11,7 @@
  */
 #include <math.h>
 
+#include "cycle_modes.h"
 #include "cylinder.h"
 
 double ah_pump_natural_opening_volume(const ah_engine *e, double tank_pressure)

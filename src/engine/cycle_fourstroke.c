@@ -12,6 +12,7 @@
  */
 #include <math.h>
 
+#include "cycle_modes.h"
 #include "cylinder.h"
 
 static int within(double v, double lo, double hi)

@@ -36,18 +36,6 @@ void ah_sim_config_defaults(ah_sim_config *c)
     c->ambient_pressure = c->engine.intake_pressure;
 }
 
-static int is_pneumatic(ah_mode m)
-{
-    return m == AH_MODE_MOTOR || m == AH_MODE_PUMP || m == AH_MODE_SUPERCHARGE ||
-           m == AH_MODE_UNDERCHARGE;
-}
-
-static int is_combustion(ah_mode m)
-{
-    return m == AH_MODE_CONVENTIONAL || m == AH_MODE_SUPERCHARGE || m == AH_MODE_UNDERCHARGE ||
-           m == AH_MODE_CUTOFF;
-}
-
 /* The engine's part of one step. */
 typedef struct {
     ah_mode mode;
@@ -98,7 +86,7 @@ static ah_status engine_mode(run_ctx *rc, ah_mode m, int gear, double v, double 
 
     memset(o, 0, sizeof *o);
     o->mode = m;
-    if (is_pneumatic(m) && !cfg->charging_valve)
+    if (ah_mode_get(m)->pneumatic && !cfg->charging_valve)
         return ah_errf(AH_ERR_RANGE, why, whysz,
                        "mode '%s' needs the charging valve, and this engine has none "
                        "(engine.charging_valve = false)",
@@ -122,7 +110,7 @@ static ah_status engine_mode(run_ctx *rc, ah_mode m, int gear, double v, double 
         return ah_load_solve(&rc->lm, m, o->omega, tk, 0.0, &o->op, why, whysz);
     default: break;
     }
-    if (is_combustion(m) && omega_d < cfg->driveline.clutch_slip_speed) {
+    if (ah_mode_get(m)->throttled && omega_d < cfg->driveline.clutch_slip_speed) {
         /* too slow to run in gear: slip the clutch to drive, or open it and idle */
         if (m != AH_MODE_CUTOFF && tdem > 0.0) {
             o->clutch = AH_CLUTCH_SLIPPING;
@@ -530,7 +518,7 @@ ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *su
             r.tank_flow = tdm / h;
             r.soc = ah_tank_soc_mass(&rc.tank, &tp, g);
             r.distance = sum->distance;
-            r.intake_pressure = is_combustion(eo.mode) || eo.mode == AH_MODE_IDLE
+            r.intake_pressure = ah_mode_get(eo.mode)->throttled || eo.mode == AH_MODE_IDLE
                                     ? op->controls.intake_pressure
                                     : NAN;
             r.charging_close = op->controls.charging_close;

@@ -10,6 +10,7 @@
  */
 #include <math.h>
 
+#include "cycle_modes.h"
 #include "cylinder.h"
 
 double ah_motor_full_expansion_volume(const ah_engine *e, double tank_pressure)

@@ -1,49 +1,7 @@
-/* cycle.c — mode names, dispatch and the mode characteristics of eqs 11, 20, 42, 45, 49. */
+/* cycle.c — dispatch to the per-mode cycles and the mode characteristics of eqs 11, 20, 42, 45, 49. */
 #include "cycle.h"
 
 #include <math.h>
-#include <string.h>
-
-static const char *const names[AH_MODE_COUNT] = {
-    "off", "idle", "cutoff", "conventional", "motor", "pump", "supercharge", "undercharge",
-};
-
-const char *ah_mode_name(ah_mode m)
-{
-    return (m >= 0 && m < AH_MODE_COUNT) ? names[m] : "?";
-}
-
-int ah_mode_parse(const char *name, ah_mode *m)
-{
-    for (int i = 0; i < AH_MODE_COUNT; i++)
-        if (strcmp(name, names[i]) == 0) {
-            *m = (ah_mode)i;
-            return 0;
-        }
-    return -1;
-}
-
-const char *ah_proc_kind_name(ah_proc_kind k)
-{
-    switch (k) {
-    case AH_PROC_ISENTROPE: return "isentrope";
-    case AH_PROC_ISOBAR: return "isobar";
-    case AH_PROC_ISOCHORE: return "isochore";
-    }
-    return "?";
-}
-
-void ah_controls_default(ah_controls *c)
-{
-    c->charging_open = NAN;
-    c->charging_close = NAN;
-    c->charging_close_pressure = NAN;
-    c->intake_close = NAN;
-    c->exhaust_open = NAN;
-    c->exhaust_close = NAN;
-    c->intake_pressure = NAN;
-    c->fuel_mass = NAN;
-}
 
 ah_status ah_cycle_eval(const ah_engine *e, ah_mode mode, ah_reservoir tank,
                         const ah_controls *c, ah_cycle *out, char *err, size_t errsz)

@@ -383,8 +383,7 @@ static ah_status path_range(solver *s, double *x0, double *x1, char *err, size_t
     const ah_engine *e = s->lm->e;
     const ah_gas *g = &e->gas;
     double pt = s->tk.p;
-    int tank_mode = s->mode == AH_MODE_MOTOR || s->mode == AH_MODE_PUMP ||
-                    s->mode == AH_MODE_SUPERCHARGE || s->mode == AH_MODE_UNDERCHARGE;
+    int tank_mode = ah_mode_get(s->mode)->pneumatic;
     if (tank_mode && (!(pt > 0.0) || !isfinite(pt) || !(s->tk.T > 0.0) || !isfinite(s->tk.T)))
         return ah_errf(AH_ERR_RANGE, err, errsz,
                        "tank state p_t = %g Pa, T_t = %g K is not allowed", pt, s->tk.T);

@@ -12,7 +12,7 @@
 #ifndef AH_CYLINDER_H
 #define AH_CYLINDER_H
 
-#include "cycle.h"
+#include "cycle_types.h"
 
 typedef struct {
     const ah_gas *g;
