@@ -15,7 +15,8 @@ end
 
 local function row(label, r, base)
     local saving = base and 100 * (1 - r.fuel_energy_J / base.fuel_energy_J) or 0
-    print(("| %-34s | %6.2f | %5.3f | %5.2f | %6.1f | %3d | %6.1f | %6.1f | %5.2f | %6.2f | %5.2f→%5.2f | %+6.3f | %6.2f |"):format(
+    print(("| %-34s | %6.2f | %5.3f | %5.2f | %6.1f | %3d | %6.1f | %6.1f | %5.2f | %6.2f "
+        .. "| %5.2f→%5.2f | %+6.3f | %6.2f |"):format(
         label, r.fuel_energy_J / 1e6, r.fuel_mass_kg, r.effective_work_J / 1e6,
         r.brake_energy_J / 1e3, r.brake_events, r.clutch_slip_energy_J / 1e3,
         r.recovered_braking_energy_J / 1e3, 100 * r.efficiency, r.fuel_consumption_l_per_100km,
@@ -25,7 +26,8 @@ end
 
 for _, control in ipairs { "throttle", "quality" } do
     print(("\n### load control: %s\n"):format(control))
-    print("| run | fuel MJ | fuel kg | mech MJ | brake kJ | events | slip kJ | recovered kJ | eff % | L/100km | tank MPa | charge % | saving % |")
+    print("| run | fuel MJ | fuel kg | mech MJ | brake kJ | events | slip kJ | recovered kJ | eff % "
+        .. "| L/100km | tank MPa | charge % | saving % |")
     print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: |")
     local conv = airhybrid.run(load("paper_conventional.lua", control))
     row("paper conventional", conv)

@@ -154,12 +154,6 @@ local function cycle_problem(c, what)
     return nil
 end
 
-local function copy_array(a)
-    local r = {}
-    for i = 1, #a do r[i] = a[i] end
-    return r
-end
-
 ---------------------------------------------------------------------------------------------
 -- cycles.validate(c) -> c
 -- Checks a cycle value (for example one written by hand): at least 2 samples, numbers,
@@ -283,11 +277,13 @@ local function build_operations(ops, opts)
                 fail("operations[%d] (%s): to_kmh %s is negative (km/h)", i, kind, fmt(to_kmh))
             end
             if kind == "accel" and not (to_kmh > v_kmh) then
-                fail("operations[%d] (accel): to_kmh %s does not increase the speed %s km/h (accel must increase speed; use cruise or decel)",
+                fail("operations[%d] (accel): to_kmh %s does not increase the speed %s km/h "
+                    .. "(accel must increase speed; use cruise or decel)",
                     i, fmt(to_kmh), fmt(v_kmh))
             end
             if kind == "decel" and not (to_kmh < v_kmh) then
-                fail("operations[%d] (decel): to_kmh %s does not decrease the speed %s km/h (decel must decrease speed; use cruise or accel)",
+                fail("operations[%d] (decel): to_kmh %s does not decrease the speed %s km/h "
+                    .. "(decel must decrease speed; use cruise or accel)",
                     i, fmt(to_kmh), fmt(v_kmh))
             end
             new_kmh = to_kmh
@@ -416,7 +412,8 @@ local function do_concat(parts)
             local tend, vend = time[#time], speed[#speed]
             shift = tend - t[1]
             if math.abs(v[1] - vend) > 1e-9 then
-                fail("concat: argument %d starts at %s m/s but argument %d ends at %s m/s (the speed would jump at t = %s s)",
+                fail("concat: argument %d starts at %s m/s but argument %d ends at %s m/s "
+                    .. "(the speed would jump at t = %s s)",
                     i, fmt(v[1]), i - 1, fmt(vend), fmt(tend))
             end
             first = 2

@@ -159,7 +159,8 @@ check("ECE-15 v(177 s) = 33.5 km/h (mid op 22, gear change 35 -> 32)", near(ece.
 check("ECE-15 v(178 s) = 32 km/h (start of op 23)", near(ece.speed[179] * KMH, 32, 1e-12))
 check("ECE-15 v(181 s) = 32 - 22*3/7 km/h (op 23)", near(ece.speed[182] * KMH, 32 - 22 * 3 / 7, 1e-12))
 
-check(string.format("EUDC distance %.4f m = 25037.5/3.6 = 6954.8611 m", su.distance), near(su.distance, EUDC_DIST, 1e-9))
+check(string.format("EUDC distance %.4f m = 25037.5/3.6 = 6954.8611 m", su.distance),
+    near(su.distance, EUDC_DIST, 1e-9))
 check("EUDC duration 400 s", su.duration == 400 and eudc.time[1] == 0)
 check("EUDC idle time 40 s", near(su.idle_time, 40, 1e-12), su.idle_time)
 check("EUDC max speed 120 km/h", near(su.max_speed * KMH, 120, 1e-12))
@@ -297,7 +298,8 @@ do
         if not (near(s, a, 1e-12) or s == 0 or near(s, -d, 1e-12)) then exact = false end
     end
     check("microtrips: every interval's acceleration is exactly accel, 0 or -decel", exact)
-    check("microtrips: max accel = 1.3, max decel = 2.5 m/s^2", near(st.max_accel, a, 1e-12) and near(st.max_decel, d, 1e-12))
+    check("microtrips: max accel = 1.3, max decel = 2.5 m/s^2",
+        near(st.max_accel, a, 1e-12) and near(st.max_decel, d, 1e-12))
     -- the corner at the end of the first acceleration, t = 5 + 10/1.3, is a sample
     local corner = false
     for i = 1, #m.time do
@@ -315,9 +317,11 @@ do
     local one = cycles.microtrips({ cruise_speed = 15 })
     local s1 = cycles.stats(one)
     -- defaults: accel 1, decel 1, cruise 10 s, stop 10 s, 10 trips, lead 10 s
-    check("microtrips: defaults, 10 trips of 112.5 + 150 + 112.5 m", near(s1.distance, 10 * 375, 1e-9) and s1.stops == 10)
+    check("microtrips: defaults, 10 trips of 112.5 + 150 + 112.5 m",
+        near(s1.distance, 10 * 375, 1e-9) and s1.stops == 10)
     check("microtrips: defaults, duration 10 x (10 + 15 + 10 + 15) = 500 s", near(s1.duration, 500, 1e-9), s1.duration)
-    local l = cycles.microtrips({ cruise_speed = 5, count = 2, lead_idle = 0, stop_time = 3, final_idle = 4, cruise_time = 0 })
+    local l = cycles.microtrips({ cruise_speed = 5, count = 2, lead_idle = 0, stop_time = 3, final_idle = 4,
+        cruise_time = 0 })
     local sl = cycles.stats(l)
     check("microtrips: lead_idle 0 starts moving at t = 0, final_idle adds 4 s",
         l.speed[2] > 0 and near(sl.duration, 2 * 10 + 3 + 4, 1e-9) and near(sl.idle_time, 7, 1e-9))
@@ -340,19 +344,23 @@ end
 ---------------------------------------------------------------------------------------------
 -- validation errors
 ---------------------------------------------------------------------------------------------
-check_error("points time not increasing", "points[3]: time 5 is not after the previous time 5 (time must increase strictly)",
+check_error("points time not increasing",
+    "points[3]: time 5 is not after the previous time 5 (time must increase strictly)",
     function() return cycles.points({ { 0, 0 }, { 5, 1 }, { 5, 2 } }) end)
 check_error("points decreasing time", "points[2]: time 3 is not after the previous time 4",
     function() return cycles.points({ { 4, 0 }, { 3, 1 } }) end)
 check_error("points too few", "at least 2 points", function() return cycles.points({ { 0, 0 } }) end)
 check_error("points not a list", "expected a list of {t, v} pairs", function() return cycles.points(5) end)
-check_error("points element not a table", "points[2]: expected a {t, v} pair", function() return cycles.points({ { 0, 0 }, 7 }) end)
+check_error("points element not a table", "points[2]: expected a {t, v} pair",
+    function() return cycles.points({ { 0, 0 }, 7 }) end)
 check_error("points time not a number", "points[2]: time is a string, expected a number",
     function() return cycles.points({ { 0, 0 }, { "1", 0 } }) end)
-check_error("points speed missing", "points[2]: speed is missing", function() return cycles.points({ { 0, 0 }, { 1 } }) end)
+check_error("points speed missing", "points[2]: speed is missing",
+    function() return cycles.points({ { 0, 0 }, { 1 } }) end)
 check_error("points speed not finite", "points[2]: speed inf is not finite",
     function() return cycles.points({ { 0, 0 }, { 1, math.huge } }) end)
-check_error("points time nan", "points[1]: time nan is not finite", function() return cycles.points({ { 0 / 0, 0 }, { 1, 0 } }) end)
+check_error("points time nan", "points[1]: time nan is not finite",
+    function() return cycles.points({ { 0 / 0, 0 }, { 1, 0 } }) end)
 check_error("points negative speed", "points[2]: speed -1 is negative (speed must be >= 0)",
     function() return cycles.points({ { 0, 0 }, { 1, -1 } }) end)
 check_error("points unknown unit", "unknown unit \"km/h\" (allowed: mps, kmh, mph)",
@@ -376,9 +384,11 @@ check_error("operations missing duration", "operations[1] (accel): duration is m
     function() return cycles.operations({ { "accel", 15 } }) end)
 check_error("operations infinite duration", "duration inf is not finite",
     function() return cycles.operations({ { "idle", math.huge } }) end)
-check_error("operations accel not increasing", "operations[3] (accel): to_kmh 10 does not increase the speed 15 km/h (accel must increase speed",
+check_error("operations accel not increasing",
+    "operations[3] (accel): to_kmh 10 does not increase the speed 15 km/h (accel must increase speed",
     function() return cycles.operations({ { "idle", 1 }, { "accel", 15, 4 }, { "accel", 10, 2 } }) end)
-check_error("operations decel not decreasing", "operations[2] (decel): to_kmh 20 does not decrease the speed 15 km/h (decel must decrease speed",
+check_error("operations decel not decreasing",
+    "operations[2] (decel): to_kmh 20 does not decrease the speed 15 km/h (decel must decrease speed",
     function() return cycles.operations({ { "accel", 15, 4 }, { "decel", 20, 2 } }) end)
 check_error("operations decel from standstill", "(decel): to_kmh 0 does not decrease the speed 0 km/h",
     function() return cycles.operations({ { "decel", 0, 2 } }) end)
@@ -389,7 +399,8 @@ check_error("operations missing to_kmh (named)", "operations[1] (accel): to_kmh 
 check_error("operations idle while moving", "operations[2] (idle): the vehicle is moving at 15 km/h",
     function() return cycles.operations({ { "accel", 15, 4 }, { "idle", 2 } }) end)
 check_error("operations empty list", "needs at least 1 operation", function() return cycles.operations({}) end)
-check_error("operations element not a table", "operations[1]: expected a table", function() return cycles.operations({ "idle" }) end)
+check_error("operations element not a table", "operations[1]: expected a table",
+    function() return cycles.operations({ "idle" }) end)
 
 check_error("concat speed jump", "concat: argument 2 starts at 1 m/s but argument 1 ends at 0 m/s",
     function() return cycles.concat(ece, cycles.points({ { 0, 1 }, { 1, 1 } })) end)
@@ -399,7 +410,8 @@ check_error("concat bad cycle", "concat: argument 1: time[2] 0 is not after time
 check_error("concat length mismatch", "time has 2 samples but speed has 1",
     function() return cycles.concat({ time = { 0, 1 }, speed = { 0 } }) end)
 check_error("rep count 0", "rep: count must be >= 1, got 0", function() return cycles.rep(ece, 0) end)
-check_error("rep count fractional", "rep: count must be a whole number, got 1.5", function() return cycles.rep(ece, 1.5) end)
+check_error("rep count fractional", "rep: count must be a whole number, got 1.5",
+    function() return cycles.rep(ece, 1.5) end)
 check_error("rep not a cycle", "rep: cycle is a string", function() return cycles.rep("NEDC", 2) end)
 
 check_error("fn negative speed", "fn: f(3) returned speed -1 m/s (speed must be >= 0)",
@@ -410,9 +422,12 @@ check_error("fn string returned", "fn: f(2) returned a string",
     function() return cycles.fn(function(t) return t < 2 and 1 or "fast" end, { duration = 5 }) end)
 check_error("fn not finite", "fn: f(0.5) returned speed inf, which is not finite",
     function() return cycles.fn(function(t) return t >= 0.5 and math.huge or 1 end, { duration = 1, step = 0.5 }) end)
-check_error("fn nan", "returned speed nan", function() return cycles.fn(function() return 0 / 0 end, { duration = 1 }) end)
-check_error("fn missing duration", "fn: opts.duration is required (s)", function() return cycles.fn(function() return 0 end) end)
-check_error("fn bad step", "fn: step 0 must be > 0 (s)", function() return cycles.fn(function() return 0 end, { duration = 1, step = 0 }) end)
+check_error("fn nan", "returned speed nan",
+    function() return cycles.fn(function() return 0 / 0 end, { duration = 1 }) end)
+check_error("fn missing duration", "fn: opts.duration is required (s)",
+    function() return cycles.fn(function() return 0 end) end)
+check_error("fn bad step", "fn: step 0 must be > 0 (s)",
+    function() return cycles.fn(function() return 0 end, { duration = 1, step = 0 }) end)
 check_error("fn not a function", "fn: expected a function", function() return cycles.fn(5, { duration = 1 }) end)
 check_error("fn grade inconsistent", "fn: f(1) returned a grade but f(0) did not",
     function() return cycles.fn(function(t) if t > 0 then return 1, 0.1 end return 1 end, { duration = 2 }) end)
@@ -441,8 +456,10 @@ check_error("microtrips string stop_time", "microtrips: stop_time is a string",
 
 check_error("stats bad cycle", "stats: cycle: speed[2] -1 is negative",
     function() return cycles.stats({ time = { 0, 1 }, speed = { 0, -1 } }) end)
-check_error("validate too short", "needs at least 2 samples", function() return cycles.validate({ time = { 0 }, speed = { 0 } }) end)
-check_error("validate grade length", "grade has 1", function() return cycles.validate({ time = { 0, 1 }, speed = { 0, 0 }, grade = { 0 } }) end)
+check_error("validate too short", "needs at least 2 samples",
+    function() return cycles.validate({ time = { 0 }, speed = { 0 } }) end)
+check_error("validate grade length", "grade has 1",
+    function() return cycles.validate({ time = { 0, 1 }, speed = { 0, 0 }, grade = { 0 } }) end)
 check("validate returns a good cycle unchanged", cycles.validate(nedc) == nedc)
 
 ---------------------------------------------------------------------------------------------

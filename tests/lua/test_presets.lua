@@ -121,14 +121,16 @@ do
     c1.friction.b = 0
     check("conventional_engine: copies are fresh", presets.conventional_engine().friction.b == 0.189
         and presets.engine().friction.b == 0.189)
-    check("conventional_engine does not share friction with engine", presets.conventional_engine().friction ~= presets.engine().friction)
+    check("conventional_engine does not share friction with engine",
+        presets.conventional_engine().friction ~= presets.engine().friction)
 
     local v1 = presets.vehicle()
     v1.gear_ratios[1] = 1
     v1.gear_ratios[6] = 2
     v1.mass = 1500
     local v2 = presets.vehicle()
-    check("vehicle: gear_ratios copied fresh", v2.gear_ratios[1] == 13.45 and #v2.gear_ratios == 5 and v1.gear_ratios ~= v2.gear_ratios)
+    check("vehicle: gear_ratios copied fresh",
+        v2.gear_ratios[1] == 13.45 and #v2.gear_ratios == 5 and v1.gear_ratios ~= v2.gear_ratios)
     check("vehicle: mass unaffected by an earlier change", v2.mass == 800)
 
     local t1 = presets.tank()

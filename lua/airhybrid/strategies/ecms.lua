@@ -22,7 +22,6 @@ return function(p)
     local lhv = p.lhv or 42.5e6        -- J/kg, the engine's Q_LHV
     local modes_drive = p.modes or { "conventional", "undercharge", "motor", "supercharge" }
     local gear_speed, demand_torque = airhybrid.gear_speed, airhybrid.demand_torque
-    local last_gear = 1
     local opts = { fallback = "conventional" }
 
     local function cost(op, price)
@@ -47,7 +46,6 @@ return function(p)
         name = "ecms",
         step = function(s)
             if s.speed < stop and s.target_speed < stop then
-                last_gear = 1
                 -- the hybrid stops its engine; a conventional one idles
                 return s.charging_valve and "off" or "idle", 1
             end
@@ -112,7 +110,6 @@ return function(p)
                 -- paper's gear rule and conventional, which the driveline slips if need be
                 best_mode, best_gear = "conventional", airhybrid.shift(s, 1000 * RPM, 2500 * RPM)
             end
-            last_gear = best_gear
             return best_mode, best_gear, opts
         end,
     }
