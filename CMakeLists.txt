@@ -68,11 +68,31 @@ target_compile_definitions(ah_report PUBLIC AH_HAVE_PLOT=1)
 find_package(Threads REQUIRED)
 ah_layer(script ah_report ${LUA_LIBRARIES} Threads::Threads)
 target_include_directories(ah_script PRIVATE ${LUA_INCLUDE_DIR})
-target_compile_definitions(ah_script PRIVATE AH_SOURCE_LUA_DIR="${CMAKE_SOURCE_DIR}/lua")
+# The source tree's lua/ is used only by programs that run from this build tree (tests, a
+# developer's build/airhybrid); an installed copy finds PREFIX/share/airhybrid/lua beside it.
+get_filename_component(AH_REAL_BINARY_DIR "${CMAKE_BINARY_DIR}" REALPATH)
+target_compile_definitions(ah_script PRIVATE AH_SOURCE_LUA_DIR="${CMAKE_SOURCE_DIR}/lua"
+  AH_BUILD_DIR="${AH_REAL_BINARY_DIR}")
 # The command line.
 ah_layer(cli ah_script)
 add_executable(airhybrid src/cli/main.c)
 target_link_libraries(airhybrid PRIVATE ah_cli)
+
+# The man page, generated from the program's --help after every link (tools/mkman.sh).
+add_custom_command(TARGET airhybrid POST_BUILD
+  COMMAND sh ${CMAKE_SOURCE_DIR}/tools/mkman.sh $<TARGET_FILE:airhybrid>
+    ${CMAKE_BINARY_DIR}/airhybrid.1 ${PROJECT_VERSION}
+  COMMENT "Generating airhybrid.1 from airhybrid --help" VERBATIM)
+
+# `cmake --install build --prefix P`: the program, its Lua library (with the LuaLS
+# annotations), the shipped scenarios, the docs and the man page (docs/install.md).
+include(GNUInstallDirs)
+install(TARGETS airhybrid RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY lua/ DESTINATION ${CMAKE_INSTALL_DATADIR}/airhybrid/lua)
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/airhybrid/scenarios)
+install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES ${CMAKE_BINARY_DIR}/airhybrid.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 
 enable_testing()
 add_subdirectory(tests)

@@ -25,27 +25,75 @@ static int has_library(const char *dir)
     return access(p, R_OK) == 0;
 }
 
+/* Takes dir as the library if it holds airhybrid/init.lua (the real path goes into lua_dir). */
+static int take_library(const char *dir, size_t len)
+{
+    char cand[PATH_MAX];
+    if (len == 0 || len >= sizeof cand) return 0;
+    memcpy(cand, dir, len);
+    cand[len] = '\0';
+    if (has_library(cand) && realpath(cand, lua_dir)) return 1;
+    lua_dir[0] = '\0'; /* realpath may have written part of a path */
+    return 0;
+}
+
+/* The first directory of a ':'-separated list that holds the library. */
+static int take_from_list(const char *list)
+{
+    for (const char *p = list; p && *p;) {
+        const char *end = strchr(p, ':');
+        size_t len = end ? (size_t)(end - p) : strlen(p);
+        if (take_library(p, len)) return 1;
+        p = end ? end + 1 : NULL;
+    }
+    return 0;
+}
+
+/* LUA_PATH's templates ("DIR/?.lua;DIR/?/init.lua;;"): the first DIR of a template that ends
+ * in "?.lua" or "?/init.lua" and holds the library. */
+static int take_from_lua_path(const char *path)
+{
+    for (const char *p = path; p && *p;) {
+        const char *end = strchr(p, ';');
+        size_t len = end ? (size_t)(end - p) : strlen(p);
+        const char *q = memchr(p, '?', len);
+        if (q && q > p && q[-1] == '/') {
+            size_t tail = len - (size_t)(q - p);
+            if ((tail == 5 && memcmp(q, "?.lua", 5) == 0) ||
+                (tail == 10 && memcmp(q, "?/init.lua", 10) == 0))
+                if (take_library(p, (size_t)(q - p - 1))) return 1;
+        }
+        p = end ? end + 1 : NULL;
+    }
+    return 0;
+}
+
+/* Where the library is, in this order (docs/scripting.md, "Where the library is found"):
+ * AIRHYBRID_PATH; beside the program (PREFIX/bin/airhybrid -> PREFIX/share/airhybrid/lua);
+ * the source tree, only for a program that runs from its build tree (an installed copy never
+ * looks there, so a removed or changed checkout cannot change what it runs); LUA_PATH. */
 const char *ah_script_lua_dir(void)
 {
     if (lua_dir[0]) return lua_dir;
-    const char *env = getenv("AIRHYBRID_LUA_DIR");
-    char cand[PATH_MAX];
-    if (env && has_library(env) && realpath(env, lua_dir)) return lua_dir;
+    if (take_from_list(getenv("AIRHYBRID_PATH"))) return lua_dir;
     char exe[PATH_MAX];
     ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
     if (n > 0) {
         exe[n] = '\0';
         char *slash = strrchr(exe, '/');
         if (slash) *slash = '\0';
-        const char *rel[] = {"/../lua", "/../share/airhybrid/lua", "/../../lua"};
-        for (size_t i = 0; i < sizeof rel / sizeof rel[0]; i++) {
-            snprintf(cand, sizeof cand, "%s%s", exe, rel[i]);
-            if (has_library(cand) && realpath(cand, lua_dir)) return lua_dir;
-        }
-    }
-#ifdef AH_SOURCE_LUA_DIR
-    if (has_library(AH_SOURCE_LUA_DIR) && realpath(AH_SOURCE_LUA_DIR, lua_dir)) return lua_dir;
+        char cand[PATH_MAX + 32];
+        snprintf(cand, sizeof cand, "%s/../share/airhybrid/lua", exe);
+        if (take_library(cand, strlen(cand))) return lua_dir;
+#if defined AH_SOURCE_LUA_DIR && defined AH_BUILD_DIR
+        size_t b = strlen(AH_BUILD_DIR);
+        if (strncmp(exe, AH_BUILD_DIR, b) == 0 && (exe[b] == '\0' || exe[b] == '/') &&
+            take_library(AH_SOURCE_LUA_DIR, strlen(AH_SOURCE_LUA_DIR)))
+            return lua_dir;
 #endif
+    }
+    if (take_from_lua_path(getenv("LUA_PATH_5_4")) || take_from_lua_path(getenv("LUA_PATH")))
+        return lua_dir;
     return NULL;
 }
 
@@ -1175,8 +1223,9 @@ ah_status ah_script_new(ah_script **out, const ah_script_opts *o, char *err, siz
     if (!ld) {
         ah_script_free(S);
         return ah_errf(AH_ERR_IO, err, errsz,
-                       "the airhybrid Lua library (lua/airhybrid/init.lua) was not found: set "
-                       "AIRHYBRID_LUA_DIR to the project's lua/ directory");
+                       "the airhybrid Lua library (airhybrid/init.lua) was not found beside "
+                       "the program (../share/airhybrid/lua): set AIRHYBRID_PATH to the "
+                       "directory that holds airhybrid/init.lua");
     }
     ah_script_add_root(S, ld);
     for (int i = 0; i < 4 && S->opts.data_dirs[i]; i++) ah_script_add_root(S, S->opts.data_dirs[i]);
