@@ -216,6 +216,8 @@ int ah_cmd_run(int argc, char **argv)
                               "--report shows one scenario or compares two; %d given", np);
 
     char err[4096];
+    /* an interrupted run leaves no FILE.tmpXXXXXX and no half-built report behind */
+    ah_out_cleanup_on_signals();
     /* The report's directory is made and checked before any simulation runs.  The default
      * job writes one unless told not to (or unless this build cannot draw). */
     const char *report = ro.report;

@@ -9,7 +9,9 @@
 #include "report.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
+#include <signal.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,6 +29,116 @@ static const char tmp_suffix[] = ".tmpXXXXXX";
 static int is_stdout_path(const char *path)
 {
     return strcmp(path, "-") == 0;
+}
+
+/* The registry of temporaries, for the signal handler.  Every temporary this process has open (a file's, or a report directory being built) is
+ * listed here so that SIGINT or SIGTERM can remove it before the process dies.  The slots
+ * are fixed buffers and each is published by setting `used` last, so the handler reads only
+ * complete paths and calls only async-signal-safe functions (unlink, rmdir, signal, raise).
+ * Entries are removed newest first: the files of a report directory go before the
+ * directory.  One thread writes outputs (the program is single-threaded around them). */
+
+#define TMP_SLOTS 96
+#define TMP_PATH 4096
+
+typedef struct {
+    volatile sig_atomic_t used; /* 0 free, 1 a file, 2 a directory */
+    char path[TMP_PATH];
+} tmp_slot;
+
+static tmp_slot tmp_slots[TMP_SLOTS];
+
+int ah_out_register_temp(const char *path, int is_dir)
+{
+    if (!path || strlen(path) >= TMP_PATH) return -1;
+    for (int i = 0; i < TMP_SLOTS; i++) {
+        if (tmp_slots[i].used) continue;
+        memcpy(tmp_slots[i].path, path, strlen(path) + 1);
+        tmp_slots[i].used = is_dir ? 2 : 1;
+        return i;
+    }
+    return -1;
+}
+
+void ah_out_unregister_temp(int slot)
+{
+    if (slot >= 0 && slot < TMP_SLOTS) tmp_slots[slot].used = 0;
+}
+
+static void remove_temps(void)
+{
+    for (int pass = 1; pass <= 2; pass++) /* files first, then the directories they were in */
+        for (int i = TMP_SLOTS - 1; i >= 0; i--) {
+            if (tmp_slots[i].used != pass) continue;
+            if (pass == 1)
+                unlink(tmp_slots[i].path);
+            else
+                rmdir(tmp_slots[i].path);
+            tmp_slots[i].used = 0;
+        }
+}
+
+static void on_fatal_signal(int sig)
+{
+    remove_temps();
+    signal(sig, SIG_DFL);
+    raise(sig); /* die of the signal, so the caller sees 130 / 143 */
+}
+
+void ah_out_cleanup_on_signals(void)
+{
+    static const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
+    for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; i++) {
+        struct sigaction old, sa;
+        if (sigaction(sigs[i], NULL, &old) != 0) continue;
+        if (old.sa_handler == SIG_IGN) continue; /* nohup: stays ignored */
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_fatal_signal;
+        sigemptyset(&sa.sa_mask);
+        sigaction(sigs[i], &sa, NULL);
+    }
+}
+
+/* Follows path through symbolic links to the node a plain open() would write: the final
+ * target, which need not exist yet (a dangling link names the file to create).  Relative link
+ * contents are resolved against the link's own directory.  Returns a malloc'ed path. */
+static char *follow_links(const char *path, char *err, size_t errsz)
+{
+    char *cur = strdup(path);
+    for (int hops = 0; cur; hops++) {
+        struct stat st;
+        if (lstat(cur, &st) != 0 || !S_ISLNK(st.st_mode)) return cur;
+        if (hops >= 40) {
+            ah_errf(AH_ERR_IO, err, errsz, "cannot write '%s': %s", path, strerror(ELOOP));
+            free(cur);
+            return NULL;
+        }
+        char target[TMP_PATH];
+        ssize_t n = readlink(cur, target, sizeof target - 1);
+        if (n < 0) {
+            int e = errno;
+            ah_errf(AH_ERR_IO, err, errsz, "cannot write '%s': %s", path, strerror(e));
+            free(cur);
+            return NULL;
+        }
+        target[n] = '\0';
+        char *next;
+        const char *slash = strrchr(cur, '/');
+        if (target[0] == '/' || !slash) {
+            next = strdup(target);
+        } else {
+            size_t d = (size_t)(slash - cur) + 1;
+            next = malloc(d + (size_t)n + 1);
+            if (next) {
+                memcpy(next, cur, d);
+                memcpy(next + d, target, (size_t)n + 1);
+            }
+        }
+        free(cur);
+        cur = next;
+    }
+    ah_errf(AH_ERR_NOMEM, err, errsz, "cannot write '%s': out of memory", path);
+    return NULL;
 }
 
 /* Creates the temporary beside path: its fd in *fd and its malloc'ed name in *tmp_out.  A
@@ -75,32 +187,60 @@ static void set_final_mode(int fd, const char *path)
 
 static void out_release(ah_out *o)
 {
+    if (o->tmp) ah_out_unregister_temp(o->slot); /* a zeroed ah_out owns no slot */
     free(o->path);
     free(o->tmp);
     free(o->buf);
     memset(o, 0, sizeof *o);
+    o->slot = -1;
+}
+
+/* A node that is neither a regular file nor a directory (a device, a FIFO, a socket): it is
+ * written through, never replaced. */
+static int is_special(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
 }
 
 ah_status ah_out_open(ah_out *o, const char *path, char *err, size_t errsz)
 {
     memset(o, 0, sizeof *o);
+    o->slot = -1;
     if (path && is_stdout_path(path)) {
         o->f = stdout;
         return AH_OK;
     }
-    char *tmp;
+    if (!path || !*path) return ah_errf(AH_ERR_IO, err, errsz, "the output path is empty");
+    char *target = follow_links(path, err, errsz);
+    if (!target) return AH_ERR_IO;
     int fd;
-    ah_status st = make_temp(path, &fd, &tmp, err, errsz);
-    if (st) return st;
-    set_final_mode(fd, path);
+    char *tmp = NULL;
+    if (is_special(target)) {
+        /* a FIFO's open waits for its reader, as a shell redirection does */
+        fd = open(target, O_WRONLY | O_NOCTTY);
+        if (fd < 0) {
+            int e = errno;
+            free(target);
+            return ah_errf(AH_ERR_IO, err, errsz, "cannot write '%s': %s", path, strerror(e));
+        }
+    } else {
+        ah_status st = make_temp(target, &fd, &tmp, err, errsz);
+        if (st) {
+            free(target);
+            return st;
+        }
+        set_final_mode(fd, target);
+        o->slot = ah_out_register_temp(tmp, 0);
+    }
     o->tmp = tmp;
-    o->path = strdup(path);
+    o->path = target;
     o->buf = malloc(AH_OUT_BUFSIZE);
-    o->f = o->path && o->buf ? fdopen(fd, "w") : NULL;
+    o->f = o->buf ? fdopen(fd, "w") : NULL;
     if (!o->f) {
-        int e = o->path && o->buf ? errno : ENOMEM;
+        int e = o->buf ? errno : ENOMEM;
         close(fd);
-        unlink(tmp);
+        if (tmp) unlink(tmp);
         out_release(o);
         return ah_errf(e == ENOMEM ? AH_ERR_NOMEM : AH_ERR_IO, err, errsz,
                        "cannot write '%s': %s", path, strerror(e));
@@ -109,20 +249,29 @@ ah_status ah_out_open(ah_out *o, const char *path, char *err, size_t errsz)
     return AH_OK;
 }
 
+/* Flushes and closes a stream that is not renamed anywhere (stdout, a device, a FIFO). */
+static ah_status commit_direct(ah_out *o, char *err, size_t errsz)
+{
+    int e = 0;
+    if (fflush(o->f) != 0) e = errno;
+    int bad = e != 0 || ferror(o->f);
+    if (o->path && fclose(o->f) != 0 && !bad) e = errno, bad = 1;
+    char name[TMP_PATH];
+    snprintf(name, sizeof name, "%s", o->path ? o->path : "standard output");
+    int std = !o->path;
+    out_release(o);
+    if (!bad) return AH_OK;
+    const char *what = std ? "standard output" : name;
+    if (e) return ah_errf(AH_ERR_IO, err, errsz, "writing to %s%s%s failed: %s", std ? "" : "'",
+                          what, std ? "" : "'", strerror(e));
+    return ah_errf(AH_ERR_IO, err, errsz, "writing to %s%s%s failed", std ? "" : "'", what,
+                   std ? "" : "'");
+}
+
 ah_status ah_out_commit(ah_out *o, char *err, size_t errsz)
 {
     if (!o->f) return ah_errf(AH_ERR_IO, err, errsz, "the output was already closed");
-    if (!o->tmp) {
-        /* stdout: nothing to rename, but a full disk or a closed pipe must still fail */
-        int e = 0;
-        if (fflush(o->f) != 0) e = errno;
-        int bad = e != 0 || ferror(o->f);
-        out_release(o);
-        if (!bad) return AH_OK;
-        if (e) return ah_errf(AH_ERR_IO, err, errsz, "writing to standard output failed: %s",
-                              strerror(e));
-        return ah_errf(AH_ERR_IO, err, errsz, "writing to standard output failed");
-    }
+    if (!o->tmp) return commit_direct(o, err, errsz);
     int e = 0, earlier = 0;
     if (fflush(o->f) != 0)
         e = errno;
@@ -134,6 +283,16 @@ ah_status ah_out_commit(ah_out *o, char *err, size_t errsz)
         e = errno;
     if (fclose(o->f) != 0 && !e && !earlier) e = errno;
     o->f = NULL;
+    /* a regular file (or nothing) was at the path when it was opened; if something else has
+     * been put there since, it is not replaced */
+    if (!e && !earlier && is_special(o->path)) {
+        unlink(o->tmp);
+        ah_errf(AH_ERR_IO, err, errsz,
+                "cannot write '%s': it became a device or FIFO while the run wrote; not replaced",
+                o->path);
+        out_release(o);
+        return AH_ERR_IO;
+    }
     if (!e && !earlier && rename(o->tmp, o->path) != 0) {
         int re = errno;
         unlink(o->tmp);
@@ -158,19 +317,29 @@ ah_status ah_out_commit(ah_out *o, char *err, size_t errsz)
 
 void ah_out_abort(ah_out *o)
 {
-    if (o->tmp) {
-        if (o->f) fclose(o->f);
-        unlink(o->tmp);
-    }
+    if (o->f && o->f != stdout) fclose(o->f);
+    if (o->tmp) unlink(o->tmp);
     out_release(o);
 }
 
 ah_status ah_out_check_writable(const char *path, char *err, size_t errsz)
 {
     if (path && is_stdout_path(path)) return AH_OK;
+    if (!path || !*path) return ah_errf(AH_ERR_IO, err, errsz, "the output path is empty");
+    char *target = follow_links(path, err, errsz);
+    if (!target) return AH_ERR_IO;
+    if (is_special(target)) {
+        /* opening a FIFO would wait for its reader: ask for permission instead */
+        int ok = access(target, W_OK) == 0;
+        int e = errno;
+        free(target);
+        if (ok) return AH_OK;
+        return ah_errf(AH_ERR_IO, err, errsz, "cannot write '%s': %s", path, strerror(e));
+    }
     char *tmp;
     int fd;
-    ah_status st = make_temp(path, &fd, &tmp, err, errsz);
+    ah_status st = make_temp(target, &fd, &tmp, err, errsz);
+    free(target);
     if (st) return st;
     close(fd);
     unlink(tmp);
@@ -855,6 +1024,7 @@ ah_status ah_summary_write_json(const ah_sim_summary *s, const char *scenario_na
 /* ---- human tables ------------------------------------------------------------------------- */
 
 /* sig writes at most NUMSZ - 1 bytes; composite fields get WIDE */
+#define AH_TABLE_ZERO 1e-9 /* in the table's unit: smaller magnitudes print as 0 */
 #define NUMSZ 24
 #define WIDE 64
 
@@ -867,6 +1037,10 @@ static const char *sig(char *buf, double x, int digits)
         snprintf(buf, NUMSZ, "n/a");
         return buf;
     }
+    /* rounding noise of sums that should cancel (a distance of -3.3e-13 km, 5.5e-14 kJ of a
+     * brake never used) is zero to a reader: every table unit (MJ, kJ, km, MPa, %) makes
+     * 1e-9 far below anything the model resolves */
+    if (fabs(x) < AH_TABLE_ZERO) x = 0.0;
     char tmp[NUMSZ];
     snprintf(tmp, sizeof tmp, "%.*e", digits - 1, x);
     const char *ep = strchr(tmp, 'e');
@@ -885,12 +1059,23 @@ static const char *sig(char *buf, double x, int digits)
 /* As sig, with an explicit sign: for differences. */
 static const char *sig_signed(char *buf, double x, int digits)
 {
-    if (isfinite(x) && x > 0.0) {
+    if (isfinite(x) && x >= AH_TABLE_ZERO) {
         buf[0] = '+';
         sig(buf + 1, x, digits);
     } else {
         sig(buf, x, digits);
     }
+    return buf;
+}
+
+/* The relative residual of the energy balance: a sum of terms that cancel, so its last
+ * 1e-12 is the round-off of adding them, shown as such rather than as digits. */
+static const char *residual(char *buf, size_t sz, double r)
+{
+    if (isfinite(r) && fabs(r) < 1e-12)
+        snprintf(buf, sz, "< 1e-12");
+    else
+        snprintf(buf, sz, "%.3g", r);
     return buf;
 }
 
@@ -971,13 +1156,15 @@ trace:
     snprintf(v, sizeof v, "%d", s->trace_miss_steps);
     snprintf(note, sizeof note, "%.1f s", s->trace_miss_time);
     line1(f, "Trace misses", v, "steps", note);
-    snprintf(v, sizeof v, "%.3g", s->energy_balance_residual);
+    snprintf(v, sizeof v, "%d", s->fallback_steps);
+    snprintf(note, sizeof note, "of %d: the decision's fallback mode ran", s->steps);
+    line1(f, "Fallback steps", v, "steps", note);
+    residual(v, sizeof v, s->energy_balance_residual);
     line1(f, "Energy balance residual", v, "", "of the fuel energy");
 }
 
-static int colw = 14; /* column width of the side-by-side table (one thread prints) */
-
-static void line2(FILE *f, const char *label, double a, double b, int digits)
+/* The side-by-side table's lines; colw is its column width (the scenario names'). */
+static void line2(FILE *f, int colw, const char *label, double a, double b, int digits)
 {
     char va[NUMSZ], vb[NUMSZ], vd[NUMSZ + 1];
     fprintf(f, "  %-38s %*s %*s %*s\n", label, colw, sig(va, a, digits), colw,
@@ -985,16 +1172,17 @@ static void line2(FILE *f, const char *label, double a, double b, int digits)
 }
 
 /* no sign on a zero difference, as sig_signed */
-static void line2i(FILE *f, const char *label, int a, int b)
+static void line2i(FILE *f, int colw, const char *label, int a, int b)
 {
     fprintf(f, b != a ? "  %-38s %*d %*d %+*d\n" : "  %-38s %*d %*d %*d\n", label, colw, a, colw, b,
             colw, b - a);
 }
 
-static void line2t(FILE *f, const char *label, double a, double b)
+static void line2t(FILE *f, int colw, const char *label, double a, double b)
 {
     char d[NUMSZ];
-    snprintf(d, sizeof d, b - a > 0.0 ? "%+.1f" : "%.1f", b - a);
+    double dd = fabs(b - a) < AH_TABLE_ZERO ? 0.0 : b - a;
+    snprintf(d, sizeof d, dd > 0.0 ? "%+.1f" : "%.1f", dd);
     fprintf(f, "  %-38s %*.1f %*.1f %*s\n", label, colw, a, colw, b, colw, d);
 }
 
@@ -1017,45 +1205,46 @@ void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name
     int w = 14;
     if ((int)strlen(na) > w) w = (int)strlen(na) < 40 ? (int)strlen(na) : 40;
     if ((int)strlen(nb) > w) w = (int)strlen(nb) < 40 ? (int)strlen(nb) : 40;
-    colw = w;
+    const int colw = w;
     fprintf(f, "  %-38s %*.*s %*.*s %*s\n", "", w, w, na, w, w, nb, w, "difference");
-    line2(f, "Total energy consumed (MJ)", a->fuel_energy / 1e6, b->fuel_energy / 1e6, 3);
-    line2(f, "Fuel mass (kg)", a->fuel_mass, b->fuel_mass, 3);
-    line2(f, "Fuel consumption (L/100 km)", a->fuel_consumption_l100km,
+    line2(f, colw, "Total energy consumed (MJ)", a->fuel_energy / 1e6, b->fuel_energy / 1e6, 3);
+    line2(f, colw, "Fuel mass (kg)", a->fuel_mass, b->fuel_mass, 3);
+    line2(f, colw, "Fuel consumption (L/100 km)", a->fuel_consumption_l100km,
           b->fuel_consumption_l100km, 3);
-    line2(f, "Total mechanical energy provided (MJ)", a->effective_work / 1e6,
+    line2(f, colw, "Total mechanical energy provided (MJ)", a->effective_work / 1e6,
           b->effective_work / 1e6, 3);
-    line2(f, "Total braking energy (kJ)", a->brake_energy / 1e3, b->brake_energy / 1e3, 3);
-    line2i(f, "Brake events", a->brake_events, b->brake_events);
-    line2(f, "Total clutch slipping energy (kJ)", a->clutch_slip_energy / 1e3,
+    line2(f, colw, "Total braking energy (kJ)", a->brake_energy / 1e3, b->brake_energy / 1e3, 3);
+    line2i(f, colw, "Brake events", a->brake_events, b->brake_events);
+    line2(f, colw, "Total clutch slipping energy (kJ)", a->clutch_slip_energy / 1e3,
           b->clutch_slip_energy / 1e3, 3);
-    line2(f, "Braking energy recovered (kJ)", a->recovered_braking_energy / 1e3,
+    line2(f, colw, "Braking energy recovered (kJ)", a->recovered_braking_energy / 1e3,
           b->recovered_braking_energy / 1e3, 3);
-    line2(f, "Global driving cycle efficiency (%)", a->efficiency * 100.0,
+    line2(f, colw, "Global driving cycle efficiency (%)", a->efficiency * 100.0,
           b->efficiency * 100.0, 3);
-    line2(f, "Distance (km)", a->distance / 1e3, b->distance / 1e3, 3);
+    line2(f, colw, "Distance (km)", a->distance / 1e3, b->distance / 1e3, 3);
     for (int m = 0; m < AH_MODE_COUNT; m++) {
         if (!(a->time_in_mode[m] > 0.0) && !(b->time_in_mode[m] > 0.0)) continue;
         snprintf(lbl, sizeof lbl, "Time in %s (s)", ah_mode_name((ah_mode)m));
-        line2t(f, lbl, a->time_in_mode[m], b->time_in_mode[m]);
+        line2t(f, colw, lbl, a->time_in_mode[m], b->time_in_mode[m]);
     }
-    line2t(f, "Clutch slipping time (s)", a->clutch_slip_time, b->clutch_slip_time);
-    line2t(f, "Friction brake time (s)", a->brake_time, b->brake_time);
-    line2(f, "Tank pressure at start (MPa)", a->has_tank ? a->tank_initial_pressure / 1e6 : NAN,
+    line2t(f, colw, "Clutch slipping time (s)", a->clutch_slip_time, b->clutch_slip_time);
+    line2t(f, colw, "Friction brake time (s)", a->brake_time, b->brake_time);
+    line2(f, colw, "Tank pressure at start (MPa)", a->has_tank ? a->tank_initial_pressure / 1e6 : NAN,
           b->has_tank ? b->tank_initial_pressure / 1e6 : NAN, 3);
-    line2(f, "Tank pressure at end (MPa)", a->has_tank ? a->tank_final_pressure / 1e6 : NAN,
+    line2(f, colw, "Tank pressure at end (MPa)", a->has_tank ? a->tank_final_pressure / 1e6 : NAN,
           b->has_tank ? b->tank_final_pressure / 1e6 : NAN, 3);
-    line2(f, "Charge balance (% of fuel energy)", a->charge_balance * 100.0,
+    line2(f, colw, "Charge balance (% of fuel energy)", a->charge_balance * 100.0,
           b->charge_balance * 100.0, 3);
     double ca = ah_summary_corrected_fuel(a), cb = ah_summary_corrected_fuel(b);
-    line2(f, "Corrected fuel energy (MJ)", ca / 1e6, cb / 1e6, 3);
-    line2(f, "Largest speed error (km/h)", a->max_speed_error / AH_KMH,
+    line2(f, colw, "Corrected fuel energy (MJ)", ca / 1e6, cb / 1e6, 3);
+    line2(f, colw, "Largest speed error (km/h)", a->max_speed_error / AH_KMH,
           b->max_speed_error / AH_KMH, 3);
-    line2i(f, "Trace misses (steps)", a->trace_miss_steps, b->trace_miss_steps);
-    double dr = b->energy_balance_residual - a->energy_balance_residual;
-    fprintf(f, dr != 0.0 ? "  %-38s %*.3g %*.3g %+*.3g\n" : "  %-38s %*.3g %*.3g %*.3g\n",
-            "Energy balance residual", colw, a->energy_balance_residual, colw,
-            b->energy_balance_residual, colw, dr);
+    line2i(f, colw, "Trace misses (steps)", a->trace_miss_steps, b->trace_miss_steps);
+    line2i(f, colw, "Fallback steps", a->fallback_steps, b->fallback_steps);
+    char ra[NUMSZ], rb[NUMSZ];
+    fprintf(f, "  %-38s %*s %*s %*s\n", "Energy balance residual", colw,
+            residual(ra, sizeof ra, a->energy_balance_residual), colw,
+            residual(rb, sizeof rb, b->energy_balance_residual), colw, "");
 
     char s1[NUMSZ], s2[NUMSZ];
     fprintf(f, "Fuel saving of %s against %s: %s", nb, na,

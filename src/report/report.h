@@ -22,24 +22,41 @@
 
 typedef struct {
     FILE *f;     /* write here between open and commit/abort */
-    char *path;  /* the final path (owned) */
-    char *tmp;   /* the temporary (owned), NULL for stdout */
+    char *path;  /* the node written (owned): the path with its symbolic links followed */
+    char *tmp;   /* the temporary (owned); NULL for stdout, a device or a FIFO */
     char *buf;   /* stdio buffer (owned) */
+    int slot;    /* the temporary's entry in the signal-cleanup registry, -1: none */
 } ah_out;
 
-/* Opens `path` for writing through a temporary `<path>.tmpXXXXXX` in the same directory; "-"
- * means stdout.  Fails with AH_ERR_IO naming the path and the system's reason when the
- * temporary cannot be created (missing or unwritable directory, path is a directory). */
+/* Opens `path` for writing.  "-" means stdout.  A symbolic link is followed to its target
+ * (which is written, the link stays).  A device, FIFO or socket is written through as a
+ * shell redirection would (never replaced, nothing renamed: `--csv /dev/null` is safe as
+ * root).  Anything else - a regular file or nothing yet - is written through a temporary
+ * `<target>.tmpXXXXXX` in the same directory, renamed onto the target at the commit.  Fails
+ * with AH_ERR_IO naming the path and the system's reason (missing or unwritable directory,
+ * path is a directory, a link loop). */
 ah_status ah_out_open(ah_out *o, const char *path, char *err, size_t errsz);
 /* Flushes, syncs and closes the temporary, checking every write, then renames it onto the
  * path.  On any failure the temporary is removed and nothing is left at the path that was not
  * there before.  Always releases o; calling ah_out_abort afterwards is harmless. */
 ah_status ah_out_commit(ah_out *o, char *err, size_t errsz);
-/* Discards the output: closes and removes the temporary.  Idempotent; stdout is left open. */
+/* Discards the output: closes and removes the temporary.  Idempotent; stdout is left open
+ * (what went to a device or FIFO is gone already). */
 void ah_out_abort(ah_out *o);
-/* Checks, by creating and removing a temporary beside it, that `path` could be written, so a
- * caller can fail before a long simulation instead of after it.  "-" is always writable. */
+/* Checks, by creating and removing a temporary beside it (a device or FIFO: by its write
+ * permission), that `path` could be written, so a caller can fail before a long simulation
+ * instead of after it.  "-" is always writable. */
 ah_status ah_out_check_writable(const char *path, char *err, size_t errsz);
+
+/* SIGINT, SIGTERM and SIGHUP remove every temporary still registered (the outputs' and a
+ * report directory being built), then end the process by the same signal.  A signal that
+ * is ignored (nohup) stays ignored.  Call once, early, in a command that writes outputs. */
+void ah_out_cleanup_on_signals(void);
+/* The registry itself, for other temporaries (report_run.c's directory and its files): a
+ * slot number, or -1 when the registry is full (the temporary then has no signal cleanup);
+ * is_dir: removed with rmdir after every file.  Unregister when it is committed or gone. */
+int ah_out_register_temp(const char *path, int is_dir);
+void ah_out_unregister_temp(int slot);
 
 /* ---- time-series CSV ---------------------------------------------------------------------- */
 

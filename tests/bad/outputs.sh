@@ -86,5 +86,47 @@ st=$?
 [ $st = 1 ] && [ "$(cat "$work/keep.csv")" = old ] && [ -z "$(ls "$work" | grep '\.tmp')" ]
 check "a failed run leaves the old CSV and no temporary (status $st)" $?
 
+# ---- output nodes that are not regular files (issue 11 item 6): written through, never replaced
+ln -s "$work/linked_target.csv" "$work/link.csv"
+"$bin" run "$scenario" --csv "$work/link.csv" >/dev/null 2>&1
+st=$?
+[ $st = 0 ] && [ -L "$work/link.csv" ] && [ -f "$work/linked_target.csv" ] &&
+    cmp -s "$work/linked_target.csv" "$work/run1.csv"
+check "--csv onto a symlink writes its target and keeps the link (status $st)" $?
+ln -s /dev/null "$work/null"
+"$bin" run "$scenario" --csv "$work/null" >/dev/null 2>&1
+st=$?
+[ $st = 0 ] && [ -L "$work/null" ] && [ -c /dev/null ] && [ -z "$(ls "$work" | grep '\.tmp')" ]
+check "--csv onto a link to /dev/null writes through it (status $st)" $?
+mkfifo "$work/fifo"
+cat "$work/fifo" >"$work/from_fifo.csv" &
+reader=$!
+"$bin" run "$scenario" --csv "$work/fifo" >/dev/null 2>&1
+st=$?
+wait $reader
+[ $st = 0 ] && [ -p "$work/fifo" ] && cmp -s "$work/from_fifo.csv" "$work/run1.csv"
+check "--csv into a FIFO streams the rows and keeps the FIFO (status $st)" $?
+
+# ---- a signal during a run removes the temporaries (issue 12 item 6)
+for sig in TERM INT; do
+    mkdir -p "$work/sig_$sig"
+    # a background job of a script has SIGINT ignored, and an ignored signal stays ignored
+    # across exec: the child restores the default first
+    ( trap - INT; exec "$bin" run "$scenario" --dt 0.0002 --csv "$work/sig_$sig/out.csv" \
+        >/dev/null 2>&1 ) &
+    pid=$!
+    for _ in $(seq 50); do
+        ls "$work/sig_$sig" | grep -q '\.tmp' && break
+        sleep 0.1
+    done
+    sleep 0.3
+    kill -$sig $pid
+    wait $pid
+    st=$?
+    [ -z "$(ls "$work/sig_$sig")" ] && { [ $st = 130 ] || [ $st = 143 ]; }
+    check "SIG$sig during run --csv leaves nothing behind (status $st)" $? \
+        "$(ls "$work/sig_$sig")"
+done
+
 [ $fail = 0 ] && echo "all output checks passed"
 exit $fail

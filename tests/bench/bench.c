@@ -272,15 +272,17 @@ static void bench_memory(void)
     snprintf(scen100, sizeof scen100, "%s/tests/bench/nedc_x100.lua", AH_BENCH_SOURCE_DIR);
     /* --trust: the x100 file composes the paper's scenario from another directory */
     char *a1[] = {(char *)AH_BENCH_BINARY, (char *)"run", scen1, (char *)"--json",
-                  (char *)"--no-correct", (char *)"--trust", (char *)"--csv", (char *)"/dev/null",
+                  (char *)"--no-correct", (char *)"--trust", (char *)"--csv", (char *)"-",
                   NULL};
     char *a100[] = {(char *)AH_BENCH_BINARY, (char *)"run", scen100, (char *)"--json",
                     (char *)"--no-correct", (char *)"--trust", (char *)"--csv",
-                    (char *)"/dev/null", NULL};
+                    (char *)"-", NULL};
+    /* the time series goes to stdout ("-"), which spawn points at /dev/null: the program is
+     * never asked to write a device path itself */
     /* 100 times the steps over the same cycle: what the run itself keeps per step */
     char *afine[] = {(char *)AH_BENCH_BINARY, (char *)"run", scen1, (char *)"--json",
                      (char *)"--no-correct", (char *)"--trust", (char *)"--dt", (char *)"0.001",
-                     (char *)"--csv", (char *)"/dev/null", NULL};
+                     (char *)"--csv", (char *)"-", NULL};
     long m1, m100, mfine;
     int st1, st100, stfine;
     double t1 = spawn(a1, &m1, &st1), t100 = spawn(a100, &m100, &st100);

@@ -12,6 +12,7 @@
 #include <string.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -633,6 +634,149 @@ static void test_out_stdout(void **state)
     assert_int_equal(count_entries(dir), 1); /* no temporary beside anything */
 }
 
+/* ---- output nodes that are not regular files (issue 11 item 6) ---------------------------- */
+
+static void write_through(const char *path, const char *text)
+{
+    ah_out o;
+    assert_int_equal(ah_out_check_writable(path, err, sizeof err), AH_OK);
+    assert_int_equal(ah_out_open(&o, path, err, sizeof err), AH_OK);
+    fputs(text, o.f);
+    assert_int_equal(ah_out_commit(&o, err, sizeof err), AH_OK);
+}
+
+/* A symbolic link is followed: its target gets the bytes and the link stays a link, also
+ * when the target does not exist yet (relative link contents are the link's directory's). */
+static void test_out_symlink(void **state)
+{
+    (void)state;
+    char link[512], target[512];
+    snprintf(target, sizeof target, "%s/target.csv", dir);
+    snprintf(link, sizeof link, "%s/link.csv", dir);
+    FILE *f = fopen(target, "w");
+    fputs("old\n", f);
+    fclose(f);
+    assert_int_equal(symlink("target.csv", link), 0);
+    write_through(link, "new\n");
+    struct stat st;
+    assert_int_equal(lstat(link, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    char *s = slurp(target, NULL);
+    assert_string_equal(s, "new\n");
+    free(s);
+    assert_int_equal(count_entries(dir), 2); /* no temporary left */
+
+    /* dangling: the file the link names is created */
+    char dl[512], dt[512];
+    snprintf(dl, sizeof dl, "%s/dangling", dir);
+    snprintf(dt, sizeof dt, "%s/created.txt", dir);
+    assert_int_equal(symlink("created.txt", dl), 0);
+    write_through(dl, "made\n");
+    assert_int_equal(lstat(dl, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    s = slurp(dt, NULL);
+    assert_non_null(s);
+    assert_string_equal(s, "made\n");
+    free(s);
+
+    /* a loop is an error naming the path */
+    char l1[512], l2[512];
+    snprintf(l1, sizeof l1, "%s/loop1", dir);
+    snprintf(l2, sizeof l2, "%s/loop2", dir);
+    assert_int_equal(symlink("loop2", l1), 0);
+    assert_int_equal(symlink("loop1", l2), 0);
+    ah_out o;
+    assert_int_equal(ah_out_open(&o, l1, err, sizeof err), AH_ERR_IO);
+    assert_non_null(strstr(err, l1));
+    assert_int_equal(count_entries(dir), 6);
+}
+
+/* A character device is written through, never replaced: a link in the test's directory to
+ * /dev/null (writing to /dev/null is harmless; the test never renames or creates in /dev). */
+static void test_out_device(void **state)
+{
+    (void)state;
+    char link[512];
+    snprintf(link, sizeof link, "%s/null", dir);
+    assert_int_equal(symlink("/dev/null", link), 0);
+    struct stat before, after;
+    assert_int_equal(stat("/dev/null", &before), 0);
+    assert_true(S_ISCHR(before.st_mode));
+    write_through(link, "discarded\n");
+    assert_int_equal(lstat(link, &after), 0);
+    assert_true(S_ISLNK(after.st_mode)); /* the link was not replaced by a file */
+    assert_int_equal(stat("/dev/null", &after), 0);
+    assert_true(S_ISCHR(after.st_mode));
+    assert_int_equal(after.st_rdev, before.st_rdev);
+    assert_int_equal(after.st_ino, before.st_ino);
+    assert_int_equal(count_entries(dir), 1);
+    /* and the abort of a device output leaves it alone */
+    ah_out o;
+    assert_int_equal(ah_out_open(&o, link, err, sizeof err), AH_OK);
+    assert_null(o.tmp);
+    ah_out_abort(&o);
+    assert_int_equal(stat("/dev/null", &after), 0);
+    assert_true(S_ISCHR(after.st_mode));
+}
+
+/* A FIFO gets the bytes in order and stays a FIFO. */
+static void test_out_fifo(void **state)
+{
+    (void)state;
+    char path[512];
+    snprintf(path, sizeof path, "%s/fifo", dir);
+    assert_int_equal(mkfifo(path, 0600), 0);
+    /* the reader first (non-blocking), so that the writer's open does not wait */
+    int rd = open(path, O_RDONLY | O_NONBLOCK);
+    assert_true(rd >= 0);
+    write_through(path, "through the pipe\n");
+    char buf[64] = {0};
+    ssize_t n = read(rd, buf, sizeof buf - 1);
+    close(rd);
+    assert_int_equal(n, 17);
+    assert_string_equal(buf, "through the pipe\n");
+    struct stat st;
+    assert_int_equal(lstat(path, &st), 0);
+    assert_true(S_ISFIFO(st.st_mode));
+    assert_int_equal(count_entries(dir), 1);
+}
+
+/* SIGTERM or SIGINT while an output is open removes its temporary (and a registered
+ * directory after its files), and the process still dies of the signal. */
+static void test_out_signal_cleanup(void **state)
+{
+    (void)state;
+    const int sigs[2] = {SIGTERM, SIGINT};
+    for (int k = 0; k < 2; k++) {
+        pid_t pid = fork();
+        assert_true(pid >= 0);
+        if (pid == 0) {
+            ah_out_cleanup_on_signals();
+            char p[512], sub[512], inner[600];
+            snprintf(p, sizeof p, "%s/result.csv", dir);
+            snprintf(sub, sizeof sub, "%s/report.tmpdir", dir);
+            snprintf(inner, sizeof inner, "%s/summary.json", sub);
+            ah_out o;
+            if (ah_out_open(&o, p, err, sizeof err)) _exit(3);
+            fputs("half a result\n", o.f);
+            fflush(o.f);
+            if (mkdir(sub, 0700) != 0) _exit(4);
+            int ds = ah_out_register_temp(sub, 1);
+            FILE *f = fopen(inner, "w");
+            if (!f || ds < 0) _exit(5);
+            fclose(f);
+            ah_out_register_temp(inner, 0);
+            raise(sigs[k]);
+            _exit(6); /* not reached */
+        }
+        int status;
+        assert_int_equal(waitpid(pid, &status, 0), pid);
+        assert_true(WIFSIGNALED(status));
+        assert_int_equal(WTERMSIG(status), sigs[k]);
+        assert_int_equal(count_entries(dir), 0);
+    }
+}
+
 /* ---- summary JSON ------------------------------------------------------------------------- */
 
 /* Every double field of the summary with its JSON name. */
@@ -975,6 +1119,9 @@ static void test_table(void **state)
     assert_non_null(strstr(l, " 0.500 km/h"));
     line_with(text, "Energy balance residual", l, sizeof l);
     assert_non_null(strstr(l, "1.5e-09"));
+    line_with(text, "Fallback steps", l, sizeof l);
+    assert_non_null(strstr(l, " 0 steps"));
+    assert_non_null(strstr(l, "of 11800"));
     /* aligned: every value ends in the same column */
     const char *keys[] = {"Total energy consumed", "Total braking energy", "  idle",
                           "Trace misses"};
@@ -984,6 +1131,27 @@ static void test_table(void **state)
         assert_true(l[52] != ' ' && l[53] == ' ');
     }
     free(text);
+
+    /* rounding noise of terms that cancel is 0, never an exponent (issue 11 item 21) */
+    {
+        ah_sim_summary z = s;
+        z.distance = -3.32e-13 * 1e3;
+        z.brake_energy = 5.50e-14 * 1e3;
+        z.energy_balance_residual = 5.1e-14;
+        z.fallback_steps = 5964;
+        char *t3 = print_to_string(&z, NULL);
+        line_with(t3, "Distance", l, sizeof l);
+        assert_non_null(strstr(l, " 0.00 km"));
+        assert_null(strstr(l, "e-"));
+        assert_null(strstr(l, "-0"));
+        line_with(t3, "Total braking energy", l, sizeof l);
+        assert_non_null(strstr(l, " 0.00 kJ"));
+        line_with(t3, "Energy balance residual", l, sizeof l);
+        assert_non_null(strstr(l, "< 1e-12"));
+        line_with(t3, "Fallback steps", l, sizeof l);
+        assert_non_null(strstr(l, " 5964 steps"));
+        free(t3);
+    }
 
     /* not charge-sustaining: said so, with the corrected figure */
     s.charge_balance = -0.05;
@@ -1016,6 +1184,8 @@ static void test_table_compare(void **state)
     b.time_in_mode[AH_MODE_MOTOR] = 50.0;
     b.tank_energy_change = 1e5;
     b.corrected_fuel_energy = 22.6e6;
+    b.distance = a.distance - 3.32e-10; /* km: a -3.32e-13 difference of round-off */
+    b.fallback_steps = 5964;
     char *text = print_to_string(&a, &b);
     char l[256];
     line_with(text, "difference", l, sizeof l);
@@ -1041,6 +1211,10 @@ static void test_table_compare(void **state)
     line_with(text, "Fuel saving of hybrid against conventional", l, sizeof l);
     assert_non_null(strstr(l, ": 15.15 %"));
     assert_non_null(strstr(l, "corrected for the tank: 14.39 %"));
+    line_with(text, "Fallback steps", l, sizeof l);
+    assert_non_null(strstr(l, " +5964"));
+    line_with(text, "Distance (km)", l, sizeof l);
+    assert_null(strstr(l, "e-")); /* equal distances: a 0.00 difference, not noise */
     /* aligned: every table line has the same width */
     size_t width = 0;
     for (char *p = text; *p;) {
@@ -1086,6 +1260,10 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_out_failed_write, setup_dir, teardown_dir),
         cmocka_unit_test_setup_teardown(test_out_unwritable, setup_dir, teardown_dir),
         cmocka_unit_test_setup_teardown(test_out_stdout, setup_dir, teardown_dir),
+        cmocka_unit_test_setup_teardown(test_out_symlink, setup_dir, teardown_dir),
+        cmocka_unit_test_setup_teardown(test_out_device, setup_dir, teardown_dir),
+        cmocka_unit_test_setup_teardown(test_out_fifo, setup_dir, teardown_dir),
+        cmocka_unit_test_setup_teardown(test_out_signal_cleanup, setup_dir, teardown_dir),
         cmocka_unit_test(test_json_fields),
         cmocka_unit_test(test_json_roundtrip),
         cmocka_unit_test(test_json_nan_null),
