@@ -16,7 +16,7 @@
 
 /* ---- where the shipped Lua library is ---------------------------------------------------- */
 
-static char lua_dir[PATH_MAX];
+static char shipped_lua_dir[PATH_MAX];
 
 static int has_library(const char *dir)
 {
@@ -25,15 +25,15 @@ static int has_library(const char *dir)
     return access(p, R_OK) == 0;
 }
 
-/* Takes dir as the library if it holds airhybrid/init.lua (the real path goes into lua_dir). */
+/* Takes dir as the library if it holds airhybrid/init.lua (the real path goes into shipped_lua_dir). */
 static int take_library(const char *dir, size_t len)
 {
     char cand[PATH_MAX];
     if (len == 0 || len >= sizeof cand) return 0;
     memcpy(cand, dir, len);
     cand[len] = '\0';
-    if (has_library(cand) && realpath(cand, lua_dir)) return 1;
-    lua_dir[0] = '\0'; /* realpath may have written part of a path */
+    if (has_library(cand) && realpath(cand, shipped_lua_dir)) return 1;
+    shipped_lua_dir[0] = '\0'; /* realpath may have written part of a path */
     return 0;
 }
 
@@ -74,8 +74,8 @@ static int take_from_lua_path(const char *path)
  * looks there, so a removed or changed checkout cannot change what it runs); LUA_PATH. */
 const char *ah_script_lua_dir(void)
 {
-    if (lua_dir[0]) return lua_dir;
-    if (take_from_list(getenv("AIRHYBRID_PATH"))) return lua_dir;
+    if (shipped_lua_dir[0]) return shipped_lua_dir;
+    if (take_from_list(getenv("AIRHYBRID_PATH"))) return shipped_lua_dir;
     char exe[PATH_MAX];
     ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
     if (n > 0) {
@@ -84,16 +84,16 @@ const char *ah_script_lua_dir(void)
         if (slash) *slash = '\0';
         char cand[PATH_MAX + 32];
         snprintf(cand, sizeof cand, "%s/../share/airhybrid/lua", exe);
-        if (take_library(cand, strlen(cand))) return lua_dir;
+        if (take_library(cand, strlen(cand))) return shipped_lua_dir;
 #if defined AH_SOURCE_LUA_DIR && defined AH_BUILD_DIR
         size_t b = strlen(AH_BUILD_DIR);
         if (strncmp(exe, AH_BUILD_DIR, b) == 0 && (exe[b] == '\0' || exe[b] == '/') &&
             take_library(AH_SOURCE_LUA_DIR, strlen(AH_SOURCE_LUA_DIR)))
-            return lua_dir;
+            return shipped_lua_dir;
 #endif
     }
     if (take_from_lua_path(getenv("LUA_PATH_5_4")) || take_from_lua_path(getenv("LUA_PATH")))
-        return lua_dir;
+        return shipped_lua_dir;
     return NULL;
 }
 
@@ -136,7 +136,7 @@ const char *ah_lua_describe(lua_State *L, int idx, char *buf, size_t n)
 }
 
 /* "file:line" of the innermost Lua function of L (a few levels at most), or "". */
-static void lua_location(lua_State *L, char *out, size_t n)
+static void script_location(lua_State *L, char *out, size_t n)
 {
     lua_Debug ar;
     out[0] = '\0';
@@ -171,7 +171,7 @@ static void *l_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
             /* where the script was: the innermost coroutine being resumed, else the main
              * thread (the call chain is consistent at every allocation point) */
             int k = S->nco;
-            lua_location(k > 0 ? S->co[k - 1] : S->L, S->mem_where, sizeof S->mem_where);
+            script_location(k > 0 ? S->co[k - 1] : S->L, S->mem_where, sizeof S->mem_where);
         }
         S->mem_exceeded = 1;
         return NULL;
@@ -284,7 +284,7 @@ static void budget_hook(lua_State *L, lua_Debug *ar)
         /* the first place it was caught names the loop; later raises (after a pcall caught
          * the error, or in the thread that resumed a coroutine) repeat the message */
         char where[300];
-        lua_location(L, where, sizeof where);
+        script_location(L, where, sizeof where);
         int kind = (int)(id & ((1u << AH_ENTRY_BITS) - 1));
         snprintf(S->hit_msg, sizeof S->hit_msg,
                  "%s%s%s exceeded its time budget of %g s of CPU time (--time-budget S changes "

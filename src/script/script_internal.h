@@ -166,7 +166,38 @@ void ah_lua_push_json(lua_State *L, const struct json_t *j);
 /* Summary -> Lua table with the JSON field names (script_module.c). */
 void ah_lua_push_summary(lua_State *L, const ah_sim_summary *s, const char *name);
 
-/* Strategy callback (script_strategy.c). */
+/* ---- the strategy call (script_strategy.c) ------------------------------------------------ */
+
+/* The state's per-step fields (ORDER STATE KEYS).  The numbers come first; each key is the
+ * ah_sim_input field of the same name.  The integers and names follow.  The enum, the key
+ * strings, the step closure's upvalues and ah_lua_strategy.last_num all derive from these
+ * lists, so a field is added in one place. */
+#define AH_STATE_NUMBERS(X)                                                                 \
+    X(T, t) X(DT, dt) X(SPEED, speed) X(TARGET_SPEED, target_speed)                        \
+    X(TARGET_ACCEL, target_accel) X(GRADE, grade) X(FORCE, force) X(POWER, power)          \
+    X(ENGINE_SPEED, engine_speed) X(TANK_PRESSURE, tank_pressure)                          \
+    X(TANK_TEMPERATURE, tank_temperature) X(TANK_MASS, tank_mass) X(SOC, soc)              \
+    X(SOC_PRESSURE, soc_pressure) X(SOC_EXERGY, soc_exergy) X(DISTANCE, distance)          \
+    X(FUEL_MASS, fuel_mass)
+#define AH_STATE_OTHERS(X) X(STEP, step) X(GEAR, gear) X(MODE, mode) X(CLUTCH, clutch)
+
+#define AH_SK_ENUM_(id, name) AH_SK_##id,
+typedef enum {
+    AH_STATE_NUMBERS(AH_SK_ENUM_) AH_SK_NUMBERS_END, /* the numeric fields end here */
+    AH_SK_OTHERS_BEFORE_ = AH_SK_NUMBERS_END - 1,
+    AH_STATE_OTHERS(AH_SK_ENUM_) AH_SK_COUNT
+} ah_state_key;
+#define AH_SK_NUMBERS ((int)AH_SK_NUMBERS_END)
+
+/* The fields of the strategy's decision (ORDER DECISION KEYS): the enum and the key strings
+ * derive from this list. */
+#define AH_DECISION_KEYS(X)                                                                 \
+    X(MODE, mode) X(GEAR, gear) X(FALLBACK, fallback) X(STRICT, strict) X(CONTROLS, controls)
+#define AH_DK_ENUM_(id, name) AH_DK_##id,
+typedef enum { AH_DECISION_KEYS(AH_DK_ENUM_) AH_DK_COUNT } ah_decision_key;
+
+#define AH_CLUTCH_COUNT (AH_CLUTCH_SLIPPING + 1)
+
 typedef struct {
     ah_script *S;
     lua_State *L;
@@ -174,7 +205,8 @@ typedef struct {
     int msgh_idx;   /* absolute stack index of the message handler */
     const ah_vehicle *vehicle;
     char where[256]; /* "file.lua:42" where the step function is defined */
-    /* the step in progress (read by the protected closure) */
+    /* the step in progress (read by the protected closure); set before each call and cleared
+     * after it, so that nothing points into the simulation's frame between calls */
     const ah_sim_input *in;
     ah_decision *d;
     char *err;
@@ -182,18 +214,31 @@ typedef struct {
     int refused;     /* the decision was refused; err says why */
     /* what was last written into the state table: a field is written only when it changes */
     int written;     /* 0 until the first step has written every field */
-    double last_num[17];
+    double last_num[AH_SK_NUMBERS];
     lua_Integer last_step, last_gear;
     int last_mode, last_clutch;
     /* the interned mode names and decision keys (kept alive as the step closure's upvalues):
      * a literal returned by the strategy is the same string, found by pointer */
     const char *mode_str[AH_MODE_COUNT];
-    const char *opt_key[5]; /* mode, gear, fallback, strict, controls */
+    const char *decision_key[AH_DK_COUNT];
 } ah_lua_strategy;
 
 /* Pushes the message handler and the protected step closure; fills st.  Raises on error. */
 void ah_lua_strategy_begin(lua_State *L, ah_scenario *sc, ah_lua_strategy *st);
 int ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
                          size_t errsz);
+
+/* ---- stack discipline -------------------------------------------------------------------- *
+ * In debug builds every entry into Lua checks that it leaves the stack as it found it (plus
+ * what it returns): AH_STACK_MARK(L) at the start, AH_STACK_CHECK(L, n) where the stack must
+ * hold n more values than at the mark. */
+#ifndef NDEBUG
+#include <assert.h>
+#define AH_STACK_MARK(L) const int ah_stack_mark_ = lua_gettop(L)
+#define AH_STACK_CHECK(L, n) assert(lua_gettop(L) == ah_stack_mark_ + (n))
+#else
+#define AH_STACK_MARK(L) ((void)0)
+#define AH_STACK_CHECK(L, n) ((void)0)
+#endif
 
 #endif

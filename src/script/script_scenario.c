@@ -304,7 +304,7 @@ void ah_lua_engine(lua_State *L, int idx, const char *path, ah_engine *e, int *c
     if (ah_engine_init(e, msg, sizeof msg)) physics_error(L, msg);
 }
 
-static void lua_tank(lua_State *L, int idx, const ah_engine *e, ah_sim_config *c)
+static void read_tank(lua_State *L, int idx, const ah_engine *e, ah_sim_config *c)
 {
     static const char *const known[] = {"volume", "pressure", "temperature", "max_pressure",
                                         "min_pressure", "wall_conductance",
@@ -334,7 +334,7 @@ static void lua_tank(lua_State *L, int idx, const ah_engine *e, ah_sim_config *c
                     c->tank_temperature);
 }
 
-static void lua_vehicle(lua_State *L, int idx, ah_vehicle *v)
+static void read_vehicle(lua_State *L, int idx, ah_vehicle *v)
 {
     static const char *const known[] = {"mass", "rolling_coefficient", "frontal_area",
                                         "drag_coefficient", "air_density", "wheel_radius",
@@ -715,11 +715,11 @@ static int scenario_protected(lua_State *L)
     ah_lua_engine(L, -1, "engine", &c->engine, &c->charging_valve);
     lua_pop(L, 1);
     if (push_table(L, idx, "", "tank", c->charging_valve)) {
-        lua_tank(L, -1, &c->engine, c);
+        read_tank(L, -1, &c->engine, c);
     }
     lua_pop(L, 1);
     push_table(L, idx, "", "vehicle", 1);
-    lua_vehicle(L, -1, &c->vehicle);
+    read_vehicle(L, -1, &c->vehicle);
     lua_pop(L, 1);
     if (push_table(L, idx, "", "driveline", 0)) {
         static const char *const dk[] = {"clutch_slip_speed", "fuel_cutoff", NULL};

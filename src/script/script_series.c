@@ -302,7 +302,7 @@ static int l_data_dirs(lua_State *L)
     return 1;
 }
 
-static int luaopen_testing(lua_State *L)
+static int open_testing_module(lua_State *L)
 {
     static const luaL_Reg funcs[] = {
         {"data_files", l_data_files},
@@ -317,7 +317,7 @@ static int luaopen_testing(lua_State *L)
 static void open_testing(lua_State *L)
 {
     luaL_getsubtable(L, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE);
-    lua_pushcfunction(L, luaopen_testing);
+    lua_pushcfunction(L, open_testing_module);
     lua_setfield(L, -2, "airhybrid.testing");
     lua_pop(L, 1);
 }

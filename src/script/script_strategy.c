@@ -6,10 +6,13 @@
  * clock: its CPU-time budget costs two stores (script_internal.h). */
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
+#include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "script_internal.h"
+#include "text.h"
 
 /* ---- describing what the strategy returned ----------------------------------------------- */
 
@@ -87,8 +90,40 @@ static int refuse(ah_lua_strategy *st, int base, int nres, const char *fmt, ...)
 
 /* ---- checking the decision ----------------------------------------------------------------- */
 
-static const char *const mode_list = "off, idle, cutoff, conventional, motor, pump, supercharge, "
-                                     "undercharge";
+#define AH_NAME_(id, name) #name,
+static const char *const decision_key_name[AH_DK_COUNT] = {AH_DECISION_KEYS(AH_NAME_)};
+static const char *const state_key_name[AH_SK_COUNT] = {AH_STATE_NUMBERS(AH_NAME_)
+                                                            AH_STATE_OTHERS(AH_NAME_)};
+
+/* "off, idle, ..., undercharge": the mode names, for messages. */
+static const char *mode_list(char *buf, size_t n)
+{
+    buf[0] = '\0';
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        size_t k = strlen(buf);
+        snprintf(buf + k, n - k, "%s%s", m ? ", " : "", ah_mode_name((ah_mode)m));
+    }
+    return buf;
+}
+
+/* A hint for a mode string that is not a mode: its case, or a near name; else "". */
+static const char *mode_hint(lua_State *L, int idx, char *buf, size_t n)
+{
+    buf[0] = '\0';
+    if (lua_type(L, idx) != LUA_TSTRING) return buf;
+    const char *s = lua_tostring(L, idx);
+    size_t best = SIZE_MAX;
+    const char *name = NULL;
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        size_t d = ah_edit_distance(s, ah_mode_name((ah_mode)m));
+        if (d < best) best = d, name = ah_mode_name((ah_mode)m);
+    }
+    if (name && best == 0) /* the distance ignores case: only the case differs */
+        snprintf(buf, n, "; mode names are lower case: did you mean \"%s\"?", name);
+    else if (name && best <= 2 && best < strlen(s))
+        snprintf(buf, n, "; did you mean \"%s\"?", name);
+    return buf;
+}
 
 static int parse_mode(lua_State *L, int idx, ah_mode *m)
 {
@@ -101,8 +136,28 @@ static int parse_mode(lua_State *L, int idx, ah_mode *m)
 
 /* Inside the step closure the mode names are upvalues: a mode returned as a literal is the
  * same interned string, so identity finds it without comparing characters. */
-static int parse_mode_fast(lua_State *L, int idx, ah_mode *m);
-static int option_key(const ah_lua_strategy *st, const char *k);
+static int parse_mode_fast(const ah_lua_strategy *st, int idx, ah_mode *m)
+{
+    lua_State *L = st->L;
+    if (lua_type(L, idx) != LUA_TSTRING) return -1;
+    const char *s = lua_tostring(L, idx);
+    for (int k = 0; k < AH_MODE_COUNT; k++)
+        if (s == st->mode_str[k]) {
+            *m = (ah_mode)k;
+            return 0;
+        }
+    return parse_mode(L, idx, m); /* a string built at run time: compare its characters */
+}
+
+/* Which decision key k is: by pointer (interned literals), else by characters; -1 if none. */
+static int decision_key(const ah_lua_strategy *st, const char *k)
+{
+    for (int i = 0; i < AH_DK_COUNT; i++)
+        if (k == st->decision_key[i]) return i;
+    for (int i = 0; i < AH_DK_COUNT; i++)
+        if (strcmp(k, decision_key_name[i]) == 0) return i;
+    return -1;
+}
 
 /* A gear: a whole finite number from 1 to n. */
 static int parse_gear(lua_State *L, int idx, int n, int *g)
@@ -124,127 +179,134 @@ typedef struct {
     int base, nres; /* the results, for messages */
 } results;
 
-static int read_controls(ah_lua_strategy *st, const results *r, int idx, ah_decision *d)
+/* The valve events a decision may set, read through their offsets. */
+static const struct {
+    const char *name;
+    size_t off;
+} control_field[] = {
+    {"charging_open", offsetof(ah_controls, charging_open)},
+    {"charging_close", offsetof(ah_controls, charging_close)},
+    {"charging_close_pressure", offsetof(ah_controls, charging_close_pressure)},
+    {"intake_close", offsetof(ah_controls, intake_close)},
+    {"exhaust_open", offsetof(ah_controls, exhaust_open)},
+    {"exhaust_close", offsetof(ah_controls, exhaust_close)},
+    {"intake_pressure", offsetof(ah_controls, intake_pressure)},
+    {"fuel_mass", offsetof(ah_controls, fuel_mass)},
+};
+#define NCONTROLS (sizeof control_field / sizeof control_field[0])
+
+/* One valve event: the key at -2, the value at -1 (both stay).  0, or 1 when refused. */
+static int read_control(ah_lua_strategy *st, const results *r, ah_decision *d)
 {
     lua_State *L = st->L;
-    static const struct {
-        const char *name;
-        size_t off;
-    } f[] = {
-        {"charging_open", offsetof(ah_controls, charging_open)},
-        {"charging_close", offsetof(ah_controls, charging_close)},
-        {"charging_close_pressure", offsetof(ah_controls, charging_close_pressure)},
-        {"intake_close", offsetof(ah_controls, intake_close)},
-        {"exhaust_open", offsetof(ah_controls, exhaust_open)},
-        {"exhaust_close", offsetof(ah_controls, exhaust_close)},
-        {"intake_pressure", offsetof(ah_controls, intake_pressure)},
-        {"fuel_mass", offsetof(ah_controls, fuel_mass)},
-    };
-    ah_controls_default(&d->controls);
-    d->has_controls = 1;
-    lua_pushnil(L);
-    while (lua_next(L, idx)) {
-        size_t len = 0;
-        const char *k = lua_type(L, -2) == LUA_TSTRING ? lua_tolstring(L, -2, &len) : NULL;
-        size_t i;
-        for (i = 0; k && i < sizeof f / sizeof f[0]; i++)
-            if (strlen(f[i].name) == len && strcmp(k, f[i].name) == 0) break;
-        if (!k || i == sizeof f / sizeof f[0]) {
-            char kd[80];
-            ah_lua_describe(L, -2, kd, sizeof kd);
-            lua_pop(L, 2);
-            return refuse(st, r->base, r->nres,
-                          "the decision's controls has an unknown field %s; allowed: "
-                          "charging_open, charging_close, charging_close_pressure, "
-                          "intake_close, exhaust_open, exhaust_close, intake_pressure, "
-                          "fuel_mass (SI units)",
-                          kd);
+    size_t len = 0;
+    const char *k = lua_type(L, -2) == LUA_TSTRING ? lua_tolstring(L, -2, &len) : NULL;
+    size_t i;
+    for (i = 0; k && i < NCONTROLS; i++)
+        if (strlen(control_field[i].name) == len && strcmp(k, control_field[i].name) == 0) break;
+    if (!k || i == NCONTROLS) {
+        char kd[80], list[400] = "";
+        for (size_t j = 0; j < NCONTROLS; j++) {
+            size_t n = strlen(list);
+            snprintf(list + n, sizeof list - n, "%s%s", j ? ", " : "", control_field[j].name);
         }
-        if (lua_type(L, -1) != LUA_TNUMBER || !isfinite(lua_tonumber(L, -1))) {
-            char vd[120];
-            ah_lua_describe(L, -1, vd, sizeof vd);
-            lua_pop(L, 2);
-            return refuse(st, r->base, r->nres,
-                          "the decision's controls.%s = %s is not allowed: a finite number is",
-                          f[i].name, vd);
-        }
-        *(double *)((char *)&d->controls + f[i].off) = lua_tonumber(L, -1);
-        lua_pop(L, 1);
+        return refuse(st, r->base, r->nres,
+                      "the decision's controls has an unknown field %s; allowed: %s (SI units)",
+                      ah_lua_describe(L, -2, kd, sizeof kd), list);
     }
+    if (lua_type(L, -1) != LUA_TNUMBER || !isfinite(lua_tonumber(L, -1))) {
+        char vd[120];
+        return refuse(st, r->base, r->nres,
+                      "the decision's controls.%s = %s is not allowed: a finite number is",
+                      control_field[i].name, ah_lua_describe(L, -1, vd, sizeof vd));
+    }
+    *(double *)(void *)((char *)&d->controls + control_field[i].off) = lua_tonumber(L, -1);
     return 0;
 }
 
+static int read_controls(ah_lua_strategy *st, const results *r, int idx, ah_decision *d)
+{
+    lua_State *L = st->L;
+    ah_controls_default(&d->controls);
+    d->has_controls = 1;
+    int bad = 0;
+    lua_pushnil(L); /* stack now: ..., key */
+    while (!bad && lua_next(L, idx)) { /* stack now: ..., key, value */
+        bad = read_control(st, r, d);
+        lua_pop(L, bad ? 2 : 1);
+    }
+    return bad;
+}
+
+/* One field of a decision table: the key at -2, the value at vi (both stay).  0, or 1 when
+ * refused (st->err says why). */
+static int read_option(ah_lua_strategy *st, const results *r, int vi, ah_decision *d,
+                       int *has_mode)
+{
+    lua_State *L = st->L;
+    size_t len = 0;
+    const char *k = lua_type(L, -2) == LUA_TSTRING ? lua_tolstring(L, -2, &len) : "";
+    if (strlen(k) != len) k = "";
+    char vd[120], list[200], hint[120];
+    switch (decision_key(st, k)) {
+    case AH_DK_MODE:
+        *has_mode = 1;
+        if (parse_mode_fast(st, vi, &d->mode) == 0) return 0;
+        return refuse(st, r->base, r->nres, "the decision's mode %s is not allowed: the modes "
+                                            "are %s%s",
+                      ah_lua_describe(L, vi, vd, sizeof vd), mode_list(list, sizeof list),
+                      mode_hint(L, vi, hint, sizeof hint));
+    case AH_DK_GEAR:
+        if (parse_gear(L, vi, st->vehicle->n_gears, &d->gear) == 0) return 0;
+        return refuse(st, r->base, r->nres,
+                      "the decision's gear %s is not allowed: a whole number from 1 to %d is",
+                      ah_lua_describe(L, vi, vd, sizeof vd), st->vehicle->n_gears);
+    case AH_DK_FALLBACK:
+        d->has_fallback = 1;
+        if (parse_mode_fast(st, vi, &d->fallback) == 0) return 0;
+        return refuse(st, r->base, r->nres, "the decision's fallback %s is not allowed: the "
+                                            "modes are %s%s",
+                      ah_lua_describe(L, vi, vd, sizeof vd), mode_list(list, sizeof list),
+                      mode_hint(L, vi, hint, sizeof hint));
+    case AH_DK_STRICT:
+        if (lua_type(L, vi) != LUA_TBOOLEAN)
+            return refuse(st, r->base, r->nres,
+                          "the decision's strict %s is not allowed: true or false is",
+                          ah_lua_describe(L, vi, vd, sizeof vd));
+        d->strict = lua_toboolean(L, vi);
+        return 0;
+    case AH_DK_CONTROLS:
+        if (!lua_istable(L, vi))
+            return refuse(st, r->base, r->nres,
+                          "the decision's controls %s is not allowed: a table of valve events "
+                          "is",
+                          ah_lua_describe(L, vi, vd, sizeof vd));
+        return read_controls(st, r, vi, d);
+    default: {
+        list[0] = '\0';
+        for (int i = 0; i < AH_DK_COUNT; i++) {
+            size_t n = strlen(list);
+            snprintf(list + n, sizeof list - n, "%s%s", i ? ", " : "", decision_key_name[i]);
+        }
+        return refuse(st, r->base, r->nres, "the decision has an unknown field %s; allowed: %s",
+                      ah_lua_describe(L, -2, vd, sizeof vd), list);
+    }
+    }
+}
+
+/* The fields of the decision table at idx, in whatever order lua_next gives them: the first
+ * refusal wins (a decision with two bad fields is refused either way). */
 static int read_options(ah_lua_strategy *st, const results *r, int idx, ah_decision *d,
                         int *has_mode)
 {
     lua_State *L = st->L;
-    lua_pushnil(L);
-    while (lua_next(L, idx)) {
-        size_t len = 0;
-        const char *k = lua_type(L, -2) == LUA_TSTRING ? lua_tolstring(L, -2, &len) : "";
-        if (strlen(k) != len) k = "";
-        int vi = lua_gettop(L);
-        char vd[120];
-        int which = option_key(st, k);
-        if (which == 0) {
-            *has_mode = 1;
-            if (parse_mode_fast(L, vi, &d->mode)) {
-                ah_lua_describe(L, vi, vd, sizeof vd);
-                lua_pop(L, 2);
-                return refuse(st, r->base, r->nres,
-                              "the decision's mode %s is not allowed: the modes are %s", vd,
-                              mode_list);
-            }
-        } else if (which == 1) {
-            if (parse_gear(L, vi, st->vehicle->n_gears, &d->gear)) {
-                ah_lua_describe(L, vi, vd, sizeof vd);
-                lua_pop(L, 2);
-                return refuse(st, r->base, r->nres,
-                              "the decision's gear %s is not allowed: a whole number from 1 to "
-                              "%d is",
-                              vd, st->vehicle->n_gears);
-            }
-        } else if (which == 2) {
-            if (parse_mode_fast(L, vi, &d->fallback)) {
-                ah_lua_describe(L, vi, vd, sizeof vd);
-                lua_pop(L, 2);
-                return refuse(st, r->base, r->nres,
-                              "the decision's fallback %s is not allowed: the modes are %s", vd,
-                              mode_list);
-            }
-            d->has_fallback = 1;
-        } else if (which == 3) {
-            if (lua_type(L, vi) != LUA_TBOOLEAN) {
-                ah_lua_describe(L, vi, vd, sizeof vd);
-                lua_pop(L, 2);
-                return refuse(st, r->base, r->nres,
-                              "the decision's strict %s is not allowed: true or false is", vd);
-            }
-            d->strict = lua_toboolean(L, vi);
-        } else if (which == 4) {
-            if (!lua_istable(L, vi)) {
-                ah_lua_describe(L, vi, vd, sizeof vd);
-                lua_pop(L, 2);
-                return refuse(st, r->base, r->nres,
-                              "the decision's controls %s is not allowed: a table of valve "
-                              "events is",
-                              vd);
-            }
-            if (read_controls(st, r, vi, d)) {
-                lua_pop(L, 2);
-                return 1;
-            }
-        } else {
-            ah_lua_describe(L, -2, vd, sizeof vd);
-            lua_pop(L, 2);
-            return refuse(st, r->base, r->nres,
-                          "the decision has an unknown field %s; allowed: mode, gear, fallback, "
-                          "strict, controls",
-                          vd);
-        }
-        lua_pop(L, 1);
+    int bad = 0;
+    lua_pushnil(L); /* stack now: ..., key */
+    while (!bad && lua_next(L, idx)) { /* stack now: ..., key, value */
+        bad = read_option(st, r, lua_gettop(L), d, has_mode);
+        lua_pop(L, bad ? 2 : 1);
     }
-    return 0;
+    return bad;
 }
 
 /* The three results at base: (mode [, gear [, options]]) or ({mode = ..., ...}). */
@@ -253,29 +315,27 @@ static int read_decision(ah_lua_strategy *st, int base, ah_decision *d)
     lua_State *L = st->L;
     int nres = lua_isnil(L, base + 2) ? (lua_isnil(L, base + 1) ? 1 : 2) : 3;
     results r = {base, nres};
-    char vd[120];
+    char vd[120], list[200], hint[120];
     int has_mode = 0;
     if (lua_istable(L, base)) {
         if (read_options(st, &r, base, d, &has_mode)) return 1;
         if (!has_mode)
             return refuse(st, base, nres, "the decision table has no mode: the modes are %s",
-                          mode_list);
+                          mode_list(list, sizeof list));
         return 0;
     }
-    if (parse_mode_fast(L, base, &d->mode)) {
+    if (parse_mode_fast(st, base, &d->mode)) {
         if (lua_isnil(L, base))
             return refuse(st, base, nres, "the strategy returned no mode: the modes are %s",
-                          mode_list);
-        ah_lua_describe(L, base, vd, sizeof vd);
-        return refuse(st, base, nres, "the strategy returned mode %s: the modes are %s", vd,
-                      mode_list);
+                          mode_list(list, sizeof list));
+        return refuse(st, base, nres, "the strategy returned mode %s: the modes are %s%s",
+                      ah_lua_describe(L, base, vd, sizeof vd), mode_list(list, sizeof list),
+                      mode_hint(L, base, hint, sizeof hint));
     }
-    if (!lua_isnil(L, base + 1) && parse_gear(L, base + 1, st->vehicle->n_gears, &d->gear)) {
-        ah_lua_describe(L, base + 1, vd, sizeof vd);
+    if (!lua_isnil(L, base + 1) && parse_gear(L, base + 1, st->vehicle->n_gears, &d->gear))
         return refuse(st, base, nres,
                       "the strategy returned gear %s: a whole number from 1 to %d is allowed",
-                      vd, st->vehicle->n_gears);
-    }
+                      ah_lua_describe(L, base + 1, vd, sizeof vd), st->vehicle->n_gears);
     if (lua_istable(L, base + 2)) {
         if (read_options(st, &r, base + 2, d, &has_mode)) return 1;
         if (has_mode) /* the positional mode is the decision's; a second one is a mistake */
@@ -284,106 +344,79 @@ static int read_decision(ah_lua_strategy *st, int base, ah_decision *d)
                           "mode: give it once");
         return 0;
     }
-    if (!lua_isnil(L, base + 2)) {
-        ah_lua_describe(L, base + 2, vd, sizeof vd);
+    if (!lua_isnil(L, base + 2))
         return refuse(st, base, nres,
-                      "the strategy's third result %s is not allowed: an options table is", vd);
-    }
+                      "the strategy's third result %s is not allowed: an options table is",
+                      ah_lua_describe(L, base + 2, vd, sizeof vd));
     return 0;
 }
 
 /* ---- the protected step ------------------------------------------------------------------ */
 
-/* The state's per-step fields, in the order step_closure writes them.  Their key strings are
- * upvalues of the closure, so a write hashes nothing. */
-static const char *const step_keys[] = {
-    "t", "dt", "speed", "target_speed", "target_accel", "grade", "force", "power",
-    "engine_speed", "tank_pressure", "tank_temperature", "tank_mass", "soc", "soc_pressure",
-    "soc_exergy", "distance", "fuel_mass", "step", "gear", "mode", "clutch"};
-#define NKEYS ((int)(sizeof step_keys / sizeof step_keys[0]))
-#define NNUM 17 /* the numeric fields, first in step_keys */
-#define KEY(i) lua_upvalueindex(4 + (i))
-#define MODE_NAME(m) lua_upvalueindex(4 + NKEYS + (m))
-#define CLUTCH_NAME(c) lua_upvalueindex(4 + NKEYS + AH_MODE_COUNT + (c))
-#define NCLUTCH 3
-#define PROXY lua_upvalueindex(4 + NKEYS + AH_MODE_COUNT + NCLUTCH + 5)
+/* The step closure's upvalues (ORDER UPVALUES), derived from the key lists. */
+enum {
+    UV_STEP_FN = 1,                                   /* the strategy's step function */
+    UV_STATE,                                         /* the state table (hidden) */
+    UV_CONTEXT,                                       /* the ah_lua_strategy (light) */
+    UV_PROXY,                                         /* the read-only view of the state */
+    UV_STATE_KEY,                                     /* AH_SK_COUNT key strings */
+    UV_MODE_NAME = UV_STATE_KEY + AH_SK_COUNT,        /* AH_MODE_COUNT mode names */
+    UV_CLUTCH_NAME = UV_MODE_NAME + AH_MODE_COUNT,    /* AH_CLUTCH_COUNT clutch names */
+    UV_DECISION_KEY = UV_CLUTCH_NAME + AH_CLUTCH_COUNT, /* AH_DK_COUNT decision keys */
+    UV_END = UV_DECISION_KEY + AH_DK_COUNT
+};
+#define UV_COUNT (UV_END - 1)
 
-static int parse_mode_fast(lua_State *L, int idx, ah_mode *m)
+/* Writes the state's fields that changed since the last step (raw sets: a strategy cannot
+ * run code there).  The state table is at index 1. */
+static void write_state(lua_State *L, ah_lua_strategy *st, const ah_sim_input *in)
 {
-    if (lua_type(L, idx) != LUA_TSTRING) return -1;
-    const ah_lua_strategy *st = lua_touserdata(L, lua_upvalueindex(3));
-    const char *s = lua_tostring(L, idx);
-    for (int k = 0; k < AH_MODE_COUNT; k++)
-        if (s == st->mode_str[k]) {
-            *m = (ah_mode)k;
-            return 0;
-        }
-    return parse_mode(L, idx, m); /* a string built at run time: compare its characters */
-}
-
-/* Which decision key k is: 0..4 by pointer (interned literals), else by characters, -1. */
-static int option_key(const ah_lua_strategy *st, const char *k)
-{
-    static const char *const names[5] = {"mode", "gear", "fallback", "strict", "controls"};
-    for (int i = 0; i < 5; i++)
-        if (k == st->opt_key[i]) return i;
-    for (int i = 0; i < 5; i++)
-        if (strcmp(k, names[i]) == 0) return i;
-    return -1;
-}
-
-/* Upvalues: 1 the step function, 2 the state table, 3 the ah_lua_strategy (light), 4... the
- * keys, then the mode names and the clutch names. */
-static int step_closure(lua_State *L)
-{
-    ah_lua_strategy *st = lua_touserdata(L, lua_upvalueindex(3));
-    const ah_sim_input *in = st->in;
-    lua_pushvalue(L, lua_upvalueindex(2)); /* 1: the state */
-    const double num[NNUM] = {in->t, in->dt, in->speed, in->target_speed, in->target_accel,
-                              in->grade, in->force, in->power, in->engine_speed,
-                              in->tank_pressure, in->tank_temperature, in->tank_mass, in->soc,
-                              in->soc_pressure, in->soc_exergy, in->distance, in->fuel_mass};
-    /* only what changed since the last step is written (a strategy must not assign to the
-     * state: docs/scripting.md) */
+#define AH_INPUT_(id, name) in->name,
+    const double num[AH_SK_NUMBERS] = {AH_STATE_NUMBERS(AH_INPUT_)};
+#undef AH_INPUT_
     int all = !st->written;
-    for (int k = 0; k < NNUM; k++) {
+    for (int k = 0; k < AH_SK_NUMBERS; k++) {
         if (!all && memcmp(&num[k], &st->last_num[k], sizeof num[k]) == 0) continue;
         st->last_num[k] = num[k];
-        lua_pushvalue(L, KEY(k));
+        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + k));
         lua_pushnumber(L, num[k]);
         lua_rawset(L, 1);
     }
-    int k = NNUM;
     if (all || in->step != st->last_step) {
         st->last_step = in->step;
-        lua_pushvalue(L, KEY(k));
+        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + AH_SK_STEP));
         lua_pushinteger(L, in->step);
         lua_rawset(L, 1);
     }
-    k++;
     if (all || in->gear != st->last_gear) {
         st->last_gear = in->gear;
-        lua_pushvalue(L, KEY(k));
+        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + AH_SK_GEAR));
         lua_pushinteger(L, in->gear);
         lua_rawset(L, 1);
     }
-    k++;
     if (all || (int)in->mode != st->last_mode) {
         st->last_mode = (int)in->mode;
-        lua_pushvalue(L, KEY(k));
-        lua_pushvalue(L, MODE_NAME(in->mode));
+        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + AH_SK_MODE));
+        lua_pushvalue(L, lua_upvalueindex(UV_MODE_NAME + (int)in->mode));
         lua_rawset(L, 1);
     }
-    k++;
     if (all || (int)in->clutch != st->last_clutch) {
         st->last_clutch = (int)in->clutch;
-        lua_pushvalue(L, KEY(k));
-        lua_pushvalue(L, CLUTCH_NAME(in->clutch));
+        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + AH_SK_CLUTCH));
+        lua_pushvalue(L, lua_upvalueindex(UV_CLUTCH_NAME + (int)in->clutch));
         lua_rawset(L, 1);
     }
     st->written = 1;
-    lua_pushvalue(L, lua_upvalueindex(1));
-    lua_pushvalue(L, PROXY);
+}
+
+/* Writes the state, calls the step function with the read-only view, checks the decision. */
+static int step_closure(lua_State *L)
+{
+    ah_lua_strategy *st = lua_touserdata(L, lua_upvalueindex(UV_CONTEXT));
+    lua_pushvalue(L, lua_upvalueindex(UV_STATE)); /* 1: the state */
+    write_state(L, st, st->in);
+    lua_pushvalue(L, lua_upvalueindex(UV_STEP_FN));
+    lua_pushvalue(L, lua_upvalueindex(UV_PROXY));
     lua_call(L, 1, 3); /* 2, 3, 4: the decision */
     read_decision(st, 2, st->d);
     return 0;
@@ -395,6 +428,7 @@ int ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char 
     ah_lua_strategy *st = ud;
     lua_State *L = st->L;
     ah_script *S = st->S;
+    AH_STACK_MARK(L);
     st->in = in;
     st->d = d;
     st->err = err;
@@ -408,18 +442,22 @@ int ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char 
     if (rc != LUA_OK) {
         ah_script_error(L, rc, hits, err, errsz);
         lua_pop(L, 1);
-        return 1;
     }
-    return st->refused;
+    AH_STACK_CHECK(L, 0);
+    /* nothing of the caller's frame stays behind */
+    st->in = NULL;
+    st->d = NULL;
+    st->err = NULL;
+    st->errsz = 0;
+    return rc != LUA_OK || st->refused;
 }
 
-/* ---- setting up -------------------------------------------------------------------------- */
+/* ---- the read-only view of the state ---------------------------------------------------- *
+ * The strategy gets a userdata whose metatable (protected) reads through to the state table:
+ * a userdata has no fields of its own, so neither an assignment, rawset nor pairs reaches the
+ * table behind it.  Tables inside the state (gear_ratios) are such views too. */
 
-/* Builds the state table and the step closure: pushes the closure.  Arguments: the scenario
- * and the strategy (light userdata). */
-/* The strategy's view of the state is read-only: a write is refused (so the program can skip
- * writing fields that did not change, and a strategy cannot corrupt its next input). */
-static int state_newindex(lua_State *L)
+static int view_newindex(lua_State *L)
 {
     char k[64];
     ah_lua_describe(L, 2, k, sizeof k);
@@ -428,23 +466,130 @@ static int state_newindex(lua_State *L)
                       k);
 }
 
-static int luaB_next_compat(lua_State *L)
+/* The iterator pairs() gives: next over the hidden table (upvalue 1), which it never hands
+ * out. */
+static int view_next(lua_State *L)
 {
-    luaL_checktype(L, 1, LUA_TTABLE);
     lua_settop(L, 2);
-    if (lua_next(L, 1)) return 2;
+    if (lua_next(L, lua_upvalueindex(1))) return 2; /* stack now: view, key, value */
     lua_pushnil(L);
     return 1;
 }
 
-static int state_pairs(lua_State *L)
+static int view_pairs(lua_State *L)
 {
-    lua_pushcfunction(L, luaB_next_compat);
     lua_pushvalue(L, lua_upvalueindex(1));
+    lua_pushcclosure(L, view_next, 1);
+    lua_pushnil(L);
     lua_pushnil(L);
     return 3;
 }
 
+static int view_len(lua_State *L)
+{
+    lua_pushinteger(L, (lua_Integer)lua_rawlen(L, lua_upvalueindex(1)));
+    return 1;
+}
+
+static int cmp_name(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+/* __index of the hidden state table: a field it does not have is a mistake ("s.tank_pressur"
+ * would give nil and a wrong decision), so it is refused with the nearest name (the fields
+ * sorted, so the message does not depend on the table's hash order). */
+static int state_missing(lua_State *L)
+{
+    const char *names[64];
+    int n = 0;
+    lua_pushnil(L);
+    while (n < 64 && lua_next(L, 1)) { /* stack now: state, key, [key, value] */
+        lua_pop(L, 1);
+        if (lua_type(L, -1) == LUA_TSTRING) names[n++] = lua_tostring(L, -1);
+    }
+    qsort(names, (size_t)n, sizeof names[0], cmp_name);
+    char kd[80];
+    ah_lua_describe(L, 2, kd, sizeof kd);
+    const char *key = lua_type(L, 2) == LUA_TSTRING ? lua_tostring(L, 2) : NULL;
+    size_t best = SIZE_MAX;
+    const char *near = NULL;
+    for (int i = 0; key && i < n; i++) {
+        size_t d = ah_edit_distance(key, names[i]);
+        if (d < best) best = d, near = names[i];
+    }
+    if (near && best <= 3 && best < strlen(key))
+        return luaL_error(L, "the strategy's state has no field %s (did you mean %s?)", kd, near);
+    luaL_Buffer b;
+    luaL_buffinit(L, &b);
+    for (int i = 0; i < n; i++) {
+        if (i) luaL_addstring(&b, ", ");
+        luaL_addstring(&b, names[i]);
+    }
+    luaL_pushresult(&b);
+    return luaL_error(L, "the strategy's state has no field %s; its fields are: %s", kd,
+                      lua_tostring(L, -1));
+}
+
+/* Pushes a read-only view of the table at idx. */
+static void push_view(lua_State *L, int idx, const char *what)
+{
+    idx = lua_absindex(L, idx);
+    lua_newuserdatauv(L, 0, 0);
+    lua_createtable(L, 0, 5);
+    lua_pushvalue(L, idx);
+    lua_setfield(L, -2, "__index");
+    lua_pushcfunction(L, view_newindex);
+    lua_setfield(L, -2, "__newindex");
+    lua_pushvalue(L, idx);
+    lua_pushcclosure(L, view_pairs, 1);
+    lua_setfield(L, -2, "__pairs");
+    lua_pushvalue(L, idx);
+    lua_pushcclosure(L, view_len, 1);
+    lua_setfield(L, -2, "__len");
+    lua_pushstring(L, what);
+    lua_setfield(L, -2, "__metatable");
+    lua_setmetatable(L, -2);
+}
+
+/* ---- setting up -------------------------------------------------------------------------- */
+
+/* The fields of the state that never change during a run (set once at index 2). */
+static void write_constants(lua_State *L, const ah_sim_config *c)
+{
+    lua_pushinteger(L, c->vehicle.n_gears);
+    lua_setfield(L, 2, "n_gears");
+    lua_createtable(L, c->vehicle.n_gears, 0);
+    for (int i = 0; i < c->vehicle.n_gears; i++) {
+        lua_pushnumber(L, c->vehicle.gear_ratios[i]);
+        lua_rawseti(L, -2, i + 1);
+    }
+    push_view(L, -1, "the strategy's state (read-only)");
+    lua_setfield(L, 2, "gear_ratios");
+    lua_pop(L, 1);
+    static const struct {
+        const char *key;
+        size_t off;
+    } constant[] = {
+        {"wheel_radius", offsetof(ah_sim_config, vehicle.wheel_radius)},
+        {"mass", offsetof(ah_sim_config, vehicle.mass)},
+        {"driveline_efficiency", offsetof(ah_sim_config, vehicle.driveline_efficiency)},
+        {"idle_speed", offsetof(ah_sim_config, engine.idle_speed)},
+        {"max_speed", offsetof(ah_sim_config, engine.max_speed)},
+        {"clutch_slip_speed", offsetof(ah_sim_config, driveline.clutch_slip_speed)},
+        {"tank_max_pressure", offsetof(ah_sim_config, tank.max_pressure)},
+        {"tank_min_pressure", offsetof(ah_sim_config, tank.min_pressure)},
+    };
+    for (size_t i = 0; i < sizeof constant / sizeof constant[0]; i++) {
+        lua_pushnumber(L, *(const double *)(const void *)((const char *)c + constant[i].off));
+        lua_setfield(L, 2, constant[i].key);
+    }
+    lua_pushboolean(L, c->charging_valve);
+    lua_setfield(L, 2, "charging_valve");
+}
+
+/* Builds the state table and the step closure: pushes the closure.  Arguments: the scenario
+ * and the strategy (light userdata). */
 static int setup_protected(lua_State *L)
 {
     ah_scenario *sc = lua_touserdata(L, 1);
@@ -458,31 +603,8 @@ static int setup_protected(lua_State *L)
     lua_getinfo(L, ">S", &ar);
     snprintf(st->where, sizeof st->where, "%s:%d", ar.short_src, ar.linedefined);
 
-    /* 2: the state table; fields that never change are set once */
-    const ah_sim_config *c = &sc->config;
-    lua_createtable(L, 0, 40);
-    lua_pushinteger(L, c->vehicle.n_gears);
-    lua_setfield(L, 2, "n_gears");
-    lua_createtable(L, c->vehicle.n_gears, 0);
-    for (int i = 0; i < c->vehicle.n_gears; i++) {
-        lua_pushnumber(L, c->vehicle.gear_ratios[i]);
-        lua_rawseti(L, -2, i + 1);
-    }
-    lua_setfield(L, 2, "gear_ratios");
-#define SETN(k, v)                                                                          \
-    lua_pushnumber(L, (v));                                                                \
-    lua_setfield(L, 2, k)
-    SETN("wheel_radius", c->vehicle.wheel_radius);
-    SETN("mass", c->vehicle.mass);
-    SETN("driveline_efficiency", c->vehicle.driveline_efficiency);
-    SETN("idle_speed", c->engine.idle_speed);
-    SETN("max_speed", c->engine.max_speed);
-    SETN("clutch_slip_speed", c->driveline.clutch_slip_speed);
-    SETN("tank_max_pressure", c->tank.max_pressure);
-    SETN("tank_min_pressure", c->tank.min_pressure);
-#undef SETN
-    lua_pushboolean(L, c->charging_valve);
-    lua_setfield(L, 2, "charging_valve");
+    lua_createtable(L, 0, 40); /* 2: the state table */
+    write_constants(L, &sc->config);
     /* the engine model, for strategies that ask what a torque costs; the module is opened
      * afresh, not found through package.loaded, which the script can change */
     lua_pushcfunction(L, ah_luaopen_core);
@@ -494,34 +616,29 @@ static int setup_protected(lua_State *L)
     lua_call(L, 1, 1);
     lua_setfield(L, 2, "engine");
     lua_settop(L, 2);
+    /* a field the state does not have is refused by name */
+    lua_createtable(L, 0, 2);
+    lua_pushcfunction(L, state_missing);
+    lua_setfield(L, -2, "__index");
+    lua_pushliteral(L, "the strategy's state (read-only)");
+    lua_setfield(L, -2, "__metatable");
+    lua_setmetatable(L, 2);
 
-    lua_pushlightuserdata(L, st);
-    luaL_checkstack(L, NKEYS + AH_MODE_COUNT + NCLUTCH + 5 + 8, "the strategy's state keys");
-    for (int i = 0; i < NKEYS; i++) lua_pushstring(L, step_keys[i]);
+    /* the upvalues, in ORDER UPVALUES */
+    luaL_checkstack(L, UV_COUNT + 8, "the strategy's state keys");
+    lua_pushlightuserdata(L, st);                         /* UV_CONTEXT */
+    push_view(L, 2, "the strategy's state (read-only)"); /* UV_PROXY */
+    for (int i = 0; i < AH_SK_COUNT; i++) lua_pushstring(L, state_key_name[i]);
     for (int m = 0; m < AH_MODE_COUNT; m++) {
         lua_pushstring(L, ah_mode_name((ah_mode)m));
         st->mode_str[m] = lua_tostring(L, -1);
     }
-    for (int k = 0; k < NCLUTCH; k++) lua_pushstring(L, ah_clutch_name((ah_clutch)k));
-    static const char *const opt_names[5] = {"mode", "gear", "fallback", "strict", "controls"};
-    for (int k = 0; k < 5; k++) {
-        lua_pushstring(L, opt_names[k]);
-        st->opt_key[k] = lua_tostring(L, -1);
+    for (int k = 0; k < AH_CLUTCH_COUNT; k++) lua_pushstring(L, ah_clutch_name((ah_clutch)k));
+    for (int k = 0; k < AH_DK_COUNT; k++) {
+        lua_pushstring(L, decision_key_name[k]);
+        st->decision_key[k] = lua_tostring(L, -1);
     }
-    /* the proxy the strategy reads through */
-    lua_createtable(L, 0, 0);
-    lua_createtable(L, 0, 4);
-    lua_pushvalue(L, 2);
-    lua_setfield(L, -2, "__index");
-    lua_pushcfunction(L, state_newindex);
-    lua_setfield(L, -2, "__newindex");
-    lua_pushvalue(L, 2);
-    lua_pushcclosure(L, state_pairs, 1);
-    lua_setfield(L, -2, "__pairs");
-    lua_pushliteral(L, "the strategy's state (read-only)");
-    lua_setfield(L, -2, "__metatable");
-    lua_setmetatable(L, -2);
-    lua_pushcclosure(L, step_closure, 3 + NKEYS + AH_MODE_COUNT + NCLUTCH + 5 + 1);
+    lua_pushcclosure(L, step_closure, UV_COUNT);
     return 1;
 }
 
@@ -531,6 +648,7 @@ void ah_lua_strategy_begin(lua_State *L, ah_scenario *sc, ah_lua_strategy *st)
     st->S = ah_script_of(L);
     st->L = L;
     st->vehicle = &sc->config.vehicle;
+    AH_STACK_MARK(L);
     lua_pushcfunction(L, ah_lua_msgh);
     st->msgh_idx = lua_gettop(L);
     lua_pushcfunction(L, setup_protected);
@@ -545,5 +663,6 @@ void ah_lua_strategy_begin(lua_State *L, ah_scenario *sc, ah_lua_strategy *st)
     }
     ah_budget_leave(st->S, level);
     if (rc != LUA_OK) lua_error(L); /* the caller's protected call reports it */
+    AH_STACK_CHECK(L, 2); /* the message handler and the step closure stay */
     st->call_idx = lua_gettop(L);
 }

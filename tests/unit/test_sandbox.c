@@ -623,7 +623,49 @@ static void test_state_raw(void **state)
                                   "                    __index = function() error('ran') end})\n"
                                   "  return 'conventional', 1 end\nreturn s\n"),
                      AH_ERR_SCRIPT);
-    assert_contains(err, "cannot change a protected metatable");
+    assert_contains(err, "bad argument #1 to 'setmetatable' (table expected, got userdata)");
+    /* no other route writes it: rawset (the view is a userdata), the table pairs hands out
+     * (it hands out none: issue 11, pairs gave the hidden table), the tables inside it */
+    assert_int_equal(run_scenario("local s = dofile('base.lua')\n"
+                                  "s.strategy = function(st)\n"
+                                  "  rawset(st, 'mass', 1)\n"
+                                  "  return 'conventional', 1 end\nreturn s\n"),
+                     AH_ERR_SCRIPT);
+    assert_contains(err, "s.lua:3: bad argument #1 to 'rawset' (table expected, got userdata)");
+    assert_int_equal(run_scenario("local s = dofile('base.lua')\n"
+                                  "s.strategy = function(st)\n"
+                                  "  local f, t = pairs(st)\n"
+                                  "  assert(t == nil, 'pairs handed out a table')\n"
+                                  "  for k, v in pairs(st) do\n"
+                                  "    if type(v) == 'table' then v.x = 1 end\n"
+                                  "  end\n"
+                                  "  return 'conventional', 1 end\nreturn s\n"),
+                     AH_OK);
+    assert_int_equal(run_scenario("local s = dofile('base.lua')\n"
+                                  "s.strategy = function(st)\n"
+                                  "  st.gear_ratios[1] = 99\n"
+                                  "  return 'conventional', 1 end\nreturn s\n"),
+                     AH_ERR_SCRIPT);
+    assert_contains(err, "s.lua:3: the strategy's state is read-only: it assigned to s[1]");
+    assert_int_equal(run_scenario("local s = dofile('base.lua')\n"
+                                  "local seen = {}\n"
+                                  "s.strategy = function(st)\n"
+                                  "  if not seen.mass then\n"
+                                  "    for k, v in pairs(st) do seen[k] = v end\n"
+                                  "  else\n"
+                                  "    assert(st.mass == seen.mass and st.n_gears == 5)\n"
+                                  "    assert(#st.gear_ratios == 5 and st.gear_ratios[5] > 0)\n"
+                                  "  end\n"
+                                  "  return 'conventional', 1 end\nreturn s\n"),
+                     AH_OK);
+    /* a misspelt field is named with the nearest one, not read as nil */
+    assert_int_equal(run_scenario("local s = dofile('base.lua')\n"
+                                  "s.strategy = function(st)\n"
+                                  "  if st.tank_pressur > 1 then return 'motor', 1 end\n"
+                                  "  return 'conventional', 1 end\nreturn s\n"),
+                     AH_ERR_SCRIPT);
+    assert_contains(err, "s.lua:3: the strategy's state has no field \"tank_pressur\" (did you "
+                         "mean tank_pressure?)");
     /* reading goes through, pairs lists the fields */
     assert_int_equal(run_scenario("local s = dofile('base.lua')\n"
                                   "s.strategy = function(st)\n"
