@@ -83,3 +83,9 @@ set_property(TEST scenario_suite scenario_suite_no_fork scenario_runner unit_cli
 # no mutable globals in the physics layers.
 add_test(NAME layout_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout/layers.sh
   ${CMAKE_SOURCE_DIR}/src)
+
+# --set PATH=VALUE: the same result as an edited copy of the file, byte for byte; bad overrides
+# with the field's own message (tests/set/check_set.sh).
+add_test(NAME set_overrides COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/set/check_set.sh
+  $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR}/scenarios)
+set_tests_properties(set_overrides PROPERTIES TIMEOUT 300)

@@ -8,7 +8,7 @@
 local airhybrid = require "airhybrid"
 local RPM, KMH = airhybrid.RPM, airhybrid.KMH
 
-return function(p)
+return airhybrid.tunable(function(p)
     p = p or {}
     local low, high = p.low_pressure or 1.2e6, p.refill_pressure or 1.8e6
     local town = p.town_speed or 30 * KMH
@@ -33,4 +33,4 @@ return function(p)
             return "conventional", g
         end,
     }
-end
+end, "tank_keeper")

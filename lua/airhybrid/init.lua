@@ -41,12 +41,79 @@ function cycles.named(name)
         .. "path ending in .csv"):format(name), 2)
 end
 
+-- Tunable strategies: a strategy built by a tunable factory remembers the factory and its
+-- parameters (in a weak table, the strategy itself is untouched), so that `--set
+-- strategy.NAME=VALUE` and the design studies can build it again with one parameter changed
+-- (docs/scripting.md, "Overrides").  Every shipped strategy is tunable; wrap your own factory
+-- with airhybrid.tunable(factory, name).
+local origins = setmetatable({}, { __mode = "k" })
+
+function M.tunable(factory, name)
+    if type(factory) ~= "function" then
+        error("airhybrid.tunable: the factory must be a function (parameters) -> strategy, not "
+            .. type(factory), 2)
+    end
+    return function(p)
+        local st = factory(p)
+        if (p == nil or type(p) == "table") and (type(st) == "table" or type(st) == "function")
+        then
+            local copy = {}
+            for k, v in pairs(p or {}) do copy[k] = v end
+            origins[st] = { factory = factory, params = copy,
+                name = name or (type(st) == "table" and type(st.name) == "string" and st.name)
+                    or "the strategy" }
+        end
+        return st
+    end
+end
+
+-- (for the C side) the name of a tunable strategy and the parameter names its factory reads
+-- (learned by building it once more with a table that records every key read), or nil, why.
+function M._tunable_params(st)
+    local o = origins[st]
+    if not o then
+        return nil, "the scenario's strategy was not built by a tunable factory (a shipped "
+            .. "strategy, airhybrid.strategies.NAME { ... }, or one wrapped by "
+            .. "airhybrid.tunable), so it has no parameters to set"
+    end
+    local seen, list = {}, {}
+    local proxy = setmetatable({}, {
+        __index = function(_, k)
+            if type(k) == "string" and not seen[k] then seen[k] = true; list[#list + 1] = k end
+            return o.params[k]
+        end,
+        __pairs = function() return next, o.params, nil end,
+    })
+    o.factory(proxy)
+    for k in pairs(o.params) do
+        if type(k) == "string" and not seen[k] then seen[k] = true; list[#list + 1] = k end
+    end
+    table.sort(list)
+    return o.name, list
+end
+
+-- (for the C side) the strategy built again with params[key] = value, or nil, the factory's
+-- error.
+function M._retune(st, key, value)
+    local o = origins[st]
+    local p = {}
+    for k, v in pairs(o.params) do p[k] = v end
+    p[key] = value
+    local ok, new = pcall(o.factory, p)
+    if not ok then return nil, tostring(new):gsub("^[^:]*:%d+: ", "") end
+    if type(new) == "table" or type(new) == "function" then
+        origins[new] = { factory = o.factory, params = p, name = o.name }
+    end
+    return new
+end
+
 M.strategies = setmetatable({}, {
     __index = function(t, k)
         local ok, s = pcall(require, "airhybrid.strategies." .. k)
         if not ok then
             error(("no shipped strategy '%s' (%s)"):format(k, s), 2)
         end
+        if type(s) == "function" then s = M.tunable(s, k) end
         rawset(t, k, s)
         return s
     end,

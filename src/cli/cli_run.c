@@ -9,6 +9,7 @@
 #include "report.h"
 #include "report_figures.h"
 #include "script.h"
+#include "script_override.h"
 
 typedef struct {
     ah_script_opts so;
@@ -18,6 +19,8 @@ typedef struct {
     int no_correct;
     const char *report; /* --report DIR */
     int no_report;
+    const char *sets[AH_OVERRIDE_MAX]; /* --set PATH=VALUE */
+    size_t nsets;
 } run_opts;
 
 static void help(void)
@@ -37,6 +40,8 @@ static void help(void)
            "                      and report.html (default job: DIR is ./" AH_REPORT_DEFAULT_DIR ")\n"
            "  --no-report         the default job without its report\n"
            "  --dt S              override the scenarios' time step (s)\n"
+           "  --set PATH=VALUE    set a scenario field or strategy parameter before validation\n"
+           "                      (repeatable): tank.volume=0.08, strategy.fill_target=0.6\n"
            "  --no-correct        skip the charge-balance correction runs\n"
            "  --trust             lift the Lua sandbox (your own scenarios)\n"
            "  --cycles DIR        a data directory scenarios may read (NAME.csv cycles)\n"
@@ -173,6 +178,10 @@ int ah_cmd_run(int argc, char **argv)
             if (!(ro.report = ah_opt_value(&o))) return 2;
         } else if (strcmp(o.name, "no-report") == 0) {
             ro.no_report = 1;
+        } else if (strcmp(o.name, "set") == 0) {
+            if (ah_opt_override(&o, ro.sets, &ro.nsets, AH_OVERRIDE_MAX)) return 2;
+            ro.so.overrides = ro.sets;
+            ro.so.n_overrides = ro.nsets;
         } else if (strcmp(o.name, "no-correct") == 0) {
             ro.no_correct = 1;
         } else if (strcmp(o.name, "trust") == 0) {

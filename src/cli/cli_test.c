@@ -27,6 +27,7 @@
 #include "report.h"
 #include "script.h"
 #include "script_test.h"
+#include "script_override.h"
 
 #ifndef PATH_MAX
 #define PATH_MAX 4096
@@ -52,6 +53,8 @@ static void help(void)
            "  --cycles DIR        a data directory scenarios may read (NAME.csv cycles); default\n"
            "                      $AH_CYCLES_DIR when set\n"
            "  --trust             lift the Lua sandbox (your own scenarios)\n"
+           "  --set PATH=VALUE    set a field or strategy parameter of every scenario before\n"
+           "                      its validation (repeatable; docs/scripting.md)\n"
            "  --memory-limit MIB  Lua memory ceiling per scenario (MiB, default 256)\n"
            "  --timeout S         stop a scenario's process after S s of wall time (default 300)\n"
            "  --verbose           show ignored files and the Lua tracebacks of errors\n"
@@ -67,6 +70,8 @@ typedef struct {
     double timeout; /* s */
     int verbose;
     int no_fork;
+    const char *sets[AH_OVERRIDE_MAX]; /* --set PATH=VALUE */
+    size_t nsets;
 } test_opts;
 
 /* ---- small helpers ----------------------------------------------------------------------- */
@@ -1032,6 +1037,10 @@ int ah_cmd_test(int argc, char **argv)
             if (!(to.timeout > 0)) return ah_usage_error(o.cmd, "--timeout must be positive");
         } else if (strcmp(o.name, "verbose") == 0) {
             to.verbose = 1;
+        } else if (strcmp(o.name, "set") == 0) {
+            if (ah_opt_override(&o, to.sets, &to.nsets, AH_OVERRIDE_MAX)) return 2;
+            to.so.overrides = to.sets;
+            to.so.n_overrides = to.nsets;
         } else if (strcmp(o.name, "no-fork") == 0) {
             to.no_fork = 1;
         } else {

@@ -4,6 +4,7 @@
  * running files (see script.h, docs/security.md). */
 #define _XOPEN_SOURCE 700
 #include "script_internal.h"
+#include "script_override.h"
 
 #include <errno.h>
 #include <math.h>
@@ -1234,6 +1235,13 @@ ah_status ah_script_new(ah_script **out, const ah_script_opts *o, char *err, siz
         ah_script_free(S);
         return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory opening the Lua libraries");
     }
+    ah_status rc = ah_script_set_overrides(S, S->opts.overrides, S->opts.n_overrides, err, errsz);
+    S->opts.overrides = NULL; /* the copies in S are what count */
+    S->opts.n_overrides = 0;
+    if (rc) {
+        ah_script_free(S);
+        return rc;
+    }
     *out = S;
     return AH_OK;
 }
@@ -1260,6 +1268,7 @@ void ah_script_free(ah_script *S)
         pthread_cond_destroy(&S->wd_cv);
         pthread_mutex_destroy(&S->wd_mu);
     }
+    for (size_t i = 0; i < S->n_overrides; i++) free(S->overrides[i]);
     free(S);
 }
 

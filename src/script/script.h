@@ -24,6 +24,10 @@ typedef struct {
     double time_budget;      /* s of CPU per file load, script and strategy init; 0 = 10 s */
     double call_budget;      /* s of CPU per strategy call; 0 = 1 s */
     const char *data_dirs[4];/* extra readable directories (CSV cycles), NULL-terminated */
+    /* PATH=VALUE overrides (`--set`, script_override.h) every scenario loaded gets before its
+     * validation; copied by ah_script_new */
+    const char *const *overrides;
+    size_t n_overrides;
 } ah_script_opts;
 
 typedef struct ah_script ah_script;

@@ -81,6 +81,9 @@ struct ah_script {
     /* coroutines being resumed, innermost last, so that the hook reaches them too */
     lua_State *volatile co[AH_MAX_COROUTINES];
     volatile int nco;
+    /* PATH=VALUE overrides given to every scenario loaded (script_override.c) */
+    size_t n_overrides;
+    char *overrides[64];
 };
 
 /* The script that owns a Lua state (coroutines share the main thread's extra space). */
@@ -158,6 +161,13 @@ void ah_lua_trace(lua_State *L, int idx, const char *path, double dt, ah_trace *
 
 /* Scenario table at idx -> scenario (script_scenario.c); raises Lua errors. */
 void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc);
+
+/* Applies S's PATH=VALUE overrides to the scenario table at idx, before it is validated
+ * (script_override.c); raises Lua errors naming the override. */
+void ah_lua_apply_overrides(lua_State *L, int idx);
+/* "--set PATH=VALUE" into out when the field path (or a field above it) was set by an
+ * override, for the validation's messages; 1 if so, 0 if not. */
+int ah_override_locate(ah_script *S, const char *path, char *out, size_t n);
 
 /* A JSON value -> the equivalent Lua value (objects and arrays as tables, null as nil). */
 struct json_t;

@@ -86,6 +86,7 @@ static void locate(ah_script *S, const char *path, char *out, size_t n)
         char *pd = strrchr(parent, '.');
         if (pd) memmove(parent, pd + 1, strlen(pd));
     }
+    if (ah_override_locate(S, path, out, n)) return;
     snprintf(out, n, "%s", S->nloaded ? S->loaded[0] : "scenario");
     for (int i = 0; i < S->nloaded; i++) {
         FILE *f = fopen(S->loaded[i], "rb");
@@ -839,6 +840,7 @@ static int load_protected(lua_State *L)
     ah_script *S = ah_script_of(L);
     if (ah_script_loadfile(S, a->path) != LUA_OK) return lua_error(L);
     lua_call(L, 0, 1);
+    ah_lua_apply_overrides(L, -1);
     ah_lua_scenario(L, -1, a->sc);
     return 0;
 }

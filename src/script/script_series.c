@@ -575,6 +575,7 @@ static int run_load_protected(lua_State *L)
         }
         lua_pop(L, 1);
     }
+    ah_lua_apply_overrides(L, 7);
     ah_lua_scenario(L, 7, a->sc);
     a->loaded_sc = 1;
     int series = 0;
