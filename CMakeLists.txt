@@ -61,11 +61,13 @@ endfunction()
 ah_layer(base m)
 ah_layer(engine ah_base)
 ah_layer(drive ah_engine)
+# The optimiser: dynamic programming over the drive model (pure; its stage loop may use threads).
+find_package(Threads REQUIRED)
+ah_layer(optimize ah_drive Threads::Threads)
 # Outputs: tables, JSON, CSV, figures (PLplot), HTML.
-ah_layer(report ah_drive PkgConfig::JANSSON PkgConfig::PLPLOT)
+ah_layer(report ah_optimize PkgConfig::JANSSON PkgConfig::PLPLOT)
 target_compile_definitions(ah_report PUBLIC AH_HAVE_PLOT=1)
 # The Lua boundary: the only layer that sees the Lua headers.
-find_package(Threads REQUIRED)
 ah_layer(script ah_report ${LUA_LIBRARIES} Threads::Threads)
 target_include_directories(ah_script PRIVATE ${LUA_INCLUDE_DIR})
 # The source tree's lua/ is used only by programs that run from this build tree (tests, a

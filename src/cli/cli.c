@@ -11,6 +11,7 @@ typedef struct {
 
 static const command commands[] = {
     {"run", ah_cmd_run, "run a scenario (no argument: the paper's NEDC comparison)"},
+    {"optimize", ah_cmd_optimize, "the fuel-optimal mode and gear schedule (dynamic programming)"},
     {"test", ah_cmd_test, "run the scenarios under PATHs and check their expectations"},
     {"cycle", ah_cmd_cycle, "evaluate one ideal engine cycle of a mode"},
     {"cycle-info", ah_cmd_cycle_info, "statistics and traction energy of a driving cycle"},

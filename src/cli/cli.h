@@ -16,6 +16,7 @@ int ah_cli_main(int argc, char **argv);
 /* Commands (argv[0] is the command name). */
 int ah_cmd_run(int argc, char **argv);
 int ah_cmd_test(int argc, char **argv);
+int ah_cmd_optimize(int argc, char **argv);
 int ah_cmd_cycle(int argc, char **argv);
 int ah_cmd_map(int argc, char **argv);
 int ah_cmd_pv(int argc, char **argv);

@@ -1,0 +1,464 @@
+/* cli_optimize.c — `airhybrid optimize SCENARIO.lua`: the fuel-optimal schedule of modes and
+ * gears over the scenario's cycle by dynamic programming (optimize/dp.h), replayed through
+ * the forward simulation, with both fuels and the replay's full summary. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli.h"
+#include "dp.h"
+#include "report.h"
+#include "report_figures.h"
+#include "script.h"
+#include "text.h"
+
+typedef struct {
+    ah_script_opts so;
+    ah_dp_options dp;
+    double dt;
+    int json;
+    const char *schedule, *report, *compare, *csv;
+} opt_opts;
+
+static void help(void)
+{
+    printf(
+        "usage: airhybrid optimize [options] SCENARIO.lua\n\n"
+        "The least fuel any strategy can burn on the scenario's cycle with its engine, tank\n"
+        "and car: a dynamic programme (Bellman's backward recursion over time stages and a\n"
+        "tank-pressure grid) chooses the mode and gear of every stage, the trace followed\n"
+        "exactly.  The schedule is then replayed through the forward simulation (the replay\n"
+        "strategy); both the predicted and the replayed fuel are printed, with the replay's\n"
+        "summary.  A car without a tank gets its best gears and cut-off.\n\n"
+        "  --json              one JSON object: predicted_fuel_energy_J, replay (as run --json),\n"
+        "                      state, grid, stages, wall_time_s, ...\n"
+        "  --schedule FILE     write the schedule (time_s, mode, gear, ..., equivalence_factor)\n"
+        "  --csv FILE          the replay's time series (\"-\": stdout)\n"
+        "  --report DIR        the replay's run report; with --compare, beside that scenario's\n"
+        "  --compare SCENARIO  the strategy run to set beside the optimum in the report\n"
+        "  --grid N            tank pressure levels (2 to %d, default 101)\n"
+        "  --temperature-grid N  tank temperature levels of the full state (default 13)\n"
+        "  --stage S           stage length, s: a multiple of dt dividing the cycle (default dt)\n"
+        "  --end E             charge-sustaining (default: the tank ends at least at its initial\n"
+        "                      pressure, i.e. internal energy), free, or fixed (at it, +-0.5 %%)\n"
+        "  --modes LIST        modes the optimum may use, comma-separated (default: all with a\n"
+        "                      tank; idle, cutoff, conventional without)\n"
+        "  --state S           auto (default), pressure, or full (pressure and temperature)\n"
+        "  -j N                threads for the stage loop (default 1)\n"
+        "  --dt S              override the scenario's time step (s)\n"
+        "  --trust, --cycles DIR, --memory-limit MIB, --time-budget S   as for run\n",
+        AH_DP_LEVELS_MAX);
+}
+
+/* The replay strategy in C: the schedule played back with the tank guard of dp.h. */
+typedef struct {
+    const ah_schedule *s;
+    const ah_tank_params *tp;
+    size_t hint;
+    int guarded;
+} replay_ud;
+
+static int replay_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err, size_t errsz)
+{
+    (void)err;
+    (void)errsz;
+    replay_ud *r = ud;
+    r->guarded += ah_schedule_decide(r->s, &r->hint, in, r->tp, d);
+    return 0;
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int parse_modes(const char *v, unsigned *out)
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", v);
+    unsigned m = 0;
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        ah_mode md;
+        if (ah_mode_parse(tok, &md)) return -1;
+        m |= 1u << md;
+    }
+    *out = m;
+    return m ? 0 : -1;
+}
+
+static ah_status write_schedule(const char *path, const ah_dp_result *r, char *err,
+                                size_t errsz)
+{
+    ah_out o;
+    ah_status st = ah_out_open(&o, path, err, errsz);
+    if (st) return st;
+    fprintf(o.f, "# airhybrid optimize: %s state, %d x %d levels, %d stages of %g s, end %s\n",
+            ah_dp_state_name(r->state), r->levels, r->temperature_levels, r->n_stages, r->stage,
+            ah_dp_end_name(r->end));
+    fprintf(o.f, "time_s,mode,gear,mode_run,fuel_energy_J,tank_pressure_Pa,tank_temperature_K,"
+                 "equivalence_factor\n");
+    for (int k = 0; k < r->n_stages; k++) {
+        const ah_dp_stage *s = &r->stages[k];
+        char a[32], b[32], c[32], d[32], e[32];
+        ah_format_double(a, s->t);
+        ah_format_double(b, s->fuel_energy);
+        ah_format_double(c, s->tank_pressure);
+        ah_format_double(d, s->tank_temperature);
+        ah_format_double(e, s->equivalence_factor);
+        fprintf(o.f, "%s,%s,%d,%s,%s,%s,%s,%s\n", a, ah_mode_name(s->mode), s->gear,
+                ah_mode_name(s->mode_run), b, isnan(s->tank_pressure) ? "" : c,
+                isnan(s->tank_temperature) ? "" : d, isnan(s->equivalence_factor) ? "" : e);
+    }
+    return ah_out_commit(&o, err, errsz);
+}
+
+static json_t *result_json(const ah_dp_result *r, const ah_sim_summary *rep, const char *name,
+                           double wall, int threads, int guarded)
+{
+    json_t *j = json_object();
+    json_object_set_new(j, "scenario", json_string(name));
+    json_object_set_new(j, "predicted_fuel_energy_J", json_real(r->predicted_fuel_energy));
+    json_object_set_new(j, "path_fuel_energy_J", json_real(r->path_fuel_energy));
+    json_object_set_new(j, "replay_fuel_energy_J", json_real(rep->fuel_energy));
+    json_object_set_new(j, "replay_difference",
+                        json_real((rep->fuel_energy - r->predicted_fuel_energy) /
+                                  (r->predicted_fuel_energy > 0 ? r->predicted_fuel_energy : 1)));
+    json_object_set_new(j, "replay_guarded_steps", json_integer(guarded));
+    json_object_set_new(j, "state", json_string(ah_dp_state_name(r->state)));
+    json_t *g = json_object();
+    json_object_set_new(g, "pressure_levels", json_integer(r->levels));
+    json_object_set_new(g, "temperature_levels", json_integer(r->temperature_levels));
+    json_object_set_new(g, "pressure_min_Pa", isnan(r->grid_lo) ? json_null() : json_real(r->grid_lo));
+    json_object_set_new(g, "pressure_max_Pa", isnan(r->grid_hi) ? json_null() : json_real(r->grid_hi));
+    json_object_set_new(g, "temperature_min_K",
+                        isnan(r->tgrid_lo) ? json_null() : json_real(r->tgrid_lo));
+    json_object_set_new(g, "temperature_max_K",
+                        isnan(r->tgrid_hi) ? json_null() : json_real(r->tgrid_hi));
+    json_object_set_new(j, "grid", g);
+    json_t *s = json_object();
+    json_object_set_new(s, "count", json_integer(r->n_stages));
+    json_object_set_new(s, "length_s", json_real(r->stage));
+    json_object_set_new(s, "steps_per_stage", json_integer(r->substeps));
+    json_object_set_new(s, "dt_s", json_real(r->dt));
+    json_object_set_new(j, "stages", s);
+    json_t *e = json_object();
+    json_object_set_new(e, "kind", json_string(ah_dp_end_name(r->end)));
+    json_object_set_new(e, "pressure_min_Pa", isnan(r->end_lo) ? json_null() : json_real(r->end_lo));
+    json_object_set_new(e, "pressure_max_Pa", isnan(r->end_hi) ? json_null() : json_real(r->end_hi));
+    json_object_set_new(j, "end", e);
+    json_t *m = json_array();
+    for (int i = 0; i < AH_MODE_COUNT; i++)
+        if (r->modes & (1u << i)) json_array_append_new(m, json_string(ah_mode_name((ah_mode)i)));
+    json_object_set_new(j, "modes", m);
+    json_object_set_new(j, "controls", json_integer(r->n_controls));
+    json_object_set_new(j, "threads", json_integer(threads));
+    json_object_set_new(j, "wall_time_s", json_real(wall));
+    json_object_set_new(j, "replay", ah_summary_json(rep, name));
+    return j;
+}
+
+static void print_result(const ah_dp_result *r, const ah_sim_summary *rep, const char *name,
+                         double wall, int threads, int guarded)
+{
+    printf("The optimum of %s (dynamic programming)\n\n", name);
+    printf("  state                 %s\n", ah_dp_state_name(r->state));
+    if (r->state != AH_DP_STATE_NONE)
+        printf("  grid                  %d pressure levels, %.4g to %.4g MPa%s\n", r->levels,
+               r->grid_lo * 1e-6, r->grid_hi * 1e-6,
+               r->state == AH_DP_STATE_FULL ? " (and temperature levels)" : "");
+    if (r->state == AH_DP_STATE_FULL)
+        printf("                        %d temperature levels, %.0f to %.0f K\n",
+               r->temperature_levels, r->tgrid_lo, r->tgrid_hi);
+    printf("  stages                %d of %g s (%d step%s of %g s each)\n", r->n_stages,
+           r->stage, r->substeps, r->substeps == 1 ? "" : "s", r->dt);
+    printf("  controls              %d (modes and gears)\n", r->n_controls);
+    if (r->state != AH_DP_STATE_NONE)
+        printf("  end                   %s: %.4g MPa%s at the end (reached: %.4g MPa)\n",
+               ah_dp_end_name(r->end), r->end_lo * 1e-6,
+               r->end == AH_DP_END_FIXED ? " within 0.5 %" : " or more", r->final_tank_pressure * 1e-6);
+    printf("  wall time             %.3f s on %d thread%s\n\n", wall, threads,
+           threads == 1 ? "" : "s");
+    printf("  predicted fuel        %.6g MJ (the cost-to-go at the start)\n",
+           r->predicted_fuel_energy * 1e-6);
+    printf("  replayed fuel         %.6g MJ (%+.3f %% of the prediction)%s\n",
+           rep->fuel_energy * 1e-6,
+           100.0 * (rep->fuel_energy - r->predicted_fuel_energy) / r->predicted_fuel_energy,
+           guarded ? " [guard used]" : "");
+    printf("\nThe replay (airhybrid.strategies.replay):\n\n");
+    ah_summary_print(stdout, rep, name);
+}
+
+/* The scenario's run with its own strategy, rows kept, for the report's comparison. */
+static ah_status run_compare(const char *path, const opt_opts *oo, ah_report_rows *keep,
+                             ah_sim_summary *sum, char *name, size_t namesz, ah_sim_config *cfg,
+                             char *err, size_t errsz)
+{
+    ah_script *S;
+    ah_status rc = ah_script_new(&S, &oo->so, err, errsz);
+    if (rc) return rc;
+    ah_scenario sc;
+    rc = ah_script_load_scenario(S, path, &sc, err, errsz);
+    if (!rc) {
+        if (oo->dt > 0) sc.config.dt = oo->dt;
+        snprintf(name, namesz, "%s", sc.name);
+        *cfg = sc.config;
+        rc = ah_script_simulate(S, &sc, ah_report_rows_add, keep, sum, err, errsz);
+        ah_scenario_free(S, &sc);
+    }
+    ah_script_free(S);
+    return rc;
+}
+
+static int fail(const char *what, const char *err)
+{
+    fprintf(stderr, "airhybrid optimize: %s%s%s\n", what ? what : "", what ? ": " : "", err);
+    return 1;
+}
+
+int ah_cmd_optimize(int argc, char **argv)
+{
+    opt_opts oo;
+    memset(&oo, 0, sizeof oo);
+    ah_script_opts_defaults(&oo.so);
+    ah_dp_options_defaults(&oo.dp);
+    ah_opts o;
+    ah_opts_init(&o, argc, argv, "airhybrid optimize");
+    const char *path = NULL;
+    int nd = 0, r;
+    for (;;) {
+        if (o.i < argc && strncmp(argv[o.i], "-j", 2) == 0) {
+            const char *v = argv[o.i][2] ? argv[o.i] + 2 : o.i + 1 < argc ? argv[o.i + 1] : NULL;
+            o.i += argv[o.i][2] ? 1 : 2;
+            double j;
+            if (!v || ah_parse_number(v, &j) || j < 1 || j > AH_DP_THREADS_MAX || j != floor(j))
+                return ah_usage_error(o.cmd, "-j needs a whole number of threads from 1 to %d",
+                                      AH_DP_THREADS_MAX);
+            oo.dp.threads = (int)j;
+            continue;
+        }
+        r = ah_opt_next(&o);
+        if (r < 0) break;
+        if (r == 0) {
+            if (o.i < argc) {
+                if (path) return ah_usage_error(o.cmd, "one scenario at a time (%s and %s given)",
+                                                path, argv[o.i]);
+                path = argv[o.i++];
+            }
+            continue;
+        }
+        double x;
+        if (strcmp(o.name, "help") == 0) {
+            help();
+            return 0;
+        } else if (strcmp(o.name, "json") == 0) {
+            oo.json = 1;
+        } else if (strcmp(o.name, "schedule") == 0) {
+            if (!(oo.schedule = ah_opt_value(&o))) return 2;
+        } else if (strcmp(o.name, "csv") == 0) {
+            if (!(oo.csv = ah_opt_value(&o))) return 2;
+        } else if (strcmp(o.name, "report") == 0) {
+            if (!(oo.report = ah_opt_value(&o))) return 2;
+        } else if (strcmp(o.name, "compare") == 0) {
+            if (!(oo.compare = ah_opt_value(&o))) return 2;
+        } else if (strcmp(o.name, "grid") == 0 || strcmp(o.name, "temperature-grid") == 0) {
+            int t = o.name[0] == 't';
+            int hi = t ? AH_DP_TLEVELS_MAX : AH_DP_LEVELS_MAX;
+            if (ah_opt_number(&o, "levels", &x)) return 2;
+            if (!(x >= 2 && x <= hi && x == floor(x)))
+                return ah_usage_error(o.cmd, "--%s %g is not allowed: a whole number of levels "
+                                             "from 2 to %d",
+                                      t ? "temperature-grid" : "grid", x, hi);
+            if (t) oo.dp.temperature_levels = (int)x;
+            else oo.dp.levels = (int)x;
+        } else if (strcmp(o.name, "stage") == 0) {
+            if (ah_opt_number(&o, "s", &x)) return 2;
+            if (!(x > 0))
+                return ah_usage_error(o.cmd, "--stage %g is not allowed: a positive number of "
+                                             "seconds, a multiple of dt dividing the cycle", x);
+            oo.dp.stage = x;
+        } else if (strcmp(o.name, "end") == 0) {
+            const char *v = ah_opt_value(&o);
+            if (!v) return 2;
+            if (ah_dp_end_parse(v, &oo.dp.end))
+                return ah_usage_error(o.cmd, "--end %s is not allowed: charge-sustaining, free "
+                                             "or fixed", v);
+        } else if (strcmp(o.name, "modes") == 0) {
+            const char *v = ah_opt_value(&o);
+            if (!v) return 2;
+            if (parse_modes(v, &oo.dp.modes))
+                return ah_usage_error(o.cmd, "--modes %s is not allowed: a comma-separated list "
+                                             "of off, idle, cutoff, conventional, motor, pump, "
+                                             "supercharge, undercharge", v);
+        } else if (strcmp(o.name, "state") == 0) {
+            const char *v = ah_opt_value(&o);
+            if (!v) return 2;
+            if (strcmp(v, "auto") == 0) oo.dp.state = AH_DP_STATE_AUTO;
+            else if (strcmp(v, "pressure") == 0) oo.dp.state = AH_DP_STATE_PRESSURE;
+            else if (strcmp(v, "full") == 0) oo.dp.state = AH_DP_STATE_FULL;
+            else
+                return ah_usage_error(o.cmd, "--state %s is not allowed: auto, pressure or full",
+                                      v);
+        } else if (strcmp(o.name, "dt") == 0) {
+            if (ah_opt_number(&o, "s", &oo.dt)) return 2;
+            if (!(oo.dt > 0)) return ah_usage_error(o.cmd, "--dt must be positive");
+        } else if (strcmp(o.name, "trust") == 0) {
+            oo.so.trusted = 1;
+        } else if (strcmp(o.name, "cycles") == 0) {
+            const char *v = ah_opt_value(&o);
+            if (!v) return 2;
+            if (nd < 3) oo.so.data_dirs[nd++] = v;
+        } else if (strcmp(o.name, "time-budget") == 0) {
+            if (ah_opt_number(&o, "s", &x)) return 2;
+            if (!(x >= 0)) return ah_usage_error(o.cmd, "--time-budget must be >= 0 (0: none)");
+            oo.so.time_budget = oo.so.call_budget = x > 0 ? x : AH_SCRIPT_NO_BUDGET;
+        } else if (strcmp(o.name, "memory-limit") == 0) {
+            if (ah_opt_number(&o, "MiB", &x)) return 2;
+            if (!(x > 0)) return ah_usage_error(o.cmd, "--memory-limit must be positive");
+            oo.so.memory_limit = (size_t)(x * 1048576.0);
+        } else {
+            return ah_usage_error(o.cmd, "unknown option --%s (airhybrid optimize --help)",
+                                  o.name);
+        }
+    }
+    if (!path) return ah_usage_error(o.cmd, "give a scenario (airhybrid optimize SCENARIO.lua)");
+    if (oo.compare && !oo.report)
+        return ah_usage_error(o.cmd, "--compare sets a strategy beside the optimum in the "
+                                     "report: give --report DIR too");
+    char err[4096];
+    /* every output is checked before the optimisation runs, and written only after it and
+     * its replay succeeded: nothing half-written */
+    if (oo.schedule && ah_out_check_writable(oo.schedule, err, sizeof err))
+        return fail("--schedule", err), 2;
+    if (oo.csv && ah_out_check_writable(oo.csv, err, sizeof err)) return fail("--csv", err), 2;
+    if (oo.report && ah_report_prepare_dir(oo.report, err, sizeof err))
+        return fail("--report", err), 2;
+
+    ah_script *S;
+    if (ah_script_new(&S, &oo.so, err, sizeof err)) return fail(NULL, err);
+    ah_scenario sc;
+    if (ah_script_load_scenario(S, path, &sc, err, sizeof err)) {
+        ah_script_free(S);
+        return fail(path, err);
+    }
+    if (oo.dt > 0) sc.config.dt = oo.dt;
+    int rc = 0;
+    ah_dp_result res;
+    double t0 = now();
+    ah_status st = ah_dp_optimize(&sc.config, &oo.dp, &res, err, sizeof err);
+    double wall = now() - t0;
+    if (st) {
+        ah_scenario_free(S, &sc);
+        ah_script_free(S);
+        return fail(path, err);
+    }
+    ah_schedule sch;
+    ah_sim_summary rep, cmp;
+    ah_report_rows kept, kept_cmp;
+    memset(&kept, 0, sizeof kept);
+    memset(&kept_cmp, 0, sizeof kept_cmp);
+    char cmp_name[128] = "";
+    ah_sim_config cmp_cfg;
+    memset(&cmp_cfg, 0, sizeof cmp_cfg);
+    ah_out csv_out;
+    ah_ts_writer w;
+    int csv_open = 0;
+    replay_ud ru = {&sch, &sc.config.tank, 0, 0};
+    if (ah_schedule_from_result(&res, &sch, err, sizeof err)) {
+        rc = fail(path, err);
+        goto done_res;
+    }
+    if (oo.csv) {
+        if (ah_out_open(&csv_out, oo.csv, err, sizeof err) ||
+            ah_timeseries_begin(&w, csv_out.f, err, sizeof err)) {
+            rc = fail("--csv", err);
+            goto done;
+        }
+        csv_open = 1;
+    }
+    kept.next = oo.csv ? ah_timeseries_row : NULL;
+    kept.next_ud = oo.csv ? &w : NULL;
+    st = ah_sim_run(&sc.config, replay_step, &ru, oo.report || oo.csv ? ah_report_rows_add : NULL,
+                    &kept, &rep, err, sizeof err);
+    if (st) {
+        rc = fail("the replay", err);
+        goto done;
+    }
+    if (oo.compare && run_compare(oo.compare, &oo, &kept_cmp, &cmp, cmp_name, sizeof cmp_name,
+                                  &cmp_cfg, err, sizeof err)) {
+        rc = fail(oo.compare, err);
+        goto done;
+    }
+    if (oo.schedule && write_schedule(oo.schedule, &res, err, sizeof err)) {
+        rc = fail("--schedule", err);
+        goto done;
+    }
+    if (csv_open) {
+        csv_open = 0;
+        if (ah_out_commit(&csv_out, err, sizeof err)) {
+            rc = fail("--csv", err);
+            goto done;
+        }
+    }
+    char name[160];
+    snprintf(name, sizeof name, "%s_optimum", sc.name);
+    if (oo.report) {
+        ah_engine e0 = sc.config.engine;
+        ah_engine_init(&e0, NULL, 0);
+        ah_report_run runs[2];
+        runs[0] = (ah_report_run){.name = name,
+                                  .sum = &rep,
+                                  .rows = kept.rows,
+                                  .n_rows = kept.n,
+                                  .engine = e0,
+                                  .charging_valve = sc.config.charging_valve,
+                                  .tank_min_pressure = sc.config.tank.min_pressure,
+                                  .tank_max_pressure = sc.config.tank.max_pressure,
+                                  .tank_temperature = sc.config.tank_temperature};
+        size_t nr = 1;
+        if (oo.compare) {
+            ah_engine e1 = cmp_cfg.engine;
+            ah_engine_init(&e1, NULL, 0);
+            runs[1] = (ah_report_run){.name = cmp_name,
+                                      .sum = &cmp,
+                                      .rows = kept_cmp.rows,
+                                      .n_rows = kept_cmp.n,
+                                      .engine = e1,
+                                      .charging_valve = cmp_cfg.charging_valve,
+                                      .tank_min_pressure = cmp_cfg.tank.min_pressure,
+                                      .tank_max_pressure = cmp_cfg.tank.max_pressure,
+                                      .tank_temperature = cmp_cfg.tank_temperature};
+            nr = 2;
+        }
+        if (ah_report_write(oo.report, runs, nr, err, sizeof err)) {
+            rc = fail("--report", err);
+            goto done;
+        }
+    }
+    if (oo.json) {
+        json_t *j = result_json(&res, &rep, sc.name, wall, oo.dp.threads, ru.guarded);
+        ah_out so;
+        if (ah_out_open(&so, "-", err, sizeof err) || ah_json_dump(&so, j, err, sizeof err) ||
+            ah_out_commit(&so, err, sizeof err))
+            rc = fail(NULL, err);
+        json_decref(j);
+    } else {
+        print_result(&res, &rep, sc.name, wall, oo.dp.threads, ru.guarded);
+    }
+    if (oo.report)
+        fprintf(oo.json ? stderr : stdout, "%sReport written to %s/report.html\n",
+                oo.json ? "" : "\n", oo.report);
+done:
+    if (csv_open) ah_out_abort(&csv_out);
+    ah_schedule_free(&sch);
+done_res:
+    ah_report_rows_free(&kept);
+    ah_report_rows_free(&kept_cmp);
+    ah_dp_result_free(&res);
+    ah_scenario_free(S, &sc);
+    ah_script_free(S);
+    fflush(stdout);
+    return rc;
+}
