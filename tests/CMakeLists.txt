@@ -13,6 +13,11 @@ if(AH_PLOT)
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()
 
+# The optimiser against exhaustive search (tests/unit/test_optimize.c).
+add_executable(test_optimize unit/test_optimize.c)
+target_link_libraries(test_optimize PRIVATE ah_optimize PkgConfig::CMOCKA)
+add_test(NAME unit_optimize COMMAND test_optimize)
+
 add_executable(test_report unit/test_report.c)
 target_link_libraries(test_report PRIVATE ah_cli PkgConfig::CMOCKA)
 add_test(NAME unit_report COMMAND test_report)
