@@ -77,6 +77,16 @@ target_compile_definitions(ah_script PRIVATE AH_SOURCE_LUA_DIR="${CMAKE_SOURCE_D
   AH_BUILD_DIR="${AH_REAL_BINARY_DIR}")
 # The command line.
 ah_layer(cli ah_script)
+# The report's provenance: the version, and the git revision when the source is a checkout
+# (read at configure time; empty otherwise).
+execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} rev-parse --short=12 HEAD
+  OUTPUT_VARIABLE AH_GIT_REVISION_RUN OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET
+  RESULT_VARIABLE AH_GIT_RC)
+if(NOT AH_GIT_RC EQUAL 0)
+  set(AH_GIT_REVISION_RUN "")
+endif()
+set_source_files_properties(src/cli/cli_run.c PROPERTIES COMPILE_DEFINITIONS
+  "AH_VERSION=\"${PROJECT_VERSION}\";AH_GIT_REVISION=\"${AH_GIT_REVISION_RUN}\"")
 add_executable(airhybrid src/cli/main.c)
 target_link_libraries(airhybrid PRIVATE ah_cli)
 

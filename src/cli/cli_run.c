@@ -4,10 +4,12 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "cli.h"
 #include "report.h"
 #include "report_figures.h"
+#include "report_run.h"
 #include "script.h"
 #include "script_override.h"
 
@@ -58,6 +60,49 @@ typedef struct {
     double tank_temperature;
     ah_engine engine;
 } run_info;
+
+#ifndef AH_VERSION
+#define AH_VERSION "0.1.0"
+#endif
+#ifndef AH_GIT_REVISION
+#define AH_GIT_REVISION ""
+#endif
+
+/* The command as typed, for the report's provenance: "airhybrid run ...", each argument that
+ * holds anything but letters, digits and -_./=:,+ in single quotes. */
+static const char *ah_join_command_line(char *out, size_t sz, int argc, char **argv)
+{
+    size_t n = (size_t)snprintf(out, sz, "airhybrid");
+    for (int i = 0; i < argc && n + 4 < sz; i++) {
+        const char *a = argv[i];
+        int plain = *a != '\0';
+        for (const char *p = a; *p && plain; p++)
+            plain = (*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') ||
+                    (*p >= '0' && *p <= '9') || strchr("-_./=:,+", *p);
+        out[n++] = ' ';
+        if (!plain) out[n++] = '\'';
+        for (const char *p = a; *p && n + 6 < sz; p++) {
+            if (*p == '\'') { /* 'it'\''s' */
+                memcpy(out + n, "'\\''", 4);
+                n += 4;
+            } else {
+                out[n++] = *p;
+            }
+        }
+        if (!plain && n + 2 < sz) out[n++] = '\'';
+        out[n] = '\0';
+    }
+    return out;
+}
+
+/* Now in UTC as ISO 8601 ("2026-12-17T02:50:00Z"). */
+static const char *ah_utc_now(char *out, size_t sz)
+{
+    time_t t = time(NULL);
+    struct tm tm;
+    if (!gmtime_r(&t, &tm) || !strftime(out, sz, "%Y-%m-%dT%H:%M:%SZ", &tm)) return NULL;
+    return out;
+}
 
 /* keep: the rows are kept for the report (and passed on to the CSV); NULL: streamed only. */
 static ah_status run_one(const char *path, const run_opts *ro, double tank_p, FILE *csv,
@@ -232,7 +277,9 @@ int ah_cmd_run(int argc, char **argv)
     const char *report = ro.report;
     if (!report && compare && !ro.no_report && ah_report_available())
         report = AH_REPORT_DEFAULT_DIR;
-    if (report && ah_report_prepare_dir(report, err, sizeof err)) {
+    ah_report_dest dest;
+    memset(&dest, 0, sizeof dest);
+    if (report && ah_report_begin(&dest, report, err, sizeof err)) {
         fprintf(stderr, "airhybrid run: %s%s\n", err,
                 ro.report ? "" : " (--report DIR writes it elsewhere, --no-report skips it)");
         return 2;
@@ -240,12 +287,18 @@ int ah_cmd_run(int argc, char **argv)
     ah_out csv_out;
     if (ro.csv && ah_out_open(&csv_out, ro.csv, err, sizeof err)) {
         fprintf(stderr, "airhybrid run: %s\n", err);
+        ah_report_abort(&dest);
         return 2;
     }
     ah_sim_summary *sums = calloc((size_t)np, sizeof *sums);
     run_info *infos = calloc((size_t)np, sizeof *infos);
     ah_report_rows *kept = report ? calloc((size_t)np, sizeof *kept) : NULL;
-    if (!sums || !infos || (report && !kept)) return 1;
+    if (!sums || !infos || (report && !kept)) {
+        fprintf(stderr, "airhybrid run: out of memory\n");
+        if (ro.csv) ah_out_abort(&csv_out);
+        ah_report_abort(&dest);
+        return 1;
+    }
     int failed = 0;
     for (int i = 0; i < np; i++) {
         ah_status rc = run_one(paths[i], &ro, 0.0, ro.csv ? csv_out.f : NULL,
@@ -309,6 +362,7 @@ int ah_cmd_run(int argc, char **argv)
         ah_report_run runs[2];
         for (int i = 0; i < np; i++)
             runs[i] = (ah_report_run){.name = infos[i].name,
+                                      .scenario_file = paths[i],
                                       .sum = &sums[i],
                                       .rows = kept[i].rows,
                                       .n_rows = kept[i].n,
@@ -316,8 +370,17 @@ int ah_cmd_run(int argc, char **argv)
                                       .charging_valve = infos[i].charging_valve,
                                       .tank_min_pressure = infos[i].tank.min_pressure,
                                       .tank_max_pressure = infos[i].tank.max_pressure,
-                                      .tank_temperature = infos[i].tank_temperature};
-        if (ah_report_write(report, runs, (size_t)np, err, sizeof err)) {
+                                      .tank_temperature = infos[i].tank_temperature,
+                                      .paper_table = compare ? 4 + i : 0};
+        char cmdline[4096], date[32];
+        ah_report_provenance prov = {.version = AH_VERSION,
+                                     .git_revision = AH_GIT_REVISION[0] ? AH_GIT_REVISION : NULL,
+                                     .command_line = ah_join_command_line(cmdline, sizeof cmdline,
+                                                                          argc, argv),
+                                     .date = ah_utc_now(date, sizeof date)};
+        ah_report_track(&dest, runs, (size_t)np);
+        if (ah_report_write(dest.tmp, runs, (size_t)np, &prov, err, sizeof err) ||
+            ah_report_commit(&dest, err, sizeof err)) {
             fprintf(stderr, "airhybrid run: the report: %s\n", err);
             failed = 1;
         } else {
@@ -327,6 +390,7 @@ int ah_cmd_run(int argc, char **argv)
                     quiet ? "" : "\n", report);
         }
     }
+    ah_report_abort(&dest); /* an unfinished report (a failed run) goes; a committed one stays */
     for (int i = 0; kept && i < np; i++) ah_report_rows_free(&kept[i]);
     free(kept);
     free(sums);

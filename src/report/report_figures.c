@@ -23,7 +23,10 @@
 
 #include "load.h"
 #include "report.h"
+#include "report_run.h"
 #include "units.h"
+
+#define PATH_MAX_ 4096
 
 /* ---- rows kept for the figures ----------------------------------------------------------- */
 
@@ -49,186 +52,6 @@ void ah_report_rows_free(ah_report_rows *rr)
     free(rr->rows);
     rr->rows = NULL;
     rr->n = rr->cap = 0;
-}
-
-/* ---- directory and file names ------------------------------------------------------------ */
-
-int ah_report_available(void)
-{
-#ifdef AH_HAVE_PLOT
-    return 1;
-#else
-    return 0;
-#endif
-}
-
-#define PATH_MAX_ 4096
-
-ah_status ah_report_prepare_dir(const char *dir, char *err, size_t errsz)
-{
-    if (!dir || !*dir) return ah_errf(AH_ERR_IO, err, errsz, "the report directory is empty.");
-    if (strlen(dir) > PATH_MAX_ - 256)
-        return ah_errf(AH_ERR_IO, err, errsz, "the report directory name is too long.");
-    if (strstr(dir, "%n")) /* PLplot reads it as a family-member placeholder */
-        return ah_errf(AH_ERR_IO, err, errsz,
-                       "the report directory %s contains \"%%n\", which PLplot rewrites.", dir);
-    if (!ah_report_available())
-        return ah_errf(AH_ERR_IO, err, errsz,
-                       "this airhybrid was built without PLplot (AH_PLOT=OFF), so it cannot "
-                       "draw the report's figures.");
-    char path[PATH_MAX_];
-    snprintf(path, sizeof path, "%s", dir);
-    /* mkdir -p: each ancestor, then the directory itself; existing ones are fine */
-    for (char *s = path + 1; *s; s++) {
-        if (*s != '/') continue;
-        *s = '\0';
-        if (mkdir(path, 0777) != 0 && errno != EEXIST) {
-            int e = errno;
-            return ah_errf(AH_ERR_IO, err, errsz, "cannot create the report directory %s: %s: %s.",
-                           dir, path, strerror(e));
-        }
-        *s = '/';
-    }
-    if (mkdir(path, 0777) != 0 && errno != EEXIST) {
-        int e = errno;
-        return ah_errf(AH_ERR_IO, err, errsz, "cannot create the report directory %s: %s.", dir,
-                       strerror(e));
-    }
-    struct stat st;
-    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
-        return ah_errf(AH_ERR_IO, err, errsz,
-                       "the report directory %s exists and is not a directory.", dir);
-    snprintf(path, sizeof path, "%s/summary.json", dir);
-    return ah_out_check_writable(path, err, errsz);
-}
-
-/* A run's name as a file-name part: letters, digits, '-' and '_' kept, the rest '_'. */
-static void slug(char *out, size_t sz, const char *name)
-{
-    size_t k = 0;
-    for (const char *p = name && *name ? name : "run"; *p && k + 1 < sz && k < 64; p++) {
-        char c = *p;
-        int ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                 c == '-' || c == '_';
-        out[k++] = ok ? c : '_';
-    }
-    out[k] = '\0';
-}
-
-void ah_report_file_name(char *out, size_t sz, const ah_report_run *runs, size_t n, size_t k,
-                         const char *stem, const char *ext)
-{
-    const char *dot = ext ? "." : "";
-    if (!ext) ext = "";
-    if (n == 1) {
-        snprintf(out, sz, "%s%s%s", stem, dot, ext);
-        return;
-    }
-    char s[72], o[72];
-    slug(s, sizeof s, runs[k].name);
-    int dup = 0;
-    for (size_t j = 0; j < n; j++) {
-        slug(o, sizeof o, runs[j].name);
-        dup |= j != k && strcmp(o, s) == 0;
-    }
-    if (dup)
-        snprintf(out, sz, "%s_%s_%zu%s%s", stem, s, k + 1, dot, ext);
-    else
-        snprintf(out, sz, "%s_%s%s%s", stem, s, dot, ext);
-}
-
-static int any_tank(const ah_report_run *runs, size_t n)
-{
-    for (size_t k = 0; k < n; k++)
-        if (runs[k].sum->has_tank) return 1;
-    return 0;
-}
-
-#define MAX_FILES 40
-#define FILE_NAME 160
-
-const char *const *ah_report_files(const ah_report_run *runs, size_t n_runs)
-{
-    static char names[MAX_FILES][FILE_NAME];
-    static const char *list[MAX_FILES + 1];
-    size_t m = 0;
-#define ADD(...) snprintf(names[m++], FILE_NAME, __VA_ARGS__)
-    ADD("report.html");
-    ADD("summary.json");
-    for (size_t k = 0; k < n_runs && k < 2; k++)
-        ah_report_file_name(names[m++], FILE_NAME, runs, n_runs, k, "timeseries", "csv");
-    static const char *const figs[] = {"speed", "modes", "tank", "fuel"};
-    for (size_t i = 0; i < sizeof figs / sizeof figs[0]; i++) {
-        if (strcmp(figs[i], "tank") == 0 && !any_tank(runs, n_runs)) continue;
-        ADD("%s.svg", figs[i]);
-        ADD("%s.png", figs[i]);
-    }
-    for (size_t k = 0; k < n_runs && k < 2; k++) {
-        ah_report_file_name(names[m++], FILE_NAME, runs, n_runs, k, "operating_points", "svg");
-        ah_report_file_name(names[m++], FILE_NAME, runs, n_runs, k, "operating_points", "png");
-    }
-#undef ADD
-    for (size_t i = 0; i < m; i++)
-        list[i] = names[i];
-    list[m] = NULL;
-    return list;
-}
-
-double ah_report_envelope_pressure(const ah_report_run *run)
-{
-    if (!run->sum->has_tank || run->n_rows == 0) return NAN;
-    double s = 0.0;
-    for (size_t i = 0; i < run->n_rows; i++)
-        s += run->rows[i].tank_pressure;
-    return s / (double)run->n_rows;
-}
-
-/* ---- summary and time series ------------------------------------------------------------- */
-
-static ah_status write_timeseries(const char *path, const ah_report_run *run, char *err,
-                                  size_t errsz)
-{
-    ah_out o;
-    ah_ts_writer w;
-    ah_status rc = ah_out_open(&o, path, err, errsz);
-    if (rc) return rc;
-    if ((rc = ah_timeseries_begin(&w, o.f, err, errsz))) {
-        ah_out_abort(&o);
-        return rc;
-    }
-    for (size_t i = 0; i < run->n_rows; i++)
-        if (ah_timeseries_row(&w, &run->rows[i])) {
-            ah_out_abort(&o);
-            return ah_errf(AH_ERR_IO, err, errsz, "cannot write %s: %s.", path, strerror(w.err_no));
-        }
-    return ah_out_commit(&o, err, errsz);
-}
-
-/* Two runs: the layout of `airhybrid run --json` for the paper's comparison. */
-static ah_status write_summary_pair(const char *path, const ah_report_run *runs, char *err,
-                                    size_t errsz)
-{
-    json_t *j = json_object(), *arr = json_array();
-    if (!j || !arr) {
-        json_decref(j);
-        json_decref(arr);
-        return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory writing %s.", path);
-    }
-    for (size_t k = 0; k < 2; k++)
-        json_array_append_new(arr, ah_summary_json(runs[k].sum, runs[k].name));
-    json_object_set_new(j, "scenarios", arr);
-    double a = runs[0].sum->fuel_energy, b = runs[1].sum->fuel_energy;
-    json_object_set_new(j, "fuel_saving",
-                        isfinite((a - b) / a) ? json_real((a - b) / a) : json_null());
-    double ca = ah_summary_corrected_fuel(runs[0].sum), cb = ah_summary_corrected_fuel(runs[1].sum);
-    json_object_set_new(j, "fuel_saving_corrected",
-                        isfinite(ca) && isfinite(cb) ? json_real((ca - cb) / ca) : json_null());
-    ah_out o;
-    ah_status rc = ah_out_open(&o, path, err, errsz);
-    if (!rc && (rc = ah_json_dump(&o, j, err, errsz))) ah_out_abort(&o);
-    if (!rc) rc = ah_out_commit(&o, err, errsz);
-    json_decref(j);
-    return rc;
 }
 
 #ifdef AH_HAVE_PLOT
@@ -460,7 +283,7 @@ static const char *run_label(figbuf *fb, const ah_report_run *runs, size_t n, si
 
 /* ---- Figure 7: vehicle speed against the driving cycle -------------------------------------- */
 
-static ah_status figure_speed(const char *dir, const ah_report_run *runs, const columns *c,
+static ah_status figure_speed(const char *dir, const char *stem, const ah_report_run *runs, const columns *c,
                               size_t n, char *err, size_t errsz)
 {
     figbuf *fb = calloc(1, sizeof *fb);
@@ -488,7 +311,7 @@ static ah_status figure_speed(const char *dir, const ah_report_run *runs, const 
                          .y = c[k].v,
                          .style = run_style(k)};
     }
-    ah_status rc = fb_write(fb, dir, "speed", err, errsz);
+    ah_status rc = fb_write(fb, dir, stem, err, errsz);
     fb_free(fb);
     free(fb);
     return rc;
@@ -518,7 +341,7 @@ static const char *speed_label(figbuf *fb, const ah_report_run *runs, size_t n, 
     return fb_text(fb, "run %zu: %.22s", k + 1, runs[k].name);
 }
 
-static ah_status figure_modes(const char *dir, const ah_report_run *runs, const columns *c,
+static ah_status figure_modes(const char *dir, const char *stem, const ah_report_run *runs, const columns *c,
                               size_t n, char *err, size_t errsz)
 {
     figbuf *fb = calloc(1, sizeof *fb);
@@ -628,7 +451,7 @@ static ah_status figure_modes(const char *dir, const ah_report_run *runs, const 
                          .row_hi = 1.0,
                          .min_px = 2.0};
     }
-    ah_status rc = fb_write(fb, dir, "modes", err, errsz);
+    ah_status rc = fb_write(fb, dir, stem, err, errsz);
     fb_free(fb);
     free(fb);
     return rc;
@@ -636,7 +459,7 @@ static ah_status figure_modes(const char *dir, const ah_report_run *runs, const 
 
 /* ---- Figure 10: tank pressure ------------------------------------------------------------ */
 
-static ah_status figure_tank(const char *dir, const ah_report_run *runs, const columns *c, size_t n,
+static ah_status figure_tank(const char *dir, const char *stem, const ah_report_run *runs, const columns *c, size_t n,
                              char *err, size_t errsz)
 {
     figbuf *fb = calloc(1, sizeof *fb);
@@ -681,7 +504,7 @@ static ah_status figure_tank(const char *dir, const ah_report_run *runs, const c
             labelled = 1;
         }
     }
-    ah_status rc = fb_write(fb, dir, "tank", err, errsz);
+    ah_status rc = fb_write(fb, dir, stem, err, errsz);
     fb_free(fb);
     free(fb);
     return rc;
@@ -689,7 +512,7 @@ static ah_status figure_tank(const char *dir, const ah_report_run *runs, const c
 
 /* ---- Figure 11: fuel mass consumed -------------------------------------------------------- */
 
-static ah_status figure_fuel(const char *dir, const ah_report_run *runs, const columns *c, size_t n,
+static ah_status figure_fuel(const char *dir, const char *stem, const ah_report_run *runs, const columns *c, size_t n,
                              char *err, size_t errsz)
 {
     figbuf *fb = calloc(1, sizeof *fb);
@@ -710,7 +533,7 @@ static ah_status figure_fuel(const char *dir, const ah_report_run *runs, const c
                          .y = c[k].fuel,
                          .style = run_style(k)};
     }
-    ah_status rc = fb_write(fb, dir, "fuel", err, errsz);
+    ah_status rc = fb_write(fb, dir, stem, err, errsz);
     fb_free(fb);
     free(fb);
     return rc;
@@ -791,7 +614,7 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
         return ah_errf(AH_ERR_RANGE, err, errsz, "%s: %s", run->name, msg);
     ah_load_model lm;
     ah_load_model_init(&lm, &e);
-    double pt = ah_report_envelope_pressure(run);
+    double pt = ah_report_mean_tank_pressure(run);
     ah_reservoir tank = {isfinite(pt) ? pt : e.intake_pressure, run->tank_temperature};
 
     /* the speed range: the run's, with room, within the engine's */
@@ -1077,50 +900,51 @@ void ah_report_pv_free(ah_report_pv *pv)
     pv->labels = NULL;
 }
 
-#endif /* AH_HAVE_PLOT */
+/* ---- the report's figures, as report_run.c lists them ------------------------------------ */
 
-/* ---- the whole report ------------------------------------------------------------------- */
-
-ah_status ah_report_write(const char *dir, const ah_report_run *runs, size_t n_runs, char *err,
-                          size_t errsz)
+ah_status ah_report_draw_figures(const char *dir, const ah_report_run *runs, size_t n_runs,
+                                 const ah_report_fig *figs, size_t n_figs, char *err, size_t errsz)
 {
-    if (n_runs < 1 || n_runs > 2)
-        return ah_errf(AH_ERR_RANGE, err, errsz, "a report shows 1 or 2 runs, not %zu.", n_runs);
-    for (size_t k = 0; k < n_runs; k++)
-        if (runs[k].n_rows < 2)
-            return ah_errf(AH_ERR_RANGE, err, errsz,
-                           "%s: the run has %zu time steps; a report needs at least 2.",
-                           runs[k].name, runs[k].n_rows);
-    char path[PATH_MAX_], name[FILE_NAME];
-    ah_status rc;
-    snprintf(path, sizeof path, "%s/summary.json", dir);
-    rc = n_runs == 1 ? ah_summary_write_json(runs[0].sum, runs[0].name, path, err, errsz)
-                     : write_summary_pair(path, runs, err, errsz);
-    if (rc) return rc;
-    for (size_t k = 0; k < n_runs; k++) {
-        ah_report_file_name(name, sizeof name, runs, n_runs, k, "timeseries", "csv");
-        snprintf(path, sizeof path, "%s/%s", dir, name);
-        if ((rc = write_timeseries(path, &runs[k], err, errsz))) return rc;
-    }
-#ifdef AH_HAVE_PLOT
-    columns c[2];
+    columns c[AH_REPORT_MAX_RUNS];
     memset(c, 0, sizeof c);
+    ah_status rc = AH_OK;
     for (size_t k = 0; k < n_runs && !rc; k++)
         if (columns_make(&c[k], &runs[k]))
             rc = ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing the figures.");
-    if (!rc) rc = figure_speed(dir, runs, c, n_runs, err, errsz);
-    if (!rc) rc = figure_modes(dir, runs, c, n_runs, err, errsz);
-    if (!rc && any_tank(runs, n_runs)) rc = figure_tank(dir, runs, c, n_runs, err, errsz);
-    if (!rc) rc = figure_fuel(dir, runs, c, n_runs, err, errsz);
-    for (size_t k = 0; k < n_runs && !rc; k++) {
-        ah_report_file_name(name, sizeof name, runs, n_runs, k, "operating_points", NULL);
-        rc = figure_points(dir, name, &runs[k], err, errsz);
+    for (size_t i = 0; i < n_figs && !rc; i++) {
+        const ah_report_fig *f = &figs[i];
+        switch (f->kind) {
+        case AH_FIG_SPEED:
+            rc = figure_speed(dir, f->stem, runs, c, n_runs, err, errsz);
+            break;
+        case AH_FIG_MODES:
+            rc = figure_modes(dir, f->stem, runs, c, n_runs, err, errsz);
+            break;
+        case AH_FIG_TANK:
+            rc = figure_tank(dir, f->stem, runs, c, n_runs, err, errsz);
+            break;
+        case AH_FIG_FUEL:
+            rc = figure_fuel(dir, f->stem, runs, c, n_runs, err, errsz);
+            break;
+        case AH_FIG_POINTS:
+            rc = figure_points(dir, f->stem, &runs[f->run], err, errsz);
+            break;
+        case AH_FIG_KIND_COUNT:
+            break;
+        }
     }
     for (size_t k = 0; k < n_runs; k++)
         columns_free(&c[k]);
-    if (rc) return rc;
-#else
-    return ah_errf(AH_ERR_IO, err, errsz, "this airhybrid was built without PLplot.");
-#endif
-    return ah_report_write_html(dir, runs, n_runs, err, errsz);
+    return rc;
 }
+
+#else
+
+ah_status ah_report_draw_figures(const char *dir, const ah_report_run *runs, size_t n_runs,
+                                 const ah_report_fig *figs, size_t n_figs, char *err, size_t errsz)
+{
+    (void)dir, (void)runs, (void)n_runs, (void)figs, (void)n_figs;
+    return ah_errf(AH_ERR_IO, err, errsz, "this airhybrid was built without PLplot.");
+}
+
+#endif /* AH_HAVE_PLOT */

@@ -1,12 +1,10 @@
-/* report_figures.h — the figures of the paper drawn from the simulation, and the run report.
+/* report_figures.h — the figures of the paper drawn from the simulation.
  *
- * A run report is one directory: summary.json, the time series as CSV, the figures as SVG
- * and PNG — vehicle speed against the driving cycle (Figure 7), the operating modes under
- * the speed trace (Figures 8-9), the tank pressure (Figure 10), the fuel mass consumed
- * (Figure 11), the engine's operating points over the torque envelopes of the modes used
- * (load.h) — and report.html, one self-contained page with the energy balance (Tables IV-V)
- * and the SAE J1711 charge-balance verdict (report_html.c).  One run gives the scenario's
- * report; two give the comparison of the paper (both on each figure, tables side by side).
+ * The run report's figures (the list and file names are report_run.h's): vehicle speed
+ * against the driving cycle (Figure 7), the operating modes under the speed trace (Figures
+ * 8-9), the tank pressure (Figure 10), the fuel mass consumed (Figure 11), the engine's
+ * operating points over the torque envelopes of the modes used (load.h).  One run gives the
+ * scenario's figures; two give the comparison of the paper (both on each figure).
  *
  * Also the P-V diagram of ideal cycles (Figures 2-6): state points joined by the real
  * process curves, isentropes sampled densely (p V^gamma = const), isobars and isochores as
@@ -21,14 +19,13 @@
 #include <stddef.h>
 
 #include "cycle.h"
+#include "report_run.h"
 #include "sim.h"
 #include "status.h"
 
 #ifdef AH_HAVE_PLOT
 #include "plot.h"
 #endif
-
-#define AH_REPORT_DEFAULT_DIR "report" /* the default job's comparison report, cwd-relative */
 
 /* ---- rows kept for the figures ----------------------------------------------------------- */
 
@@ -46,50 +43,13 @@ typedef struct {
 int ah_report_rows_add(void *ud, const ah_sim_row *r);
 void ah_report_rows_free(ah_report_rows *rr);
 
-/* ---- the run report ------------------------------------------------------------------------ */
+/* ---- the run report's figures -------------------------------------------------------------- */
 
-/* One run as the report shows it. */
-typedef struct {
-    const char *name; /* scenario name */
-    const ah_sim_summary *sum;
-    const ah_sim_row *rows; /* in time order, at least 2 */
-    size_t n_rows;
-    ah_engine engine;         /* the scenario's engine, ah_engine_init'ed (torque envelopes) */
-    int charging_valve;       /* 0: conventional engine, no tank */
-    double tank_min_pressure; /* Pa, the tank's limits drawn on Figure 10 (NAN: not drawn) */
-    double tank_max_pressure; /* Pa */
-    double tank_temperature;  /* K, initial: T_t for the torque envelopes */
-} ah_report_run;
-
-/* 1 when this build can draw figures (PLplot); the report needs them. */
-int ah_report_available(void);
-
-/* Creates dir (and missing parents) and checks that files can be written in it, so that a
- * command fails before a long simulation rather than after it.  AH_ERR_IO names the path. */
-ah_status ah_report_prepare_dir(const char *dir, char *err, size_t errsz);
-
-/* Writes the report of 1 or 2 runs into dir (already prepared).  Every file is written
- * atomically.  The file names are those ah_report_files lists. */
-ah_status ah_report_write(const char *dir, const ah_report_run *runs, size_t n_runs, char *err,
-                          size_t errsz);
-
-/* The files ah_report_write writes for these runs, NULL-terminated, in a static buffer
- * (valid until the next call): for tests and the page's file list. */
-const char *const *ah_report_files(const ah_report_run *runs, size_t n_runs);
-
-/* The file of run k of n: "STEM.EXT" for one run, "STEM_NAME.EXT" for each of two (NAME
- * is the run's name with other characters than letters, digits, '-' and '_' made '_').
- * ext NULL: no extension. */
-void ah_report_file_name(char *out, size_t sz, const ah_report_run *runs, size_t n, size_t k,
-                         const char *stem, const char *ext);
-
-/* report_html.c: report.html into dir, referencing only the files named by ah_report_files. */
-ah_status ah_report_write_html(const char *dir, const ah_report_run *runs, size_t n_runs, char *err,
-                               size_t errsz);
-
-/* The mean tank pressure over a run's rows (Pa): the state the torque envelopes of the
- * operating-point figure are computed at.  NAN without a tank. */
-double ah_report_envelope_pressure(const ah_report_run *run);
+/* Draws the figures figs (from ah_report_figures) of these runs into dir, each as STEM.svg
+ * and STEM.png, every file atomically. */
+ah_status ah_report_draw_figures(const char *dir, const ah_report_run *runs, size_t n_runs,
+                                 const ah_report_fig *figs, size_t n_figs, char *err,
+                                 size_t errsz);
 
 #ifdef AH_HAVE_PLOT
 

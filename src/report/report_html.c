@@ -1,19 +1,26 @@
-/* report_html.c — report.html, the run report's page: the energy balance laid out like the
- * paper's Tables IV and V, the SAE J1711 charge-balance verdict and the figures of
- * report_figures.c, with links to the machine-readable files.
+/* report_html.c — report.html, the run report's page (report_html.h): the energy balance
+ * laid out like the paper's Tables IV and V, the paper's values beside ours for its
+ * comparison, the SAE J1711 charge-balance verdict, the figures report_run.c lists and the
+ * provenance, with links to the machine-readable files.
  *
  * One self-contained page: the style is inline, nothing is fetched from the network, and
- * every link or image is a plain file name inside the report's directory.  The energy table
- * is the text table of report.c (ah_summary_print / ah_summary_print_compare) turned into
- * HTML cell by cell, so the page and the terminal always show the same numbers.
+ * every figure is embedded as its SVG in a data: URI (a data URI keeps each SVG's glyph and
+ * clip ids to itself, which inline <svg> elements would share), so a copied or mailed page
+ * shows everything; the links to the CSV, JSON and figure files work beside the directory.
+ * The energy table is the text table of report.c (ah_summary_print /
+ * ah_summary_print_compare) turned into HTML cell by cell, so the page and the terminal
+ * always show the same numbers.
  */
+#include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "report_html.h"
+
 #include "report.h"
-#include "report_figures.h"
 
 static void esc(FILE *f, const char *s)
 {
@@ -163,35 +170,210 @@ static void verdict(FILE *f, const ah_report_run *r)
         fputs("no corrected figure (the correction runs were skipped or failed).</li>\n", f);
 }
 
+/* ---- the paper's values beside ours --------------------------------------------------- */
+
+/* Tables IV and V of the paper, as printed (NAN: the table has no such row). */
+typedef struct {
+    const char *label, *unit;
+    double scale;     /* ours (SI) times scale gives the table's unit */
+    size_t offset;    /* the summary field */
+    double paper[2];  /* Table IV (conventional), Table V (hybrid) */
+} paper_row;
+
+#define SUM_FIELD(f) offsetof(ah_sim_summary, f)
+static const paper_row paper_rows[] = {
+    {"Total energy consumed", "MJ", 1e-6, SUM_FIELD(fuel_energy), {26.4, 22.4}},
+    {"Total mechanical energy provided", "MJ", 1e-6, SUM_FIELD(effective_work), {2.10, 2.10}},
+    {"Total braking energy", "kJ", 1e-3, SUM_FIELD(brake_energy), {0.92, NAN}},
+    {"Total clutch slipping energy", "kJ", 1e-3, SUM_FIELD(clutch_slip_energy), {4.19, NAN}},
+    {"Braking energy recovered", "kJ", 1e-3, SUM_FIELD(recovered_braking_energy), {NAN, 0.46}},
+    {"Global driving cycle efficiency", "%", 100.0, SUM_FIELD(efficiency), {7.96, 9.38}},
+};
+
+static void cell_num(FILE *f, double x)
+{
+    if (isfinite(x))
+        fprintf(f, "<td>%.3g</td>", x);
+    else
+        fputs("<td>&ndash;</td>", f);
+}
+
+/* The paper's comparison: Table IV and V's values and ours in four columns, as
+ * docs/validation.md sets them side by side. */
+static void paper_table(FILE *f, const ah_report_run *runs, size_t n)
+{
+    int col[2] = {-1, -1}; /* run shown as Table IV, as Table V */
+    for (size_t k = 0; k < n; k++)
+        if (runs[k].paper_table == 4 || runs[k].paper_table == 5)
+            col[runs[k].paper_table - 4] = (int)k;
+    if (col[0] < 0 && col[1] < 0) return;
+    fputs("<h2>Beside the paper (Tables IV and V)</h2>\n<table class=\"balance\">\n"
+          "<tr class=\"head\"><th></th><th>unit</th><th>paper, Table IV</th><th>ours, "
+          "conventional</th><th>paper, Table V</th><th>ours, hybrid</th></tr>\n",
+          f);
+    for (size_t i = 0; i < sizeof paper_rows / sizeof paper_rows[0]; i++) {
+        const paper_row *r = &paper_rows[i];
+        fprintf(f, "<tr><td>%s</td><td>%s</td>", r->label, r->unit);
+        for (int t = 0; t < 2; t++) {
+            cell_num(f, r->paper[t]);
+            double ours = NAN;
+            if (col[t] >= 0) {
+                const char *base = (const char *)runs[col[t]].sum;
+                memcpy(&ours, base + r->offset, sizeof ours);
+                ours *= r->scale;
+            }
+            cell_num(f, ours);
+        }
+        fputs("</tr>\n", f);
+    }
+    fputs("</table>\n", f);
+    if (col[0] >= 0 && col[1] >= 0) {
+        double a = runs[col[0]].sum->fuel_energy, b = runs[col[1]].sum->fuel_energy;
+        fprintf(f,
+                "<p class=\"note\">Fuel saving: the paper more than 15 %%, ours %.1f %%.  "
+                "docs/validation.md explains each difference (the paper's mechanical energy is "
+                "less than the wheels of its Table III car need over the NEDC).</p>\n",
+                (a - b) / a * 100.0);
+    }
+}
+
 /* ---- figures ------------------------------------------------------------------------------- */
 
-static int listed(const char *const *files, const char *name)
+static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+/* The file's bytes as base64 onto f; -1 when it cannot be read. */
+static int put_base64_file(FILE *f, const char *path)
 {
-    for (; *files; files++)
-        if (strcmp(*files, name) == 0) return 1;
+    FILE *in = fopen(path, "rb");
+    if (!in) return -1;
+    unsigned char buf[3 * 4096];
+    char out[4 * 4096];
+    size_t n;
+    int bad = 0;
+    while ((n = fread(buf, 1, sizeof buf, in)) > 0) {
+        size_t o = 0;
+        for (size_t i = 0; i < n; i += 3) {
+            unsigned v = (unsigned)buf[i] << 16;
+            if (i + 1 < n) v |= (unsigned)buf[i + 1] << 8;
+            if (i + 2 < n) v |= buf[i + 2];
+            out[o++] = b64[(v >> 18) & 63];
+            out[o++] = b64[(v >> 12) & 63];
+            out[o++] = i + 1 < n ? b64[(v >> 6) & 63] : '=';
+            out[o++] = i + 2 < n ? b64[v & 63] : '=';
+        }
+        fwrite(out, 1, o, f);
+        if (n < sizeof buf) break; /* the last, short read (sizeof buf is a multiple of 3) */
+    }
+    bad = ferror(in);
+    fclose(in);
+    return bad ? -1 : 0;
+}
+
+static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_report_run *runs,
+                    size_t n_runs)
+{
+    const ah_report_run *r = &runs[fg->run];
+    double pt;
+    switch (fg->kind) {
+    case AH_FIG_SPEED:
+        snprintf(cap, sz, "Figure 7: vehicle speed against the target of the driving cycle (the "
+                          "target is the wide pale line under the vehicle's).");
+        return;
+    case AH_FIG_MODES:
+        snprintf(cap, sz,
+                 "%s: the operating mode of every time step under the speed trace; the rows above "
+                 "the modes mark clutch slip and friction braking (an event shorter than 2 pixels "
+                 "is widened to 2).",
+                 n_runs == 2 ? "Figures 8 and 9" : runs[0].charging_valve ? "Figure 9" : "Figure 8");
+        return;
+    case AH_FIG_TANK:
+        snprintf(cap, sz, "Figure 10: air tank pressure; the dashed lines are the tank's limits "
+                          "(below the lower one it counts as empty, no mode fills it past the "
+                          "upper one).");
+        return;
+    case AH_FIG_FUEL:
+        snprintf(cap, sz, "Figure 11: fuel mass consumed since the start.");
+        return;
+    case AH_FIG_POINTS:
+        pt = ah_report_mean_tank_pressure(r);
+        if (isfinite(pt))
+            snprintf(cap, sz,
+                     "Engine operating points of %.100s (one marker per two-pixel cell, by mode) "
+                     "over the brake-torque envelopes of the modes it used, computed at the "
+                     "run's mean tank pressure %.3g MPa (time average) and its initial tank "
+                     "temperature %.0f K; at other tank pressures the pneumatic envelopes move, "
+                     "so some points lie outside.  Cut-off steps above the cut-off line cut the "
+                     "fuel in part of the cycles only.",
+                     r->name, pt * 1e-6, r->tank_temperature);
+        else
+            snprintf(cap, sz,
+                     "Engine operating points of %.100s (one marker per two-pixel cell, by mode) "
+                     "over the brake-torque envelopes of the modes it used (no tank).  Cut-off "
+                     "steps above the cut-off line cut the fuel in part of the cycles only.",
+                     r->name);
+        return;
+    case AH_FIG_KIND_COUNT:
+        break;
+    }
+    snprintf(cap, sz, "%s", fg->stem);
+}
+
+/* One figure: its SVG embedded, the caption, links to the files beside the page. */
+static int figure(FILE *f, const char *dir, const char *stem, const char *cap)
+{
+    char path[4400];
+    snprintf(path, sizeof path, "%s/%s.svg", dir, stem);
+    /* div and p rather than HTML5's figure, so that old browsers and HTML 4 parsers agree */
+    fputs("<div class=\"figure\">\n<img src=\"data:image/svg+xml;base64,", f);
+    if (put_base64_file(f, path)) return -1;
+    fputs("\" alt=\"", f);
+    esc(f, cap);
+    fputs("\">\n<p class=\"caption\">", f);
+    esc(f, cap);
+    fprintf(f, " <a href=\"%s.svg\">SVG</a> <a href=\"%s.png\">PNG</a></p>\n</div>\n", stem, stem);
     return 0;
 }
 
-static void figure(FILE *f, const char *stem, const char *caption)
+static void provenance(FILE *f, const ah_report_run *runs, size_t n,
+                       const ah_report_provenance *p)
 {
-    /* div and p rather than HTML5's figure, so that old browsers and HTML 4 parsers agree */
-    fprintf(f, "<div class=\"figure\">\n<a href=\"%s.svg\"><img src=\"%s.png\" alt=\"", stem, stem);
-    esc(f, caption);
-    fprintf(f, "\"></a>\n<p class=\"caption\">");
-    esc(f, caption);
-    fprintf(f, " <a href=\"%s.svg\">SVG</a></p>\n</div>\n", stem);
+    fputs("<h2>Provenance</h2>\n<ul class=\"prov\">\n", f);
+    if (p && p->version) {
+        fputs("<li>airhybrid ", f);
+        esc(f, p->version);
+        if (p->git_revision) {
+            fputs(" (git ", f);
+            esc(f, p->git_revision);
+            fputs(")", f);
+        }
+        fputs("</li>\n", f);
+    }
+    for (size_t k = 0; k < n; k++) {
+        fputs("<li>scenario <b>", f);
+        esc(f, runs[k].name);
+        fputs("</b>", f);
+        if (runs[k].scenario_file) {
+            fputs(": <code>", f);
+            esc(f, runs[k].scenario_file);
+            fputs("</code>", f);
+        }
+        fputs(" (its SHA-256 is in summary.json)</li>\n", f);
+    }
+    if (p && p->command_line) {
+        fputs("<li>command: <code>", f);
+        esc(f, p->command_line);
+        fputs("</code></li>\n", f);
+    }
+    if (p && p->date) {
+        fputs("<li>written ", f);
+        esc(f, p->date);
+        fputs("</li>\n", f);
+    }
+    fputs("</ul>\n", f);
 }
 
-ah_status ah_report_write_html(const char *dir, const ah_report_run *runs, size_t n_runs, char *err,
-                               size_t errsz)
+static void page_head(FILE *f, const ah_report_run *runs, size_t n_runs)
 {
-    char path[4096];
-    snprintf(path, sizeof path, "%s/report.html", dir);
-    const char *const *files = ah_report_files(runs, n_runs);
-    ah_out o;
-    ah_status rc = ah_out_open(&o, path, err, errsz);
-    if (rc) return rc;
-    FILE *f = o.f;
     fputs("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>", f);
     if (n_runs == 1) {
         fputs("airhybrid report: ", f);
@@ -219,34 +401,45 @@ ah_status ah_report_write_html(const char *dir, const ah_report_run *runs, size_
           ".bad { color: #a30000; font-weight: bold; }\n"
           "</style>\n</head>\n<body>\n",
           f);
-    if (n_runs == 1) {
-        fputs("<h1>Run report: ", f);
-        esc(f, runs[0].name);
-        fputs("</h1>\n", f);
-    } else {
-        fputs("<h1>Comparison: ", f);
-        esc(f, runs[0].name);
+    fputs(n_runs == 1 ? "<h1>Run report: " : "<h1>Comparison: ", f);
+    esc(f, runs[0].name);
+    if (n_runs > 1) {
         fputs(" and ", f);
         esc(f, runs[1].name);
-        fputs("</h1>\n", f);
     }
+    fputs("</h1>\n", f);
+}
+
+ah_status ah_report_write_html(const char *dir, const ah_report_run *runs, size_t n_runs,
+                               const ah_report_fig *figs, size_t n_figs,
+                               const ah_report_provenance *prov, char *err, size_t errsz)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/report.html", dir);
+    ah_out o;
+    ah_status rc = ah_out_open(&o, path, err, errsz);
+    if (rc) return rc;
+    FILE *f = o.f;
+    page_head(f, runs, n_runs);
     fputs("<p>Written by <code>airhybrid run</code> (the simulator of Higelin, Charlet and "
           "Chamaillard's hybrid pneumatic-combustion engine).  Machine-readable results, SI "
-          "units: <a href=\"summary.json\">summary.json</a>",
+          "units, beside this page: <a href=\"summary.json\">summary.json</a>",
           f);
-    for (const char *const *p = files; *p; p++)
-        if (strncmp(*p, "timeseries", 10) == 0) {
-            fprintf(f, ", <a href=\"%s\">", *p);
-            esc(f, *p);
-            fputs("</a>", f);
-        }
-    fputs(" (one row per time step).</p>\n", f);
+    for (size_t k = 0; k < n_runs; k++) {
+        char name[200];
+        ah_report_file_name(name, sizeof name, runs, n_runs, k, "timeseries", "csv");
+        fprintf(f, ", <a href=\"%s\">", name);
+        esc(f, name);
+        fputs("</a>", f);
+    }
+    fputs(" (one row per output step).</p>\n", f);
 
     fputs("<h2>Energy balance (paper Tables IV and V)</h2>\n", f);
     if (energy_table(f, runs, n_runs)) {
         ah_out_abort(&o);
         return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory writing %s.", path);
     }
+    paper_table(f, runs, n_runs);
     fputs("<h2>Charge balance (SAE J1711)</h2>\n<p>A hybrid's fuel figures compare with a "
           "conventional engine's only when the energy stored in the tank is the same at the "
           "end as at the start: within 1 % of the fuel energy the run counts as "
@@ -254,46 +447,18 @@ ah_status ah_report_write_html(const char *dir, const ah_report_run *runs, size_
           f);
     for (size_t k = 0; k < n_runs; k++)
         verdict(f, &runs[k]);
-    fputs("</ul>\n<h2>Figures</h2>\n<p>Each image links to its SVG.</p>\n", f);
-
-    figure(f, "speed",
-           "Figure 7: vehicle speed against the target of the driving cycle (the target is "
-           "the wide pale line under the vehicle's).");
-    char cap[640];
-    snprintf(cap, sizeof cap,
-             "%s: the operating mode of every time step under the speed trace; the rows above "
-             "the modes mark clutch slip and friction braking (an event shorter than 2 pixels is "
-             "widened to 2).",
-             n_runs == 2              ? "Figures 8 and 9"
-             : runs[0].charging_valve ? "Figure 9"
-                                      : "Figure 8");
-    figure(f, "modes", cap);
-    if (listed(files, "tank.png"))
-        figure(f, "tank",
-               "Figure 10: air tank pressure; the dashed lines are the tank's limits (below the "
-               "lower one it counts as empty, no mode fills it past the upper one).");
-    figure(f, "fuel", "Figure 11: fuel mass consumed since the start.");
-    for (size_t k = 0; k < n_runs; k++) {
-        char stem[200];
-        ah_report_file_name(stem, sizeof stem, runs, n_runs, k, "operating_points", NULL);
-        double pt = ah_report_envelope_pressure(&runs[k]);
-        if (isfinite(pt))
-            snprintf(cap, sizeof cap,
-                     "Engine operating points of %.100s (one marker per two-pixel cell, by mode) "
-                     "over the brake-torque envelopes of the modes it used, computed at the "
-                     "run's mean tank pressure %.3g MPa (time average) and its initial tank "
-                     "temperature %.0f K; at other tank pressures the pneumatic envelopes move, "
-                     "so some points lie outside.  Cut-off steps above the cut-off line cut the "
-                     "fuel in part of the cycles only.",
-                     runs[k].name, pt * 1e-6, runs[k].tank_temperature);
-        else
-            snprintf(cap, sizeof cap,
-                     "Engine operating points of %.100s (one marker per two-pixel cell, by mode) "
-                     "over the brake-torque envelopes of the modes it used (no tank).  Cut-off "
-                     "steps above the cut-off line cut the fuel in part of the cycles only.",
-                     runs[k].name);
-        figure(f, stem, cap);
+    fputs("</ul>\n<h2>Figures</h2>\n", f);
+    for (size_t i = 0; i < n_figs; i++) {
+        char cap[900];
+        caption(cap, sizeof cap, &figs[i], runs, n_runs);
+        if (figure(f, dir, figs[i].stem, cap)) {
+            int e = errno;
+            ah_out_abort(&o);
+            return ah_errf(AH_ERR_IO, err, errsz, "cannot embed %s/%s.svg in the page: %s.", dir,
+                           figs[i].stem, strerror(e));
+        }
     }
+    provenance(f, runs, n_runs, prov);
     fputs("</body>\n</html>\n", f);
     return ah_out_commit(&o, err, errsz);
 }

@@ -18,6 +18,7 @@
 
 #include "ahtest.h"
 #include "report.h"
+#include "report_run.h"
 #include "units.h"
 
 static char err[512];
@@ -777,6 +778,28 @@ static void test_out_signal_cleanup(void **state)
     }
 }
 
+/* ---- SHA-256 (the report's scenario fingerprint) against FIPS 180-4's examples ------------ */
+
+static void test_sha256(void **state)
+{
+    (void)state;
+    char hex[65];
+    ah_sha256_hex("abc", 3, hex);
+    assert_string_equal(hex, "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+    ah_sha256_hex("", 0, hex);
+    assert_string_equal(hex, "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+    /* 56 bytes: the padding needs a second block */
+    const char *two = "abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq";
+    ah_sha256_hex(two, strlen(two), hex);
+    assert_string_equal(hex, "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+    char *a = malloc(1000000);
+    assert_non_null(a);
+    memset(a, 'a', 1000000);
+    ah_sha256_hex(a, 1000000, hex);
+    free(a);
+    assert_string_equal(hex, "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
 /* ---- summary JSON ------------------------------------------------------------------------- */
 
 /* Every double field of the summary with its JSON name. */
@@ -1264,6 +1287,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_out_device, setup_dir, teardown_dir),
         cmocka_unit_test_setup_teardown(test_out_fifo, setup_dir, teardown_dir),
         cmocka_unit_test_setup_teardown(test_out_signal_cleanup, setup_dir, teardown_dir),
+        cmocka_unit_test(test_sha256),
         cmocka_unit_test(test_json_fields),
         cmocka_unit_test(test_json_roundtrip),
         cmocka_unit_test(test_json_nan_null),

@@ -16,13 +16,18 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "ahtest.h"
 #include "cli.h"
 #include "report.h"
 #include "report_figures.h"
+#include "report_run.h"
 #include "units.h"
 
 #ifndef AH_TEST_SOURCE_DIR
@@ -174,8 +179,9 @@ static void check_svg(const char *path)
     }
 }
 
-/* Every src= and href= of the page names a plain file in dir: no scheme, no directory, no
- * parent, and the file exists.  Returns how many references there were. */
+/* Every href= of the page names a plain file in dir (no scheme, no directory, no parent, and
+ * the file exists), and every src= is a data: URI (the page is self-contained).  Returns how
+ * many file references there were. */
 static int check_html_refs(const char *dir, const char *html)
 {
     int refs = 0;
@@ -184,6 +190,11 @@ static int check_html_refs(const char *dir, const char *html)
         if (!k || (p > html && (p[-1] != ' ' && p[-1] != '<'))) continue;
         const char *v = p + k, *e = strchr(v, '"');
         assert_non_null(e);
+        if (k == 5) {
+            if (strncmp(v, "data:image/svg+xml;base64,", 26) != 0)
+                fail_msg("report.html loads \"%.40s\", not an embedded image", v);
+            continue;
+        }
         char ref[256];
         snprintf(ref, sizeof ref, "%.*s", (int)(e - v), v);
         if (!*ref || strchr(ref, '/') || strchr(ref, ':') || strchr(ref, '\\') || ref[0] == '.' ||
@@ -195,6 +206,49 @@ static int check_html_refs(const char *dir, const char *html)
         refs++;
     }
     return refs;
+}
+
+static const char b64chars[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+/* Decodes base64 (RFC 4648) up to the first character outside its alphabet. */
+static char *unbase64(const char *s, size_t *len)
+{
+    size_t n = strspn(s, "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/=");
+    char *out = malloc(n / 4 * 3 + 4);
+    size_t o = 0;
+    for (size_t i = 0; i + 4 <= n; i += 4) {
+        unsigned v = 0;
+        int pad = 0;
+        for (int j = 0; j < 4; j++) {
+            const char *c = strchr(b64chars, s[i + j]);
+            v = v << 6 | (unsigned)(s[i + j] == '=' ? (pad++, 0) : c - b64chars);
+        }
+        out[o++] = (char)(v >> 16);
+        if (pad < 2) out[o++] = (char)(v >> 8);
+        if (pad < 1) out[o++] = (char)v;
+    }
+    *len = o;
+    return out;
+}
+
+/* Every SVG of the report is embedded in the page byte for byte, in the order of the list. */
+static void check_html_embeds(const char *dir, const char *html, const char *const *files)
+{
+    const char *p = html;
+    for (const char *const *f = files; *f; f++) {
+        if (!ends_with(*f, ".svg")) continue;
+        p = strstr(p, "src=\"data:image/svg+xml;base64,");
+        if (!p) fail_msg("report.html does not embed %s", *f);
+        p += 31;
+        size_t n, m;
+        char *img = unbase64(p, &n);
+        char path[600];
+        snprintf(path, sizeof path, "%s/%s", dir, *f);
+        char *svg = read_all(path, &m);
+        if (n != m || memcmp(img, svg, n) != 0) fail_msg("the page's image is not %s", *f);
+        free(img);
+        free(svg);
+    }
 }
 
 /* The directory holds exactly the report's files; each is checked by its kind. */
@@ -239,13 +293,15 @@ static void check_report_dir(const char *dir, const ah_report_run *runs, size_t 
     assert_null(strstr(html, "http:"));
     assert_null(strstr(html, "https:"));
     assert_true(check_html_refs(dir, html) >= 10);
-    /* every PNG is shown, every SVG and CSV linked */
+    /* every figure embedded, every file linked */
+    check_html_embeds(dir, html, files);
     for (const char *const *f = files; *f; f++) {
         if (strcmp(*f, "report.html") == 0) continue;
         char needle[200];
-        snprintf(needle, sizeof needle, ends_with(*f, ".png") ? "src=\"%s\"" : "href=\"%s\"", *f);
-        if (!strstr(html, needle)) fail_msg("report.html does not show %s", *f);
+        snprintf(needle, sizeof needle, "href=\"%s\"", *f);
+        if (!strstr(html, needle)) fail_msg("report.html does not link %s", *f);
     }
+    assert_non_null(strstr(html, "<h2>Provenance</h2>"));
     if (have_xmllint()) {
         char cmd[700];
         /* silent: not a single complaint of the HTML parser */
@@ -443,10 +499,31 @@ static void test_report_conventional_no_tank(void **state)
     char *html = read_all(path, NULL);
     assert_non_null(strstr(html, "no air tank"));
     free(html);
-    /* the summary is the one --json printed */
+    /* the summary is the one --json printed, plus its provenance */
     snprintf(path, sizeof path, "%s/summary.json", dir);
     char *js = read_all(path, NULL);
-    assert_string_equal(js, R.out);
+    json_error_t je;
+    json_t *rep = json_loads(js, 0, &je), *printed = json_loads(R.out, 0, &je);
+    assert_true(rep && printed);
+    json_t *prov = json_object_get(rep, "provenance");
+    assert_non_null(prov);
+    assert_string_equal(json_string_value(json_object_get(prov, "version")), "0.1.0");
+    assert_non_null(strstr(json_string_value(json_object_get(prov, "command_line")),
+                           "airhybrid run "));
+    const char *date = json_string_value(json_object_get(prov, "date"));
+    assert_true(date && strlen(date) == 20 && date[10] == 'T' && date[19] == 'Z');
+    json_t *sc0 = json_array_get(json_object_get(prov, "scenarios"), 0);
+    assert_string_equal(json_string_value(json_object_get(sc0, "file")), scen);
+    /* the scenario's fingerprint, from the file's bytes */
+    size_t sl;
+    char *sbytes = read_all(scen, &sl), hex[65];
+    ah_sha256_hex(sbytes, sl, hex);
+    free(sbytes);
+    assert_string_equal(json_string_value(json_object_get(sc0, "sha256")), hex);
+    json_object_del(rep, "provenance");
+    assert_true(json_equal(rep, printed));
+    json_decref(rep);
+    json_decref(printed);
     free(js);
 }
 
@@ -564,6 +641,169 @@ static void test_report_unwritable(void **state)
     assert_non_null(strstr(R.err, "one scenario or compares two"));
     RUN("--report", tmp, "--no-report");
     assert_int_equal(R.rc, 2);
+}
+
+/* ---- replaced whole or not at all (issue 11 item 7) --------------------------------------- */
+
+typedef struct {
+    char name[256];
+    char *bytes;
+    size_t len;
+} snap_file;
+
+/* Every file of dir, sorted by name (readdir order is arbitrary). */
+static size_t snapshot(const char *dir, snap_file *out, size_t max)
+{
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    struct dirent *e;
+    size_t n = 0;
+    while ((e = readdir(d)) && n < max) {
+        if (e->d_name[0] == '.') continue;
+        char p[600];
+        snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+        snprintf(out[n].name, sizeof out[n].name, "%s", e->d_name);
+        out[n].bytes = read_all(p, &out[n].len);
+        n++;
+    }
+    closedir(d);
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; j < n; j++)
+            if (strcmp(out[j].name, out[i].name) < 0) {
+                snap_file t = out[i];
+                out[i] = out[j];
+                out[j] = t;
+            }
+    return n;
+}
+
+static void snap_free(snap_file *s, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        free(s[i].bytes);
+}
+
+static void expect_same(const char *dir, const snap_file *was, size_t n, const char *after)
+{
+    snap_file now[64];
+    size_t m = snapshot(dir, now, 64);
+    if (m != n) fail_msg("after %s the report holds %zu files, not %zu", after, m, n);
+    for (size_t i = 0; i < n; i++)
+        if (strcmp(now[i].name, was[i].name) || now[i].len != was[i].len ||
+            memcmp(now[i].bytes, was[i].bytes, was[i].len))
+            fail_msg("after %s %s changed", after, was[i].name);
+    snap_free(now, m);
+}
+
+/* Nothing but the report directory itself in its parent: no DIR.tmpXXXXXX, no DIR.old. */
+static void expect_no_siblings(const char *parent, const char *name)
+{
+    DIR *d = opendir(parent);
+    assert_non_null(d);
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (strncmp(e->d_name, name, strlen(name)) == 0 && strcmp(e->d_name, name) != 0)
+            fail_msg("%s left behind in %s", e->d_name, parent);
+    closedir(d);
+}
+
+static void test_report_atomic(void **state)
+{
+    (void)state;
+    char parent[300], dir[400], scen[400], failing[400];
+    snprintf(parent, sizeof parent, "%s/atomic", tmp);
+    assert_int_equal(mkdir(parent, 0777), 0);
+    snprintf(dir, sizeof dir, "%s/rep", parent);
+    snprintf(scen, sizeof scen, "%s/scenarios/paper_hybrid.lua", AH_TEST_SOURCE_DIR);
+    RUN(scen, "--report", dir);
+    expect_ok();
+    snap_file first[64];
+    size_t n = snapshot(dir, first, 64);
+    assert_true(n >= 12);
+
+    /* a run that fails part-way through the simulation */
+    snprintf(failing, sizeof failing, "%s/fails.lua", parent);
+    FILE *f = fopen(failing, "w");
+    assert_non_null(f);
+    fprintf(f, "local s = dofile(\"%s\")\n"
+               "s.strategy = function(st) if st.step == 500 then error(\"stop here\") end "
+               "return \"off\", 1 end\nreturn s\n",
+            scen);
+    fclose(f);
+    RUN("--trust", failing, "--report", dir);
+    assert_int_equal(R.rc, 1);
+    expect_same(dir, first, n, "a failed simulation");
+    expect_no_siblings(parent, "rep");
+
+    /* a run whose writing fails half-way (a full disk: the file size limit, EFBIG) */
+    struct rlimit old, lim;
+    assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
+    lim = old;
+    lim.rlim_cur = 1 << 20; /* the time series (4 MB) cannot be written */
+    void (*old_handler)(int) = signal(SIGXFSZ, SIG_IGN);
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+    RUN(scen, "--report", dir, "--dt", "0.05");
+    setrlimit(RLIMIT_FSIZE, &old);
+    signal(SIGXFSZ, old_handler);
+    assert_int_equal(R.rc, 1);
+    assert_non_null(strstr(R.err, "the report"));
+    expect_same(dir, first, n, "a failed write");
+    expect_no_siblings(parent, "rep");
+
+    /* a directory with anything but a report's files is never replaced */
+    char other[400], keep[500];
+    snprintf(other, sizeof other, "%s/mine", parent);
+    assert_int_equal(mkdir(other, 0777), 0);
+    snprintf(keep, sizeof keep, "%s/notes.txt", other);
+    f = fopen(keep, "w");
+    fclose(f);
+    RUN(scen, "--report", other);
+    assert_int_equal(R.rc, 2);
+    assert_non_null(strstr(R.err, "holds 'notes.txt', which is not a report's file"));
+    assert_int_equal(access(keep, F_OK), 0);
+
+    /* two runs at once into one directory: each swaps in a whole report, never a mix (the
+     * summary's step count is the CSV's row count; the 0.2 s run has half the rows) */
+    pid_t pid[2];
+    static const char *const dts[2] = {"0.1", "0.2"};
+    for (int k = 0; k < 2; k++) {
+        fflush(NULL);
+        pid[k] = fork();
+        assert_true(pid[k] >= 0);
+        if (pid[k] == 0) {
+            int dn = open("/dev/null", O_WRONLY);
+            dup2(dn, 1);
+            dup2(dn, 2);
+            char *args[] = {(char *)"run", scen, (char *)"--report", dir, (char *)"--dt",
+                            (char *)dts[k], NULL};
+            _exit(ah_cmd_run(6, args));
+        }
+    }
+    for (int k = 0; k < 2; k++) {
+        int st;
+        assert_int_equal(waitpid(pid[k], &st, 0), pid[k]);
+        assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+    }
+    expect_no_siblings(parent, "rep");
+    char path[600];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    char *js = read_all(path, NULL);
+    json_error_t je;
+    json_t *j = json_loads(js, 0, &je);
+    assert_non_null(j);
+    long steps = (long)json_integer_value(json_object_get(j, "steps"));
+    json_decref(j);
+    free(js);
+    snprintf(path, sizeof path, "%s/timeseries.csv", dir);
+    ah_timeseries ts = read_csv(path);
+    assert_true(steps == 11800 || steps == 5900);
+    assert_int_equal((long)ts.n, steps);
+    ah_timeseries_free(&ts);
+    snap_file last[64];
+    size_t m = snapshot(dir, last, 64);
+    assert_int_equal(m, n);
+    snap_free(last, m);
+    snap_free(first, n);
 }
 
 /* ---- P-V diagrams -------------------------------------------------------------------------- */
@@ -869,6 +1109,7 @@ int main(void)
         cmocka_unit_test(test_report_conventional_no_tank),
         cmocka_unit_test(test_default_comparison),
         cmocka_unit_test(test_report_unwritable),
+        cmocka_unit_test(test_report_atomic),
         cmocka_unit_test(test_pv_area_every_mode),
         cmocka_unit_test(test_pv_command),
         cmocka_unit_test(test_map_plot),
