@@ -10,6 +10,7 @@
 #include "dp.h"
 #include "report.h"
 #include "report_figures.h"
+#include "report_run.h"
 #include "script.h"
 #include "text.h"
 
@@ -432,7 +433,7 @@ int ah_cmd_optimize(int argc, char **argv)
                                       .tank_temperature = cmp_cfg.tank_temperature};
             nr = 2;
         }
-        if (ah_report_write(oo.report, runs, nr, err, sizeof err)) {
+        if (ah_report_write_atomic(oo.report, runs, nr, NULL, err, sizeof err)) {
             rc = fail("--report", err);
             goto done;
         }

@@ -574,3 +574,24 @@ void ah_report_abort(ah_report_dest *d)
     free(d->dir);
     memset(d, 0, sizeof *d);
 }
+
+ah_status ah_report_prepare_dir(const char *dir, char *err, size_t errsz)
+{
+    ah_report_dest d;
+    ah_status rc = ah_report_begin(&d, dir, err, errsz);
+    ah_report_abort(&d);
+    return rc;
+}
+
+ah_status ah_report_write_atomic(const char *dir, const ah_report_run *runs, size_t n_runs,
+                                 const ah_report_provenance *prov, char *err, size_t errsz)
+{
+    ah_report_dest d;
+    ah_status rc = ah_report_begin(&d, dir, err, errsz);
+    if (rc) return rc;
+    ah_report_track(&d, runs, n_runs);
+    rc = ah_report_write(d.tmp, runs, n_runs, prov, err, errsz);
+    if (!rc) rc = ah_report_commit(&d, err, errsz);
+    ah_report_abort(&d);
+    return rc;
+}

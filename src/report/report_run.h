@@ -123,6 +123,12 @@ ah_status ah_report_commit(ah_report_dest *d, char *err, size_t errsz);
  * Idempotent, harmless after a commit. */
 void ah_report_abort(ah_report_dest *d);
 
+/* The same in two calls, for commands that keep no handle: the check of ah_report_begin
+ * (nothing is created but missing parents), and begin + write + commit (abort on failure). */
+ah_status ah_report_prepare_dir(const char *dir, char *err, size_t errsz);
+ah_status ah_report_write_atomic(const char *dir, const ah_report_run *runs, size_t n_runs,
+                                 const ah_report_provenance *prov, char *err, size_t errsz);
+
 /* SHA-256 of len bytes (FIPS 180-4) as 64 lowercase hex digits and a NUL in hex[65]. */
 void ah_sha256_hex(const void *data, size_t len, char hex[65]);
 
