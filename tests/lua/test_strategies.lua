@@ -1,0 +1,218 @@
+-- The shipped strategies and the Lua boundary, step by step (docs/testing.md):
+--   * paper_hybrid around fill_target - fill_band and fill_target (the hysteresis of rule 1),
+--     both braking readings at the cut-off torque, the cruise speed, eq 56 in the strategy;
+--   * paper_conventional's gear rule at first gear and its stop rule;
+--   * the state's fields checked inside a step against their definitions (soc on mass,
+--     pressure, exergy: docs/model.md 6);
+--   * gears given as floats: 1.0 and n.0 accepted, 2.5 refused;
+--   * the engine model's rates: per cycle of 4 pi (four-stroke) or 2 pi (two-stroke) radians,
+--     the tank's arguments in the documented order.
+local airhybrid = require "airhybrid"
+local P = airhybrid.presets
+local RPM, KMH = airhybrid.RPM, airhybrid.KMH
+
+local n_ok, n_fail = 0, 0
+local function check(name, cond, detail)
+    if cond then
+        n_ok = n_ok + 1
+        print("ok    " .. name)
+    else
+        n_fail = n_fail + 1
+        print("FAIL  " .. name .. (detail ~= nil and (": " .. tostring(detail)) or ""))
+    end
+end
+local function near(a, b, rel) return math.abs(a - b) <= rel * math.max(math.abs(b), 1e-300) end
+
+local engine_tbl = P.engine()
+local model = airhybrid.engine_model(engine_tbl)
+local veh = P.vehicle()
+
+-- A state table as the program gives it, for calling a strategy's step directly.
+local function state(over)
+    local s = {
+        t = 10, dt = 0.1, step = 100, speed = 60 * KMH, target_speed = 60 * KMH, target_accel = 0,
+        grade = 0, force = 300, power = 300 * 60 * KMH, gear = 3, n_gears = 5,
+        gear_ratios = veh.gear_ratios, wheel_radius = veh.wheel_radius,
+        driveline_efficiency = veh.driveline_efficiency, mass = veh.mass,
+        mode = "conventional", clutch = "engaged", tank_pressure = 1.5e6,
+        tank_temperature = 300, tank_mass = 0.87, soc = 0.5, soc_pressure = 0.5, soc_exergy = 0.4,
+        tank_min_pressure = 0.2e6, tank_max_pressure = 2.5119e6, distance = 100, fuel_mass = 0.01,
+        idle_speed = 800 * RPM, max_speed = 6000 * RPM, clutch_slip_speed = 1000 * RPM,
+        charging_valve = true, engine = model,
+    }
+    s.engine_speed = s.gear_ratios[s.gear] * s.speed / s.wheel_radius
+    for k, v in pairs(over or {}) do s[k] = v end
+    return s
+end
+
+-- 1. paper_hybrid's fill hysteresis: charging starts below fill_target - fill_band, and goes
+--    on until fill_target; in between the previous state holds.
+do
+    local strat = airhybrid.strategies.paper_hybrid { fill_target = 0.6, fill_band = 0.05,
+        supercharge = false }
+    local seq = {
+        { 0.58, "conventional" }, -- inside the band, not charging: stays so
+        { 0.551, "conventional" }, -- just above the band's bottom (0.55)
+        { 0.549, "undercharge" }, -- just below: charging starts
+        { 0.57, "undercharge" }, -- inside the band, charging: goes on
+        { 0.599, "undercharge" }, -- just below the target
+        { 0.6, "conventional" },  -- the target reached: stops
+        { 0.56, "conventional" }, -- back inside the band: not charging
+    }
+    for i, st in ipairs(seq) do
+        local mode = strat.step(state { soc_pressure = st[1], soc = 0.1 })
+        check(("paper_hybrid fill band step %d: soc_pressure %.3f -> %s"):format(i, st[1], st[2]),
+            mode == st[2], mode)
+    end
+    -- the measure named by fill_measure is the one read
+    local by_mass = airhybrid.strategies.paper_hybrid { fill_target = 0.6, fill_measure = "mass",
+        supercharge = false }
+    check("fill_measure = mass reads s.soc",
+        by_mass.step(state { soc = 0.3, soc_pressure = 0.9 }) == "undercharge")
+    -- below the cruise speed with a full tank: the motor; above: conventional
+    local s2 = airhybrid.strategies.paper_hybrid { supercharge = false }
+    check("full tank above 40 km/h: conventional",
+        s2.step(state { soc_pressure = 0.9, speed = 45 * KMH, target_speed = 45 * KMH }) == "conventional")
+    local s3 = airhybrid.strategies.paper_hybrid { supercharge = false }
+    local sp = 35 * KMH
+    check("full tank below 40 km/h: motor",
+        s3.step(state { soc_pressure = 0.9, speed = sp, target_speed = sp,
+            engine_speed = veh.gear_ratios[3] * sp / veh.wheel_radius }) == "motor")
+    -- the empty mark: 5 % above tank.min_pressure
+    local s4 = airhybrid.strategies.paper_hybrid { supercharge = false }
+    check("tank at 1.02 x min: not the motor",
+        s4.step(state { soc_pressure = 0.9, speed = sp, target_speed = sp, tank_pressure = 0.204e6 })
+        == "conventional")
+end
+
+-- 2. paper_hybrid's friction-braking reading at the cut-off torque.  In gear 3 at 45 km/h the
+--    demanded engine torque is F eta / k (eq 56, braking); the pump takes over only where
+--    cut-off cannot brake hard enough.
+do
+    local g, v = 3, 45 * KMH -- 2120 rpm in third: no shift
+    local k = veh.gear_ratios[g] / veh.wheel_radius
+    local w = k * v
+    local cut = model:envelope("cutoff", w)
+    check("cut-off brakes (negative torque)", cut < 0, cut)
+    local eta = veh.driveline_efficiency
+    local function mode_for(torque)
+        local strat = airhybrid.strategies.paper_hybrid { braking = "friction" }
+        local f = torque * k / eta -- the force whose demanded torque is `torque`
+        return (strat.step(state { force = f, speed = v, gear = g, engine_speed = w }))
+    end
+    check("friction reading: 0.9 x cut-off torque -> conventional", mode_for(0.9 * cut) == "conventional",
+        mode_for(0.9 * cut))
+    check("friction reading: 1.1 x cut-off torque -> pump", mode_for(1.1 * cut) == "pump",
+        mode_for(1.1 * cut))
+    -- the decel reading pumps at any deceleration
+    local d = airhybrid.strategies.paper_hybrid { braking = "decel" }
+    check("decel reading: a small deceleration -> pump",
+        d.step(state { force = -10 }) == "pump")
+    -- airhybrid.demand_torque: eq 56 inverted, both directions
+    local s = state { force = -500 }
+    check("demand_torque braking = F eta / k", near(airhybrid.demand_torque(s, g), -500 * eta / k, 1e-12))
+    s = state { force = 500 }
+    check("demand_torque driving = F / (k eta)", near(airhybrid.demand_torque(s, g), 500 / (k * eta), 1e-12))
+end
+
+-- 3. paper_conventional: down into first gear below 1000 rpm; idles only when both the speed
+--    and the target are at rest.
+do
+    local pc = airhybrid.strategies.paper_conventional()
+    local v = 8 * KMH
+    local m, g = pc.step(state { gear = 2, speed = v, engine_speed = veh.gear_ratios[2] * v / veh.wheel_radius })
+    check("paper_conventional: 2nd below 1000 rpm -> 1st", m == "conventional" and g == 1, g)
+    m = pc.step(state { speed = 0, target_speed = 1, gear = 1, engine_speed = 0 })
+    check("paper_conventional: starting from rest is not idling", m == "conventional", m)
+    m = pc.step(state { speed = 0, target_speed = 0, gear = 1, engine_speed = 0 })
+    check("paper_conventional: at rest -> idle", m == "idle", m)
+end
+
+-- 4. the state inside a step against its definitions, and float gears.
+local r_gas = engine_tbl.gas_constant or 288
+local gamma = engine_tbl.gamma or 1.4
+local function scenario(strategy, cycle)
+    return {
+        name = "state_check",
+        engine = P.engine(), tank = P.tank(), vehicle = P.vehicle(),
+        cycle = cycle or { name = "cruise", time = { 0, 20, 40, 60 },
+            speed = { 0, 100 * KMH, 100 * KMH, 0 } },
+        strategy = strategy, dt = 0.1,
+    }
+end
+do
+    local tank = P.tank()
+    local V, pmax = tank.volume, nil
+    local worst = { soc = 0, soc_pressure = 0, soc_exergy = 0 }
+    local gears_seen = {}
+    local steps = 0
+    local strat = {
+        step = function(s)
+            steps = steps + 1
+            pmax = s.tank_max_pressure
+            local T0, p0 = 300, engine_tbl.intake_pressure or 1e5
+            local cv, cp = r_gas / (gamma - 1), gamma * r_gas / (gamma - 1)
+            local m, T, p = s.tank_mass, s.tank_temperature, s.tank_pressure
+            local soc = m * r_gas * T0 / (pmax * V)
+            local x = m * (cv * (T - T0) + p0 * r_gas * (T / p - T0 / p0)
+                - T0 * (cp * math.log(T / T0) - r_gas * math.log(p / p0)))
+            local xfull = pmax * V * (math.log(pmax / p0) - 1 + p0 / pmax)
+            local e1 = math.abs(s.soc - soc) / soc
+            local e2 = math.abs(s.soc_pressure - p / pmax)
+            local e3 = math.abs(s.soc_exergy - x / xfull)
+            if e1 > worst.soc then worst.soc = e1 end
+            if e2 > worst.soc_pressure then worst.soc_pressure = e2 end
+            if e3 > worst.soc_exergy then worst.soc_exergy = e3 end
+            if s.speed < 0.01 and s.target_speed < 0.01 then return "off", 1.0 end
+            local g = airhybrid.shift(s, 1000 * RPM, 2500 * RPM) + 0.0 -- a float gear
+            gears_seen[g] = true
+            -- pump when braking, undercharge while driving: the tank's state moves
+            if s.force < 0 then return "pump", g, { fallback = "conventional" } end
+            return "undercharge", g, { fallback = "conventional" }
+        end,
+    }
+    local ok, res = pcall(airhybrid.run, scenario(strat))
+    check("a run with float gears 1.0 .. 5.0 succeeds", ok, res)
+    check("it reached first and top gear as floats", gears_seen[1.0] and gears_seen[5.0])
+    check("it ran every step", steps >= 599, steps)
+    check("s.soc = m r T_a / (p_max V)", worst.soc < 1e-12, worst.soc)
+    check("s.soc_pressure = p / p_max", worst.soc_pressure < 1e-12, worst.soc_pressure)
+    check("s.soc_exergy = X / X(full tank at T_a)", worst.soc_exergy < 1e-9, worst.soc_exergy)
+    if ok then check("the tank moved", res.tank_max_pressure_Pa > res.tank_min_pressure_Pa * 1.05) end
+
+    local frac = { step = function(s)
+        if s.speed < 0.01 and s.target_speed < 0.01 then return "off", 1 end
+        return "conventional", 2.5
+    end }
+    local ok2, msg = pcall(airhybrid.run, scenario(frac))
+    check("a fractional gear 2.5 is refused", not ok2 and tostring(msg):find("whole number", 1, true),
+        msg)
+    local over = { step = function(s) return "conventional", 6.0 end }
+    local ok3, msg3 = pcall(airhybrid.run, scenario(over))
+    check("gear 6.0 of 5 is refused", not ok3 and tostring(msg3):find("whole number", 1, true), msg3)
+end
+
+-- 5. the engine model's rates and argument order.
+do
+    local w = 2000 * RPM
+    local op = model:solve("conventional", w, 1e5, 300, 60)
+    check("conventional: fuel_rate = fuel w / (4 pi)", near(op.fuel_rate, op.fuel * w / (4 * math.pi), 1e-12))
+    check("conventional: power = T w", near(op.power, op.torque * w, 1e-12))
+    local pump = model:solve("pump", w, 1.5e6, 300, -50)
+    check("pump: tank_rate = tank_mass w / (2 pi)", near(pump.tank_rate, pump.tank_mass * w / (2 * math.pi), 1e-12))
+    check("pump: tank_power = tank_enthalpy w / (2 pi) > 0 (into the tank)",
+        near(pump.tank_power, pump.tank_enthalpy * w / (2 * math.pi), 1e-12) and pump.tank_power > 0)
+    -- the pump's indicated work: brake torque plus friction, per revolution
+    check("pump: work = (T + T_f) 2 pi", near(pump.work, (pump.torque + pump.friction_torque) * 2 * math.pi, 1e-12))
+    local motor = model:solve("motor", w, 1.5e6, 300, 50)
+    check("motor at (p_t = 1.5 MPa, T_t = 300 K) delivers 50 N m", motor and near(motor.torque, 50, 1e-9),
+        motor and motor.torque)
+    check("motor: tank_power < 0 (out of the tank)", motor and motor.tank_power < 0)
+    -- a warmer tank: same pressure, less mass per stroke for the same work (eqs 3, 5)
+    local warm = model:solve("motor", w, 1.5e6, 400, 50)
+    check("motor: a warmer tank draws less mass", warm and warm.tank_rate > motor.tank_rate,
+        warm and warm.tank_rate)
+end
+
+print(("%d ok, %d failed"):format(n_ok, n_fail))
+if n_fail > 0 then error(n_fail .. " check(s) failed") end

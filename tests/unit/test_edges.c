@@ -1,0 +1,233 @@
+/* test_edges.c — the engine model away from its defaults and at the edges of what it accepts:
+ * the dual cycle at eps_v != 0.5 against its closed form (eqs 33-41), the envelope equal to
+ * the solve at both ends for every mode (cut-off included, against its own closed form), the
+ * thresholds of the validation at their edges, the driveline both ways (eq 56) and the road
+ * loads (eqs 51, 57-58) against hand calculations. */
+#include <string.h>
+
+#include "ahtest.h"
+#include "cycle.h"
+#include "driveline.h"
+#include "friction.h"
+#include "load.h"
+#include "units.h"
+#include "vehicle.h"
+
+static char err[512];
+
+/* The ideal dual cycle at wide-open throttle, written out by hand: intake at p_i, T_i;
+ * isentropic compression; eps_v Q at constant volume, (1 - eps_v) Q at constant pressure;
+ * isentropic expansion to V_M; blowdown; exhaust at p_e, intake at p_i over V_M. */
+static double dual_cycle_work(const ah_engine *e)
+{
+    const double r = 288.0, gam = 1.4, cv = r / (gam - 1.0), cp = gam * cv;
+    const double Vm = e->displacement / (e->compression_ratio - 1.0), VM = Vm + e->displacement;
+    const double p1 = e->intake_pressure, Ti = e->intake_temperature;
+    double m = p1 * VM / (r * Ti);
+    double T2 = Ti * pow(VM / Vm, gam - 1.0);
+    double Q = e->combustion_efficiency * (m / e->afr_stoich) * e->lhv;
+    double T3 = T2 + e->eps_v * Q / (m * cv);
+    double p3 = m * r * T3 / Vm;
+    double T4 = T3 + (1.0 - e->eps_v) * Q / (m * cp);
+    double V4 = Vm * T4 / T3;
+    double T5 = T4 * pow(V4 / VM, gam - 1.0);
+    return -m * cv * (T2 - Ti) + p3 * (V4 - Vm) + m * cv * (T4 - T5) +
+           (p1 - e->exhaust_pressure) * VM;
+}
+
+static void test_dual_cycle_eps_v(void **state)
+{
+    (void)state;
+    const double eps[] = {0.3, 0.5, 0.8};
+    for (int i = 0; i < 3; i++) {
+        ah_engine e;
+        ah_engine_defaults(&e);
+        e.eps_v = eps[i];
+        assert_int_equal(ah_engine_init(&e, err, sizeof err), AH_OK);
+        double W = dual_cycle_work(&e);
+        /* the full process chain */
+        ah_controls c;
+        ah_controls_default(&c);
+        ah_cycle cy;
+        assert_int_equal(ah_cycle_conventional(&e, &c, &cy, err, sizeof err), AH_OK);
+        assert_close(cy.work, W, 1e-9 * W);
+        /* the closed-form kernel of the load model, at its wide-open end */
+        ah_load_model lm;
+        ah_load_model_init(&lm, &e);
+        double w = 3000 * AH_RPM;
+        ah_envelope env;
+        assert_int_equal(ah_load_envelope(&lm, AH_MODE_CONVENTIONAL, w, (ah_reservoir){NAN, NAN},
+                                          &env, err, sizeof err),
+                         AH_OK);
+        assert_close(env.torque_max, W / (4.0 * AH_PI) - ah_friction_torque(&e, w), 1e-9 * W);
+    }
+    /* eps_v moves the work: less heat at constant volume, a less efficient cycle */
+    ah_engine a, b;
+    ah_engine_defaults(&a);
+    ah_engine_defaults(&b);
+    a.eps_v = 0.3;
+    b.eps_v = 0.7;
+    ah_engine_init(&a, NULL, 0);
+    ah_engine_init(&b, NULL, 0);
+    assert_true(dual_cycle_work(&a) < dual_cycle_work(&b));
+}
+
+/* Motored with the throttle closed the closed part of the cycle is reversible: what is left is
+ * the pumping loop (p_min - p_e) V_M per two revolutions (docs/model.md, gas exchange). */
+static void test_cutoff_closed_form(void **state)
+{
+    (void)state;
+    ah_engine e;
+    ah_engine_defaults(&e);
+    double W = (e.throttle_min_pressure - e.exhaust_pressure) * e.v_max;
+    ah_cycle cy;
+    assert_int_equal(ah_cycle_cutoff(&e, &cy, err, sizeof err), AH_OK);
+    assert_close(cy.work, W, 1e-9 * fabs(W));
+    ah_load_model lm;
+    ah_load_model_init(&lm, &e);
+    double w = 2000 * AH_RPM;
+    ah_envelope env;
+    ah_operating_point op;
+    ah_reservoir none = {NAN, NAN};
+    assert_int_equal(ah_load_envelope(&lm, AH_MODE_CUTOFF, w, none, &env, err, sizeof err),
+                     AH_OK);
+    assert_int_equal(ah_load_solve(&lm, AH_MODE_CUTOFF, w, none, 0.0, &op, err, sizeof err),
+                     AH_OK);
+    double t = W / (4.0 * AH_PI) - ah_friction_torque(&e, w);
+    assert_close(env.torque_min, t, 1e-9 * fabs(t));
+    assert_close(env.torque_max, t, 1e-9 * fabs(t));
+    assert_close(op.torque, t, 1e-9 * fabs(t));
+}
+
+/* For every mode with a load path: a request beyond either end of the envelope is clamped to
+ * exactly that end, and flagged. */
+static void test_envelope_is_solve_at_its_ends(void **state)
+{
+    (void)state;
+    static const ah_mode modes[] = {AH_MODE_CONVENTIONAL, AH_MODE_MOTOR, AH_MODE_PUMP,
+                                    AH_MODE_SUPERCHARGE, AH_MODE_UNDERCHARGE};
+    const double speeds[] = {1200 * AH_RPM, 3000 * AH_RPM};
+    const double tanks[] = {0.6e6, 1.5e6};
+    int checked = 0;
+    for (int q = 0; q < 2; q++) {
+        ah_engine e;
+        ah_engine_defaults(&e);
+        if (q == 1) {
+            e.control = AH_CONTROL_QUALITY;
+            e.eps_v = 0.35;
+            ah_engine_init(&e, NULL, 0);
+        }
+        ah_load_model lm;
+        ah_load_model_init(&lm, &e);
+        for (size_t i = 0; i < sizeof modes / sizeof modes[0]; i++)
+            for (int j = 0; j < 2; j++)
+                for (int k = 0; k < 2; k++) {
+                    ah_reservoir tk = {tanks[k], 300.0};
+                    ah_envelope env;
+                    ah_status rc = ah_load_envelope(&lm, modes[i], speeds[j], tk, &env, err,
+                                                    sizeof err);
+                    if (rc == AH_ERR_UNREACHABLE || rc == AH_ERR_PEAK) continue;
+                    assert_int_equal(rc, AH_OK);
+                    assert_true(env.torque_min <= env.torque_max);
+                    double span = env.torque_max - env.torque_min + 1.0;
+                    ah_operating_point hi, lo;
+                    assert_int_equal(ah_load_solve(&lm, modes[i], speeds[j], tk,
+                                                   env.torque_max + span, &hi, err, sizeof err),
+                                     AH_OK);
+                    assert_int_equal(ah_load_solve(&lm, modes[i], speeds[j], tk,
+                                                   env.torque_min - span, &lo, err, sizeof err),
+                                     AH_OK);
+                    assert_close(hi.torque, env.torque_max, 1e-7 * span);
+                    assert_close(lo.torque, env.torque_min, 1e-7 * span);
+                    assert_int_equal(hi.fit, AH_FIT_CLAMPED_MAX);
+                    assert_int_equal(lo.fit, AH_FIT_CLAMPED_MIN);
+                    checked++;
+                }
+    }
+    assert_true(checked >= 30); /* of 40: a mode that cannot run at a tank state is skipped */
+}
+
+static void test_engine_speed_edge(void **state)
+{
+    (void)state;
+    ah_engine e;
+    ah_engine_defaults(&e);
+    e.idle_speed = e.max_speed;
+    assert_int_equal(ah_engine_init(&e, err, sizeof err), AH_ERR_RANGE);
+    assert_non_null(strstr(err, "idle_speed"));
+    e.idle_speed = e.max_speed * (1.0 - 1e-12);
+    assert_int_equal(ah_engine_init(&e, err, sizeof err), AH_OK);
+    /* the greatest tank pressure: p_i eps^gamma */
+    assert_close(ah_engine_max_tank_pressure(&e), 0.1e6 * pow(10.0, 1.4), 1e-6);
+}
+
+static void test_vehicle_edges(void **state)
+{
+    (void)state;
+    ah_vehicle v;
+    ah_vehicle_defaults(&v);
+    v.driveline_efficiency = 1.0; /* lossless: allowed */
+    assert_int_equal(ah_vehicle_check(&v, err, sizeof err), AH_OK);
+    v.driveline_efficiency = 1.0 + 1e-12;
+    assert_int_equal(ah_vehicle_check(&v, err, sizeof err), AH_ERR_RANGE);
+    ah_vehicle_defaults(&v);
+    v.gear_ratios[2] = v.gear_ratios[1]; /* equal ratios: refused */
+    assert_int_equal(ah_vehicle_check(&v, err, sizeof err), AH_ERR_RANGE);
+    assert_non_null(strstr(err, "gear_ratios[3]"));
+}
+
+/* eq 56 both ways: driving, the wheels get eta of the engine's power; braking, the engine gets
+ * eta of the wheels' power, so F = k T / eta; force and torque are inverses of each other. */
+static void test_driveline_both_directions(void **state)
+{
+    (void)state;
+    ah_vehicle v;
+    ah_vehicle_defaults(&v);
+    v.driveline_efficiency = 0.85;
+    for (int g = 1; g <= 5; g++) {
+        double k = v.gear_ratios[g - 1] / v.wheel_radius;
+        assert_close(ah_driveline_speed(&v, g, 10.0), 10.0 * k, 1e-12 * k);
+        const double T[] = {-120.0, -3.0, 2.0, 150.0};
+        for (int i = 0; i < 4; i++) {
+            double f = ah_driveline_force(&v, g, T[i]);
+            double want = T[i] >= 0 ? k * 0.85 * T[i] : k * T[i] / 0.85;
+            assert_close(f, want, 1e-12 * fabs(want));
+            assert_close(ah_driveline_torque(&v, g, f), T[i], 1e-12 * fabs(T[i]));
+            /* power: the engine side gives more than the wheels get driving, less braking */
+            double pe = T[i] * k, pw = f;
+            if (T[i] > 0) assert_true(pw < pe);
+            else assert_true(-pw > -pe);
+        }
+    }
+}
+
+/* eq 51 and eqs 57-58 by hand. */
+static void test_road_and_friction(void **state)
+{
+    (void)state;
+    ah_engine e;
+    ah_engine_defaults(&e);
+    double n = 3.0; /* 3000 rpm in 1000 rpm */
+    double fmep = 1e5 * (0.776 + 0.189 * n + 0.0209 * n * n);
+    assert_close(ah_friction_torque(&e, 3000 * AH_RPM), fmep * 2000e-6 / (4.0 * AH_PI), 1e-9);
+    ah_vehicle v;
+    ah_vehicle_defaults(&v);
+    assert_close(ah_vehicle_aero_force(&v, 20.0), 0.5 * 1.293 * 2.06 * 0.312 * 400.0, 1e-9);
+    double th = atan(0.1);
+    assert_close(ah_vehicle_rolling_force(&v, 0.1), 800 * 9.81 * 0.00863 * cos(th), 1e-9);
+    assert_close(ah_vehicle_grade_force(&v, 0.1), 800 * 9.81 * sin(th), 1e-9);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_dual_cycle_eps_v),
+        cmocka_unit_test(test_cutoff_closed_form),
+        cmocka_unit_test(test_envelope_is_solve_at_its_ends),
+        cmocka_unit_test(test_engine_speed_edge),
+        cmocka_unit_test(test_vehicle_edges),
+        cmocka_unit_test(test_driveline_both_directions),
+        cmocka_unit_test(test_road_and_friction),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
