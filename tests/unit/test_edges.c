@@ -8,6 +8,8 @@
 #include "ahtest.h"
 #include "cycle.h"
 #include "driveline.h"
+#include "driver.h"
+#include "trace.h"
 #include "friction.h"
 #include "load.h"
 #include "units.h"
@@ -147,6 +149,27 @@ static void test_envelope_is_solve_at_its_ends(void **state)
     assert_true(checked >= 30); /* of 40: a mode that cannot run at a tank state is skipped */
 }
 
+/* The richest mixture bounds the fuel: with afr_rich = 12.5 below afr_stoich = 14.6, fuel up
+ * to m_trapped / 12.5 is accepted and a little more refused (m_trapped = p_i V_M / (r T_i)). */
+static void test_rich_limit(void **state)
+{
+    (void)state;
+    ah_engine e;
+    ah_engine_defaults(&e);
+    e.afr_rich = 12.5;
+    assert_int_equal(ah_engine_init(&e, err, sizeof err), AH_OK);
+    double m = e.intake_pressure * e.v_max / (288.0 * e.intake_temperature);
+    ah_controls c;
+    ah_controls_default(&c);
+    ah_cycle cy;
+    c.fuel_mass = 0.999 * m / 12.5;
+    assert_int_equal(ah_cycle_conventional(&e, &c, &cy, err, sizeof err), AH_OK);
+    assert_close(cy.fuel, c.fuel_mass, 1e-18);
+    c.fuel_mass = 1.001 * m / 12.5;
+    assert_int_equal(ah_cycle_conventional(&e, &c, &cy, err, sizeof err), AH_ERR_RANGE);
+    assert_non_null(strstr(err, "fuel_mass"));
+}
+
 static void test_engine_speed_edge(void **state)
 {
     (void)state;
@@ -218,16 +241,69 @@ static void test_road_and_friction(void **state)
     assert_close(ah_vehicle_grade_force(&v, 0.1), 800 * 9.81 * sin(th), 1e-9);
 }
 
+/* A hand trace: 10 s at rest, 0 -> 10 m/s in 10 s, 10 s at 10 m/s, 10 -> 0 in 10 s. */
+static void test_trace_statistics(void **state)
+{
+    (void)state;
+    static const double t[] = {0, 10, 20, 30, 40}, v[] = {0, 0, 10, 10, 0};
+    ah_trace tr;
+    ah_trace_alloc(&tr, 5, 0, NULL, 0);
+    memcpy(tr.t, t, sizeof t);
+    memcpy(tr.v, v, sizeof v);
+    ah_trace_stats st;
+    ah_trace_stats_compute(&tr, NULL, &st);
+    assert_close(st.distance, 50.0 + 100.0 + 50.0, 1e-12);
+    assert_close(st.idle_time, 10.0, 1e-12); /* only the first interval is at rest at both ends */
+    assert_int_equal(st.stops, 1);
+    assert_close(st.max_accel, 1.0, 1e-12);
+    assert_close(st.max_decel, 1.0, 1e-12);
+    /* RPA: the accelerating interval only, v_mid dv = 5 x 10, over 200 m */
+    assert_close(st.rpa, 50.0 / 200.0, 1e-12);
+    /* linear interpolation inside a segment, at a quarter of it */
+    assert_close(ah_trace_speed(&tr, 12.5, NULL), 2.5, 1e-12);
+    assert_close(ah_trace_speed(&tr, 37.5, NULL), 2.5, 1e-12);
+    ah_trace_free(&tr);
+}
+
+/* The driver's force: feed-forward of the trace's own acceleration and road loads (rolling
+ * resistance as soon as the car moves or is asked to), feedback on the speed error now, and
+ * with integral_time > 0 the integral of the error (driver.h). */
+static void test_driver_force(void **state)
+{
+    (void)state;
+    ah_vehicle veh;
+    ah_vehicle_defaults(&veh);
+    ah_driver_params p;
+    ah_driver_defaults(&p);
+    ah_driver d = {0.0};
+    double roll = 800 * 9.81 * 0.00863, dt = 0.1;
+    /* starting from rest towards 0.2 m/s */
+    assert_close(ah_driver_force(&p, &d, &veh, dt, 0.0, 0.0, 0.2, 0.0), 800 * 2.0 + roll, 1e-9);
+    /* standing and staying: nothing */
+    assert_close(ah_driver_force(&p, &d, &veh, dt, 0.0, 0.0, 0.0, 0.0), 0.0, 1e-12);
+    /* 0.5 m/s behind a steady 10 m/s, response time 2 s, integral time 4 s, two steps */
+    p.response_time = 2.0;
+    p.integral_time = 4.0;
+    double aero = ah_vehicle_aero_force(&veh, 9.5);
+    double f1 = ah_driver_force(&p, &d, &veh, dt, 9.5, 10.0, 10.0, 0.0);
+    assert_close(f1, aero + roll + 800 * 0.5 / 2.0 + 800 * (0.5 * dt) / (2.0 * 4.0), 1e-9);
+    double f2 = ah_driver_force(&p, &d, &veh, dt, 9.5, 10.0, 10.0, 0.0);
+    assert_close(f2, aero + roll + 800 * 0.5 / 2.0 + 800 * (1.0 * dt) / (2.0 * 4.0), 1e-9);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_dual_cycle_eps_v),
         cmocka_unit_test(test_cutoff_closed_form),
         cmocka_unit_test(test_envelope_is_solve_at_its_ends),
+        cmocka_unit_test(test_rich_limit),
         cmocka_unit_test(test_engine_speed_edge),
         cmocka_unit_test(test_vehicle_edges),
         cmocka_unit_test(test_driveline_both_directions),
         cmocka_unit_test(test_road_and_friction),
+        cmocka_unit_test(test_trace_statistics),
+        cmocka_unit_test(test_driver_force),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

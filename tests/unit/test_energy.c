@@ -76,7 +76,8 @@ static ah_trace city(void)
 
 typedef struct {
     double slip, loss, brake, brake_time, recovered, pump_wheel, fuel, effective, friction;
-    double slip_time, max_force_error;
+    double slip_time, max_force_error, max_demand_error;
+    int n_exact, n_miss;
     int n_slip, n_pump, n_drive, n_engine_brake;
 } expected;
 
@@ -120,6 +121,16 @@ static expected derive(const ah_sim_config *c, const rows *rs)
             x.friction += r->friction_torque * we * h;
         }
         x.fuel += r->fuel_rate * h;
+        /* a step the engine model delivers exactly gives the wheels what the driver asked
+         * for, the brakes taking only what the engine could not absorb (eq 59); not at the
+         * steps where the car stops within the step or stands (1 mN: the load solve's
+         * tolerance, 1e-10 of the envelope's work span) */
+        if (r->clutch != AH_CLUTCH_OPEN && r->fit == AH_FIT_EXACT && r->speed > 0.0 && v > 0.0) {
+            double derr = fabs(r->force_engine - r->force_brake - r->force_demand);
+            if (derr > x.max_demand_error) x.max_demand_error = derr;
+            x.n_exact++;
+        }
+        if (r->fit == AH_FIT_CLAMPED_MAX && r->force_engine < r->force_demand - 1.0) x.n_miss++;
         t = r->t;
         v = r->speed;
     }
@@ -149,6 +160,9 @@ static void check_categories(const ah_sim_summary *s, const expected *x)
     assert_close(s->fuel_mass, x->fuel, 1e-12 * s->fuel_mass + 1e-15);
     assert_close(s->effective_work, x->effective, tol);
     assert_close(s->friction_work, x->friction, tol);
+    assert_true(x->n_exact > 100);
+    if (!(x->max_demand_error < 1e-3)) fail_msg("demand missed by %g N", x->max_demand_error);
+    assert_int_equal(s->trace_miss_steps, x->n_miss);
 }
 
 static void test_conventional_categories(void **state)
