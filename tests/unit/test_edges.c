@@ -149,6 +149,43 @@ static void test_envelope_is_solve_at_its_ends(void **state)
     assert_true(checked >= 30); /* of 40: a mode that cannot run at a tank state is skipped */
 }
 
+/* The pump with the charging valve opened early (Figure 4, 1-2-5-6-4-1): intake over V_1..V_M
+ * at p_i, isentropic compression to V_o, tank air fills the cylinder to p_t, the stroke to V_m
+ * at p_t, the clearance re-expands to p_i at V_1 = V_m (p_t/p_i)^(1/gamma) (eq 13).  Only
+ * pressures and volumes enter the work, so it is exact whatever the mixed temperatures. */
+static void test_pump_advanced_opening(void **state)
+{
+    (void)state;
+    ah_engine e;
+    ah_engine_defaults(&e);
+    const double g = 1.4, pi = e.intake_pressure, pt = 1.5e6, Vm = e.v_min, VM = e.v_max;
+    const double fr[] = {0.2, 0.3, 0.45}; /* the natural opening is at 0.1446 V_M */
+    for (int i = 0; i < 3; i++) {
+        double Vo = fr[i] * VM;
+        double V1 = Vm * pow(pt / pi, 1.0 / g), p5 = pi * pow(VM / Vo, g);
+        double W = pi * (VM - V1) + (pi * VM - p5 * Vo) / (g - 1.0) - pt * (Vo - Vm) +
+                   (pt * Vm - pi * V1) / (g - 1.0);
+        ah_controls c;
+        ah_controls_default(&c);
+        c.charging_open = Vo;
+        ah_cycle cy;
+        assert_int_equal(ah_cycle_pump(&e, (ah_reservoir){pt, 300.0}, &c, &cy, err, sizeof err),
+                         AH_OK);
+        assert_close(cy.work, W, 1e-9 * fabs(W));
+        /* it is the early opening (points 5, 6: tank air fills the cylinder), not the late
+         * one (7, 8: blowdown into the tank), which gives the same work but other states; and
+         * no process destroys entropy (second law) */
+        int five = 0, six = 0, late = 0;
+        for (int k = 0; k < cy.n_points; k++) {
+            five += strcmp(cy.points[k].label, "5") == 0;
+            six += strcmp(cy.points[k].label, "6") == 0;
+            late += strcmp(cy.points[k].label, "7") == 0 || strcmp(cy.points[k].label, "8") == 0;
+            assert_true(cy.procs[k].s_gen >= -1e-12);
+        }
+        assert_true(five == 1 && six == 1 && late == 0);
+    }
+}
+
 /* The richest mixture bounds the fuel: with afr_rich = 12.5 below afr_stoich = 14.6, fuel up
  * to m_trapped / 12.5 is accepted and a little more refused (m_trapped = p_i V_M / (r T_i)). */
 static void test_rich_limit(void **state)
@@ -298,6 +335,7 @@ int main(void)
         cmocka_unit_test(test_cutoff_closed_form),
         cmocka_unit_test(test_envelope_is_solve_at_its_ends),
         cmocka_unit_test(test_rich_limit),
+        cmocka_unit_test(test_pump_advanced_opening),
         cmocka_unit_test(test_engine_speed_edge),
         cmocka_unit_test(test_vehicle_edges),
         cmocka_unit_test(test_driveline_both_directions),
