@@ -186,6 +186,27 @@ static void test_pump_advanced_opening(void **state)
     }
 }
 
+/* The mode characteristics of eqs 11, 20, 42: the motor's work per kg drawn from the tank, the
+ * pump's kg stored per J of braking, the imep per displacement (not per V_M). */
+static void test_mode_characteristics(void **state)
+{
+    (void)state;
+    ah_engine e;
+    ah_engine_defaults(&e);
+    ah_controls c;
+    ah_controls_default(&c);
+    ah_reservoir tk = {1.5e6, 300.0};
+    ah_cycle m, p;
+    assert_int_equal(ah_cycle_motor(&e, tk, &c, &m, err, sizeof err), AH_OK);
+    assert_int_equal(ah_cycle_pump(&e, tk, &c, &p, err, sizeof err), AH_OK);
+    assert_true(m.work > 0.0 && m.tank_mass < 0.0 && p.work < 0.0 && p.tank_mass > 0.0);
+    assert_close(ah_cycle_specific_work(&m), m.work / -m.tank_mass, 1e-9 * m.work / -m.tank_mass);
+    assert_true(isnan(ah_cycle_specific_work(&p))); /* the pump draws nothing */
+    assert_close(ah_cycle_specific_mass(&p), p.tank_mass / -p.work, 1e-12);
+    assert_true(isnan(ah_cycle_specific_mass(&m)));
+    assert_close(ah_cycle_imep(&e, &m), m.work / 2000e-6, 1e-9 * m.work / 2000e-6);
+}
+
 /* The richest mixture bounds the fuel: with afr_rich = 12.5 below afr_stoich = 14.6, fuel up
  * to m_trapped / 12.5 is accepted and a little more refused (m_trapped = p_i V_M / (r T_i)). */
 static void test_rich_limit(void **state)
@@ -335,6 +356,7 @@ int main(void)
         cmocka_unit_test(test_cutoff_closed_form),
         cmocka_unit_test(test_envelope_is_solve_at_its_ends),
         cmocka_unit_test(test_rich_limit),
+        cmocka_unit_test(test_mode_characteristics),
         cmocka_unit_test(test_pump_advanced_opening),
         cmocka_unit_test(test_engine_speed_edge),
         cmocka_unit_test(test_vehicle_edges),
