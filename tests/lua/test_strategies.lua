@@ -146,10 +146,14 @@ do
     local worst = { soc = 0, soc_pressure = 0, soc_exergy = 0 }
     local gears_seen = {}
     local steps = 0
+    local limits_ok = true
     local strat = {
         step = function(s)
             steps = steps + 1
             pmax = s.tank_max_pressure
+            -- the limits as the scenario gives them (Table II's engine: p_i 10^1.4)
+            limits_ok = limits_ok and s.tank_min_pressure == tank.min_pressure
+                and math.abs(pmax - 1e5 * 10 ^ 1.4) < 1e-6
             local T0, p0 = 300, engine_tbl.intake_pressure or 1e5
             local cv, cp = r_gas / (gamma - 1), gamma * r_gas / (gamma - 1)
             local m, T, p = s.tank_mass, s.tank_temperature, s.tank_pressure
@@ -175,6 +179,7 @@ do
     check("a run with float gears 1.0 .. 5.0 succeeds", ok, res)
     check("it reached first and top gear as floats", gears_seen[1.0] and gears_seen[5.0])
     check("it ran every step", steps >= 599, steps)
+    check("s.tank_min_pressure, s.tank_max_pressure = the scenario's (0.2 MPa, 2.5119 MPa)", limits_ok)
     check("s.soc = m r T_a / (p_max V)", worst.soc < 1e-12, worst.soc)
     check("s.soc_pressure = p / p_max", worst.soc_pressure < 1e-12, worst.soc_pressure)
     check("s.soc_exergy = X / X(full tank at T_a)", worst.soc_exergy < 1e-9, worst.soc_exergy)
@@ -187,7 +192,7 @@ do
     local ok2, msg = pcall(airhybrid.run, scenario(frac))
     check("a fractional gear 2.5 is refused", not ok2 and tostring(msg):find("whole number", 1, true),
         msg)
-    local over = { step = function(s) return "conventional", 6.0 end }
+    local over = { step = function() return "conventional", 6.0 end }
     local ok3, msg3 = pcall(airhybrid.run, scenario(over))
     check("gear 6.0 of 5 is refused", not ok3 and tostring(msg3):find("whole number", 1, true), msg3)
 end
