@@ -2,6 +2,9 @@
 #include "sim.h"
 
 #include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "friction.h"
@@ -45,12 +48,74 @@ typedef struct {
     ah_operating_point op;
 } engine_out;
 
+/* The run: its constants, set up once, and the state one step hands to the next. */
 typedef struct {
     const ah_sim_config *cfg;
-    const ah_engine *e;
+    const ah_engine *e;      /* &eng */
+    ah_engine eng;           /* the configured engine, initialised */
+    const ah_vehicle *veh;
+    const ah_gas *g;
     ah_load_model lm;
+    ah_tank_params tp;       /* the tank's parameters (a nominal tank without a charging valve) */
     ah_tank tank;
+    double p0;               /* Pa, dead state for exergy */
+    double x_full;           /* J, exergy of a full tank at ambient temperature (SOC scale) */
+    double t0, t_end;        /* s, the trace's ends */
+    long nsteps;
+    /* carried from step to step */
+    double v;                /* m/s */
+    int gear;
+    ah_mode mode;
+    ah_clutch clutch;
+    ah_driver drv;
+    int braking;             /* 1 while the friction brakes are on */
+    size_t hint, hint1, hintg; /* trace lookup hints */
+    ah_sim_summary *sum;
 } run_ctx;
+
+/* One step's quantities, stage by stage (the arrows of the data flow in the design notes). */
+typedef struct {
+    long k;
+    double t, h;             /* s: the step runs from t to t + h */
+    /* input */
+    double v0t, v1t;         /* m/s the trace asks for at t and t + h */
+    double grade;
+    double fdem;             /* N demanded at the wheels */
+    ah_sim_input in;
+    /* decision and engine */
+    ah_decision d;
+    engine_out eo;
+    int fell_back;
+    /* forces and the vehicle (eqs 55-59) */
+    double fe, fb, fr, fa, fg; /* N: engine, friction brakes, rolling, aerodynamic, grade */
+    double acc, v1, dx;      /* m/s^2, m/s at t + h, m over the step */
+    /* the engine's energy over the step and the tank */
+    double omega_e;          /* rad/s */
+    double w_ind, w_fric, w_brake, slip, wheel, loss; /* J */
+    double fuel, heat;       /* kg, J */
+    double tdm, tdh;         /* kg, J into the tank */
+    double exhaust;          /* J, enthalpy to the exhaust net of the intake's */
+    double u_before, u_after, qwall; /* J */
+} step_state;
+
+/* Formats the message of a failure at simulation time t: "at t = ... s " and the reason, in
+ * one place. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 5, 6)))
+#endif
+static ah_status fail_at(ah_status st, double t, char *err, size_t errsz, const char *fmt, ...)
+{
+    if (err && errsz) {
+        int n = snprintf(err, errsz, "at t = %.3f s ", t);
+        if (n >= 0 && (size_t)n < errsz) {
+            va_list ap;
+            va_start(ap, fmt);
+            vsnprintf(err + n, errsz - (size_t)n, fmt, ap);
+            va_end(ap);
+        }
+    }
+    return st;
+}
 
 /* a <- (1 - f) a + f b for every per-cycle quantity: a fraction f of the cycles run as b. */
 static void op_blend(ah_operating_point *a, const ah_operating_point *b, double f)
@@ -161,385 +226,488 @@ static ah_status engine_mode(run_ctx *rc, ah_mode m, int gear, double v, double 
     return AH_OK;
 }
 
+/* ---- the summary's fields ---------------------------------------------------------------- */
+
+#define F(key, field, kind, unit) {key, offsetof(ah_sim_summary, field), kind, unit}
+const ah_sum_field ah_summary_fields[] = {
+    F("steps", steps, AH_SUM_INT, ""),
+    F("duration_s", duration, AH_SUM_REAL, "s"),
+    F("distance_m", distance, AH_SUM_REAL, "m"),
+    F("fuel_mass_kg", fuel_mass, AH_SUM_REAL, "kg"),
+    F("fuel_energy_J", fuel_energy, AH_SUM_REAL, "J"),
+    F("fuel_consumption_l_per_100km", fuel_consumption_l100km, AH_SUM_RATIO, "L/100 km"),
+    F("effective_work_J", effective_work, AH_SUM_REAL, "J"),
+    F("efficiency", efficiency, AH_SUM_RATIO, ""),
+    F("engine_brake_work_J", engine_brake_work, AH_SUM_REAL, "J"),
+    F("indicated_work_J", indicated_work, AH_SUM_REAL, "J"),
+    F("friction_work_J", friction_work, AH_SUM_REAL, "J"),
+    F("wheel_positive_energy_J", wheel_positive_energy, AH_SUM_REAL, "J"),
+    F("wheel_negative_energy_J", wheel_negative_energy, AH_SUM_REAL, "J"),
+    F("brake_energy_J", brake_energy, AH_SUM_REAL, "J"),
+    F("clutch_slip_energy_J", clutch_slip_energy, AH_SUM_REAL, "J"),
+    F("driveline_loss_J", driveline_loss, AH_SUM_REAL, "J"),
+    F("rolling_energy_J", rolling_energy, AH_SUM_REAL, "J"),
+    F("aero_energy_J", aero_energy, AH_SUM_REAL, "J"),
+    F("grade_energy_J", grade_energy, AH_SUM_REAL, "J"),
+    F("kinetic_energy_change_J", kinetic_energy_change, AH_SUM_REAL, "J"),
+    F("exhaust_energy_J", exhaust_energy, AH_SUM_REAL, "J"),
+    F("combustion_loss_J", combustion_loss, AH_SUM_REAL, "J"),
+    F("tank_energy_change_J", tank_energy_change, AH_SUM_REAL, "J"),
+    F("tank_wall_heat_J", tank_wall_heat, AH_SUM_REAL, "J"),
+    F("recovered_braking_energy_J", recovered_braking_energy, AH_SUM_REAL, "J"),
+    F("pump_wheel_energy_J", pump_wheel_energy, AH_SUM_REAL, "J"),
+    F("energy_balance_residual", energy_balance_residual, AH_SUM_REAL, ""),
+    F("time_in_mode_s", time_in_mode, AH_SUM_MODES, "s"),
+    F("clutch_slip_time_s", clutch_slip_time, AH_SUM_REAL, "s"),
+    F("brake_time_s", brake_time, AH_SUM_REAL, "s"),
+    F("brake_events", brake_events, AH_SUM_INT, ""),
+    F("trace_miss_time_s", trace_miss_time, AH_SUM_REAL, "s"),
+    F("trace_miss_steps", trace_miss_steps, AH_SUM_INT, ""),
+    F("clamped_steps", clamped_steps, AH_SUM_INT, ""),
+    F("fallback_steps", fallback_steps, AH_SUM_INT, ""),
+    F("over_rev_steps", over_rev_steps, AH_SUM_INT, ""),
+    F("max_speed_error_mps", max_speed_error, AH_SUM_REAL, "m/s"),
+    F("has_tank", has_tank, AH_SUM_BOOL, ""),
+    F("tank_initial_pressure_Pa", tank_initial_pressure, AH_SUM_REAL, "Pa"),
+    F("tank_final_pressure_Pa", tank_final_pressure, AH_SUM_REAL, "Pa"),
+    F("tank_initial_temperature_K", tank_initial_temperature, AH_SUM_REAL, "K"),
+    F("tank_final_temperature_K", tank_final_temperature, AH_SUM_REAL, "K"),
+    F("tank_initial_mass_kg", tank_initial_mass, AH_SUM_REAL, "kg"),
+    F("tank_final_mass_kg", tank_final_mass, AH_SUM_REAL, "kg"),
+    F("tank_min_pressure_Pa", tank_min_pressure, AH_SUM_REAL, "Pa"),
+    F("tank_max_pressure_Pa", tank_max_pressure, AH_SUM_REAL, "Pa"),
+    F("tank_initial_exergy_J", tank_initial_exergy, AH_SUM_REAL, "J"),
+    F("tank_final_exergy_J", tank_final_exergy, AH_SUM_REAL, "J"),
+    F("tank_mass_in_kg", tank_mass_in, AH_SUM_REAL, "kg"),
+    F("tank_mass_out_kg", tank_mass_out, AH_SUM_REAL, "kg"),
+    F("charge_balance", charge_balance, AH_SUM_RATIO, ""),
+    F("charge_sustaining", charge_sustaining, AH_SUM_BOOL, ""),
+    F("corrected_fuel_energy_J", corrected_fuel_energy, AH_SUM_RATIO, "J"),
+};
+#undef F
+const int ah_summary_field_count = (int)(sizeof ah_summary_fields / sizeof ah_summary_fields[0]);
+
 /* Every number of the summary must be finite, except the ratios that have no value when their
  * denominator is zero (efficiency, charge balance, L/100 km, corrected fuel: NaN, written as
  * null), which must still not be infinite.  Returns 0 and names the first bad field. */
 static int finite_summary(const ah_sim_summary *s, const char **bad)
 {
-#define CHK(f)                                                                              \
-    if (!isfinite(s->f)) {                                                                 \
-        *bad = #f;                                                                         \
-        return 0;                                                                          \
-    }
-#define CHK_OR_NAN(f)                                                                       \
-    if (isinf(s->f)) {                                                                     \
-        *bad = #f;                                                                         \
-        return 0;                                                                          \
-    }
-    CHK(duration) CHK(distance) CHK(fuel_mass) CHK(fuel_energy) CHK(effective_work)
-    CHK(engine_brake_work) CHK(indicated_work) CHK(friction_work) CHK(wheel_positive_energy)
-    CHK(wheel_negative_energy) CHK(brake_energy) CHK(clutch_slip_energy) CHK(driveline_loss)
-    CHK(rolling_energy) CHK(aero_energy) CHK(grade_energy) CHK(kinetic_energy_change)
-    CHK(exhaust_energy) CHK(combustion_loss) CHK(tank_energy_change) CHK(tank_wall_heat)
-    CHK(recovered_braking_energy) CHK(pump_wheel_energy) CHK(energy_balance_residual)
-    CHK(clutch_slip_time) CHK(brake_time) CHK(trace_miss_time) CHK(max_speed_error)
-    CHK(tank_initial_pressure) CHK(tank_final_pressure) CHK(tank_initial_temperature)
-    CHK(tank_final_temperature) CHK(tank_initial_mass) CHK(tank_final_mass)
-    CHK(tank_min_pressure) CHK(tank_max_pressure) CHK(tank_initial_exergy)
-    CHK(tank_final_exergy) CHK(tank_mass_in) CHK(tank_mass_out)
-    CHK_OR_NAN(efficiency) CHK_OR_NAN(charge_balance) CHK_OR_NAN(corrected_fuel_energy)
-    CHK_OR_NAN(fuel_consumption_l100km)
-#undef CHK
-#undef CHK_OR_NAN
-    for (int m = 0; m < AH_MODE_COUNT; m++)
-        if (!isfinite(s->time_in_mode[m])) {
-            *bad = "time_in_mode";
+    for (int i = 0; i < ah_summary_field_count; i++) {
+        const ah_sum_field *f = &ah_summary_fields[i];
+        int ok = 1;
+        switch (f->kind) {
+        case AH_SUM_INT:
+        case AH_SUM_BOOL: break;
+        case AH_SUM_REAL: ok = isfinite(*ah_sum_real(s, f)); break;
+        case AH_SUM_RATIO: ok = !isinf(*ah_sum_real(s, f)); break;
+        case AH_SUM_MODES:
+            for (int m = 0; m < AH_MODE_COUNT; m++) ok = ok && isfinite(ah_sum_real(s, f)[m]);
+            break;
+        }
+        if (!ok) {
+            *bad = f->key;
             return 0;
         }
+    }
     return 1;
 }
 
-#ifndef NDEBUG
-/* Debug builds check the step's state before anything is written: the first non-finite
- * quantity stops the run with its name and the time. */
-static ah_status check_step(double t, const double *x, const char *const *names, int n,
-                            const ah_sim_summary *sum, char *err, size_t errsz)
-{
-    for (int i = 0; i < n; i++)
-        if (!isfinite(x[i]))
-            return ah_errf(AH_ERR_NUMERIC, err, errsz,
-                           "at t = %.3f s the step produced a non-finite %s (%g)", t, names[i],
-                           x[i]);
-    const char *bad;
-    if (!finite_summary(sum, &bad))
-        return ah_errf(AH_ERR_NUMERIC, err, errsz,
-                       "at t = %.3f s the step made the summary's %s non-finite", t, bad);
-    return AH_OK;
-}
-#endif
+/* ---- setting up ---------------------------------------------------------------------------- */
 
-ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *sud,
-                     ah_row_fn row, void *rud, ah_sim_summary *sum, char *err, size_t errsz)
+/* Checks the configuration and fills the run's constants and its initial state. */
+static ah_status run_setup(run_ctx *rc, const ah_sim_config *cfg, ah_sim_summary *sum,
+                           char *err, size_t errsz)
 {
     ah_status st;
-    char why[4096]; /* a strategy's traceback fits */
-    run_ctx rc;
+    memset(rc, 0, sizeof *rc);
     memset(sum, 0, sizeof *sum);
     sum->corrected_fuel_energy = NAN;
-
-    ah_engine eng = cfg->engine;
-    if ((st = ah_engine_init(&eng, err, errsz))) return st;
-    rc.cfg = cfg;
-    rc.e = &eng;
-    ah_load_model_init(&rc.lm, &eng);
-    const ah_vehicle *veh = &cfg->vehicle;
-    if ((st = ah_vehicle_check(veh, err, errsz))) return st;
+    rc->cfg = cfg;
+    rc->sum = sum;
+    rc->eng = cfg->engine;
+    if ((st = ah_engine_init(&rc->eng, err, errsz))) return st;
+    rc->e = &rc->eng;
+    ah_load_model_init(&rc->lm, &rc->eng);
+    rc->veh = &cfg->vehicle;
+    if ((st = ah_vehicle_check(rc->veh, err, errsz))) return st;
     if ((st = ah_driveline_check(&cfg->driveline, err, errsz))) return st;
     if (!cfg->trace) return ah_errf(AH_ERR_RANGE, err, errsz, "no driving cycle was given");
     if ((st = ah_trace_check(cfg->trace, "cycle", err, errsz))) return st;
     if (!(cfg->dt > 0.0) || !isfinite(cfg->dt))
         return ah_errf(AH_ERR_RANGE, err, errsz,
                        "dt = %g s is not allowed: the time step must be positive", cfg->dt);
-    const ah_gas *g = &eng.gas;
-    ah_tank_params tp = cfg->tank;
+    const ah_engine *eng = rc->e;
+    rc->g = &eng->gas;
+    rc->tp = cfg->tank;
+    ah_tank_params *tp = &rc->tp;
     if (cfg->charging_valve) {
-        if ((st = ah_tank_params_check(&tp, err, errsz))) return st;
-        if ((st = ah_tank_init(&rc.tank, &tp, g, cfg->tank_pressure, cfg->tank_temperature, err,
-                               errsz)))
+        if ((st = ah_tank_params_check(tp, err, errsz))) return st;
+        if ((st = ah_tank_init(&rc->tank, tp, rc->g, cfg->tank_pressure, cfg->tank_temperature,
+                               err, errsz)))
             return st;
     } else {
         /* no tank: a nominal one that nothing touches keeps the bookkeeping uniform */
-        tp.volume = 1.0;
-        tp.max_pressure = 2.0 * eng.intake_pressure;
-        tp.min_pressure = 0.5 * eng.intake_pressure;
-        tp.wall_conductance = 0.0;
-        if (!(tp.ambient_temperature > 0.0)) tp.ambient_temperature = eng.intake_temperature;
-        ah_tank_init(&rc.tank, &tp, g, eng.intake_pressure, tp.ambient_temperature, NULL, 0);
+        tp->volume = 1.0;
+        tp->max_pressure = 2.0 * eng->intake_pressure;
+        tp->min_pressure = 0.5 * eng->intake_pressure;
+        tp->wall_conductance = 0.0;
+        if (!(tp->ambient_temperature > 0.0)) tp->ambient_temperature = eng->intake_temperature;
+        ah_tank_init(&rc->tank, tp, rc->g, eng->intake_pressure, tp->ambient_temperature, NULL,
+                     0);
     }
-    double p0 = cfg->ambient_pressure > 0.0 ? cfg->ambient_pressure : eng.intake_pressure;
+    rc->p0 = cfg->ambient_pressure > 0.0 ? cfg->ambient_pressure : eng->intake_pressure;
     /* the exergy of a full tank at ambient temperature, once: the per-step SOC divides by it */
     ah_tank full;
-    ah_tank_init(&full, &tp, g, tp.max_pressure, tp.ambient_temperature, NULL, 0);
-    const double x_full = ah_tank_exergy(&full, g, p0, tp.ambient_temperature);
+    ah_tank_init(&full, tp, rc->g, tp->max_pressure, tp->ambient_temperature, NULL, 0);
+    rc->x_full = ah_tank_exergy(&full, rc->g, rc->p0, tp->ambient_temperature);
 
     const ah_trace *tr = cfg->trace;
-    double t = tr->t[0], t_end = tr->t[tr->n - 1];
-    double duration = t_end - t;
-    long nsteps = (long)ceil(duration / cfg->dt - 1e-9);
-    if (nsteps < 1) nsteps = 1;
-    size_t hint = 0, hint1 = 0, hintg = 0;
-    double v = ah_trace_speed(tr, t, &hint);
-    int gear = 1;
-    ah_mode mode = cfg->charging_valve ? AH_MODE_OFF : AH_MODE_IDLE;
-    ah_clutch clutch = AH_CLUTCH_OPEN;
-    ah_driver drv = {0.0};
-    double U0 = ah_tank_energy(&rc.tank, g);
-    int braking = 0;
-    double m_tot = veh->mass;
+    rc->t0 = tr->t[0];
+    rc->t_end = tr->t[tr->n - 1];
+    rc->nsteps = (long)ceil((rc->t_end - rc->t0) / cfg->dt - 1e-9);
+    if (rc->nsteps < 1) rc->nsteps = 1;
+    rc->v = ah_trace_speed(tr, rc->t0, &rc->hint);
+    rc->gear = 1;
+    rc->mode = cfg->charging_valve ? AH_MODE_OFF : AH_MODE_IDLE;
+    rc->clutch = AH_CLUTCH_OPEN;
 
-    sum->tank_initial_pressure = sum->tank_min_pressure = sum->tank_max_pressure = rc.tank.p;
-    sum->tank_initial_temperature = rc.tank.T;
-    sum->tank_initial_mass = rc.tank.m;
-    sum->tank_initial_exergy = ah_tank_exergy(&rc.tank, g, p0, tp.ambient_temperature);
-
-    const double t0 = t;
+    sum->tank_initial_pressure = sum->tank_min_pressure = sum->tank_max_pressure = rc->tank.p;
+    sum->tank_initial_temperature = rc->tank.T;
+    sum->tank_initial_mass = rc->tank.m;
+    sum->tank_initial_exergy = ah_tank_exergy(&rc->tank, rc->g, rc->p0, tp->ambient_temperature);
     sum->has_tank = cfg->charging_valve;
-    for (long k = 0; k < nsteps; k++) {
-        /* times from the step count, not a running sum, so they do not drift */
-        t = t0 + (double)k * cfg->dt;
-        double h = (k == nsteps - 1) ? t_end - t : cfg->dt;
-        if (h <= 0.0) break;
-        double v0t = ah_trace_speed(tr, t, &hint);
-        double v1t = ah_trace_speed(tr, t + h, &hint1);
-        double grade = tr->grade ? ah_trace_grade(tr, t + 0.5 * h, &hintg) : 0.0;
-        double fdem = ah_driver_force(&cfg->driver, &drv, veh, h, v, v0t, v1t, grade);
+    return AH_OK;
+}
 
-        ah_sim_input in;
-        in.step = (int)k;
-        in.t = t;
-        in.dt = h;
-        in.speed = v;
-        in.target_speed = v1t;
-        in.target_accel = (v1t - v0t) / h;
-        in.grade = grade;
-        in.force = fdem;
-        in.power = fdem * v;
-        in.gear = gear;
-        in.engine_speed = ah_driveline_speed(veh, gear, v);
-        in.mode = mode;
-        in.clutch = clutch;
-        in.tank_pressure = rc.tank.p;
-        in.tank_temperature = rc.tank.T;
-        in.tank_mass = rc.tank.m;
-        in.soc = ah_tank_soc_mass(&rc.tank, &tp, g);
-        in.soc_pressure = ah_tank_soc_pressure(&rc.tank, &tp);
-        in.soc_exergy = ah_tank_exergy(&rc.tank, g, p0, tp.ambient_temperature) / x_full;
-        in.distance = sum->distance;
-        in.fuel_mass = sum->fuel_mass;
+/* ---- the stages of one step ---------------------------------------------------------------- */
 
-        ah_decision d;
-        memset(&d, 0, sizeof d);
-        d.mode = mode;
-        d.gear = gear;
-        if (strategy(sud, &in, &d, why, sizeof why))
-            return ah_errf(AH_ERR_SCRIPT, err, errsz, "at t = %.3f s the strategy failed: %s",
-                           t, why);
-        if (d.mode < 0 || d.mode >= AH_MODE_COUNT)
-            return ah_errf(AH_ERR_RANGE, err, errsz,
-                           "at t = %.3f s the strategy asked for mode %d, which does not exist",
-                           t, (int)d.mode);
-        if (d.gear < 1 || d.gear > veh->n_gears)
-            return ah_errf(AH_ERR_RANGE, err, errsz,
-                           "at t = %.3f s the strategy asked for gear %d: gears 1 to %d exist",
-                           t, d.gear, veh->n_gears);
-        gear = d.gear;
+/* cycle -> driver -> strategy input: the trace at both ends of the step, the demanded force
+ * and the state the strategy sees. */
+static void stage_input(run_ctx *rc, step_state *s)
+{
+    const ah_trace *tr = rc->cfg->trace;
+    const ah_vehicle *veh = rc->veh;
+    double t = s->t, h = s->h, v = rc->v;
+    s->v0t = ah_trace_speed(tr, t, &rc->hint);
+    s->v1t = ah_trace_speed(tr, t + h, &rc->hint1);
+    s->grade = tr->grade ? ah_trace_grade(tr, t + 0.5 * h, &rc->hintg) : 0.0;
+    s->fdem = ah_driver_force(&rc->cfg->driver, &rc->drv, veh, h, v, s->v0t, s->v1t, s->grade);
 
-        engine_out eo;
-        st = engine_mode(&rc, d.mode, gear, v, fdem, &d, &eo, why, sizeof why);
-        int fell_back = 0;
-        if ((st == AH_ERR_UNREACHABLE || st == AH_ERR_PEAK ||
-             (st == AH_OK && eo.op.fit != AH_FIT_EXACT)) &&
-            d.has_fallback && d.fallback != d.mode) {
-            ah_decision d2 = d;
-            d2.has_controls = 0;
-            engine_out eo2;
-            char why2[4096];
-            ah_status st2 = engine_mode(&rc, d.fallback, gear, v, fdem, &d2, &eo2, why2,
-                                        sizeof why2);
-            if (st2 == AH_OK) {
-                eo = eo2;
-                st = AH_OK;
-                fell_back = 1;
-            } else if (st) {
-                return ah_errf(st2, err, errsz,
-                               "at t = %.3f s neither mode '%s' (%s) nor its fallback '%s' (%s) "
-                               "can run",
-                               t, ah_mode_name(d.mode), why, ah_mode_name(d.fallback), why2);
-            }
-        }
-        if (st)
-            return ah_errf(st, err, errsz,
-                           "at t = %.3f s the strategy asked for mode '%s' in gear %d, which "
-                           "cannot run: %s (give the decision a fallback mode)",
-                           t, ah_mode_name(d.mode), gear, why);
-        if (d.strict && eo.op.fit != AH_FIT_EXACT)
-            return ah_errf(AH_ERR_UNREACHABLE, err, errsz,
-                           "at t = %.3f s mode '%s' cannot deliver %.2f N m (strict decision)",
-                           t, ah_mode_name(eo.mode), ah_driveline_torque(veh, gear, fdem));
-        if (fell_back) sum->fallback_steps++;
-        if (eo.op.fit != AH_FIT_EXACT) sum->clamped_steps++;
+    ah_sim_input *in = &s->in;
+    in->step = (int)s->k;
+    in->t = t;
+    in->dt = h;
+    in->speed = v;
+    in->target_speed = s->v1t;
+    in->target_accel = (s->v1t - s->v0t) / h;
+    in->grade = s->grade;
+    in->force = s->fdem;
+    in->power = s->fdem * v;
+    in->gear = rc->gear;
+    in->engine_speed = ah_driveline_speed(veh, rc->gear, v);
+    in->mode = rc->mode;
+    in->clutch = rc->clutch;
+    in->tank_pressure = rc->tank.p;
+    in->tank_temperature = rc->tank.T;
+    in->tank_mass = rc->tank.m;
+    in->soc = ah_tank_soc_mass(&rc->tank, &rc->tp, rc->g);
+    in->soc_pressure = ah_tank_soc_pressure(&rc->tank, &rc->tp);
+    in->soc_exergy =
+        ah_tank_exergy(&rc->tank, rc->g, rc->p0, rc->tp.ambient_temperature) / rc->x_full;
+    in->distance = rc->sum->distance;
+    in->fuel_mass = rc->sum->fuel_mass;
+}
 
-        /* ---- forces and the vehicle (eqs 55-59) ---- */
-        const ah_operating_point *op = &eo.op;
-        double fe = eo.clutch == AH_CLUTCH_OPEN ? 0.0 : ah_driveline_force(veh, gear, op->torque);
-        double fr = ah_vehicle_rolling_force(veh, grade);
-        double fa = ah_vehicle_aero_force(veh, v);
-        double fg = ah_vehicle_grade_force(veh, grade);
-        double fb = fe > fdem ? fe - fdem : 0.0; /* eq 59: only what the engine cannot absorb */
-        if (v <= 0.0 && fe - fb - fa - fg <= fr) {
-            /* at rest and not pushed hard enough to roll: static friction holds the car */
-            fr = fe - fb - fa - fg;
-            if (fr < 0.0) {
-                fb += -fr;
-                fr = 0.0;
-            }
-        }
-        double acc = (fe - fb - fr - fa - fg) / m_tot;
-        double v1 = v + acc * h;
-        if (v1 < 0.0) {
-            /* stops within the step: take back brake, then rolling, force to stop at zero */
-            double excess = (-v / h - acc) * m_tot;
-            double take = fb < excess ? fb : excess;
-            fb -= take;
-            excess -= take;
-            take = fr < excess ? fr : excess;
-            fr -= take;
-            acc = (fe - fb - fr - fa - fg) / m_tot;
-            v1 = v + acc * h;
-            if (v1 < 0.0) v1 = 0.0;
-        }
-        double vavg = 0.5 * (v + v1);
-        double dx = vavg * h;
+/* strategy -> decision: calls the strategy and checks what it asked for.  The strategy's own
+ * status passes through (a budget error stays one). */
+static ah_status stage_decide(run_ctx *rc, step_state *s, ah_strategy_fn strategy, void *sud,
+                              char *why, size_t whysz, char *err, size_t errsz)
+{
+    ah_decision *d = &s->d;
+    memset(d, 0, sizeof *d);
+    d->mode = rc->mode;
+    d->gear = rc->gear;
+    ah_status st = strategy(sud, &s->in, d, why, whysz);
+    if (st) return fail_at(st, s->t, err, errsz, "the strategy failed: %s", why);
+    if (d->mode < 0 || d->mode >= AH_MODE_COUNT)
+        return fail_at(AH_ERR_RANGE, s->t, err, errsz,
+                       "the strategy asked for mode %d, which does not exist", (int)d->mode);
+    if (d->gear < 1 || d->gear > rc->veh->n_gears)
+        return fail_at(AH_ERR_RANGE, s->t, err, errsz,
+                       "the strategy asked for gear %d: gears 1 to %d exist", d->gear,
+                       rc->veh->n_gears);
+    rc->gear = d->gear;
+    return AH_OK;
+}
 
-        /* ---- the engine's energy over the step ---- */
-        double omega_d = ah_driveline_speed(veh, gear, vavg);
-        double omega_e = eo.clutch == AH_CLUTCH_ENGAGED ? omega_d : eo.omega;
-        double ncyc = op->revolutions > 0 ? omega_e * h / (2.0 * AH_PI * op->revolutions) : 0.0;
-        double w_ind = op->work * ncyc;
-        double w_fric = op->friction_torque * omega_e * h;
-        double w_brake = w_ind - w_fric;
-        double input = 0.0, slip = 0.0;
-        if (eo.clutch == AH_CLUTCH_ENGAGED) input = w_brake;
-        if (eo.clutch == AH_CLUTCH_SLIPPING) {
-            input = op->torque * omega_d * h;
-            slip = w_brake - input; /* eq 61: T |w_e - w_d| dt */
+/* decision -> engine: the mode asked for, or its fallback when it cannot run or cannot
+ * deliver the torque. */
+static ah_status stage_engine(run_ctx *rc, step_state *s, char *why, size_t whysz, char *err,
+                              size_t errsz)
+{
+    const ah_decision *d = &s->d;
+    int gear = rc->gear;
+    engine_out *eo = &s->eo;
+    ah_status st = engine_mode(rc, d->mode, gear, rc->v, s->fdem, d, eo, why, whysz);
+    s->fell_back = 0;
+    if ((st == AH_ERR_UNREACHABLE || st == AH_ERR_PEAK ||
+         (st == AH_OK && eo->op.fit != AH_FIT_EXACT)) &&
+        d->has_fallback && d->fallback != d->mode) {
+        ah_decision d2 = *d;
+        d2.has_controls = 0;
+        engine_out eo2;
+        char why2[4096];
+        ah_status st2 =
+            engine_mode(rc, d->fallback, gear, rc->v, s->fdem, &d2, &eo2, why2, sizeof why2);
+        if (st2 == AH_OK) {
+            *eo = eo2;
+            st = AH_OK;
+            s->fell_back = 1;
+        } else if (st) {
+            return fail_at(st2, s->t, err, errsz,
+                           "neither mode '%s' (%s) nor its fallback '%s' (%s) can run",
+                           ah_mode_name(d->mode), why, ah_mode_name(d->fallback), why2);
         }
-        double wheel = fe * dx;
-        double loss = input - wheel;
-        double fuel = op->fuel * ncyc;
-        double heat = op->heat * ncyc;
-        double tdm = op->tank_mass * ncyc, tdh = op->tank_enthalpy * ncyc;
-
-        double Ubefore = ah_tank_energy(&rc.tank, g);
-        if (cfg->charging_valve && (tdm != 0.0 || tdh != 0.0)) {
-            if ((st = ah_tank_exchange(&rc.tank, &tp, g, tdm, tdh, why, sizeof why)))
-                return ah_errf(st, err, errsz, "at t = %.3f s in mode '%s': %s", t,
-                               ah_mode_name(eo.mode), why);
-        }
-        double qwall = cfg->charging_valve ? ah_tank_wall_heat(&rc.tank, &tp, g, h) : 0.0;
-        double Uafter = ah_tank_energy(&rc.tank, g);
-
-        /* ---- accounting ---- */
-        sum->steps++;
-        sum->distance += dx;
-        sum->fuel_mass += fuel;
-        sum->fuel_energy += fuel * eng.lhv;
-        sum->combustion_loss += fuel * eng.lhv - heat;
-        sum->indicated_work += w_ind;
-        sum->friction_work += w_fric;
-        if (w_brake > 0.0) sum->effective_work += w_brake;
-        else sum->engine_brake_work += -w_brake;
-        if (wheel > 0.0) sum->wheel_positive_energy += wheel;
-        else sum->wheel_negative_energy += -wheel;
-        sum->brake_energy += fb * dx;
-        sum->clutch_slip_energy += slip;
-        sum->driveline_loss += loss;
-        sum->rolling_energy += fr * dx;
-        sum->aero_energy += fa * dx;
-        sum->grade_energy += fg * dx;
-        sum->kinetic_energy_change += 0.5 * m_tot * (v1 * v1 - v * v);
-        sum->exhaust_energy += (op->exhaust_enthalpy - op->intake_enthalpy) * ncyc;
-        sum->tank_energy_change += Uafter - Ubefore;
-        sum->tank_wall_heat += qwall;
-        if (tdm > 0.0) sum->tank_mass_in += tdm;
-        else sum->tank_mass_out += -tdm;
-        if (eo.mode == AH_MODE_PUMP) {
-            sum->recovered_braking_energy += -w_ind;
-            sum->pump_wheel_energy += -wheel;
-        }
-        sum->time_in_mode[eo.mode] += h;
-        if (eo.clutch == AH_CLUTCH_SLIPPING) sum->clutch_slip_time += h;
-        int brakes_on = fb > 1.0; /* N: below this the brakes are only rounding */
-        if (brakes_on) {
-            sum->brake_time += h;
-            if (!braking) sum->brake_events++;
-        }
-        braking = brakes_on;
-        int miss = op->fit == AH_FIT_CLAMPED_MAX && fe < fdem - 1.0;
-        if (miss) {
-            sum->trace_miss_steps++;
-            sum->trace_miss_time += h;
-        }
-        if (omega_e > eng.max_speed) sum->over_rev_steps++;
-        double serr = fabs(v1 - v1t);
-        if (serr > sum->max_speed_error) sum->max_speed_error = serr;
-        if (rc.tank.p < sum->tank_min_pressure) sum->tank_min_pressure = rc.tank.p;
-        if (rc.tank.p > sum->tank_max_pressure) sum->tank_max_pressure = rc.tank.p;
-
-#ifndef NDEBUG
-        {
-            static const char *const names[] = {
-                "speed", "acceleration", "engine force", "brake force", "rolling force",
-                "aerodynamic force", "grade force", "engine speed", "engine torque",
-                "friction torque", "fuel", "tank mass flow", "tank enthalpy flow",
-                "tank pressure", "tank temperature", "tank mass"};
-            const double x[] = {v1,          acc,       fe,        fb,     fr,  fa,
-                                fg,          omega_e,   op->torque, op->friction_torque,
-                                fuel,        tdm,       tdh,       rc.tank.p,
-                                rc.tank.T,   rc.tank.m};
-            if ((st = check_step(t + h, x, names, (int)(sizeof x / sizeof x[0]), sum, err,
-                                 errsz)))
-                return st;
-        }
-#endif
-        if (row) {
-            ah_sim_row r;
-            r.step = (int)k;
-            r.t = t + h;
-            r.target_speed = v1t;
-            r.speed = v1;
-            r.accel = acc;
-            r.force_demand = fdem;
-            r.force_engine = fe;
-            r.force_brake = fb;
-            r.engine_speed = omega_e;
-            r.engine_torque = op->torque;
-            r.friction_torque = op->friction_torque;
-            r.gear = gear;
-            r.mode = eo.mode;
-            r.requested = d.mode;
-            r.clutch = eo.clutch;
-            r.fit = op->fit;
-            r.fuel_rate = fuel / h;
-            r.fuel_mass = sum->fuel_mass;
-            r.tank_pressure = rc.tank.p;
-            r.tank_temperature = rc.tank.T;
-            r.tank_mass = rc.tank.m;
-            r.tank_flow = tdm / h;
-            r.soc = ah_tank_soc_mass(&rc.tank, &tp, g);
-            r.distance = sum->distance;
-            r.intake_pressure = ah_mode_get(eo.mode)->throttled || eo.mode == AH_MODE_IDLE
-                                    ? op->controls.intake_pressure
-                                    : NAN;
-            r.charging_close = op->controls.charging_close;
-            r.peak_pressure = op->peak_pressure;
-            if (row(rud, &r))
-                return ah_errf(AH_ERR_IO, err, errsz,
-                               "at t = %.3f s the time series could not be written", t + h);
-        }
-
-        v = v1;
-        mode = eo.mode;
-        clutch = eo.clutch;
     }
-    t = t_end;
+    if (st)
+        return fail_at(st, s->t, err, errsz,
+                       "the strategy asked for mode '%s' in gear %d, which cannot run: %s (give "
+                       "the decision a fallback mode)",
+                       ah_mode_name(d->mode), gear, why);
+    if (d->strict && eo->op.fit != AH_FIT_EXACT)
+        return fail_at(AH_ERR_UNREACHABLE, s->t, err, errsz,
+                       "mode '%s' cannot deliver %.2f N m (strict decision)",
+                       ah_mode_name(eo->mode), ah_driveline_torque(rc->veh, gear, s->fdem));
+    return AH_OK;
+}
 
-    sum->duration = duration;
-    sum->tank_final_pressure = rc.tank.p;
-    sum->tank_final_temperature = rc.tank.T;
-    sum->tank_final_mass = rc.tank.m;
-    sum->tank_final_exergy = ah_tank_exergy(&rc.tank, g, p0, tp.ambient_temperature);
-    (void)U0;
+/* engine -> driveline -> vehicle: the forces at the wheels and eq 55 over the step (eqs
+ * 55-59). */
+static void stage_vehicle(const run_ctx *rc, step_state *s)
+{
+    const ah_vehicle *veh = rc->veh;
+    const ah_operating_point *op = &s->eo.op;
+    double v = rc->v, h = s->h, m_tot = veh->mass;
+    double fe = s->eo.clutch == AH_CLUTCH_OPEN ? 0.0 : ah_driveline_force(veh, rc->gear, op->torque);
+    double fr = ah_vehicle_rolling_force(veh, s->grade);
+    double fa = ah_vehicle_aero_force(veh, v);
+    double fg = ah_vehicle_grade_force(veh, s->grade);
+    double fb = fe > s->fdem ? fe - s->fdem : 0.0; /* eq 59: only what the engine cannot absorb */
+    if (v <= 0.0 && fe - fb - fa - fg <= fr) {
+        /* at rest and not pushed hard enough to roll: static friction holds the car */
+        fr = fe - fb - fa - fg;
+        if (fr < 0.0) {
+            fb += -fr;
+            fr = 0.0;
+        }
+    }
+    double acc = (fe - fb - fr - fa - fg) / m_tot;
+    double v1 = v + acc * h;
+    if (v1 < 0.0) {
+        /* stops within the step: take back brake, then rolling, force to stop at zero */
+        double excess = (-v / h - acc) * m_tot;
+        double take = fb < excess ? fb : excess;
+        fb -= take;
+        excess -= take;
+        take = fr < excess ? fr : excess;
+        fr -= take;
+        acc = (fe - fb - fr - fa - fg) / m_tot;
+        v1 = v + acc * h;
+        if (v1 < 0.0) v1 = 0.0;
+    }
+    s->fe = fe;
+    s->fb = fb;
+    s->fr = fr;
+    s->fa = fa;
+    s->fg = fg;
+    s->acc = acc;
+    s->v1 = v1;
+    s->dx = 0.5 * (v + v1) * h;
+}
+
+/* engine -> tank: the engine's energy over the step (work, friction, clutch slip eq 61, fuel)
+ * and the tank's exchange (eqs 52-54) with its wall heat. */
+static ah_status stage_tank(run_ctx *rc, step_state *s, char *why, size_t whysz, char *err,
+                            size_t errsz)
+{
+    const ah_operating_point *op = &s->eo.op;
+    double h = s->h;
+    double vavg = 0.5 * (rc->v + s->v1);
+    double omega_d = ah_driveline_speed(rc->veh, rc->gear, vavg);
+    double omega_e = s->eo.clutch == AH_CLUTCH_ENGAGED ? omega_d : s->eo.omega;
+    double ncyc = op->revolutions > 0 ? omega_e * h / (2.0 * AH_PI * op->revolutions) : 0.0;
+    s->omega_e = omega_e;
+    s->w_ind = op->work * ncyc;
+    s->w_fric = op->friction_torque * omega_e * h;
+    s->w_brake = s->w_ind - s->w_fric;
+    double input = 0.0;
+    s->slip = 0.0;
+    if (s->eo.clutch == AH_CLUTCH_ENGAGED) input = s->w_brake;
+    if (s->eo.clutch == AH_CLUTCH_SLIPPING) {
+        input = op->torque * omega_d * h;
+        s->slip = s->w_brake - input; /* eq 61: T |w_e - w_d| dt */
+    }
+    s->wheel = s->fe * s->dx;
+    s->loss = input - s->wheel;
+    s->fuel = op->fuel * ncyc;
+    s->heat = op->heat * ncyc;
+    s->tdm = op->tank_mass * ncyc;
+    s->tdh = op->tank_enthalpy * ncyc;
+    s->exhaust = (op->exhaust_enthalpy - op->intake_enthalpy) * ncyc;
+
+    const ah_sim_config *cfg = rc->cfg;
+    ah_status st;
+    s->u_before = ah_tank_energy(&rc->tank, rc->g);
+    if (cfg->charging_valve && (s->tdm != 0.0 || s->tdh != 0.0)) {
+        if ((st = ah_tank_exchange(&rc->tank, &rc->tp, rc->g, s->tdm, s->tdh, why, whysz)))
+            return fail_at(st, s->t, err, errsz, "in mode '%s': %s", ah_mode_name(s->eo.mode),
+                           why);
+    }
+    s->qwall = cfg->charging_valve ? ah_tank_wall_heat(&rc->tank, &rc->tp, rc->g, h) : 0.0;
+    s->u_after = ah_tank_energy(&rc->tank, rc->g);
+    return AH_OK;
+}
+
+/* accounting: every joule of the step booked by kind, and the step's counters. */
+static void stage_book(run_ctx *rc, const step_state *s)
+{
+    ah_sim_summary *sum = rc->sum;
+    const ah_engine *eng = rc->e;
+    double h = s->h, dx = s->dx, v = rc->v, v1 = s->v1;
+    if (s->fell_back) sum->fallback_steps++;
+    if (s->eo.op.fit != AH_FIT_EXACT) sum->clamped_steps++;
+    sum->steps++;
+    sum->distance += dx;
+    sum->fuel_mass += s->fuel;
+    sum->fuel_energy += s->fuel * eng->lhv;
+    sum->combustion_loss += s->fuel * eng->lhv - s->heat;
+    sum->indicated_work += s->w_ind;
+    sum->friction_work += s->w_fric;
+    if (s->w_brake > 0.0) sum->effective_work += s->w_brake;
+    else sum->engine_brake_work += -s->w_brake;
+    if (s->wheel > 0.0) sum->wheel_positive_energy += s->wheel;
+    else sum->wheel_negative_energy += -s->wheel;
+    sum->brake_energy += s->fb * dx;
+    sum->clutch_slip_energy += s->slip;
+    sum->driveline_loss += s->loss;
+    sum->rolling_energy += s->fr * dx;
+    sum->aero_energy += s->fa * dx;
+    sum->grade_energy += s->fg * dx;
+    sum->kinetic_energy_change += 0.5 * rc->veh->mass * (v1 * v1 - v * v);
+    sum->exhaust_energy += s->exhaust;
+    sum->tank_energy_change += s->u_after - s->u_before;
+    sum->tank_wall_heat += s->qwall;
+    if (s->tdm > 0.0) sum->tank_mass_in += s->tdm;
+    else sum->tank_mass_out += -s->tdm;
+    if (s->eo.mode == AH_MODE_PUMP) {
+        sum->recovered_braking_energy += -s->w_ind;
+        sum->pump_wheel_energy += -s->wheel;
+    }
+    sum->time_in_mode[s->eo.mode] += h;
+    if (s->eo.clutch == AH_CLUTCH_SLIPPING) sum->clutch_slip_time += h;
+    int brakes_on = s->fb > 1.0; /* N: below this the brakes are only rounding */
+    if (brakes_on) {
+        sum->brake_time += h;
+        if (!rc->braking) sum->brake_events++;
+    }
+    rc->braking = brakes_on;
+    int miss = s->eo.op.fit == AH_FIT_CLAMPED_MAX && s->fe < s->fdem - 1.0;
+    if (miss) {
+        sum->trace_miss_steps++;
+        sum->trace_miss_time += h;
+    }
+    if (s->omega_e > eng->max_speed) sum->over_rev_steps++;
+    double serr = fabs(v1 - s->v1t);
+    if (serr > sum->max_speed_error) sum->max_speed_error = serr;
+    if (rc->tank.p < sum->tank_min_pressure) sum->tank_min_pressure = rc->tank.p;
+    if (rc->tank.p > sum->tank_max_pressure) sum->tank_max_pressure = rc->tank.p;
+}
+
+/* Debug builds check the step's state before anything is written: the first non-finite
+ * quantity stops the run with its name and the time.  Release builds check the summary once,
+ * at the end (stage_summary). */
+static ah_status stage_check(const run_ctx *rc, const step_state *s, char *err, size_t errsz)
+{
+#ifndef NDEBUG
+    static const char *const names[] = {
+        "speed",         "acceleration",     "engine force",   "brake force",
+        "rolling force", "aerodynamic force", "grade force",   "engine speed",
+        "engine torque", "friction torque",  "fuel",           "tank mass flow",
+        "tank enthalpy flow", "tank pressure", "tank temperature", "tank mass"};
+    const double x[] = {s->v1,       s->acc,     s->fe,       s->fb,
+                        s->fr,       s->fa,      s->fg,       s->omega_e,
+                        s->eo.op.torque, s->eo.op.friction_torque, s->fuel, s->tdm,
+                        s->tdh,      rc->tank.p, rc->tank.T,  rc->tank.m};
+    double t = s->t + s->h;
+    for (int i = 0; i < (int)(sizeof x / sizeof x[0]); i++)
+        if (!isfinite(x[i]))
+            return fail_at(AH_ERR_NUMERIC, t, err, errsz, "the step produced a non-finite %s (%g)",
+                           names[i], x[i]);
+    const char *bad;
+    if (!finite_summary(rc->sum, &bad))
+        return fail_at(AH_ERR_NUMERIC, t, err, errsz, "the step made the summary's %s non-finite",
+                       bad);
+#else
+    (void)rc;
+    (void)s;
+    (void)err;
+    (void)errsz;
+#endif
+    return AH_OK;
+}
+
+/* outputs: the time-series row at the end of the step (the row callback's status passes
+ * through). */
+static ah_status stage_row(const run_ctx *rc, const step_state *s, ah_row_fn row, void *rud,
+                           char *err, size_t errsz)
+{
+    if (!row) return AH_OK;
+    const ah_operating_point *op = &s->eo.op;
+    ah_sim_row r;
+    r.step = (int)s->k;
+    r.t = s->t + s->h;
+    r.target_speed = s->v1t;
+    r.speed = s->v1;
+    r.accel = s->acc;
+    r.force_demand = s->fdem;
+    r.force_engine = s->fe;
+    r.force_brake = s->fb;
+    r.engine_speed = s->omega_e;
+    r.engine_torque = op->torque;
+    r.friction_torque = op->friction_torque;
+    r.gear = rc->gear;
+    r.mode = s->eo.mode;
+    r.requested = s->d.mode;
+    r.clutch = s->eo.clutch;
+    r.fit = op->fit;
+    r.fuel_rate = s->fuel / s->h;
+    r.fuel_mass = rc->sum->fuel_mass;
+    r.tank_pressure = rc->tank.p;
+    r.tank_temperature = rc->tank.T;
+    r.tank_mass = rc->tank.m;
+    r.tank_flow = s->tdm / s->h;
+    r.soc = ah_tank_soc_mass(&rc->tank, &rc->tp, rc->g);
+    r.distance = rc->sum->distance;
+    r.intake_pressure = ah_mode_get(s->eo.mode)->throttled || s->eo.mode == AH_MODE_IDLE
+                            ? op->controls.intake_pressure
+                            : NAN;
+    r.charging_close = op->controls.charging_close;
+    r.peak_pressure = op->peak_pressure;
+    ah_status st = row(rud, &r);
+    if (st) return fail_at(st, r.t, err, errsz, "the time series could not be written");
+    return AH_OK;
+}
+
+/* summary: the tank's final state, the energy balance and the ratios; every field checked. */
+static ah_status stage_summary(run_ctx *rc, char *err, size_t errsz)
+{
+    ah_sim_summary *sum = rc->sum;
+    const ah_sim_config *cfg = rc->cfg;
+    sum->duration = rc->t_end - rc->t0;
+    sum->tank_final_pressure = rc->tank.p;
+    sum->tank_final_temperature = rc->tank.T;
+    sum->tank_final_mass = rc->tank.m;
+    sum->tank_final_exergy = ah_tank_exergy(&rc->tank, rc->g, rc->p0, rc->tp.ambient_temperature);
     sum->efficiency = sum->fuel_energy > 0.0 ? sum->effective_work / sum->fuel_energy : NAN;
     double sinks = sum->kinetic_energy_change + sum->rolling_energy + sum->aero_energy +
                    sum->grade_energy + sum->brake_energy + sum->driveline_loss +
@@ -558,6 +726,37 @@ ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *su
     const char *bad;
     if (!finite_summary(sum, &bad))
         return ah_errf(AH_ERR_NUMERIC, err, errsz,
-                       "the run produced a non-finite %s by its end (t = %.3f s)", bad, t);
+                       "the run produced a non-finite %s by its end (t = %.3f s)", bad, rc->t_end);
     return AH_OK;
+}
+
+/* ---- the run ---------------------------------------------------------------------------- */
+
+ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *sud,
+                     ah_row_fn row, void *rud, ah_sim_summary *sum, char *err, size_t errsz)
+{
+    ah_status st;
+    char why[4096]; /* a strategy's traceback fits */
+    run_ctx rc;
+    if ((st = run_setup(&rc, cfg, sum, err, errsz))) return st;
+    for (long k = 0; k < rc.nsteps; k++) {
+        step_state s;
+        s.k = k;
+        /* times from the step count, not a running sum, so they do not drift */
+        s.t = rc.t0 + (double)k * cfg->dt;
+        s.h = (k == rc.nsteps - 1) ? rc.t_end - s.t : cfg->dt;
+        if (s.h <= 0.0) break;
+        stage_input(&rc, &s);
+        if ((st = stage_decide(&rc, &s, strategy, sud, why, sizeof why, err, errsz))) return st;
+        if ((st = stage_engine(&rc, &s, why, sizeof why, err, errsz))) return st;
+        stage_vehicle(&rc, &s);
+        if ((st = stage_tank(&rc, &s, why, sizeof why, err, errsz))) return st;
+        stage_book(&rc, &s);
+        if ((st = stage_check(&rc, &s, err, errsz))) return st;
+        if ((st = stage_row(&rc, &s, row, rud, err, errsz))) return st;
+        rc.v = s.v1;
+        rc.mode = s.eo.mode;
+        rc.clutch = s.eo.clutch;
+    }
+    return stage_summary(&rc, err, errsz);
 }

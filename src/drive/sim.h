@@ -68,9 +68,11 @@ typedef struct {
     int strict;              /* 1: a torque outside the envelope is an error, not clamped */
 } ah_decision;
 
-/* Returns 0 to go on, non-zero to stop the run with the message in err. */
-typedef int (*ah_strategy_fn)(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
-                              size_t errsz);
+/* Returns AH_OK to go on; any other status stops the run with that status (a budget error
+ * stays AH_ERR_BUDGET, a memory ceiling AH_ERR_NOMEM) and the reason in err, to which the
+ * simulation adds the time. */
+typedef ah_status (*ah_strategy_fn)(void *ud, const ah_sim_input *in, ah_decision *d,
+                                    char *err, size_t errsz);
 
 /* One row of the time series, at the end of each step. */
 typedef struct {
@@ -103,7 +105,9 @@ typedef struct {
     double peak_pressure;   /* Pa */
 } ah_sim_row;
 
-typedef int (*ah_row_fn)(void *ud, const ah_sim_row *row);
+/* Returns AH_OK to go on; any other status stops the run with that status (AH_ERR_IO: the
+ * time series could not be written; AH_ERR_NOMEM: not stored). */
+typedef ah_status (*ah_row_fn)(void *ud, const ah_sim_row *row);
 
 typedef struct {
     int steps;
@@ -147,6 +151,36 @@ typedef struct {
     double corrected_fuel_energy;    /* J: fuel energy minus the tank's net energy change */
     double fuel_consumption_l100km;  /* L/100 km, at the density fuel_density */
 } ah_sim_summary;
+
+/* The summary's fields, in the order the JSON lists them: one table feeds the finiteness
+ * check at the end of a run and the JSON writer (report.c), so a new field is added once. */
+typedef enum {
+    AH_SUM_INT,   /* int */
+    AH_SUM_BOOL,  /* int, 0 or 1 */
+    AH_SUM_REAL,  /* double, always finite */
+    AH_SUM_RATIO, /* double, NaN when its denominator is zero (JSON null), never infinite */
+    AH_SUM_MODES  /* double[AH_MODE_COUNT], one per mode (a JSON object by mode name) */
+} ah_sum_kind;
+
+typedef struct {
+    const char *key;  /* the JSON name: the field's name with its unit as suffix */
+    size_t offset;    /* in ah_sim_summary */
+    ah_sum_kind kind;
+    const char *unit; /* SI unit, "" for a count or a pure number */
+} ah_sum_field;
+
+extern const ah_sum_field ah_summary_fields[];
+extern const int ah_summary_field_count;
+
+/* The field's value (kinds REAL, RATIO) or first value (MODES); the int (INT, BOOL). */
+static inline const double *ah_sum_real(const ah_sim_summary *s, const ah_sum_field *f)
+{
+    return (const double *)(const void *)((const char *)s + f->offset);
+}
+static inline int ah_sum_int(const ah_sim_summary *s, const ah_sum_field *f)
+{
+    return *(const int *)(const void *)((const char *)s + f->offset);
+}
 
 #define AH_FUEL_DENSITY 745.0 /* kg/m^3, petrol, for L/100 km only */
 

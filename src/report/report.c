@@ -677,10 +677,10 @@ static char *put_int(char *p, int v)
     return p;
 }
 
-int ah_timeseries_row(void *ud, const ah_sim_row *r)
+ah_status ah_timeseries_row(void *ud, const ah_sim_row *r)
 {
     ah_ts_writer *w = ud;
-    if (w->err_no) return -1;
+    if (w->err_no) return AH_ERR_IO;
     /* 22 numbers of at most 25 characters, 4 names of at most 12, an int, commas */
     char line[AH_TS_NCOLS * AH_FMT_DOUBLE_SIZE];
     char *p = line;
@@ -716,10 +716,10 @@ int ah_timeseries_row(void *ud, const ah_sim_row *r)
     errno = 0;
     if (fwrite(line, 1, n, w->f) != n || ferror(w->f)) {
         w->err_no = errno ? errno : EIO;
-        return -1;
+        return AH_ERR_IO;
     }
     w->rows++;
-    return 0;
+    return AH_OK;
 }
 
 /* -- reader -- */
@@ -936,61 +936,22 @@ json_t *ah_summary_json(const ah_sim_summary *s, const char *scenario_name)
     }
     int bad = 0;
     bad |= put(o, "scenario", jstr(scenario_name));
-    bad |= put(o, "steps", json_integer(s->steps));
-    bad |= put(o, "duration_s", jnum(s->duration));
-    bad |= put(o, "distance_m", jnum(s->distance));
-    bad |= put(o, "fuel_mass_kg", jnum(s->fuel_mass));
-    bad |= put(o, "fuel_energy_J", jnum(s->fuel_energy));
-    bad |= put(o, "fuel_consumption_l_per_100km", jnum(s->fuel_consumption_l100km));
-    bad |= put(o, "effective_work_J", jnum(s->effective_work));
-    bad |= put(o, "efficiency", jnum(s->efficiency));
-    bad |= put(o, "engine_brake_work_J", jnum(s->engine_brake_work));
-    bad |= put(o, "indicated_work_J", jnum(s->indicated_work));
-    bad |= put(o, "friction_work_J", jnum(s->friction_work));
-    bad |= put(o, "wheel_positive_energy_J", jnum(s->wheel_positive_energy));
-    bad |= put(o, "wheel_negative_energy_J", jnum(s->wheel_negative_energy));
-    bad |= put(o, "brake_energy_J", jnum(s->brake_energy));
-    bad |= put(o, "clutch_slip_energy_J", jnum(s->clutch_slip_energy));
-    bad |= put(o, "driveline_loss_J", jnum(s->driveline_loss));
-    bad |= put(o, "rolling_energy_J", jnum(s->rolling_energy));
-    bad |= put(o, "aero_energy_J", jnum(s->aero_energy));
-    bad |= put(o, "grade_energy_J", jnum(s->grade_energy));
-    bad |= put(o, "kinetic_energy_change_J", jnum(s->kinetic_energy_change));
-    bad |= put(o, "exhaust_energy_J", jnum(s->exhaust_energy));
-    bad |= put(o, "combustion_loss_J", jnum(s->combustion_loss));
-    bad |= put(o, "tank_energy_change_J", jnum(s->tank_energy_change));
-    bad |= put(o, "tank_wall_heat_J", jnum(s->tank_wall_heat));
-    bad |= put(o, "recovered_braking_energy_J", jnum(s->recovered_braking_energy));
-    bad |= put(o, "pump_wheel_energy_J", jnum(s->pump_wheel_energy));
-    bad |= put(o, "energy_balance_residual", jnum(s->energy_balance_residual));
-    for (int m = 0; m < AH_MODE_COUNT; m++)
-        bad |= put(tm, ah_mode_name((ah_mode)m), jnum(s->time_in_mode[m]));
-    bad |= put(o, "time_in_mode_s", tm);
-    bad |= put(o, "clutch_slip_time_s", jnum(s->clutch_slip_time));
-    bad |= put(o, "brake_time_s", jnum(s->brake_time));
-    bad |= put(o, "brake_events", json_integer(s->brake_events));
-    bad |= put(o, "trace_miss_time_s", jnum(s->trace_miss_time));
-    bad |= put(o, "trace_miss_steps", json_integer(s->trace_miss_steps));
-    bad |= put(o, "clamped_steps", json_integer(s->clamped_steps));
-    bad |= put(o, "fallback_steps", json_integer(s->fallback_steps));
-    bad |= put(o, "over_rev_steps", json_integer(s->over_rev_steps));
-    bad |= put(o, "max_speed_error_mps", jnum(s->max_speed_error));
-    bad |= put(o, "has_tank", json_boolean(s->has_tank));
-    bad |= put(o, "tank_initial_pressure_Pa", jnum(s->tank_initial_pressure));
-    bad |= put(o, "tank_final_pressure_Pa", jnum(s->tank_final_pressure));
-    bad |= put(o, "tank_initial_temperature_K", jnum(s->tank_initial_temperature));
-    bad |= put(o, "tank_final_temperature_K", jnum(s->tank_final_temperature));
-    bad |= put(o, "tank_initial_mass_kg", jnum(s->tank_initial_mass));
-    bad |= put(o, "tank_final_mass_kg", jnum(s->tank_final_mass));
-    bad |= put(o, "tank_min_pressure_Pa", jnum(s->tank_min_pressure));
-    bad |= put(o, "tank_max_pressure_Pa", jnum(s->tank_max_pressure));
-    bad |= put(o, "tank_initial_exergy_J", jnum(s->tank_initial_exergy));
-    bad |= put(o, "tank_final_exergy_J", jnum(s->tank_final_exergy));
-    bad |= put(o, "tank_mass_in_kg", jnum(s->tank_mass_in));
-    bad |= put(o, "tank_mass_out_kg", jnum(s->tank_mass_out));
-    bad |= put(o, "charge_balance", jnum(s->charge_balance));
-    bad |= put(o, "charge_sustaining", json_boolean(s->charge_sustaining));
-    bad |= put(o, "corrected_fuel_energy_J", jnum(s->corrected_fuel_energy));
+    /* the fields in the order of the drive layer's table (sim.h): listed once */
+    for (int i = 0; i < ah_summary_field_count; i++) {
+        const ah_sum_field *f = &ah_summary_fields[i];
+        switch (f->kind) {
+        case AH_SUM_INT: bad |= put(o, f->key, json_integer(ah_sum_int(s, f))); break;
+        case AH_SUM_BOOL: bad |= put(o, f->key, json_boolean(ah_sum_int(s, f))); break;
+        case AH_SUM_REAL:
+        case AH_SUM_RATIO: bad |= put(o, f->key, jnum(*ah_sum_real(s, f))); break;
+        case AH_SUM_MODES:
+            for (int m = 0; m < AH_MODE_COUNT; m++)
+                bad |= put(tm, ah_mode_name((ah_mode)m), jnum(ah_sum_real(s, f)[m]));
+            bad |= put(o, f->key, tm);
+            tm = NULL;
+            break;
+        }
+    }
     if (bad) {
         json_decref(o);
         return NULL;

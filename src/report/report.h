@@ -110,9 +110,9 @@ typedef struct {
 
 /* Writes the header.  AH_ERR_IO if the stream is already in error or the write fails. */
 ah_status ah_timeseries_begin(ah_ts_writer *w, FILE *f, char *err, size_t errsz);
-/* An ah_row_fn: ud is an ah_ts_writer.  Returns non-zero once a write has failed (w->err_no
+/* An ah_row_fn: ud is an ah_ts_writer.  Returns AH_ERR_IO once a write has failed (w->err_no
  * then says why).  Allocates nothing. */
-int ah_timeseries_row(void *ud, const ah_sim_row *r);
+ah_status ah_timeseries_row(void *ud, const ah_sim_row *r);
 
 /* A time series read back: col[c][i] is column c of row i.  Enum columns hold the enum value,
  * empty fields NAN. */

@@ -30,7 +30,7 @@
 
 /* ---- rows kept for the figures ----------------------------------------------------------- */
 
-int ah_report_rows_add(void *ud, const ah_sim_row *r)
+ah_status ah_report_rows_add(void *ud, const ah_sim_row *r)
 {
     ah_report_rows *rr = ud;
     if (rr->n == rr->cap) {
@@ -38,13 +38,13 @@ int ah_report_rows_add(void *ud, const ah_sim_row *r)
         ah_sim_row *p = realloc(rr->rows, cap * sizeof *p);
         if (!p) {
             rr->nomem = 1;
-            return 1;
+            return AH_ERR_NOMEM;
         }
         rr->rows = p;
         rr->cap = cap;
     }
     rr->rows[rr->n++] = *r;
-    return rr->next ? rr->next(rr->next_ud, r) : 0;
+    return rr->next ? rr->next(rr->next_ud, r) : AH_OK;
 }
 
 void ah_report_rows_free(ah_report_rows *rr)

@@ -39,8 +39,8 @@ typedef struct {
 } ah_report_rows;
 
 /* An ah_row_fn: ud is an ah_report_rows.  Appends the row (amortised doubling), then calls
- * next; non-zero stops the run (out of memory, or next failed). */
-int ah_report_rows_add(void *ud, const ah_sim_row *r);
+ * next; AH_ERR_NOMEM (out of memory) or next's status stops the run. */
+ah_status ah_report_rows_add(void *ud, const ah_sim_row *r);
 void ah_report_rows_free(ah_report_rows *rr);
 
 /* ---- the run report's figures -------------------------------------------------------------- */

@@ -235,8 +235,8 @@ typedef struct {
 
 /* Pushes the message handler and the protected step closure; fills st.  Raises on error. */
 void ah_lua_strategy_begin(lua_State *L, ah_scenario *sc, ah_lua_strategy *st);
-int ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
-                         size_t errsz);
+ah_status ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
+                               size_t errsz);
 
 /* ---- stack discipline -------------------------------------------------------------------- *
  * In debug builds every entry into Lua checks that it leaves the stack as it found it (plus

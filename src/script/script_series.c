@@ -30,7 +30,7 @@ typedef struct {
 
 /* An ah_row_fn: appends the row, doubling the array when full; the bytes count against the
  * state's memory ceiling like the trace arrays do. */
-static int series_append(void *ud, const ah_sim_row *r)
+static ah_status series_append(void *ud, const ah_sim_row *r)
 {
     series_box *b = ud;
     if (b->n == b->cap) {
@@ -38,19 +38,19 @@ static int series_append(void *ud, const ah_sim_row *r)
         long long more = (long long)((cap - b->cap) * sizeof *b->rows);
         if (ah_script_account(b->S, more) != 0) {
             b->overflow = 1;
-            return 1;
+            return AH_ERR_NOMEM;
         }
         ah_sim_row *p = realloc(b->rows, cap * sizeof *p);
         if (!p) {
             ah_script_account(b->S, -more);
             b->overflow = 1;
-            return 1;
+            return AH_ERR_NOMEM;
         }
         b->rows = p;
         b->cap = cap;
     }
     b->rows[b->n++] = *r;
-    return 0;
+    return AH_OK;
 }
 
 static int series_gc(lua_State *L)

@@ -422,8 +422,8 @@ static int step_closure(lua_State *L)
     return 0;
 }
 
-int ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
-                         size_t errsz)
+ah_status ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
+                               size_t errsz)
 {
     ah_lua_strategy *st = ud;
     lua_State *L = st->L;
@@ -439,9 +439,12 @@ int ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char 
     int level = ah_budget_enter_call(S);
     int rc = lua_pcall(L, 0, 0, st->msgh_idx);
     ah_budget_leave(S, level);
+    ah_status why = AH_OK;
     if (rc != LUA_OK) {
-        ah_script_error(L, rc, hits, err, errsz);
+        why = ah_script_error(L, rc, hits, err, errsz); /* BUDGET, NOMEM or SCRIPT */
         lua_pop(L, 1);
+    } else if (st->refused) {
+        why = AH_ERR_SCRIPT;
     }
     AH_STACK_CHECK(L, 0);
     /* nothing of the caller's frame stays behind */
@@ -449,7 +452,7 @@ int ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char 
     st->d = NULL;
     st->err = NULL;
     st->errsz = 0;
-    return rc != LUA_OK || st->refused;
+    return why;
 }
 
 /* ---- the read-only view of the state ---------------------------------------------------- *

@@ -119,7 +119,7 @@ typedef struct {
     int launching, charging;
 } c_rules;
 
-static int c_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *err, size_t n)
+static ah_status c_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *err, size_t n)
 {
     (void)err, (void)n;
     c_rules *st = ud;

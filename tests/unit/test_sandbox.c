@@ -426,7 +426,7 @@ static void test_budget_scenario(void **state)
                                     "    if st.step == 5 then while true do end end\n"
                                     "    return 'conventional', 1\nend\nreturn s\n",
                                     &o, NULL),
-                     AH_ERR_SCRIPT);
+                     AH_ERR_BUDGET); /* the strategy's status passes through the simulation */
     assert_contains(err, "at t = 0.500 s the strategy failed: ");
     assert_contains(err, "s.lua:3: the strategy call exceeded its time budget of 0.2 s");
     assert_true(cpu_now() - t0 < 1.2);
@@ -696,7 +696,7 @@ static void test_coarse_dt(void **state)
 
 /* ---- numbers and determinism ------------------------------------------------------------- */
 
-static int c_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
+static ah_status c_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
 {
     (void)ud, (void)in, (void)e, (void)n;
     d->mode = AH_MODE_CONVENTIONAL;
@@ -718,9 +718,9 @@ static void test_nonfinite_stops(void **state)
     ah_status rc = ah_sim_run(&sc.config, c_strategy, NULL, NULL, NULL, &sum, err, sizeof err);
     assert_int_equal(rc, AH_ERR_NUMERIC);
 #ifdef NDEBUG
-    assert_contains(err, "the run produced a non-finite tank_initial_exergy by its end");
+    assert_contains(err, "the run produced a non-finite tank_initial_exergy_J by its end");
 #else
-    assert_contains(err, "at t = 0.100 s the step made the summary's tank_initial_exergy "
+    assert_contains(err, "at t = 0.100 s the step made the summary's tank_initial_exergy_J "
                          "non-finite");
 #endif
     ah_scenario_free(S, &sc);

@@ -25,17 +25,17 @@ typedef struct {
     int gear;
 } fixed;
 
-static int fixed_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
+static ah_status fixed_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
 {
     (void)in, (void)e, (void)n;
     const fixed *f = ud;
     d->mode = f->mode;
     d->gear = f->gear;
-    return 0;
+    return AH_OK;
 }
 
 /* The paper's gear rule with a conventional or simple hybrid mode choice. */
-static int rule_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
+static ah_status rule_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
 {
     (void)e, (void)n;
     int hybrid = *(int *)ud;
@@ -46,7 +46,7 @@ static int rule_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char 
     if (in->speed < 0.01 && in->target_speed < 0.01) {
         d->mode = hybrid ? AH_MODE_OFF : AH_MODE_IDLE;
         d->gear = 1;
-        return 0;
+        return AH_OK;
     }
     d->has_fallback = 1;
     d->fallback = AH_MODE_CONVENTIONAL;
@@ -55,7 +55,7 @@ static int rule_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char 
     else if (in->engine_speed < 1200 * AH_RPM && in->tank_pressure > 0.6e6) d->mode = AH_MODE_MOTOR;
     else if (in->soc_pressure < 0.8) d->mode = AH_MODE_UNDERCHARGE;
     else d->mode = AH_MODE_CONVENTIONAL;
-    return 0;
+    return AH_OK;
 }
 
 static void test_cruise_road_load(void **state)
