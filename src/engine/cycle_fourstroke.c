@@ -26,6 +26,66 @@ static double clampd(double v, double lo, double hi)
     return v < lo ? lo : v > hi ? hi : v;
 }
 
+/* Supercharging and undercharging, 1 -> 10 -> 11 -> 12: compression to the charging valve's
+ * opening, the exchange with the tank there, and the push into the tank until it closes
+ * (eqs 21-28, 43-44).  Checks the valve events against the mode's limits. */
+static ah_status tank_phase(const ah_engine *e, ah_mode mode, ah_reservoir tank,
+                            const ah_controls *c, double p1, ah_cyl *cy, char *err,
+                            size_t errsz)
+{
+    const ah_gas *g = &e->gas;
+    const double Vm = e->v_min, VM = e->v_max;
+    const double pt = tank.p;
+    double V10n = VM * pow(p1 / pt, 1.0 / g->gamma); /* compression reaches p_t (eq 43) */
+    double Vo = c->charging_open, Vc = c->charging_close;
+    if (mode == AH_MODE_UNDERCHARGE) {
+        if (!(V10n > Vm))
+            return ah_errf(AH_ERR_UNREACHABLE, err, errsz,
+                           "undercharging is not possible: compression from p_i = %g Pa "
+                           "reaches only %g Pa < p_t = %g Pa",
+                           p1, p1 * pow(e->compression_ratio, g->gamma), pt);
+        if (isnan(Vo)) Vo = V10n;
+        if (!within(Vo, Vm, V10n))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "charging_open = %g m^3 is not allowed in undercharging: the "
+                           "valve opens at or after the point where compression reaches "
+                           "p_t, V_10 = %g m^3 (eq 43), and before V_m = %g m^3",
+                           Vo, V10n, Vm);
+    } else {
+        if (isnan(Vo)) Vo = NAN; /* no tank air: the conventional cycle */
+        else if (!within(Vo, V10n > Vm ? V10n : Vm, VM))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "charging_open = %g m^3 is not allowed in supercharging: it "
+                           "must lie between V_10 = %g m^3 (compression reaches p_t) and "
+                           "V_M = %g m^3",
+                           Vo, V10n > Vm ? V10n : Vm, VM);
+    }
+    if (!isnan(Vo)) {
+        Vo = clampd(Vo, Vm, VM);
+        if (isnan(Vc)) Vc = Vo;
+        if (!within(Vc, Vm, Vo))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "charging_close = %g m^3 is not allowed: it must lie between "
+                           "V_m = %g m^3 and the opening %g m^3",
+                           Vc, Vm, Vo);
+        Vc = clampd(Vc, Vm, Vo);
+        ah_reservoir tk = tank;
+        if (Vo < VM) ah_cyl_isentrope_to_volume(cy, Vo, "10");
+        if (fabs(cy->p - pt) <= 1e-12 * pt) {
+            cy->p = pt; /* undercharging: points 10 and 11 coincide (eq 44) */
+        } else if (cy->p < pt) {
+            ah_cyl_fill(cy, AH_PORT_TANK, tk, pt, "11");
+        } else {
+            ah_cyl_blowdown(cy, AH_PORT_TANK, pt, "11");
+        }
+        if (Vc < Vo) ah_cyl_expel(cy, AH_PORT_TANK, Vc, "12");
+    } else if (!isnan(Vc)) {
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "charging_close = %g m^3 needs charging_open in supercharging", Vc);
+    }
+    return AH_OK;
+}
+
 static ah_status fourstroke(const ah_engine *e, ah_mode mode, ah_reservoir tank,
                             const ah_controls *c, ah_cycle *out, char *err, size_t errsz)
 {
@@ -53,54 +113,8 @@ static ah_status fourstroke(const ah_engine *e, ah_mode mode, ah_reservoir tank,
     ah_cyl_start(&cy, g, out, mode, 2, "1", p1, VM, e->intake_temperature);
 
     if (charged) {
-        const double pt = tank.p;
-        double V10n = VM * pow(p1 / pt, 1.0 / g->gamma); /* compression reaches p_t (eq 43) */
-        double Vo = c->charging_open, Vc = c->charging_close;
-        if (mode == AH_MODE_UNDERCHARGE) {
-            if (!(V10n > Vm))
-                return ah_errf(AH_ERR_UNREACHABLE, err, errsz,
-                               "undercharging is not possible: compression from p_i = %g Pa "
-                               "reaches only %g Pa < p_t = %g Pa",
-                               p1, p1 * pow(e->compression_ratio, g->gamma), pt);
-            if (isnan(Vo)) Vo = V10n;
-            if (!within(Vo, Vm, V10n))
-                return ah_errf(AH_ERR_RANGE, err, errsz,
-                               "charging_open = %g m^3 is not allowed in undercharging: the "
-                               "valve opens at or after the point where compression reaches "
-                               "p_t, V_10 = %g m^3 (eq 43), and before V_m = %g m^3",
-                               Vo, V10n, Vm);
-        } else {
-            if (isnan(Vo)) Vo = NAN; /* no tank air: the conventional cycle */
-            else if (!within(Vo, V10n > Vm ? V10n : Vm, VM))
-                return ah_errf(AH_ERR_RANGE, err, errsz,
-                               "charging_open = %g m^3 is not allowed in supercharging: it "
-                               "must lie between V_10 = %g m^3 (compression reaches p_t) and "
-                               "V_M = %g m^3",
-                               Vo, V10n > Vm ? V10n : Vm, VM);
-        }
-        if (!isnan(Vo)) {
-            Vo = clampd(Vo, Vm, VM);
-            if (isnan(Vc)) Vc = Vo;
-            if (!within(Vc, Vm, Vo))
-                return ah_errf(AH_ERR_RANGE, err, errsz,
-                               "charging_close = %g m^3 is not allowed: it must lie between "
-                               "V_m = %g m^3 and the opening %g m^3",
-                               Vc, Vm, Vo);
-            Vc = clampd(Vc, Vm, Vo);
-            ah_reservoir tk = tank;
-            if (Vo < VM) ah_cyl_isentrope_to_volume(&cy, Vo, "10");
-            if (fabs(cy.p - pt) <= 1e-12 * pt) {
-                cy.p = pt; /* undercharging: points 10 and 11 coincide (eq 44) */
-            } else if (cy.p < pt) {
-                ah_cyl_fill(&cy, AH_PORT_TANK, tk, pt, "11");
-            } else {
-                ah_cyl_blowdown(&cy, AH_PORT_TANK, pt, "11");
-            }
-            if (Vc < Vo) ah_cyl_expel(&cy, AH_PORT_TANK, Vc, "12");
-        } else if (!isnan(Vc)) {
-            return ah_errf(AH_ERR_RANGE, err, errsz,
-                           "charging_close = %g m^3 needs charging_open in supercharging", Vc);
-        }
+        ah_status rc = tank_phase(e, mode, tank, c, p1, &cy, err, errsz);
+        if (rc) return rc;
     }
     ah_cyl_isentrope_to_volume(&cy, Vm, primed ? "2'" : "2");
 

@@ -205,6 +205,43 @@ static ah_status four_point(const ah_load_model *lm, ah_reservoir tk, double p1,
     return AH_OK;
 }
 
+/* The motor's indicated work per cycle on the low branch, the charging valve closing at V_m
+ * with the cylinder at p_3 (eqs 1-7): the isentropic expansion of the clearance air from p_3
+ * minus the exhaust stroke at p_e.  Affine in p_3: W = k_1 p_3 - p_e V_d, k_1 = V_m (1 -
+ * (V_m/V_M)^(gamma-1)) / (gamma - 1).  Written once: the path, its ends and the Newton solve
+ * all use it. */
+static double motor_k1(const ah_load_model *lm)
+{
+    const ah_engine *e = lm->e;
+    return e->v_min * (1.0 - 1.0 / lm->eps_g1) / (e->gas.gamma - 1.0);
+}
+
+static double motor_low_work(const ah_load_model *lm, double p3)
+{
+    return motor_k1(lm) * p3 - lm->e->exhaust_pressure * lm->e->displacement;
+}
+
+/* The pump's symbols at tank pressure p_t, named where the paper introduces them: V_1, where
+ * the clearance air re-expanded from p_t reaches p_i (eq 13); T_3, the temperature at the end
+ * of the compression from p_i to p_t (eq 15); V_3, where the compression of a full charge
+ * from BDC reaches p_t; m_full, the greatest mass inducted, intake closing at BDC (eq 12). */
+typedef struct {
+    double V1, T3, V3, m_full;
+} pump_symbols;
+
+static pump_symbols pump_at(const ah_load_model *lm, double pt)
+{
+    const ah_engine *e = lm->e;
+    const ah_gas *g = &e->gas;
+    double pi = e->intake_pressure, Ti = e->intake_temperature;
+    pump_symbols y;
+    y.V1 = e->v_min * pow(pt / pi, 1.0 / g->gamma);
+    y.T3 = Ti * pow(pt / pi, g->k);
+    y.V3 = e->v_max * pow(pi / pt, 1.0 / g->gamma);
+    y.m_full = pi * (e->v_max - y.V1) / (g->r * Ti);
+    return y;
+}
+
 /* Motor along its path: x in [0,1] closes the charging valve at V_m with p_3 from p_e to
  * p_t; x in [1,2] closes it at V_3 from V_m to V_M (eqs 1-10). */
 static void motor_point(const ah_load_model *lm, ah_reservoir tk, double x,
@@ -216,6 +253,8 @@ static void motor_point(const ah_load_model *lm, ah_reservoir tk, double x,
     double W, D;
     if (x <= 1.0) {
         double p3 = pe + x * (tk.p - pe);
+        /* the same as motor_low_work(lm, p3) but for the order of its roundings (the next
+         * commit unifies them) */
         W = p3 * Vm * (1.0 - 1.0 / lm->eps_g1) / (g->gamma - 1.0) - pe * Vd;
         D = Vm * (p3 - pe) / (g->gamma * g->r * tk.T);
         op->controls.charging_close_pressure = p3;
@@ -248,8 +287,8 @@ static void pump_point(const ah_load_model *lm, ah_reservoir tk, double x,
     const ah_engine *e = lm->e;
     const ah_gas *g = &e->gas;
     double pi = e->intake_pressure, Ti = e->intake_temperature, Vm = e->v_min, VM = e->v_max;
-    double V1 = Vm * pow(tk.p / pi, 1.0 / g->gamma);                 /* eq 13 */
-    double T3 = Ti * pow(tk.p / pi, g->k);                            /* eq 15 */
+    const pump_symbols y = pump_at(lm, tk.p);
+    const double V1 = y.V1, T3 = y.T3;
     double W, dm;
     if (x <= 1.0) {
         double V2 = V1 + x * (VM - V1);
@@ -257,10 +296,9 @@ static void pump_point(const ah_load_model *lm, ah_reservoir tk, double x,
         W = -dm * g->cp * (T3 - Ti);                                  /* eqs 14-19 summed */
         op->controls.intake_close = V2;
     } else {
-        double V3n = VM * pow(pi / tk.p, 1.0 / g->gamma);
-        double Vo = V3n + (x - 1.0) * (VM - V3n);
+        double Vo = y.V3 + (x - 1.0) * (VM - y.V3);
         double p5 = pi * pow(VM / Vo, g->gamma);
-        dm = pi * (VM - V1) / (g->r * Ti);
+        dm = y.m_full;
         W = pi * (VM - V1) + (pi * VM - p5 * Vo) / (g->gamma - 1.0) - tk.p * (Vo - Vm) +
             (tk.p * Vm - pi * V1) / (g->gamma - 1.0);
         op->controls.intake_close = VM;
@@ -535,13 +573,13 @@ ah_status ah_load_envelope(const ah_load_model *lm, ah_mode mode, double omega,
     return AH_OK;
 }
 
-/* Brent's method for x in [a, b] with W(x) = target, fa and fb bracketing (residuals). */
-static ah_status brent(solver *s, double a, double fa, double b, double fb, double tol,
-                       ah_operating_point *best, char *err, size_t errsz)
+/* Brent's method for x in [a, b] with W(x) = target, fa and fb bracketing (residuals W(a) -
+ * target, W(b) - target).  The point found goes to *best. */
+static ah_status brent(solver *s, double target, double a, double fa, double b, double fb,
+                       double tol, ah_operating_point *best, char *err, size_t errsz)
 {
     ah_operating_point op;
     ah_status rc;
-    double target = best->work; /* carried in by the caller */
     double c = a, fc = fa, d = b - a, e = d;
     for (int it = 0; it < 100; it++) {
         if ((fb > 0.0) == (fc > 0.0)) {
@@ -608,10 +646,9 @@ static int newton_pneumatic(const solver *s, double target, double tol, double *
     const double pe = e->exhaust_pressure, pi = e->intake_pressure, Vm = e->v_min,
                  VM = e->v_max, Vd = e->displacement, pt = s->tk.p, gm1 = g->gamma - 1.0;
     if (s->mode == AH_MODE_MOTOR) {
-        double k1 = Vm * (1.0 - 1.0 / s->lm->eps_g1) / gm1;
-        double w1 = k1 * pt - pe * Vd; /* closing at V_m with p_3 = p_t */
+        double w1 = motor_low_work(s->lm, pt); /* closing at V_m with p_3 = p_t */
         if (target <= w1) {
-            double p3 = (target + pe * Vd) / k1;
+            double p3 = (target + pe * Vd) / motor_k1(s->lm); /* motor_low_work inverted */
             *xout = (p3 - pe) / (pt - pe);
             return *xout >= 0.0 && *xout <= 1.0 ? 0 : -1;
         }
@@ -633,15 +670,13 @@ static int newton_pneumatic(const solver *s, double target, double tol, double *
         return -1;
     }
     /* pump: braking work is negative; its magnitude grows along the path */
-    double V1 = Vm * pow(pt / pi, 1.0 / g->gamma);
-    double T3 = e->intake_temperature * pow(pt / pi, g->k);
-    double dm_full = pi * (VM - V1) / (g->r * e->intake_temperature);
-    double w1 = -dm_full * g->cp * (T3 - e->intake_temperature);
+    const pump_symbols y = pump_at(s->lm, pt);
+    const double V1 = y.V1, V3n = y.V3;
+    double w1 = -y.m_full * g->cp * (y.T3 - e->intake_temperature); /* pump_point, x = 1 */
     if (target >= w1) {
         *xout = w1 < 0.0 ? target / w1 : 0.0;
         return *xout >= 0.0 && *xout <= 1.0 ? 0 : -1;
     }
-    double V3n = VM * pow(pi / pt, 1.0 / g->gamma);
     double wfix = pi * (VM - V1) + pi * VM / gm1 + (pt * Vm - pi * V1) / gm1 + pt * Vm;
     double lo = V3n, hi = VM, V = 0.5 * (V3n + VM);
     for (int it = 0; it < 50; it++) {
@@ -659,6 +694,125 @@ static int newton_pneumatic(const solver *s, double target, double tol, double *
         V = (Vn > lo && Vn < hi) ? Vn : 0.5 * (lo + hi);
     }
     return -1;
+}
+
+/* The motor and the pump: the path's ends in closed form (no powers), a request at or past
+ * them clamped, Newton inside (eqs 7-10, 14-19).  *done = 1 when op holds the answer; 0 when
+ * Newton did not converge and the general path (solve_path) must take over. */
+static ah_status solve_pneumatic(solver *s, double x0, double x1, double torque,
+                                 ah_operating_point *op, int *done, char *err, size_t errsz)
+{
+    const ah_load_model *lm = s->lm;
+    const ah_engine *e = lm->e;
+    const ah_gas *g = &e->gas;
+    double pt = s->tk.p;
+    double tf = ah_friction_torque(e, s->omega), rev = 2.0 * AH_PI;
+    double w0, w2;
+    ah_status rc;
+    *done = 0;
+    if (s->mode == AH_MODE_MOTOR) {
+        w0 = motor_low_work(lm, e->exhaust_pressure);
+        w2 = (pt - e->exhaust_pressure) * e->displacement;
+    } else {
+        double pi = e->intake_pressure, VM = e->v_max, Vm = e->v_min, gm1 = g->gamma - 1.0;
+        double V1 = pump_at(lm, pt).V1;
+        w0 = 0.0;
+        /* opening at BDC: the whole stroke at p_t after a fill at V_M (pump_point, x = 2) */
+        w2 = pi * (VM - V1) + (pt * Vm - pi * V1) / gm1 - pt * (VM - Vm);
+    }
+    double tmin = (w0 < w2 ? w0 : w2) / rev - tf, tmax = (w0 < w2 ? w2 : w0) / rev - tf;
+    double ttol = 1e-12 * (fabs(tmin) + fabs(tmax)) + 1e-12;
+    double xe = -1.0;
+    ah_load_fit fit = AH_FIT_EXACT;
+    if (torque >= tmax) {
+        xe = s->mode == AH_MODE_MOTOR ? x1 : x0;
+        if (torque > tmax + ttol) fit = AH_FIT_CLAMPED_MAX;
+    } else if (torque <= tmin) {
+        xe = s->mode == AH_MODE_MOTOR ? x0 : x1;
+        if (torque < tmin - ttol) fit = AH_FIT_CLAMPED_MIN;
+    }
+    double target = (torque + tf) * rev, tol = 1e-10 * fabs(w2 - w0) + 1e-12;
+    if (xe >= 0.0 || newton_pneumatic(s, target, tol, &xe) == 0) {
+        if ((rc = point(s, xe, op, err, errsz))) return rc;
+        if (fit != AH_FIT_EXACT || fabs(op->work - target) <= 1e3 * tol) {
+            op->fit = fit;
+            *done = 1;
+        }
+    }
+    return AH_OK;
+}
+
+/* Any mode with a load path: the ends evaluated, a request past them clamped, the throttle
+ * solved directly (affine), the others by the segment holding the target, one secant step
+ * and Brent's method. */
+static ah_status solve_path(solver *s, double x0, double x1, double torque,
+                            ah_operating_point *op, char *err, size_t errsz)
+{
+    const ah_load_model *lm = s->lm;
+    ah_mode mode = s->mode;
+    ah_status rc;
+    if (mode == AH_MODE_SUPERCHARGE && (rc = super_limit(s, x0, &x1, err, errsz))) return rc;
+    ah_operating_point a, b;
+    if ((rc = point(s, x0, &a, err, errsz)) || (rc = point(s, x1, &b, err, errsz))) return rc;
+    int up = b.torque >= a.torque; /* the pump's path runs towards more braking */
+    const ah_operating_point *lo = up ? &a : &b, *hi = up ? &b : &a;
+    /* a request at an end, to rounding, is delivered exactly */
+    double ttol = 1e-12 * (fabs(hi->torque) + fabs(lo->torque)) + 1e-12;
+    if (torque >= hi->torque) {
+        *op = *hi;
+        op->fit = torque > hi->torque + ttol ? AH_FIT_CLAMPED_MAX : AH_FIT_EXACT;
+        return AH_OK;
+    }
+    if (torque <= lo->torque) {
+        *op = *lo;
+        op->fit = torque < lo->torque - ttol ? AH_FIT_CLAMPED_MIN : AH_FIT_EXACT;
+        return AH_OK;
+    }
+    /* indicated work per cycle that gives the requested brake torque */
+    double target = (torque + a.friction_torque) * 2.0 * AH_PI * a.revolutions;
+    double tol = 1e-10 * fabs(b.work - a.work) + 1e-12;
+    if ((mode == AH_MODE_CONVENTIONAL || mode == AH_MODE_IDLE) &&
+        lm->e->control == AH_CONTROL_THROTTLE) {
+        /* affine in the intake pressure: solved directly */
+        double p = (target - lm->conv_zero.work) / lm->conv_slope.work;
+        if (p < x0) p = x0;
+        if (p > x1) p = x1;
+        if ((rc = point(s, p, op, err, errsz))) return rc;
+        op->fit = AH_FIT_EXACT;
+        if (mode == AH_MODE_IDLE) op->torque = 0.0;
+        return AH_OK;
+    }
+    double xa = x0, wa = a.work, xb = x1, wb = b.work;
+    if (mode == AH_MODE_MOTOR || mode == AH_MODE_PUMP || mode == AH_MODE_UNDERCHARGE) {
+        /* two segments joined at x = 1: pick the one that holds the target */
+        ah_operating_point j;
+        if ((rc = point(s, 1.0, &j, err, errsz))) return rc;
+        if ((target - wa) * (target - j.work) <= 0.0) {
+            xb = 1.0;
+            wb = j.work;
+        } else {
+            xa = 1.0;
+            wa = j.work;
+        }
+    }
+    /* one secant step: exact where the work is linear in the control (throttle, the motor's
+     * low branch, the pump's intake closing), a good bracket elsewhere */
+    double xs = wb != wa ? xa + (target - wa) * (xb - xa) / (wb - wa) : 0.5 * (xa + xb);
+    if ((rc = point(s, xs, op, err, errsz))) return rc;
+    if (fabs(op->work - target) > tol) {
+        if ((op->work - target) * (wa - target) <= 0.0) {
+            xb = xs;
+            wb = op->work;
+        } else {
+            xa = xs;
+            wa = op->work;
+        }
+        if ((rc = brent(s, target, xa, wa - target, xb, wb - target, tol, op, err, errsz)))
+            return rc;
+    }
+    op->fit = AH_FIT_EXACT;
+    if (mode == AH_MODE_IDLE) op->torque = 0.0; /* by definition, not to the solver's tolerance */
+    return AH_OK;
 }
 
 ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
@@ -685,116 +839,11 @@ ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_
     double x0, x1;
     if ((rc = path_range(&s, &x0, &x1, err, errsz))) return rc;
     if (mode == AH_MODE_MOTOR || mode == AH_MODE_PUMP) {
-        /* the path's ends in closed form (no powers), then Newton inside */
-        const ah_engine *e = lm->e;
-        const ah_gas *g = &e->gas;
-        double tf = ah_friction_torque(e, omega), rev = 2.0 * AH_PI;
-        double w0, w2;
-        if (mode == AH_MODE_MOTOR) {
-            double k1 = e->v_min * (1.0 - 1.0 / lm->eps_g1) / (g->gamma - 1.0);
-            w0 = k1 * e->exhaust_pressure - e->exhaust_pressure * e->displacement;
-            w2 = (tank.p - e->exhaust_pressure) * e->displacement;
-        } else {
-            double pi = e->intake_pressure, VM = e->v_max, Vm = e->v_min, gm1 = g->gamma - 1.0;
-            double V1 = Vm * pow(tank.p / pi, 1.0 / g->gamma);
-            w0 = 0.0;
-            /* opening at BDC: the whole stroke at p_t after a fill at V_M (pump_point, x = 2) */
-            w2 = pi * (VM - V1) + (tank.p * Vm - pi * V1) / gm1 - tank.p * (VM - Vm);
-        }
-        double tmin = (w0 < w2 ? w0 : w2) / rev - tf, tmax = (w0 < w2 ? w2 : w0) / rev - tf;
-        double ttol = 1e-12 * (fabs(tmin) + fabs(tmax)) + 1e-12;
-        double xe = -1.0;
-        ah_load_fit fit = AH_FIT_EXACT;
-        if (torque >= tmax) {
-            xe = mode == AH_MODE_MOTOR ? x1 : x0;
-            if (torque > tmax + ttol) fit = AH_FIT_CLAMPED_MAX;
-        } else if (torque <= tmin) {
-            xe = mode == AH_MODE_MOTOR ? x0 : x1;
-            if (torque < tmin - ttol) fit = AH_FIT_CLAMPED_MIN;
-        }
-        double target = (torque + tf) * rev, tol = 1e-10 * fabs(w2 - w0) + 1e-12;
-        if (xe >= 0.0 || newton_pneumatic(&s, target, tol, &xe) == 0) {
-            if ((rc = point(&s, xe, op, err, errsz))) return rc;
-            if (fit != AH_FIT_EXACT || fabs(op->work - target) <= 1e3 * tol) {
-                op->fit = fit;
-                return AH_OK;
-            }
-        }
-        /* otherwise the general path below */
+        int done;
+        if ((rc = solve_pneumatic(&s, x0, x1, torque, op, &done, err, errsz))) return rc;
+        if (done) return AH_OK;
     }
-    if (mode == AH_MODE_SUPERCHARGE && (rc = super_limit(&s, x0, &x1, err, errsz))) return rc;
-    ah_operating_point a, b;
-    if ((rc = point(&s, x0, &a, err, errsz)) || (rc = point(&s, x1, &b, err, errsz))) return rc;
-    int up = b.torque >= a.torque; /* the pump's path runs towards more braking */
-    const ah_operating_point *lo = up ? &a : &b, *hi = up ? &b : &a;
-    /* a request at an end, to rounding, is delivered exactly */
-    double ttol = 1e-12 * (fabs(hi->torque) + fabs(lo->torque)) + 1e-12;
-    if (torque >= hi->torque) {
-        *op = *hi;
-        op->fit = torque > hi->torque + ttol ? AH_FIT_CLAMPED_MAX : AH_FIT_EXACT;
-        return AH_OK;
-    }
-    if (torque <= lo->torque) {
-        *op = *lo;
-        op->fit = torque < lo->torque - ttol ? AH_FIT_CLAMPED_MIN : AH_FIT_EXACT;
-        return AH_OK;
-    }
-    /* indicated work per cycle that gives the requested brake torque */
-    double target = (torque + a.friction_torque) * 2.0 * AH_PI * a.revolutions;
-    double tol = 1e-10 * fabs(b.work - a.work) + 1e-12;
-    if (mode == AH_MODE_CONVENTIONAL || mode == AH_MODE_IDLE) {
-        if (lm->e->control == AH_CONTROL_THROTTLE) {
-            /* affine in the intake pressure: solved directly */
-            double p = (target - lm->conv_zero.work) / lm->conv_slope.work;
-            if (p < x0) p = x0;
-            if (p > x1) p = x1;
-            if ((rc = point(&s, p, op, err, errsz))) return rc;
-            op->fit = AH_FIT_EXACT;
-            if (mode == AH_MODE_IDLE) op->torque = 0.0;
-            return AH_OK;
-        }
-    }
-    if (mode == AH_MODE_MOTOR || mode == AH_MODE_PUMP) {
-        double x;
-        if (newton_pneumatic(&s, target, tol, &x) == 0) {
-            if ((rc = point(&s, x, op, err, errsz))) return rc;
-            if (fabs(op->work - target) <= 1e3 * tol) {
-                op->fit = AH_FIT_EXACT;
-                return AH_OK;
-            }
-        }
-    }
-    double xa = x0, wa = a.work, xb = x1, wb = b.work;
-    if (mode == AH_MODE_MOTOR || mode == AH_MODE_PUMP || mode == AH_MODE_UNDERCHARGE) {
-        /* two segments joined at x = 1: pick the one that holds the target */
-        ah_operating_point j;
-        if ((rc = point(&s, 1.0, &j, err, errsz))) return rc;
-        if ((target - wa) * (target - j.work) <= 0.0) {
-            xb = 1.0;
-            wb = j.work;
-        } else {
-            xa = 1.0;
-            wa = j.work;
-        }
-    }
-    /* one secant step: exact where the work is linear in the control (throttle, the motor's
-     * low branch, the pump's intake closing), a good bracket elsewhere */
-    double xs = wb != wa ? xa + (target - wa) * (xb - xa) / (wb - wa) : 0.5 * (xa + xb);
-    if ((rc = point(&s, xs, op, err, errsz))) return rc;
-    if (fabs(op->work - target) > tol) {
-        if ((op->work - target) * (wa - target) <= 0.0) {
-            xb = xs;
-            wb = op->work;
-        } else {
-            xa = xs;
-            wa = op->work;
-        }
-        op->work = target;
-        if ((rc = brent(&s, xa, wa - target, xb, wb - target, tol, op, err, errsz))) return rc;
-    }
-    op->fit = AH_FIT_EXACT;
-    if (mode == AH_MODE_IDLE) op->torque = 0.0; /* by definition, not to the solver's tolerance */
-    return AH_OK;
+    return solve_path(&s, x0, x1, torque, op, err, errsz);
 }
 
 ah_status ah_load_apply(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
