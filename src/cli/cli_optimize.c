@@ -60,13 +60,14 @@ typedef struct {
     int guarded;
 } replay_ud;
 
-static int replay_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err, size_t errsz)
+static ah_status replay_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
+                             size_t errsz)
 {
     (void)err;
     (void)errsz;
     replay_ud *r = ud;
     r->guarded += ah_schedule_decide(r->s, &r->hint, in, r->tp, d);
-    return 0;
+    return AH_OK;
 }
 
 static double now(void)

@@ -131,13 +131,13 @@ typedef struct {
     const ah_mode *seq;
 } seq_ud;
 
-static int seq_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
+static ah_status seq_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
 {
     (void)e, (void)n;
     const seq_ud *s = ud;
     d->mode = s->seq[in->step];
     d->gear = 1;
-    return 0;
+    return AH_OK;
 }
 
 static void tiny_config(ah_sim_config *c, ah_trace *tr)
