@@ -25,13 +25,13 @@ typedef struct {
     ah_sim_row *r;
 } rows;
 
-static int keep_row(void *ud, const ah_sim_row *r)
+static ah_status keep_row(void *ud, const ah_sim_row *r)
 {
     rows *rs = ud;
     if (rs->n == rs->cap) {
         rs->cap = rs->cap ? 2 * rs->cap : 1024;
         rs->r = realloc(rs->r, (size_t)rs->cap * sizeof *rs->r);
-        if (!rs->r) return 1;
+        if (!rs->r) return AH_ERR_NOMEM;
     }
     rs->r[rs->n++] = *r;
     return 0;
@@ -39,7 +39,7 @@ static int keep_row(void *ud, const ah_sim_row *r)
 
 /* The paper's gear rule; the hybrid launches on the motor, pumps when braking, undercharges
  * below 80 % of the pressure, stops its engine at rest.  The conventional idles at rest. */
-static int rule_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
+static ah_status rule_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
 {
     (void)e, (void)n;
     int hybrid = *(int *)ud;
@@ -234,7 +234,7 @@ static void test_uneven_step(void **state)
 }
 
 /* Charge-sustaining means |charge balance| <= 1 %: one run just inside, one outside. */
-static int fixed_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
+static ah_status fixed_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
 {
     (void)e, (void)n;
     const double *t_switch = ud;
