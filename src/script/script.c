@@ -7,6 +7,7 @@
 #include "script_override.h"
 
 #include <errno.h>
+#include <stdarg.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -204,7 +205,11 @@ int ah_script_account(ah_script *S, long long n)
 
 static const char *const entry_what[AH_ENTRY_KINDS] = {
     "the scenario file", "the script", "the strategy's setup", "the strategy's init",
-    "the strategy call"};
+    "the strategy call", "the whole run", "closing the Lua state (its finalisers)"};
+/* the option that changes each kind's budget */
+static const char *const entry_option[AH_ENTRY_KINDS] = {
+    "--time-budget S", "--time-budget S", "--time-budget S", "--time-budget S",
+    "--time-budget S", "--run-budget S", "--time-budget S"};
 
 /* The scripts of this thread, for the signal handler (which runs on this thread). */
 static _Thread_local ah_script *tls_scripts;
@@ -226,7 +231,7 @@ static void on_budget_signal(int sig)
     (void)sig;
     int saved = errno;
     for (ah_script *S = tls_scripts; S; S = S->tnext) {
-        if (!atomic_exchange(&S->fire_pending, 0)) continue;
+        if (!atomic_exchange(&S->fire_pending, 0) || S->closing) continue;
         arm(S->L);
         for (int i = 0; i < S->nco; i++)
             if (S->co[i]) arm(S->co[i]);
@@ -288,9 +293,9 @@ static void budget_hook(lua_State *L, lua_Debug *ar)
         script_location(L, where, sizeof where);
         int kind = (int)(id & ((1u << AH_ENTRY_BITS) - 1));
         snprintf(S->hit_msg, sizeof S->hit_msg,
-                 "%s%s%s exceeded its time budget of %g s of CPU time (--time-budget S changes "
-                 "it)",
-                 where, where[0] ? ": " : "", entry_what[kind], S->budget_us[kind] / 1e6);
+                 "%s%s%s exceeded its time budget of %g s of CPU time (%s changes it)", where,
+                 where[0] ? ": " : "", entry_what[kind], S->budget_us[kind] / 1e6,
+                 entry_option[kind]);
         S->hit_id = id;
         S->budget_hits++;
     }
@@ -329,9 +334,11 @@ static void hard_stop(ah_script *S, int kind)
     char msg[512];
     int n = snprintf(msg, sizeof msg,
                      "airhybrid: %s exceeded its time budget of %g s of CPU time and is stuck "
-                     "inside one library function (such as a string pattern that backtracks "
-                     "without end), where it cannot be interrupted: stopping the program\n",
-                     entry_what[kind], S->budget_us[kind] / 1e6);
+                     "inside %s, where it cannot be interrupted: stopping the program\n",
+                     entry_what[kind], S->budget_us[kind] / 1e6,
+                     kind == AH_ENTRY_CLOSE ? "a finaliser (__gc)"
+                                            : "one library function (such as a string pattern "
+                                              "that backtracks without end)");
     if (n > 0) {
         ssize_t w = write(STDERR_FILENO, msg, (size_t)n < sizeof msg ? (size_t)n : sizeof msg);
         (void)w;
@@ -472,7 +479,8 @@ int ah_lua_msgh(lua_State *L)
         msg = lua_pushfstring(L, "(error object is %s)", ah_lua_describe(L, 1, d, sizeof d));
         len = strlen(msg);
     }
-    if (strstr(msg, "\nstack traceback:")) { /* raised again by an inner entry: keep it */
+    if (strstr(msg, "\nstack traceback:") || (S && S->plain_msg[0] && strcmp(msg, S->plain_msg) == 0)) {
+        /* raised again by an inner entry, or an input error that is one line: keep it */
         lua_pushstring(L, msg);
         return 1;
     }
@@ -692,9 +700,36 @@ static void resolve_relative(lua_State *L, const char *name, char *out, size_t n
     snprintf(out, n, "%s/%s", dir, name);
 }
 
+int ah_lua_plain_error(lua_State *L, const char *fmt, ...)
+{
+    ah_script *S = ah_script_of(L);
+    char msg[sizeof S->plain_msg];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    luaL_where(L, 1);
+    lua_pushstring(L, msg);
+    lua_concat(L, 2);
+    snprintf(S->plain_msg, sizeof S->plain_msg, "%s", lua_tostring(L, -1));
+    return lua_error(L);
+}
+
+const char *ah_lua_check_name(lua_State *L, int idx, const char *what)
+{
+    size_t len;
+    const char *name = luaL_checklstring(L, idx, &len);
+    if (strlen(name) != len) {
+        char d[120];
+        luaL_error(L, "%s: refused the name %s: it holds a NUL byte, which would cut it short",
+                   what, ah_lua_describe(L, idx, d, sizeof d));
+    }
+    return name;
+}
+
 static int l_dofile(lua_State *L)
 {
-    const char *name = luaL_checkstring(L, 1);
+    const char *name = ah_lua_check_name(L, 1, "dofile");
     char path[2 * PATH_MAX];
     resolve_relative(L, name, path, sizeof path);
     lua_settop(L, 1);
@@ -706,7 +741,7 @@ static int l_dofile(lua_State *L)
 
 static int l_loadfile(lua_State *L)
 {
-    const char *name = luaL_checkstring(L, 1);
+    const char *name = ah_lua_check_name(L, 1, "loadfile");
     char path[2 * PATH_MAX];
     resolve_relative(L, name, path, sizeof path);
     int env = !lua_isnone(L, 3);
@@ -786,7 +821,7 @@ static int l_load(lua_State *L)
 static int l_searcher(lua_State *L)
 {
     ah_script *S = ah_script_of(L);
-    const char *name = luaL_checkstring(L, 1);
+    const char *name = ah_lua_check_name(L, 1, "require");
     char rel[PATH_MAX], path[2 * PATH_MAX];
     size_t n = strlen(name);
     if (n == 0 || n >= sizeof rel - 16) return 0;
@@ -1051,6 +1086,41 @@ static int l_os_refused(lua_State *L)
 
 /* ---- opening the libraries --------------------------------------------------------------- */
 
+/* __index of the sandbox's globals: the libraries the sandbox removed say so by name (any
+ * other missing global is nil, as in plain Lua). */
+static int l_global_removed(lua_State *L)
+{
+    static const char *const removed[] = {"io", "debug"};
+    const char *k = lua_type(L, 2) == LUA_TSTRING ? lua_tostring(L, 2) : NULL;
+    for (size_t i = 0; k && i < sizeof removed / sizeof removed[0]; i++)
+        if (strcmp(k, removed[i]) == 0)
+            return luaL_error(L, "%s was removed by the sandbox: untrusted scripts cannot touch "
+                                 "files or the interpreter (--trust lifts it)",
+                              k);
+    return 0;
+}
+
+/* Every metatable made in C carries __metatable, so getmetatable hands out no table a script
+ * could add a __gc (or anything else) to; here the shared one of strings and the globals'. */
+static void protect_shared_metatables(lua_State *L)
+{
+    lua_pushliteral(L, "");
+    if (lua_getmetatable(L, -1)) {
+        lua_pushliteral(L, "the strings' metatable (protected)");
+        lua_setfield(L, -2, "__metatable");
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    lua_pushglobaltable(L);
+    lua_createtable(L, 0, 2);
+    lua_pushcfunction(L, l_global_removed);
+    lua_setfield(L, -2, "__index");
+    lua_pushliteral(L, "the sandbox's globals (protected)");
+    lua_setfield(L, -2, "__metatable");
+    lua_setmetatable(L, -2);
+    lua_pop(L, 1);
+}
+
 static void open_sandboxed(lua_State *L)
 {
     static const luaL_Reg libs[] = {
@@ -1090,9 +1160,11 @@ static void open_sandboxed(lua_State *L)
         lua_getfield(L, -2, keep[i]);
         lua_setfield(L, -2, keep[i]);
     }
-    lua_createtable(L, 0, 1);
+    lua_createtable(L, 0, 2);
     lua_pushcfunction(L, l_os_refused);
     lua_setfield(L, -2, "__index");
+    lua_pushliteral(L, "the sandbox's os (protected)");
+    lua_setfield(L, -2, "__metatable");
     lua_setmetatable(L, -2);
     lua_setglobal(L, "os");
     lua_pop(L, 1);
@@ -1114,6 +1186,7 @@ static void open_sandboxed(lua_State *L)
     lua_rawseti(L, -2, 2);
     lua_setfield(L, -3, "searchers"); /* package.searchers = {preload, confined} */
     lua_pop(L, 2);
+    protect_shared_metatables(L);
 }
 
 static void open_trusted(lua_State *L)
@@ -1138,6 +1211,16 @@ static void open_trusted(lua_State *L)
 
 #define REQUIRE_KEY "airhybrid.require"
 
+static int l_require(lua_State *L)
+{
+    ah_lua_check_name(L, 1, "require");
+    lua_settop(L, 1);
+    lua_pushvalue(L, lua_upvalueindex(1));
+    lua_insert(L, 1);
+    lua_call(L, 1, LUA_MULTRET);
+    return lua_gettop(L);
+}
+
 void ah_lua_push_require(lua_State *L)
 {
     lua_getfield(L, LUA_REGISTRYINDEX, REQUIRE_KEY);
@@ -1156,7 +1239,12 @@ static int open_protected(lua_State *L)
     lua_call(L, 1, 0);
     lua_pop(L, 1);
     lua_getglobal(L, "require");
+    lua_pushvalue(L, -1);
     lua_setfield(L, LUA_REGISTRYINDEX, REQUIRE_KEY);
+    /* the script's require refuses a name with a NUL first: Lua's own looks the name up in
+     * package.loaded as a C string, cut at the NUL */
+    lua_pushcclosure(L, l_require, 1);
+    lua_setglobal(L, "require");
     luaL_getsubtable(L, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE);
     lua_pushcfunction(L, ah_luaopen_core);
     lua_setfield(L, -2, "airhybrid.core");
@@ -1192,6 +1280,8 @@ ah_status ah_script_new(ah_script **out, const ah_script_opts *o, char *err, siz
     S->budget_us[AH_ENTRY_LOAD] = S->budget_us[AH_ENTRY_SCRIPT] = load;
     S->budget_us[AH_ENTRY_SETUP] = S->budget_us[AH_ENTRY_INIT] = load;
     S->budget_us[AH_ENTRY_CALL] = budget_us(S->opts.call_budget, 1.0);
+    S->budget_us[AH_ENTRY_RUN] = S->opts.trusted ? 0 : budget_us(S->opts.run_budget, 600.0);
+    S->budget_us[AH_ENTRY_CLOSE] = load;
     atomic_init(&S->b_depth, 0);
     atomic_init(&S->fire_level, -1);
     atomic_init(&S->fire_id, 0);
@@ -1229,7 +1319,20 @@ ah_status ah_script_new(ah_script **out, const ah_script_opts *o, char *err, siz
                        "directory that holds airhybrid/init.lua");
     }
     ah_script_add_root(S, ld);
-    for (int i = 0; i < 4 && S->opts.data_dirs[i]; i++) ah_script_add_root(S, S->opts.data_dirs[i]);
+    /* a relative data directory is the working directory's (not that of the Lua file that
+     * reads it): made absolute once, here */
+    for (int i = 0; i < 4 && S->opts.data_dirs[i]; i++) {
+        const char *d = S->opts.data_dirs[i];
+        char cwd[PATH_MAX];
+        if (!realpath(d, S->data_dir[i])) {
+            if (d[0] != '/' && getcwd(cwd, sizeof cwd))
+                snprintf(S->data_dir[i], sizeof S->data_dir[i], "%.2000s/%.2000s", cwd, d);
+            else
+                snprintf(S->data_dir[i], sizeof S->data_dir[i], "%s", d);
+        }
+        S->opts.data_dirs[i] = S->data_dir[i];
+        ah_script_add_root(S, S->data_dir[i]);
+    }
     lua_pushcfunction(S->L, open_protected);
     if (lua_pcall(S->L, 0, 0, 0) != LUA_OK) {
         ah_script_free(S);
@@ -1249,6 +1352,15 @@ ah_status ah_script_new(ah_script **out, const ah_script_opts *o, char *err, siz
 void ah_script_free(ah_script *S)
 {
     if (!S) return;
+    if (S->L) {
+        /* finalisers run with hooks off (lgc.c): the budget can only stop a stuck one by
+         * ending the process (hard_stop) */
+        int level = ah_budget_enter(S, AH_ENTRY_CLOSE);
+        S->closing = 1;
+        lua_close(S->L);
+        S->L = NULL;
+        ah_budget_leave(S, level);
+    }
     if (S->watchdog_state == 1) {
         pthread_mutex_lock(&S->wd_mu);
         S->wd_stop = 1;
@@ -1256,7 +1368,6 @@ void ah_script_free(ah_script *S)
         pthread_mutex_unlock(&S->wd_mu);
         pthread_join(S->watchdog, NULL);
     }
-    if (S->L) lua_close(S->L);
     /* unlink from this thread's list (the handler runs on this thread, so it never sees a
      * half-done unlink) */
     for (ah_script **pp = &tls_scripts; *pp; pp = &(*pp)->tnext)

@@ -23,12 +23,19 @@ typedef struct {
     size_t memory_limit;     /* bytes; 0 = 256 MiB */
     double time_budget;      /* s of CPU per file load, script and strategy init; 0 = 10 s */
     double call_budget;      /* s of CPU per strategy call; 0 = 1 s */
-    const char *data_dirs[4];/* extra readable directories (CSV cycles), NULL-terminated */
+    const char *data_dirs[4];/* extra readable directories (CSV cycles), NULL-terminated;
+                                relative ones are taken from the working directory */
     /* PATH=VALUE overrides (`--set`, script_override.h) every scenario loaded gets before its
      * validation; copied by ah_script_new */
     const char *const *overrides;
     size_t n_overrides;
+    double max_steps;        /* steps a scenario's run may take; 0 = AH_SCRIPT_MAX_STEPS */
+    double run_budget;       /* s of CPU for one whole run (untrusted only); 0 = 600 s */
 } ah_script_opts;
+
+/* The default bound on a run's steps, checked when the scenario loads: 3e7 steps are 83 h of
+ * driving at dt = 0.01 s, about a minute of CPU for a rule-based strategy. */
+#define AH_SCRIPT_MAX_STEPS 3e7
 
 typedef struct ah_script ah_script;
 

@@ -38,6 +38,8 @@ typedef enum {
     AH_ENTRY_SETUP,    /* the strategy's state table and engine model */
     AH_ENTRY_INIT,     /* strategy:init(scenario) */
     AH_ENTRY_CALL,     /* one strategy call */
+    AH_ENTRY_RUN,      /* a whole run (untrusted scripts only) */
+    AH_ENTRY_CLOSE,    /* closing the state (finalisers) */
     AH_ENTRY_KINDS
 } ah_entry_kind;
 
@@ -55,6 +57,9 @@ struct ah_script {
     int nloaded;
     char loaded[AH_MAX_LOADED][PATH_MAX]; /* files run so far (to locate fields by line) */
     int print_stderr;                /* print() goes to stderr (scenario runs keep stdout) */
+    volatile int closing;            /* lua_close is running: the signal arms no hook */
+    char data_dir[4][PATH_MAX];      /* opts.data_dirs made absolute (the cwd's, not lua/'s) */
+    char plain_msg[512];             /* an input error raised without a traceback (one line) */
 
     /* budgets, in CPU microseconds (<= 0: none), by entry kind */
     long budget_us[AH_ENTRY_KINDS];
@@ -85,6 +90,12 @@ struct ah_script {
     size_t n_overrides;
     char *overrides[64];
 };
+
+/* The most steps a run may take (the option, or AH_SCRIPT_MAX_STEPS). */
+static inline double ah_script_max_steps(const ah_script *S)
+{
+    return S->opts.max_steps > 0.0 ? S->opts.max_steps : AH_SCRIPT_MAX_STEPS;
+}
 
 /* The script that owns a Lua state (coroutines share the main thread's extra space). */
 static inline ah_script *ah_script_of(lua_State *L)
@@ -124,6 +135,14 @@ int ah_lua_msgh(lua_State *L);
 /* Describes the value at idx for a message without running any Lua code: strings quoted,
  * escaped and shortened, numbers in full, other types by name.  Returns buf. */
 const char *ah_lua_describe(lua_State *L, int idx, char *buf, size_t n);
+
+/* Raises "file:line: message" as an input error: the message handler gives it no traceback
+ * (a missing cycle file is one line, not a Lua stack). */
+int ah_lua_plain_error(lua_State *L, const char *fmt, ...);
+
+/* The string at idx as a file or module name; raises when it holds a NUL byte (the C side
+ * would read a shorter name than the script gave).  what names the function. */
+const char *ah_lua_check_name(lua_State *L, int idx, const char *what);
 
 /* Pushes the original `require` (saved at start-up, so a script that replaces the global
  * cannot redirect the loader's own requires). */

@@ -252,7 +252,7 @@ static int l_max_tank(lua_State *L)
 /* A CSV cycle file, read through the sandbox's path rules, as a cycle table. */
 static int l_cycle_csv(lua_State *L)
 {
-    const char *name = luaL_checkstring(L, 1);
+    const char *name = ah_lua_check_name(L, 1, "cycles.csv");
     ah_script *S = ah_script_of(L);
     char path[2 * PATH_MAX], resolved[PATH_MAX], err[PATH_MAX + 512];
     if (name[0] != '/') {
@@ -277,11 +277,11 @@ static int l_cycle_csv(lua_State *L)
     char *buf;
     size_t len;
     if (ah_script_read(S, path, &buf, &len, resolved, err, sizeof err))
-        return luaL_error(L, "%s", err);
+        return ah_lua_plain_error(L, "%s", err);
     ah_trace tr;
     ah_status rc = ah_trace_parse_csv(buf, len, name, &tr, err, sizeof err);
     free(buf);
-    if (rc) return luaL_error(L, "%s", err);
+    if (rc) return ah_lua_plain_error(L, "%s", err);
     lua_createtable(L, 0, 4);
     const char *base = strrchr(name, '/');
     lua_pushstring(L, base ? base + 1 : name);
@@ -311,7 +311,7 @@ static int l_cycle_csv(lua_State *L)
 /* find_data(name) -> path of a file in a declared data directory, or nil. */
 static int l_find_data(lua_State *L)
 {
-    const char *name = luaL_checkstring(L, 1);
+    const char *name = ah_lua_check_name(L, 1, "cycles.named");
     ah_script *S = ah_script_of(L);
     if (strchr(name, '/') || strstr(name, "..")) return 0;
     for (int i = 0; i < 4 && S->opts.data_dirs[i]; i++) {
@@ -403,6 +403,8 @@ int ah_luaopen_core(lua_State *L)
         lua_setfield(L, -2, "__index");
         lua_pushstring(L, "airhybrid.engine");
         lua_setfield(L, -2, "__name");
+        lua_pushliteral(L, "airhybrid.engine (protected)");
+        lua_setfield(L, -2, "__metatable");
     }
     lua_pop(L, 1);
     static const luaL_Reg funcs[] = {

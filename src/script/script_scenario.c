@@ -12,7 +12,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <stdint.h>
+
 #include "text.h"
+#include "units.h"
 #include "script_internal.h"
 
 /* ---- locating a field in the files that built the table ---------------------------------- */
@@ -137,51 +140,108 @@ static int physics_error(lua_State *L, const char *msg)
 /* ---- did you mean ------------------------------------------------------------------------ */
 
 
+static int cmp_cstr(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+/* Refuses the first key of table t (in sorted order, so that the message does not depend on
+ * the table's hash order) that is not one of known[]: the nearest name when one is close,
+ * else the list of the fields. */
 static void check_known(lua_State *L, int t, const char *path, const char *const *known)
 {
     t = lua_absindex(L, t);
-    lua_pushnil(L);
-    while (lua_next(L, t)) {
+    const char *first = NULL; /* the smallest unknown name */
+    int bad_key = 0;          /* a key that is no name at all (a number, a table...) */
+    char bad_desc[120] = "";
+    lua_pushnil(L); /* stack now: ..., key */
+    while (lua_next(L, t)) { /* stack now: ..., key, value */
         lua_pop(L, 1);
         size_t kl = 0;
         const char *k = lua_type(L, -1) == LUA_TSTRING ? lua_tolstring(L, -1, &kl) : NULL;
         if (!k || strlen(k) != kl || kl > 100) {
             char d[120];
             ah_lua_describe(L, -1, d, sizeof d);
-            field_error(L, path, "%s has a key %s that is not a field name",
-                        path[0] ? path : "the scenario", d);
+            if (!bad_key || strcmp(d, bad_desc) < 0) snprintf(bad_desc, sizeof bad_desc, "%s", d);
+            bad_key = 1;
+            continue;
         }
         int ok = 0;
-        const char *best = NULL;
-        size_t bd = 99;
-        for (const char *const *n = known; *n; n++) {
-            if (strcmp(k, *n) == 0) {
-                ok = 1;
-                break;
-            }
-            size_t dd = ah_edit_distance(k, *n);
-            if (dd < bd) {
-                bd = dd;
-                best = *n;
-            }
-        }
-        if (!ok) {
-            char p[200], list[1024] = "";
-            snprintf(p, sizeof p, "%s%s%s", path, path[0] ? "." : "", k);
-            for (const char *const *n = known; *n; n++) {
-                strncat(list, *n, sizeof list - strlen(list) - 3);
-                if (n[1]) strncat(list, ", ", sizeof list - strlen(list) - 1);
-            }
-            if (best && bd <= 3 && bd < strlen(k))
-                field_error(L, p, "unknown field '%s' (did you mean '%s'?)", p, best);
-            else
-                field_error(L, p, "unknown field '%s'; the fields of %s are: %s", p,
-                            path[0] ? path : "a scenario", list);
-        }
+        for (const char *const *n = known; *n && !ok; n++) ok = strcmp(k, *n) == 0;
+        if (!ok && (!first || strcmp(k, first) < 0)) first = k; /* the key stays in t */
     }
+    if (!bad_key && !first) return;
+    char list[1024] = "";
+    size_t nk = 0;
+    const char *sorted[64];
+    for (const char *const *n = known; *n && nk < 64; n++) sorted[nk++] = *n;
+    qsort(sorted, nk, sizeof sorted[0], cmp_cstr);
+    for (size_t i = 0; i < nk; i++) {
+        size_t k = strlen(list);
+        snprintf(list + k, sizeof list - k, "%s%s", i ? ", " : "", sorted[i]);
+    }
+    if (bad_key)
+        field_error(L, path, "%s has a key %s that is not a field name: its fields are %s",
+                    path[0] ? path : "the scenario", bad_desc, list);
+    const char *best = NULL;
+    size_t bd = SIZE_MAX;
+    for (size_t i = 0; i < nk; i++) {
+        size_t dd = ah_edit_distance(first, sorted[i]);
+        if (dd < bd) bd = dd, best = sorted[i];
+    }
+    char p[200];
+    snprintf(p, sizeof p, "%s%s%s", path, path[0] ? "." : "", first);
+    if (best && bd <= 3 && bd < strlen(first))
+        field_error(L, p, "unknown field '%s' (did you mean '%s'?)", p, best);
+    field_error(L, p, "unknown field '%s'; the fields of %s are: %s", p,
+                path[0] ? path : "a scenario", list);
 }
 
 /* ---- typed getters ----------------------------------------------------------------------- */
+
+/* The units a number may have been written in by mistake, by the kind of SI unit it should
+ * be in: x in the slipped unit is x * factor + offset in SI. */
+typedef enum {
+    SLIP_NONE = 0,
+    SLIP_VOLUME,
+    SLIP_PRESSURE,
+    SLIP_TEMPERATURE,
+    SLIP_SPEED,
+    SLIP_MASS,
+    SLIP_LENGTH,
+    SLIP_SPECIFIC_ENERGY,
+    SLIP_FRACTION,
+    SLIP_TIME
+} slip_kind;
+
+static const struct {
+    slip_kind kind;
+    const char *unit;
+    double factor, offset;
+    double from; /* suggested only for |x| >= from (1.5 is no slip for 0.015) */
+} unit_slip[] = {
+    {SLIP_VOLUME, "cm^3", 1e-6, 0.0, 0.0},          {SLIP_VOLUME, "L", 1e-3, 0.0, 0.0},
+    {SLIP_PRESSURE, "bar", 1e5, 0.0, 0.0},          {SLIP_PRESSURE, "MPa", 1e6, 0.0, 0.0},
+    {SLIP_PRESSURE, "kPa", 1e3, 0.0, 0.0},          {SLIP_TEMPERATURE, "degC", 1.0, 273.15, 0.0},
+    {SLIP_SPEED, "rpm", AH_PI / 30.0, 0.0, 0.0},    {SLIP_MASS, "t", 1e3, 0.0, 0.0},
+    {SLIP_LENGTH, "mm", 1e-3, 0.0, 0.0},            {SLIP_LENGTH, "cm", 1e-2, 0.0, 0.0},
+    {SLIP_SPECIFIC_ENERGY, "MJ/kg", 1e6, 0.0, 0.0}, {SLIP_SPECIFIC_ENERGY, "kJ/kg", 1e3, 0.0, 0.0},
+    {SLIP_FRACTION, "%", 1e-2, 0.0, 10.0},          {SLIP_TIME, "ms", 1e-3, 0.0, 0.0},
+};
+
+enum { F_REQUIRED = 1, F_ZERO_OK = 2 };
+
+/* A number field of a section: read at its offset from the section's struct, checked to be
+ * finite and within a plausible range (which catches unit slips: 1600 for a displacement in
+ * m^3), with the slip suggested. */
+typedef struct {
+    const char *key;
+    size_t off;       /* of the double, from the section's base */
+    const char *unit; /* SI, or what the number is */
+    unsigned flags;   /* F_REQUIRED, F_ZERO_OK (0 is allowed besides the range) */
+    double lo, hi;    /* the plausible range, inclusive */
+    slip_kind slip;
+} number_field;
 
 static int get_number(lua_State *L, int t, const char *path, const char *key, const char *unit,
                       int required, double *out)
@@ -207,6 +267,58 @@ static int get_number(lua_State *L, int t, const char *path, const char *key, co
                     isnan(v) ? "nan" : v > 0 ? "inf" : "-inf", unit);
     *out = v;
     return 1;
+}
+
+/* "1600 m^3", or "0.9" for a pure number. */
+static const char *with_unit(char *buf, size_t n, double x, const char *unit)
+{
+    snprintf(buf, n, "%g%s%s", x, unit[0] ? " " : "", unit);
+    return buf;
+}
+
+/* Refuses x when it lies outside f's plausible range, suggesting the units it fits in. */
+static void check_plausible(lua_State *L, const char *path, const number_field *f, double x)
+{
+    if ((x >= f->lo && x <= f->hi) || ((f->flags & F_ZERO_OK) && x == 0.0)) return;
+    char p[200], hint[300] = "", a[64], b[64], c[64];
+    snprintf(p, sizeof p, "%s%s%s", path, path[0] ? "." : "", f->key);
+    int fits = 0;
+    for (size_t i = 0; i < sizeof unit_slip / sizeof unit_slip[0]; i++) {
+        if (unit_slip[i].kind != f->slip || fabs(x) < unit_slip[i].from) continue;
+        double si = x * unit_slip[i].factor + unit_slip[i].offset;
+        if (!(si >= f->lo && si <= f->hi)) continue;
+        size_t k = strlen(hint);
+        snprintf(hint + k, sizeof hint - k, "%s%g %s = %s", fits++ ? ", or " : ": did you mean ",
+                 x, unit_slip[i].unit, with_unit(a, sizeof a, si, f->unit));
+    }
+    if (fits) strncat(hint, "?", sizeof hint - strlen(hint) - 1);
+    field_error(L, p, "%s = %s is not allowed: a plausible value lies between %g and %s%s%s", p,
+                with_unit(b, sizeof b, x, f->unit), f->lo, with_unit(c, sizeof c, f->hi, f->unit),
+                (f->flags & F_ZERO_OK) ? " (or is 0)" : "", hint);
+}
+
+/* Reads the number fields of the table at t into base + offset: each one present is checked
+ * to be finite and plausible, in the order of the table (so messages do not depend on the
+ * Lua table's order); a missing one keeps the default already there. */
+static void read_numbers(lua_State *L, int t, const char *path, const number_field *f,
+                         size_t n, void *base)
+{
+    for (size_t i = 0; i < n; i++) {
+        double *dst = (double *)(void *)((char *)base + f[i].off);
+        if (get_number(L, t, path, f[i].key, f[i].unit, f[i].flags & F_REQUIRED, dst))
+            check_plausible(L, path, &f[i], *dst);
+    }
+}
+
+/* The names of a section: its number fields and extra (NULL-terminated), into out (NULL
+ * terminated, at most cap - 1). */
+static void field_names(const number_field *f, size_t n, const char *const *extra,
+                        const char **out, size_t cap)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < n && k + 1 < cap; i++) out[k++] = f[i].key;
+    for (; extra && *extra && k + 1 < cap; extra++) out[k++] = *extra;
+    out[k] = NULL;
 }
 
 static int get_bool(lua_State *L, int t, const char *path, const char *key, int *out)
@@ -246,35 +358,49 @@ static int push_table(lua_State *L, int t, const char *path, const char *key, in
 
 /* ---- sections ---------------------------------------------------------------------------- */
 
-void ah_lua_engine(lua_State *L, int idx, const char *path, ah_engine *e, int *charging_valve)
+/* The engine's number fields (ORDER: validation and messages follow this order). */
+static const number_field engine_fields[] = {
+    {"displacement", offsetof(ah_engine, displacement), "m^3", F_REQUIRED, 1e-5, 0.05,
+     SLIP_VOLUME},
+    {"compression_ratio", offsetof(ah_engine, compression_ratio), "", F_REQUIRED, 2.0, 40.0,
+     SLIP_NONE},
+    {"gas_constant", offsetof(ah_engine, gas.r), "J/(kg K)", F_REQUIRED, 100.0, 5000.0,
+     SLIP_NONE},
+    {"gamma", offsetof(ah_engine, gas.gamma), "", F_REQUIRED, 1.01, 2.0, SLIP_NONE},
+    {"intake_pressure", offsetof(ah_engine, intake_pressure), "Pa", F_REQUIRED, 1e4, 1e6,
+     SLIP_PRESSURE},
+    {"intake_temperature", offsetof(ah_engine, intake_temperature), "K", F_REQUIRED, 150.0,
+     600.0, SLIP_TEMPERATURE},
+    {"exhaust_pressure", offsetof(ah_engine, exhaust_pressure), "Pa", F_REQUIRED, 1e4, 1e6,
+     SLIP_PRESSURE},
+    {"backflow_temperature", offsetof(ah_engine, backflow_temperature), "K", 0, 150.0, 2000.0,
+     SLIP_TEMPERATURE},
+    {"lhv", offsetof(ah_engine, lhv), "J/kg", F_REQUIRED, 1e6, 2e8, SLIP_SPECIFIC_ENERGY},
+    {"combustion_efficiency", offsetof(ah_engine, combustion_efficiency), "", F_REQUIRED, 0.01,
+     1.0, SLIP_FRACTION},
+    {"eps_v", offsetof(ah_engine, eps_v), "", F_REQUIRED, 0.0, 1.0, SLIP_FRACTION},
+    {"afr_stoich", offsetof(ah_engine, afr_stoich), "", 0, 1.0, 100.0, SLIP_NONE},
+    {"afr_rich", offsetof(ah_engine, afr_rich), "", 0, 1.0, 100.0, SLIP_NONE},
+    {"throttle_min_pressure", offsetof(ah_engine, throttle_min_pressure), "Pa", 0, 100.0, 1e6,
+     SLIP_PRESSURE},
+    {"peak_pressure_limit", offsetof(ah_engine, peak_pressure_limit), "Pa", 0, 1e5, 1e9,
+     SLIP_PRESSURE},
+    {"idle_speed", offsetof(ah_engine, idle_speed), "rad/s", F_REQUIRED, 20.0, 300.0,
+     SLIP_SPEED},
+    {"max_speed", offsetof(ah_engine, max_speed), "rad/s", 0, 50.0, 2000.0, SLIP_SPEED},
+};
+#define COUNT(a) (sizeof(a) / sizeof((a)[0]))
+
+/* eq 51's coefficients: FMEP = a + b N + c N^2 in bar, N in 1000 rpm. */
+static const number_field friction_fields[] = {
+    {"a", offsetof(ah_engine, fmep_a), "bar", F_REQUIRED, -20.0, 20.0, SLIP_NONE},
+    {"b", offsetof(ah_engine, fmep_b), "bar per 1000 rpm", F_REQUIRED, -20.0, 20.0, SLIP_NONE},
+    {"c", offsetof(ah_engine, fmep_c), "bar per (1000 rpm)^2", F_REQUIRED, -5.0, 5.0,
+     SLIP_NONE},
+};
+
+static void read_load_control(lua_State *L, int idx, const char *path, ah_engine *e)
 {
-    static const char *const known[] = {
-        "displacement", "compression_ratio", "gas_constant", "gamma", "intake_pressure",
-        "intake_temperature", "exhaust_pressure", "backflow_temperature", "lhv",
-        "combustion_efficiency", "eps_v", "afr_stoich", "afr_rich", "load_control",
-        "throttle_min_pressure", "peak_pressure_limit", "friction", "idle_speed", "max_speed",
-        "charging_valve", NULL};
-    idx = lua_absindex(L, idx);
-    check_known(L, idx, path, known);
-    ah_engine_defaults(e);
-    get_number(L, idx, path, "displacement", "m^3", 1, &e->displacement);
-    get_number(L, idx, path, "compression_ratio", "V_M / V_m", 1, &e->compression_ratio);
-    get_number(L, idx, path, "gas_constant", "J/(kg K)", 1, &e->gas.r);
-    get_number(L, idx, path, "gamma", "c_p / c_v", 1, &e->gas.gamma);
-    get_number(L, idx, path, "intake_pressure", "Pa", 1, &e->intake_pressure);
-    get_number(L, idx, path, "intake_temperature", "K", 1, &e->intake_temperature);
-    get_number(L, idx, path, "exhaust_pressure", "Pa", 1, &e->exhaust_pressure);
-    get_number(L, idx, path, "backflow_temperature", "K", 0, &e->backflow_temperature);
-    get_number(L, idx, path, "lhv", "J/kg", 1, &e->lhv);
-    get_number(L, idx, path, "combustion_efficiency", "fraction", 1, &e->combustion_efficiency);
-    get_number(L, idx, path, "eps_v", "fraction", 1, &e->eps_v);
-    get_number(L, idx, path, "afr_stoich", "ratio", 0, &e->afr_stoich);
-    e->afr_rich = e->afr_stoich;
-    get_number(L, idx, path, "afr_rich", "ratio", 0, &e->afr_rich);
-    get_number(L, idx, path, "throttle_min_pressure", "Pa", 0, &e->throttle_min_pressure);
-    get_number(L, idx, path, "peak_pressure_limit", "Pa", 0, &e->peak_pressure_limit);
-    get_number(L, idx, path, "idle_speed", "rad/s", 1, &e->idle_speed);
-    get_number(L, idx, path, "max_speed", "rad/s", 0, &e->max_speed);
     lua_getfield(L, idx, "load_control");
     if (!lua_isnil(L, -1)) {
         const char *s = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : NULL;
@@ -289,39 +415,72 @@ void ah_lua_engine(lua_State *L, int idx, const char *path, ah_engine *e, int *c
         }
     }
     lua_pop(L, 1);
-    int cv = 1;
-    get_bool(L, idx, path, "charging_valve", &cv);
-    if (charging_valve) *charging_valve = cv;
+}
+
+/* engine.friction = {a = ..., b = ..., c = ...}. */
+static void read_friction(lua_State *L, int idx, const char *path, ah_engine *e)
+{
     char fp[200];
     snprintf(fp, sizeof fp, "%s.friction", path);
     push_table(L, idx, path, "friction", 1);
-    static const char *const fk[] = {"a", "b", "c", NULL};
-    check_known(L, -1, fp, fk);
-    get_number(L, lua_gettop(L), fp, "a", "bar", 1, &e->fmep_a);
-    get_number(L, lua_gettop(L), fp, "b", "bar per 1000 rpm", 1, &e->fmep_b);
-    get_number(L, lua_gettop(L), fp, "c", "bar per (1000 rpm)^2", 1, &e->fmep_c);
+    const char *names[8];
+    field_names(friction_fields, COUNT(friction_fields), NULL, names, COUNT(names));
+    check_known(L, -1, fp, names);
+    read_numbers(L, lua_gettop(L), fp, friction_fields, COUNT(friction_fields), e);
     lua_pop(L, 1);
+}
+
+void ah_lua_engine(lua_State *L, int idx, const char *path, ah_engine *e, int *charging_valve)
+{
+    static const char *const extra[] = {"load_control", "friction", "charging_valve", NULL};
+    const char *known[COUNT(engine_fields) + 4];
+    field_names(engine_fields, COUNT(engine_fields), extra, known, COUNT(known));
+    idx = lua_absindex(L, idx);
+    check_known(L, idx, path, known);
+    ah_engine_defaults(e);
+    lua_getfield(L, idx, "afr_rich");
+    int has_rich = !lua_isnil(L, -1);
+    lua_pop(L, 1);
+    read_numbers(L, idx, path, engine_fields, COUNT(engine_fields), e);
+    if (!has_rich) e->afr_rich = e->afr_stoich; /* stoichiometric unless told */
+    read_load_control(L, idx, path, e);
+    int cv = 1;
+    get_bool(L, idx, path, "charging_valve", &cv);
+    if (charging_valve) *charging_valve = cv;
+    read_friction(L, idx, path, e);
     char msg[512];
     if (ah_engine_init(e, msg, sizeof msg)) physics_error(L, msg);
 }
 
+/* The tank's fields, from the scenario's config (the initial state sits beside the tank's
+ * parameters there). */
+static const number_field tank_fields[] = {
+    {"volume", offsetof(ah_sim_config, tank.volume), "m^3", F_REQUIRED, 1e-4, 10.0,
+     SLIP_VOLUME},
+    {"pressure", offsetof(ah_sim_config, tank_pressure), "Pa", F_REQUIRED, 1e4, 1e8,
+     SLIP_PRESSURE},
+    {"temperature", offsetof(ah_sim_config, tank_temperature), "K", F_REQUIRED, 150.0, 1000.0,
+     SLIP_TEMPERATURE},
+    {"max_pressure", offsetof(ah_sim_config, tank.max_pressure), "Pa", 0, 1e4, 1e8,
+     SLIP_PRESSURE},
+    {"min_pressure", offsetof(ah_sim_config, tank.min_pressure), "Pa", 0, 1e3, 1e8,
+     SLIP_PRESSURE},
+    {"wall_conductance", offsetof(ah_sim_config, tank.wall_conductance), "W/K", 0, 0.0, 1e5,
+     SLIP_NONE},
+    {"ambient_temperature", offsetof(ah_sim_config, tank.ambient_temperature), "K", 0, 150.0,
+     600.0, SLIP_TEMPERATURE},
+};
+
 static void read_tank(lua_State *L, int idx, const ah_engine *e, ah_sim_config *c)
 {
-    static const char *const known[] = {"volume", "pressure", "temperature", "max_pressure",
-                                        "min_pressure", "wall_conductance",
-                                        "ambient_temperature", NULL};
+    const char *known[COUNT(tank_fields) + 1];
+    field_names(tank_fields, COUNT(tank_fields), NULL, known, COUNT(known));
     idx = lua_absindex(L, idx);
     check_known(L, idx, "tank", known);
     ah_tank_params *tp = &c->tank;
-    get_number(L, idx, "tank", "volume", "m^3", 1, &tp->volume);
-    get_number(L, idx, "tank", "pressure", "Pa", 1, &c->tank_pressure);
-    get_number(L, idx, "tank", "temperature", "K", 1, &c->tank_temperature);
     tp->max_pressure = ah_engine_max_tank_pressure(e);
-    get_number(L, idx, "tank", "max_pressure", "Pa", 0, &tp->max_pressure);
-    get_number(L, idx, "tank", "min_pressure", "Pa", 0, &tp->min_pressure);
-    get_number(L, idx, "tank", "wall_conductance", "W/K", 0, &tp->wall_conductance);
     tp->ambient_temperature = e->intake_temperature;
-    get_number(L, idx, "tank", "ambient_temperature", "K", 0, &tp->ambient_temperature);
+    read_numbers(L, idx, "tank", tank_fields, COUNT(tank_fields), c);
     char msg[512];
     if (ah_tank_params_check(tp, msg, sizeof msg)) physics_error(L, msg);
     if (!(c->tank_pressure > tp->min_pressure) || !(c->tank_pressure <= tp->max_pressure))
@@ -329,29 +488,27 @@ static void read_tank(lua_State *L, int idx, const ah_engine *e, ah_sim_config *
                     "tank.pressure = %g Pa is not allowed: the initial pressure must lie above "
                     "tank.min_pressure = %g Pa and at most tank.max_pressure = %g Pa",
                     c->tank_pressure, tp->min_pressure, tp->max_pressure);
-    if (!(c->tank_temperature > 0.0))
-        field_error(L, "tank.temperature", "tank.temperature = %g K is not allowed: it must "
-                                           "be positive",
-                    c->tank_temperature);
 }
 
-static void read_vehicle(lua_State *L, int idx, ah_vehicle *v)
+static const number_field vehicle_fields[] = {
+    {"mass", offsetof(ah_vehicle, mass), "kg", F_REQUIRED, 10.0, 1e6, SLIP_MASS},
+    {"rolling_coefficient", offsetof(ah_vehicle, rolling_coefficient), "", F_REQUIRED, 0.0, 0.5,
+     SLIP_NONE},
+    {"frontal_area", offsetof(ah_vehicle, frontal_area), "m^2", F_REQUIRED, 0.01, 50.0,
+     SLIP_NONE},
+    {"drag_coefficient", offsetof(ah_vehicle, drag_coefficient), "", F_REQUIRED, 0.0, 5.0,
+     SLIP_NONE},
+    {"air_density", offsetof(ah_vehicle, air_density), "kg/m^3", F_REQUIRED, 0.0, 10.0,
+     SLIP_NONE},
+    {"wheel_radius", offsetof(ah_vehicle, wheel_radius), "m", F_REQUIRED, 0.05, 5.0,
+     SLIP_LENGTH},
+    {"driveline_efficiency", offsetof(ah_vehicle, driveline_efficiency), "", F_REQUIRED, 0.01,
+     1.0, SLIP_FRACTION},
+    {"gravity", offsetof(ah_vehicle, gravity), "m/s^2", 0, 0.0, 100.0, SLIP_NONE},
+};
+
+static void read_gear_ratios(lua_State *L, int idx, ah_vehicle *v)
 {
-    static const char *const known[] = {"mass", "rolling_coefficient", "frontal_area",
-                                        "drag_coefficient", "air_density", "wheel_radius",
-                                        "gear_ratios", "driveline_efficiency", "gravity", NULL};
-    idx = lua_absindex(L, idx);
-    check_known(L, idx, "vehicle", known);
-    ah_vehicle_defaults(v);
-    get_number(L, idx, "vehicle", "mass", "kg", 1, &v->mass);
-    get_number(L, idx, "vehicle", "rolling_coefficient", "k_r", 1, &v->rolling_coefficient);
-    get_number(L, idx, "vehicle", "frontal_area", "m^2", 1, &v->frontal_area);
-    get_number(L, idx, "vehicle", "drag_coefficient", "C_x", 1, &v->drag_coefficient);
-    get_number(L, idx, "vehicle", "air_density", "kg/m^3", 1, &v->air_density);
-    get_number(L, idx, "vehicle", "wheel_radius", "m", 1, &v->wheel_radius);
-    get_number(L, idx, "vehicle", "driveline_efficiency", "fraction", 1,
-               &v->driveline_efficiency);
-    get_number(L, idx, "vehicle", "gravity", "m/s^2", 0, &v->gravity);
     push_table(L, idx, "vehicle", "gear_ratios", 1);
     lua_Integer n = (lua_Integer)lua_rawlen(L, -1);
     if (n < 1 || n > AH_MAX_GEARS)
@@ -379,6 +536,18 @@ static void read_vehicle(lua_State *L, int idx, ah_vehicle *v)
         lua_pop(L, 1);
     }
     lua_pop(L, 1);
+}
+
+static void read_vehicle(lua_State *L, int idx, ah_vehicle *v)
+{
+    static const char *const extra[] = {"gear_ratios", NULL};
+    const char *known[COUNT(vehicle_fields) + 2];
+    field_names(vehicle_fields, COUNT(vehicle_fields), extra, known, COUNT(known));
+    idx = lua_absindex(L, idx);
+    check_known(L, idx, "vehicle", known);
+    ah_vehicle_defaults(v);
+    read_numbers(L, idx, "vehicle", vehicle_fields, COUNT(vehicle_fields), v);
+    read_gear_ratios(L, idx, v);
     char msg[512];
     if (ah_vehicle_check(v, msg, sizeof msg)) physics_error(L, msg);
 }
@@ -407,6 +576,8 @@ static ah_trace *new_trace_box(lua_State *L, size_t n, int grade, const char *pa
     if (luaL_newmetatable(L, "airhybrid.trace")) {
         lua_pushcfunction(L, trace_gc);
         lua_setfield(L, -2, "__gc");
+        lua_pushliteral(L, "airhybrid.trace (protected)");
+        lua_setfield(L, -2, "__metatable");
     }
     lua_setmetatable(L, -2);
     ah_script *S = ah_script_of(L);
@@ -568,7 +739,31 @@ typedef struct {
     double dt;
     ah_trace *out;
     ah_scenario *sc;
+    char base_dir[PATH_MAX]; /* a relative CSV path in the table starts here ("": the cwd) */
 } check_args;
+
+/* The directory a scenario's relative paths start from, resolved: the scenario file's, or
+ * for a table given to airhybrid.run, the directory of the script that called it. */
+static void scenario_dir(lua_State *L, const ah_scenario *sc, char *out)
+{
+    char dir[PATH_MAX] = "";
+    lua_Debug ar;
+    if (sc->path[0]) {
+        snprintf(dir, sizeof dir, "%s", sc->path);
+    } else {
+        for (int level = 1; lua_getstack(L, level, &ar); level++) {
+            lua_getinfo(L, "S", &ar);
+            if (ar.source[0] == '@') {
+                snprintf(dir, sizeof dir, "%s", ar.source + 1);
+                break;
+            }
+        }
+    }
+    char *slash = strrchr(dir, '/');
+    if (slash) *slash = '\0';
+    else snprintf(dir, sizeof dir, ".");
+    if (!realpath(dir, out)) out[0] = '\0';
+}
 
 /* Arguments: the cycle value, the check_args (light userdata). */
 static int trace_protected(lua_State *L)
@@ -599,8 +794,12 @@ static int trace_protected(lua_State *L)
     lua_getfield(L, -1, "cycles");
     if (!lua_istable(L, -1))
         field_error(L, a->path, "%s: airhybrid.cycles is not a table", a->path);
-    lua_getfield(L, -1, ends_with(s, ".csv") ? "csv" : "named");
-    lua_pushvalue(L, 1);
+    int csv = ends_with(s, ".csv");
+    lua_getfield(L, -1, csv ? "csv" : "named");
+    if (csv && s[0] != '/' && a->base_dir[0]) /* relative to the file that names it */
+        lua_pushfstring(L, "%s/%s", a->base_dir, s);
+    else
+        lua_pushvalue(L, 1);
     lua_call(L, 1, 1);
     trace_from_table(L, -1, a->path, a->dt, a->out);
     return 0;
@@ -630,7 +829,7 @@ static void run_checked(lua_State *L, lua_CFunction f, int idx, check_args *a)
 
 void ah_lua_trace(lua_State *L, int idx, const char *path, double dt, ah_trace *out)
 {
-    check_args a = {path, dt, out, NULL};
+    check_args a = {path, dt, out, NULL, ""};
     run_checked(L, trace_protected, idx, &a);
 }
 
@@ -672,23 +871,11 @@ static double min_spacing(const ah_trace *tr, size_t *at)
     return m;
 }
 
-static int scenario_protected(lua_State *L)
-{
-    static const char *const known[] = {"name", "description", "engine", "tank", "vehicle",
-                                        "driveline", "driver", "cycle", "strategy", "dt",
-                                        "allow_coarse_dt", "expect", "compare", "tags", NULL};
-    check_args *a = lua_touserdata(L, 2);
-    ah_scenario *sc = a->sc;
-    const int idx = 1;
-    lua_settop(L, 1);
-    if (!lua_istable(L, idx))
-        luaL_error(L, "%s: a scenario file must return a table (it returned %s)",
-                   sc->path[0] ? sc->path : "scenario", luaL_typename(L, idx));
-    check_known(L, idx, "", known);
-    ah_sim_config *c = &sc->config;
-    ah_sim_config_defaults(c);
-    char d[120];
+/* ---- the scenario: its stages ------------------------------------------------------------ */
 
+static void read_name(lua_State *L, int idx, ah_scenario *sc)
+{
+    char d[120];
     lua_getfield(L, idx, "name");
     if (lua_type(L, -1) == LUA_TSTRING) {
         size_t len;
@@ -711,47 +898,67 @@ static int scenario_protected(lua_State *L)
         field_error(L, "description", "description must be a string, not %s",
                     ah_lua_describe(L, -1, d, sizeof d));
     lua_pop(L, 1);
+}
 
+static const number_field driveline_fields[] = {
+    {"clutch_slip_speed", offsetof(ah_driveline, clutch_slip_speed), "rad/s", 0, 0.0, 1000.0,
+     SLIP_SPEED},
+};
+
+/* 0 means one time step (driver.c); anything else is a time constant a driver could have. */
+static const number_field driver_fields[] = {
+    {"response_time", offsetof(ah_driver_params, response_time), "s", F_ZERO_OK, 1e-3, 1000.0,
+     SLIP_TIME},
+    {"integral_time", offsetof(ah_driver_params, integral_time), "s", F_ZERO_OK, 1e-3, 1e5,
+     SLIP_TIME},
+};
+
+static const number_field dt_field = {"dt", offsetof(ah_sim_config, dt), "s", 0, 1e-4, 100.0,
+                                      SLIP_TIME};
+
+/* engine, tank, vehicle, driveline, driver: each validated, then checked by its physics. */
+static void read_sections(lua_State *L, int idx, ah_sim_config *c)
+{
     push_table(L, idx, "", "engine", 1);
     ah_lua_engine(L, -1, "engine", &c->engine, &c->charging_valve);
     lua_pop(L, 1);
-    if (push_table(L, idx, "", "tank", c->charging_valve)) {
-        read_tank(L, -1, &c->engine, c);
-    }
+    if (push_table(L, idx, "", "tank", c->charging_valve)) read_tank(L, -1, &c->engine, c);
     lua_pop(L, 1);
     push_table(L, idx, "", "vehicle", 1);
     read_vehicle(L, -1, &c->vehicle);
     lua_pop(L, 1);
     if (push_table(L, idx, "", "driveline", 0)) {
-        static const char *const dk[] = {"clutch_slip_speed", "fuel_cutoff", NULL};
-        check_known(L, -1, "driveline", dk);
-        get_number(L, lua_gettop(L), "driveline", "clutch_slip_speed", "rad/s", 0,
-                   &c->driveline.clutch_slip_speed);
+        static const char *const extra[] = {"fuel_cutoff", NULL};
+        const char *known[COUNT(driveline_fields) + 2];
+        field_names(driveline_fields, COUNT(driveline_fields), extra, known, COUNT(known));
+        check_known(L, -1, "driveline", known);
+        read_numbers(L, lua_gettop(L), "driveline", driveline_fields, COUNT(driveline_fields),
+                     &c->driveline);
         get_bool(L, lua_gettop(L), "driveline", "fuel_cutoff", &c->driveline.fuel_cutoff);
         char msg[256];
         if (ah_driveline_check(&c->driveline, msg, sizeof msg)) physics_error(L, msg);
     }
     lua_pop(L, 1);
     if (push_table(L, idx, "", "driver", 0)) {
-        static const char *const dk[] = {"response_time", "integral_time", NULL};
-        check_known(L, -1, "driver", dk);
-        get_number(L, lua_gettop(L), "driver", "response_time", "s", 0,
-                   &c->driver.response_time);
-        get_number(L, lua_gettop(L), "driver", "integral_time", "s", 0,
-                   &c->driver.integral_time);
-        if (!(c->driver.response_time >= 0.0))
-            field_error(L, "driver.response_time",
-                        "driver.response_time = %g s is not allowed: it must be >= 0",
-                        c->driver.response_time);
-        if (!(c->driver.integral_time >= 0.0))
-            field_error(L, "driver.integral_time",
-                        "driver.integral_time = %g s is not allowed: it must be >= 0",
-                        c->driver.integral_time);
+        const char *known[COUNT(driver_fields) + 1];
+        field_names(driver_fields, COUNT(driver_fields), NULL, known, COUNT(known));
+        check_known(L, -1, "driver", known);
+        read_numbers(L, lua_gettop(L), "driver", driver_fields, COUNT(driver_fields),
+                     &c->driver);
     }
     lua_pop(L, 1);
+}
+
+/* dt (default 0.1 s), then the cycle, which a function of time is sampled at; a dt coarser
+ * than the cycle's samples needs allow_coarse_dt; the number of steps is bounded. */
+static void read_time_and_cycle(lua_State *L, int idx, check_args *a)
+{
+    ah_scenario *sc = a->sc;
+    ah_sim_config *c = &sc->config;
     c->dt = 0.1;
     lua_getfield(L, idx, "dt");
     if (!lua_isnil(L, -1)) {
+        char d[120];
         if (lua_type(L, -1) != LUA_TNUMBER)
             field_error(L, "dt", "dt must be a number (s), not %s",
                         ah_lua_describe(L, -1, d, sizeof d));
@@ -760,6 +967,7 @@ static int scenario_protected(lua_State *L)
             field_error(L, "dt", "dt = %g s is not allowed: the time step must be positive and "
                                  "finite",
                         c->dt);
+        check_plausible(L, "", &dt_field, c->dt);
     }
     lua_pop(L, 1);
     int coarse = 0;
@@ -767,7 +975,11 @@ static int scenario_protected(lua_State *L)
 
     lua_getfield(L, idx, "cycle");
     if (lua_isnil(L, -1)) field_error(L, "cycle", "cycle is missing (a driving cycle)");
-    ah_lua_trace(L, -1, "cycle", c->dt, &sc->trace);
+    check_args ca = *a;
+    ca.path = "cycle";
+    ca.dt = c->dt;
+    ca.out = &sc->trace;
+    run_checked(L, trace_protected, -1, &ca);
     lua_pop(L, 1);
     c->trace = &sc->trace;
     size_t at;
@@ -778,46 +990,82 @@ static int scenario_protected(lua_State *L)
                     "%g s (samples %zu and %zu, at t = %g s), so steps would skip parts of the "
                     "trace; set allow_coarse_dt = true to allow it",
                     c->dt, gap, at - 1, at, sc->trace.t[at - 1]);
+    double duration = sc->trace.t[sc->trace.n - 1] - sc->trace.t[0];
+    double steps = ceil(duration / c->dt - 1e-9);
+    double most = ah_script_max_steps(ah_script_of(L));
+    if (steps > most)
+        field_error(L, "dt",
+                    "the run would take %.4g steps (a cycle of %g s at dt = %g s): at most %.4g "
+                    "are allowed (--max-steps N raises the limit)",
+                    steps, duration, c->dt, most);
+}
 
+/* strategy = function(s) or {step = function(s), init = function(self, scenario)?}. */
+static void read_strategy(lua_State *L, int idx, ah_scenario *sc)
+{
+    char d[120];
     lua_getfield(L, idx, "strategy");
     int ty = lua_type(L, -1);
     sc->strategy_obj = LUA_NOREF;
     if (ty == LUA_TFUNCTION) {
         sc->strategy_ref = luaL_ref(L, LUA_REGISTRYINDEX);
-    } else if (ty == LUA_TTABLE) {
-        int t = lua_gettop(L);
-        lua_getfield(L, t, "step");
-        if (!lua_isfunction(L, -1))
-            field_error(L, "strategy", "strategy must be a function or a table with a step "
-                                       "function; its step is %s",
-                        ah_lua_describe(L, -1, d, sizeof d));
-        sc->strategy_ref = luaL_ref(L, LUA_REGISTRYINDEX);
-        lua_getfield(L, t, "init");
-        int has_init = lua_isfunction(L, -1);
-        if (!has_init && !lua_isnil(L, -1))
-            field_error(L, "strategy.init", "strategy.init must be a function, not %s",
-                        ah_lua_describe(L, -1, d, sizeof d));
-        lua_pop(L, 1);
-        if (has_init) {
-            /* the simulation calls obj:init(scenario); a proxy whose init is budgeted (the
-             * rest of the table is reached through __index) */
-            lua_createtable(L, 0, 1);
-            lua_pushvalue(L, t);
-            lua_pushcclosure(L, budgeted_init, 1);
-            lua_setfield(L, -2, "init");
-            lua_createtable(L, 0, 1);
-            lua_pushvalue(L, t);
-            lua_setfield(L, -2, "__index");
-            lua_setmetatable(L, -2);
-            lua_replace(L, t);
-        }
-        sc->strategy_obj = luaL_ref(L, LUA_REGISTRYINDEX);
-    } else {
+        return;
+    }
+    if (ty != LUA_TTABLE)
         field_error(L, "strategy",
                     "strategy must be a function (state) -> mode, gear or a table with a step "
                     "function, not %s",
                     ty == LUA_TNIL ? "missing" : ah_lua_describe(L, -1, d, sizeof d));
+    int t = lua_gettop(L);
+    lua_getfield(L, t, "step");
+    if (!lua_isfunction(L, -1))
+        field_error(L, "strategy", "strategy must be a function or a table with a step "
+                                   "function; its step is %s",
+                    ah_lua_describe(L, -1, d, sizeof d));
+    sc->strategy_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+    lua_getfield(L, t, "init");
+    int has_init = lua_isfunction(L, -1);
+    if (!has_init && !lua_isnil(L, -1))
+        field_error(L, "strategy.init", "strategy.init must be a function, not %s",
+                    ah_lua_describe(L, -1, d, sizeof d));
+    lua_pop(L, 1);
+    if (has_init) {
+        /* the simulation calls obj:init(scenario); a proxy whose init is budgeted (the rest
+         * of the table is reached through __index) */
+        lua_createtable(L, 0, 1);
+        lua_pushvalue(L, t);
+        lua_pushcclosure(L, budgeted_init, 1);
+        lua_setfield(L, -2, "init");
+        lua_createtable(L, 0, 2);
+        lua_pushvalue(L, t);
+        lua_setfield(L, -2, "__index");
+        lua_pushliteral(L, "the strategy (protected)");
+        lua_setfield(L, -2, "__metatable");
+        lua_setmetatable(L, -2);
+        lua_replace(L, t);
     }
+    sc->strategy_obj = luaL_ref(L, LUA_REGISTRYINDEX);
+}
+
+/* The scenario table at 1 -> a->sc, stage by stage in the order of the data flow. */
+static int scenario_protected(lua_State *L)
+{
+    static const char *const known[] = {"name", "description", "engine", "tank", "vehicle",
+                                        "driveline", "driver", "cycle", "strategy", "dt",
+                                        "allow_coarse_dt", "expect", "compare", "tags", NULL};
+    check_args *a = lua_touserdata(L, 2);
+    ah_scenario *sc = a->sc;
+    const int idx = 1;
+    lua_settop(L, 1);
+    if (!lua_istable(L, idx))
+        luaL_error(L, "%s: a scenario file must return a table (it returned %s)",
+                   sc->path[0] ? sc->path : "scenario", luaL_typename(L, idx));
+    check_known(L, idx, "", known);
+    ah_sim_config_defaults(&sc->config);
+    read_name(L, idx, sc);
+    read_sections(L, idx, &sc->config);
+    read_time_and_cycle(L, idx, a);
+    read_strategy(L, idx, sc);
     lua_pushvalue(L, idx);
     sc->table_ref = luaL_ref(L, LUA_REGISTRYINDEX);
     return 0;
@@ -825,7 +1073,8 @@ static int scenario_protected(lua_State *L)
 
 void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc)
 {
-    check_args a = {"", 0.0, NULL, sc};
+    check_args a = {"", 0.0, NULL, sc, ""};
+    scenario_dir(L, sc, a.base_dir);
     run_checked(L, scenario_protected, idx, &a);
 }
 

@@ -196,6 +196,8 @@ static series_box *push_series(lua_State *L)
         lua_setfield(L, -2, "__index");
         lua_pushcfunction(L, series_len);
         lua_setfield(L, -2, "__len");
+        lua_pushliteral(L, "airhybrid.series (protected)");
+        lua_setfield(L, -2, "__metatable");
     }
     lua_setmetatable(L, -2);
     lua_newtable(L);
@@ -237,6 +239,8 @@ static int l_data_files(lua_State *L)
     if (luaL_newmetatable(L, NAMES_MT)) {
         lua_pushcfunction(L, names_gc);
         lua_setfield(L, -2, "__gc");
+        lua_pushliteral(L, "airhybrid.names (protected)");
+        lua_setfield(L, -2, "__metatable");
     }
     lua_setmetatable(L, -2);
     int oom = 0;

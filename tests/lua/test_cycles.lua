@@ -57,6 +57,7 @@ end
 
 -- Reads a time_s,speed_kmh CSV.  Returns times, speeds (km/h) or nil, reason.
 local function read_csv(path)
+    local io = rawget(_G, "io") -- nil in the sandbox, where reading the global raises
     if type(io) ~= "table" or type(io.open) ~= "function" then
         -- in the program's sandbox: its own CSV reader, confined to the data directories
         local ok, airhybrid = pcall(require, "airhybrid")

@@ -165,7 +165,16 @@ static void test_allowlist(void **state)
     const char *check =
         "local function no(x, what) if x ~= nil then error(what .. ' is present') end end\n"
         "local function yes(x, what) if x == nil then error(what .. ' is missing') end end\n"
-        "no(io, 'io'); no(debug, 'debug'); no(package.loadlib, 'package.loadlib')\n"
+        "no(rawget(_G, 'io'), 'io'); no(rawget(_G, 'debug'), 'debug')\n"
+        "no(package.loadlib, 'package.loadlib')\n"
+        /* reading them says why they are missing (issue 11 item 23) */
+        "for _, k in ipairs{'io', 'debug'} do\n"
+        "  local ok, e = pcall(function() return _G[k] end)\n"
+        "  assert(not ok and e:find(k .. ' was removed by the sandbox', 1, true), k)\n"
+        "  assert(e:find('--trust lifts it', 1, true), k)\n"
+        "end\n"
+        "assert(getmetatable(_G) == 'the sandbox\\'s globals (protected)', 'globals')\n"
+        "assert(type(getmetatable('')) == 'string', 'the strings\\' metatable')\n"
         "no(package.searchpath, 'package.searchpath')\n"
         "assert(package.path == '' and package.cpath == '', 'search paths')\n"
         "assert(#package.searchers == 2, 'searchers')\n"
