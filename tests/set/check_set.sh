@@ -71,7 +71,7 @@ msg "typo in a field" 1 "--set tank.volme=0.08: unknown field 'tank.volme' (did 
     --set tank.volme=0.08
 msg "typo in a section" 1 "--set tnak.volume=0.08: unknown field 'tnak' (did you mean 'tank'?)" \
     --set tnak.volume=0.08
-msg "out of range" 1 "--set tank.volume=-1: tank.volume = -1 m^3 is not allowed: it must be positive" \
+msg "out of range" 1 "--set tank.volume=-1: tank.volume = -1 m^3 is not allowed: a plausible value lies between 0.0001 and 10 m^3" \
     --set tank.volume=-1
 msg "wrong type" 1 "--set vehicle.mass=heavy: vehicle.mass must be a number (kg), not the string \"heavy\"" \
     --set vehicle.mass=heavy
