@@ -2,10 +2,37 @@
 #include "engine.h"
 
 #include <math.h>
+#include <stddef.h>
 
 #include "units.h"
 
 #define RPM AH_RPM
+
+#define F(name, field, unit, req) {name, offsetof(ah_engine, field), unit, req}
+const ah_engine_field ah_engine_fields[] = {
+    F("displacement", displacement, "m^3", 1),
+    F("compression_ratio", compression_ratio, "V_M / V_m", 1),
+    F("gas_constant", gas.r, "J/(kg K)", 1),
+    F("gamma", gas.gamma, "c_p / c_v", 1),
+    F("intake_pressure", intake_pressure, "Pa", 1),
+    F("intake_temperature", intake_temperature, "K", 1),
+    F("exhaust_pressure", exhaust_pressure, "Pa", 1),
+    F("backflow_temperature", backflow_temperature, "K", 0),
+    F("lhv", lhv, "J/kg", 1),
+    F("combustion_efficiency", combustion_efficiency, "fraction", 1),
+    F("eps_v", eps_v, "fraction", 1),
+    F("afr_stoich", afr_stoich, "ratio", 0),
+    F("afr_rich", afr_rich, "ratio", 0), /* default: afr_stoich */
+    F("throttle_min_pressure", throttle_min_pressure, "Pa", 0),
+    F("peak_pressure_limit", peak_pressure_limit, "Pa", 0),
+    F("idle_speed", idle_speed, "rad/s", 1),
+    F("max_speed", max_speed, "rad/s", 0),
+    F("friction.a", fmep_a, "bar", 1),
+    F("friction.b", fmep_b, "bar per 1000 rpm", 1),
+    F("friction.c", fmep_c, "bar per (1000 rpm)^2", 1),
+};
+#undef F
+const int ah_engine_field_count = (int)(sizeof ah_engine_fields / sizeof ah_engine_fields[0]);
 
 void ah_engine_defaults(ah_engine *e)
 {

@@ -8,6 +8,8 @@
 #ifndef AH_ENGINE_H
 #define AH_ENGINE_H
 
+#include <stddef.h>
+
 #include "gas.h"
 
 /* How the combustion modes set their load (docs/model.md, "load control"). */
@@ -40,6 +42,24 @@ typedef struct {
     double v_max; /* V_M, m^3 */
     double v_min; /* V_m, m^3 */
 } ah_engine;
+
+/* The engine's numeric fields as a scenario names them, for one validation loop (the scenario
+ * reader) instead of a list kept in step by hand.  `required`: the field must be given when
+ * the section is (0: it has a default that follows another field, or an optional limit). */
+typedef struct {
+    const char *name; /* scenario key, relative to `engine` (friction: "friction.a", ...) */
+    size_t offset;    /* of the double in ah_engine */
+    const char *unit; /* as the messages print it */
+    int required;
+} ah_engine_field;
+
+extern const ah_engine_field ah_engine_fields[];
+extern const int ah_engine_field_count;
+
+static inline double *ah_engine_field_ptr(ah_engine *e, const ah_engine_field *f)
+{
+    return (double *)(void *)((char *)e + f->offset);
+}
 
 /* Table I, plus the defaults the paper leaves open (docs/model.md lists each). */
 void ah_engine_defaults(ah_engine *e);

@@ -229,6 +229,118 @@ static void test_errors_name_time(void **state)
     ah_trace_free(&tr);
 }
 
+/* A strategy that fails with a given status at a given step. */
+typedef struct {
+    int at;
+    ah_status st;
+} failing;
+
+static ah_status failing_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *e,
+                                  size_t n)
+{
+    const failing *f = ud;
+    d->mode = AH_MODE_CONVENTIONAL;
+    d->gear = 1;
+    if (in->step == f->at) return ah_errf(f->st, e, n, "gave up");
+    return AH_OK;
+}
+
+static ah_status failing_row(void *ud, const ah_sim_row *r)
+{
+    const failing *f = ud;
+    return r->step == f->at ? f->st : AH_OK;
+}
+
+/* The callbacks' statuses pass through unchanged (a budget error is not turned into a script
+ * error), with the time of the step added once. */
+static void test_callback_status_passes_through(void **state)
+{
+    (void)state;
+    ah_trace tr = flat(10.0, 10.0);
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.trace = &tr;
+    ah_sim_summary s;
+    const ah_status sts[] = {AH_ERR_BUDGET, AH_ERR_NOMEM, AH_ERR_SCRIPT, AH_ERR_RANGE};
+    for (int i = 0; i < 4; i++) {
+        failing f = {3, sts[i]};
+        assert_int_equal(ah_sim_run(&c, failing_strategy, &f, NULL, NULL, &s, err, sizeof err),
+                         sts[i]);
+        assert_string_equal(err, "at t = 0.300 s the strategy failed: gave up");
+        failing ok = {-1, AH_OK};
+        assert_int_equal(ah_sim_run(&c, failing_strategy, &ok, failing_row, &f, &s, err,
+                                    sizeof err),
+                         sts[i]);
+        /* the row of step 3 is the end of that step */
+        assert_string_equal(err, "at t = 0.400 s the time series could not be written");
+    }
+    ah_trace_free(&tr);
+}
+
+/* The summary's field table: unique keys, every double field of the struct listed once at its
+ * own offset, and the names the JSON has always used for a few of them. */
+static void test_summary_field_table(void **state)
+{
+    (void)state;
+    int n = ah_summary_field_count;
+    assert_true(n > 40);
+    for (int i = 0; i < n; i++) {
+        const ah_sum_field *a = &ah_summary_fields[i];
+        assert_true(a->offset < sizeof(ah_sim_summary));
+        for (int j = i + 1; j < n; j++) {
+            assert_true(strcmp(a->key, ah_summary_fields[j].key) != 0);
+            assert_true(a->offset != ah_summary_fields[j].offset);
+        }
+    }
+    ah_sim_summary z;
+    memset(&z, 0, sizeof z);
+    z.fuel_energy = 1.5;
+    z.tank_final_exergy = 2.5;
+    z.trace_miss_steps = 7;
+    z.time_in_mode[AH_MODE_PUMP] = 3.5;
+    int seen = 0;
+    for (int i = 0; i < n; i++) {
+        const ah_sum_field *f = &ah_summary_fields[i];
+        if (!strcmp(f->key, "fuel_energy_J")) seen += *ah_sum_real(&z, f) == 1.5;
+        if (!strcmp(f->key, "tank_final_exergy_J")) seen += *ah_sum_real(&z, f) == 2.5;
+        if (!strcmp(f->key, "trace_miss_steps")) seen += ah_sum_int(&z, f) == 7;
+        if (!strcmp(f->key, "time_in_mode_s")) seen += ah_sum_real(&z, f)[AH_MODE_PUMP] == 3.5;
+    }
+    assert_int_equal(seen, 4);
+}
+
+/* The engine's field table points at the fields its names say. */
+static void test_engine_field_table(void **state)
+{
+    (void)state;
+    ah_engine e;
+    memset(&e, 0, sizeof e);
+    for (int i = 0; i < ah_engine_field_count; i++)
+        *ah_engine_field_ptr(&e, &ah_engine_fields[i]) = (double)(i + 1);
+    int k = 0;
+    assert_true(e.displacement == ++k);
+    assert_true(e.compression_ratio == ++k);
+    assert_true(e.gas.r == ++k);
+    assert_true(e.gas.gamma == ++k);
+    assert_true(e.intake_pressure == ++k);
+    assert_true(e.intake_temperature == ++k);
+    assert_true(e.exhaust_pressure == ++k);
+    assert_true(e.backflow_temperature == ++k);
+    assert_true(e.lhv == ++k);
+    assert_true(e.combustion_efficiency == ++k);
+    assert_true(e.eps_v == ++k);
+    assert_true(e.afr_stoich == ++k);
+    assert_true(e.afr_rich == ++k);
+    assert_true(e.throttle_min_pressure == ++k);
+    assert_true(e.peak_pressure_limit == ++k);
+    assert_true(e.idle_speed == ++k);
+    assert_true(e.max_speed == ++k);
+    assert_true(e.fmep_a == ++k);
+    assert_true(e.fmep_b == ++k);
+    assert_true(e.fmep_c == ++k);
+    assert_int_equal(ah_engine_field_count, k);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -238,6 +350,9 @@ int main(void)
         cmocka_unit_test(test_grade_potential_energy),
         cmocka_unit_test(test_idle_and_clutch_slip),
         cmocka_unit_test(test_errors_name_time),
+        cmocka_unit_test(test_callback_status_passes_through),
+        cmocka_unit_test(test_summary_field_table),
+        cmocka_unit_test(test_engine_field_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
