@@ -253,9 +253,7 @@ static void motor_point(const ah_load_model *lm, ah_reservoir tk, double x,
     double W, D;
     if (x <= 1.0) {
         double p3 = pe + x * (tk.p - pe);
-        /* the same as motor_low_work(lm, p3) but for the order of its roundings (the next
-         * commit unifies them) */
-        W = p3 * Vm * (1.0 - 1.0 / lm->eps_g1) / (g->gamma - 1.0) - pe * Vd;
+        W = motor_low_work(lm, p3);
         D = Vm * (p3 - pe) / (g->gamma * g->r * tk.T);
         op->controls.charging_close_pressure = p3;
         op->controls.charging_close = Vm;
