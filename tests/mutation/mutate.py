@@ -35,13 +35,15 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 
-# The fast subset: the unit tests of the physics and the accounting, the Lua tests and the
-# scenario suite (a mutant takes 10-30 s; the slow sandbox, corpus and figure tests are left out).
-DEFAULT_TESTS = (r"^(unit_(cycles|load|physics|trace|sim|energy|exergy|edges|cli_test)"
-                 r"|lua_test_.*|lua_trusted_test_run|scenario_suite)$")
-# What those tests need built (not the figure tests nor the fuzzers).
-DEFAULT_TARGETS = ["airhybrid", "test_cycles", "test_load", "test_physics", "test_trace",
-                   "test_sim", "test_energy", "test_exergy", "test_edges", "test_cli_test"]
+# The fast subset, in two stages so that a mutant the C unit tests catch costs no link of the
+# program: (1) the unit tests of the physics and the accounting, (2) the Lua tests and the
+# scenario suite, run by the program.  The slow sandbox, corpus and figure tests are left out.
+DEFAULT_STAGES = [
+    (["test_cycles", "test_load", "test_physics", "test_trace", "test_sim", "test_energy",
+      "test_exergy", "test_edges"],
+     r"^unit_(cycles|load|physics|trace|sim|energy|exergy|edges)$"),
+    (["airhybrid"], r"^(lua_test_.*|lua_trusted_test_run|scenario_suite)$"),
+]
 
 
 class Mutant:
@@ -149,20 +151,22 @@ class Slot:
         log = []
         rc = run(["cmake", "-S", ".", "-B", "build", "-DCMAKE_BUILD_TYPE=Release",
                   f"-DAH_CYCLES_DIR={self.args.cycles}"], self.dir, 600, log)
-        if rc != 0 or self.make(log) != 0:
-            sys.exit("the unmutated tree does not configure or build:\n" + "".join(log)[-4000:])
-        if self.test(log) != 0:
-            sys.exit("the unmutated tree fails the chosen tests:\n" + "".join(log)[-4000:])
+        if rc != 0:
+            sys.exit("the unmutated tree does not configure:\n" + "".join(log)[-4000:])
+        for targets, tests in self.args.stages:
+            if self.make(targets, log) != 0:
+                sys.exit("the unmutated tree does not build:\n" + "".join(log)[-4000:])
+            if self.test(tests, log) != 0:
+                sys.exit("the unmutated tree fails the chosen tests:\n" + "".join(log)[-4000:])
 
-    def make(self, log):
-        targets = [t for t in self.args.targets if t]
+    def make(self, targets, log):
         cmd = ["cmake", "--build", "build", "-j", str(self.args.build_jobs)]
         for t in targets:
             cmd += ["--target", t]
         return run(cmd, self.dir, 900, log)
 
-    def test(self, log):
-        return run(["ctest", "--test-dir", "build", "-R", self.args.tests, "-j", "1",
+    def test(self, tests, log):
+        return run(["ctest", "--test-dir", "build", "-R", tests, "-j", "1",
                     "--timeout", str(self.args.timeout), "--stop-on-failure"],
                    self.dir, self.args.timeout * 4, log)
 
@@ -176,15 +180,16 @@ class Slot:
         log = []
         t0 = time.time()
         try:
-            if self.make(log) != 0:
-                return "INVALID", "does not build"
-            rc = self.test(log)
-            if rc is None:
-                return "KILLED", "timed out"
-            out = "".join(log)
-            if rc != 0:
-                failed = re.findall(r"Test +#\d+: (\S+) \.*\s*\*\*\*", out)
-                return "KILLED", "by " + (", ".join(failed[:3]) or "a failing test")
+            for targets, tests in self.args.stages:
+                if self.make(targets, log) != 0:
+                    return "INVALID", "does not build"
+                rc = self.test(tests, log)
+                if rc is None:
+                    return "KILLED", "timed out"
+                if rc != 0:
+                    out = "".join(log)
+                    failed = re.findall(r"Test +#\d+: (\S+) \.*\s*\*\*\*", out)
+                    return "KILLED", "by " + (", ".join(failed[:3]) or "a failing test")
             return "SURVIVED", ""
         finally:
             with open(path, "w", encoding="utf-8") as f:
@@ -199,9 +204,10 @@ def main():
     ap.add_argument("-j", type=int, default=1, help="mutants at once (scratch copies)")
     ap.add_argument("--build-jobs", type=int, default=1, help="compiler jobs per build")
     ap.add_argument("--timeout", type=int, default=60, help="seconds per test")
-    ap.add_argument("--tests", default=DEFAULT_TESTS, help="ctest -R regex of the subset")
-    ap.add_argument("--targets", default=",".join(DEFAULT_TARGETS),
-                    help="comma-separated build targets")
+    ap.add_argument("--tests", help="ctest -R regex of the subset (default: two stages, "
+                    "the C unit tests of the physics, then the Lua tests and scenario suite)")
+    ap.add_argument("--targets", help="comma-separated build targets for --tests "
+                    "(default: airhybrid and every test_* executable)")
     ap.add_argument("--mutants", default=os.path.join(HERE, "mutants.txt"))
     ap.add_argument("--work", default=os.path.join(tempfile.gettempdir(),
                                                    "airhybrid-mutation"))
@@ -209,7 +215,6 @@ def main():
         "AH_CYCLES_DIR", os.path.normpath(os.path.join(ROOT, "..", "shared", "cycles"))),
         help="the reference driving cycles (default: ../shared/cycles)")
     args = ap.parse_args()
-    args.targets = args.targets.split(",")
 
     mutants = parse(args.mutants)
     if args.only:
@@ -234,8 +239,15 @@ def main():
     args.cycles = os.path.abspath(args.cycles)
     # keep only the targets this tree defines (the unit tests that exist)
     unit = os.path.join(ROOT, "tests", "unit")
-    args.targets = [t for t in args.targets if not t.startswith("test_") or
-                    os.path.exists(os.path.join(unit, t + ".c"))]
+
+    def exists(t):
+        return not t.startswith("test_") or os.path.exists(os.path.join(unit, t + ".c"))
+    if args.tests:
+        targets = args.targets.split(",") if args.targets else (
+            ["airhybrid"] + [t for st in DEFAULT_STAGES for t in st[0] if t != "airhybrid"])
+        args.stages = [([t for t in targets if t and exists(t)], args.tests)]
+    else:
+        args.stages = [([t for t in ts if exists(t)], rx) for ts, rx in DEFAULT_STAGES]
 
     nslots = max(1, min(args.j, len(mutants)))
     slots = [Slot(args.work, i, args) for i in range(nslots)]
