@@ -128,6 +128,27 @@ do
     check("paper_conventional: at rest -> idle", m == "idle", m)
 end
 
+-- 3b. ecms: the price of tank energy rises as the tank falls below its target (the tank's
+--     energy is dear when it is low, free when it is above the target), and the pump's stored
+--     energy counts as a gain.
+do
+    local pmax = 2.5119e6
+    local function ecms_mode(soc, force)
+        local strat = airhybrid.strategies.ecms { soc_target = 0.5 }
+        local v = 50 * KMH
+        return (strat.step(state { soc_pressure = soc, tank_pressure = soc * pmax, speed = v,
+            target_speed = v, force = force, gear = 3,
+            engine_speed = veh.gear_ratios[3] * v / veh.wheel_radius }))
+    end
+    -- above the target the price is 0 (clamped): the motor's air costs nothing, no fuel
+    check("ecms above its target cruises on the motor", ecms_mode(0.7, 300) == "motor", ecms_mode(0.7, 300))
+    -- well below it the price is 3 (1 + 20 x 0.4) = 27 J/J: not the motor
+    check("ecms well below its target does not use the motor", ecms_mode(0.3, 300) ~= "motor",
+        ecms_mode(0.3, 300))
+    -- braking below the target: storing air is a gain, cut-off a zero
+    check("ecms brakes with the pump below its target", ecms_mode(0.3, -800) == "pump", ecms_mode(0.3, -800))
+end
+
 -- 4. the state inside a step against its definitions, and float gears.
 local r_gas = engine_tbl.gas_constant or 288
 local gamma = engine_tbl.gamma or 1.4
