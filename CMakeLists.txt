@@ -59,6 +59,15 @@ endfunction()
 
 # The physics: pure functions over plain structs, no Lua, no I/O.
 ah_layer(base m)
+# The version and the git revision (base/version.h), regenerated at every build.
+set(AH_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(ah_version_header
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${AH_GENERATED_DIR}/ah_version.h
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${AH_GENERATED_DIR}/ah_version.h
+  COMMENT "" VERBATIM)
+add_dependencies(ah_base ah_version_header)
+target_include_directories(ah_base PRIVATE ${AH_GENERATED_DIR})
 ah_layer(engine ah_base)
 ah_layer(drive ah_engine)
 # The optimiser: dynamic programming over the drive model (pure; its stage loop may use threads).
@@ -77,16 +86,6 @@ target_compile_definitions(ah_script PRIVATE AH_SOURCE_LUA_DIR="${CMAKE_SOURCE_D
   AH_BUILD_DIR="${AH_REAL_BINARY_DIR}")
 # The command line.
 ah_layer(cli ah_script)
-# The report's provenance: the version, and the git revision when the source is a checkout
-# (read at configure time; empty otherwise).
-execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} rev-parse --short=12 HEAD
-  OUTPUT_VARIABLE AH_GIT_REVISION_RUN OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET
-  RESULT_VARIABLE AH_GIT_RC)
-if(NOT AH_GIT_RC EQUAL 0)
-  set(AH_GIT_REVISION_RUN "")
-endif()
-set_source_files_properties(src/cli/cli_run.c PROPERTIES COMPILE_DEFINITIONS
-  "AH_VERSION=\"${PROJECT_VERSION}\";AH_GIT_REVISION=\"${AH_GIT_REVISION_RUN}\"")
 add_executable(airhybrid src/cli/main.c)
 target_link_libraries(airhybrid PRIVATE ah_cli)
 

@@ -42,6 +42,9 @@ endforeach()
 # Every test sees the reference data directory.
 get_property(AH_ALL_TESTS DIRECTORY PROPERTY TESTS)
 set_property(TEST ${AH_ALL_TESTS} APPEND PROPERTY ENVIRONMENT "AH_CYCLES_DIR=${AH_CYCLES_DIR}")
+add_executable(test_cli_options unit/test_cli_options.c)
+target_link_libraries(test_cli_options PRIVATE ah_cli PkgConfig::CMOCKA)
+add_test(NAME unit_cli_options COMMAND test_cli_options)
 add_executable(test_cli_cycle unit/test_cli_cycle.c)
 target_link_libraries(test_cli_cycle PRIVATE ah_cli PkgConfig::CMOCKA)
 add_test(NAME unit_cli_cycle COMMAND test_cli_cycle)
@@ -77,6 +80,8 @@ add_test(NAME scenario_suite_no_fork COMMAND airhybrid test ${CMAKE_SOURCE_DIR}/
   --cycles ${AH_CYCLES_DIR} --no-fork)
 add_test(NAME scenario_runner COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_runner.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
+add_test(NAME command_line COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_cli.sh
+  $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR})
 add_executable(test_cli_test unit/test_cli_test.c)
 target_link_libraries(test_cli_test PRIVATE ah_cli PkgConfig::CMOCKA)
 target_compile_definitions(test_cli_test PRIVATE AH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

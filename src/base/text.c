@@ -2,7 +2,9 @@
 #include "text.h"
 
 #include <ctype.h>
+#include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 size_t ah_edit_distance(const char *a, const char *b)
@@ -25,4 +27,68 @@ size_t ah_edit_distance(const char *a, const char *b)
             d[i][j] = v;
         }
     return d[na][nb];
+}
+
+int ah_ends_with(const char *s, const char *suf)
+{
+    size_t a = strlen(s), b = strlen(suf);
+    return a >= b && memcmp(s + a - b, suf, b) == 0;
+}
+
+int ah_ends_with_nocase(const char *s, const char *suf)
+{
+    size_t a = strlen(s), b = strlen(suf);
+    if (a < b) return 0;
+    for (size_t i = 0; i < b; i++)
+        if (tolower((unsigned char)s[a - b + i]) != tolower((unsigned char)suf[i])) return 0;
+    return 1;
+}
+
+static int is_digit(char c)
+{
+    return c >= '0' && c <= '9';
+}
+
+static int equals_nocase(const char *s, const char *e, const char *word)
+{
+    size_t n = strlen(word);
+    if ((size_t)(e - s) != n) return 0;
+    for (size_t i = 0; i < n; i++)
+        if (tolower((unsigned char)s[i]) != word[i]) return 0;
+    return 1;
+}
+
+/* The grammar is checked here, before strtod, so that strtod's extras (hex, "inf", "nan",
+ * leading blanks) are refused; if strtod then stops early the locale is not "C". */
+ah_num_result ah_parse_decimal(const char *s, size_t n, double *x)
+{
+    const char *e = s + n;
+    if (s == e) return AH_NUM_EMPTY;
+    const char *p = s;
+    if (*p == '+' || *p == '-') p++;
+    if (equals_nocase(p, e, "nan") || equals_nocase(p, e, "inf") || equals_nocase(p, e, "infinity"))
+        return AH_NUM_NONFINITE;
+    size_t digits = 0;
+    for (; p < e && is_digit(*p); p++) digits++;
+    if (p < e && *p == '.')
+        for (p++; p < e && is_digit(*p); p++) digits++;
+    if (digits == 0) return AH_NUM_BAD;
+    if (p < e && (*p == 'e' || *p == 'E')) {
+        p++;
+        if (p < e && (*p == '+' || *p == '-')) p++;
+        size_t exp_digits = 0;
+        for (; p < e && is_digit(*p); p++) exp_digits++;
+        if (exp_digits == 0) return AH_NUM_BAD;
+    }
+    if (p != e) return AH_NUM_BAD;
+    if (n > AH_NUM_MAX_LEN) return AH_NUM_LONG;
+    char buf[AH_NUM_MAX_LEN + 1];
+    memcpy(buf, s, n);
+    buf[n] = '\0';
+    char *stop;
+    double val = strtod(buf, &stop);
+    if (stop != buf + n) return AH_NUM_LOCALE;
+    if (!isfinite(val)) return AH_NUM_NONFINITE; /* overflow such as 1e999 */
+    *x = val;
+    return AH_NUM_OK;
 }

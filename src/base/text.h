@@ -1,4 +1,6 @@
-/* text.h — small text utilities shared by the command line and the Lua boundary. */
+/* text.h — small text utilities shared by every layer: the edit distance of the "did you
+ * mean" suggestions, suffix tests, and the one grammar of numbers written as text (command
+ * line and CSV files alike). */
 #ifndef AH_TEXT_H
 #define AH_TEXT_H
 
@@ -8,5 +10,27 @@
  * adjacent transpositions, the commonest typing slips; for the "did you mean" of unknown
  * fields, options, modes and columns.  SIZE_MAX when either string has 64 bytes or more. */
 size_t ah_edit_distance(const char *a, const char *b);
+
+/* 1 when s ends with suf: byte for byte, or ignoring ASCII case (".CSV" ends with ".csv"). */
+int ah_ends_with(const char *s, const char *suf);
+int ah_ends_with_nocase(const char *s, const char *suf);
+
+/* The number grammar of every number read as text: a plain decimal,
+ * [+-]digits[.digits][(e|E)[+-]digits] with at least one digit before the exponent and '.'
+ * the only decimal point whatever the locale.  strtod's extras are refused: hexadecimal,
+ * "inf", "nan", blanks.  Values that overflow to infinity are AH_NUM_NONFINITE. */
+typedef enum {
+    AH_NUM_OK,
+    AH_NUM_EMPTY,     /* nothing there */
+    AH_NUM_BAD,       /* not the grammar above */
+    AH_NUM_NONFINITE, /* nan, inf, or beyond the range of a double (1e999) */
+    AH_NUM_LONG,      /* more than AH_NUM_MAX_LEN characters */
+    AH_NUM_LOCALE     /* the grammar is right but strtod stopped early: a non-"C" locale */
+} ah_num_result;
+
+#define AH_NUM_MAX_LEN 63
+
+/* Parses the n bytes at s (no terminator needed); *x is set only on AH_NUM_OK. */
+ah_num_result ah_parse_decimal(const char *s, size_t n, double *x);
 
 #endif

@@ -2,6 +2,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "version.h"
 
 typedef struct {
     const char *name;
@@ -20,35 +21,48 @@ static const command commands[] = {
     {"lua", ah_cmd_lua, "run a Lua script with the airhybrid module loaded"},
 };
 
+/* The short usage: what bare `airhybrid` prints (it once ran the comparison and wrote
+ * ./report/ into whatever directory it was started in). */
+static void short_usage(FILE *f)
+{
+    fprintf(f, "usage: airhybrid COMMAND [options]\n\nCommands:\n");
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        fprintf(f, "  %-12s %s\n", commands[i].name, commands[i].summary);
+    fprintf(f, "\n`airhybrid COMMAND --help` lists a command's options; `airhybrid --help` says more;\n"
+               "`airhybrid run` runs the paper's comparison.\n");
+}
+
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: airhybrid COMMAND [options]\n\n"
+    fprintf(f, "usage: airhybrid COMMAND [options]\n"
+               "       airhybrid --version | --help\n\n"
                "A scriptable simulator of the hybrid pneumatic-combustion engine (Higelin,\n"
                "Charlet, Chamaillard).  SI units in and out (Pa, K, m^3, kg, J, s, m/s, rad/s).\n\n"
                "Commands:\n");
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(f, "  %-12s %s\n", commands[i].name, commands[i].summary);
-    fprintf(f, "\n`airhybrid COMMAND --help` lists a command's options with units and defaults.\n"
+    fprintf(f, "\n`airhybrid COMMAND --help` lists the options that command takes, with units and\n"
+               "defaults (cycle, map and pv take the engine and tank options of Tables I and II).\n"
+               "Numbers on the command line are plain decimals (2, 0.5, 1e-3), as in CSV files.\n"
                "Exit status: 0 success, 1 a run or test failed (including a scenario that does not\n"
-               "load), 2 a bad command line or an output that cannot be written.\n\n");
-    ah_engine_opts_help(f);
+               "load) or its output could not be written, 2 a bad command line or an output that\n"
+               "cannot be opened.\n");
 }
 
 int ah_cli_main(int argc, char **argv)
 {
     if (argc < 2) {
-        static char run[] = "run";
-        char *dflt[] = {run, NULL};
-        return ah_cmd_run(1, dflt);
+        short_usage(stderr);
+        return 2;
     }
     const char *c = argv[1];
     if (strcmp(c, "--help") == 0 || strcmp(c, "-h") == 0 || strcmp(c, "help") == 0) {
         usage(stdout);
-        return 0;
+        return ah_cli_flush_stdout("airhybrid");
     }
-    if (strcmp(c, "--version") == 0) {
-        puts("airhybrid 0.1.0");
-        return 0;
+    if (strcmp(c, "--version") == 0 || strcmp(c, "-V") == 0) {
+        printf("airhybrid %s (git %s)\n", ah_version(), ah_git_revision());
+        return ah_cli_flush_stdout("airhybrid");
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(c, commands[i].name) == 0) return commands[i].fn(argc - 1, argv + 1);

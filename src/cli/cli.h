@@ -45,12 +45,8 @@ const char *ah_opt_value(ah_opts *o);
 /* Parses the current option's value as a finite number (or an error naming the option and
  * the unit). */
 int ah_opt_number(ah_opts *o, const char *unit, double *out);
-/* A number given as text: the whole string must be a finite number. */
+/* A number given as text: the whole string must be a finite plain decimal (text.h). */
 int ah_parse_number(const char *s, double *out);
-
-/* --set PATH=VALUE (repeatable): checks the override's syntax (script_override.h) and appends
- * it to sets[*n] (at most cap).  Returns 0, or 2 after printing the error. */
-int ah_opt_override(ah_opts *o, const char **sets, size_t *n, size_t cap);
 
 /* Prints "airhybrid CMD: message" to stderr and returns 2. */
 int ah_usage_error(const char *cmd, const char *fmt, ...)
@@ -58,6 +54,10 @@ int ah_usage_error(const char *cmd, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
+
+/* Flushes stdout; 1 with a message naming cmd when the output could not be written (a full
+ * disk, a closed pipe): every command's exit status tells whether its output was written. */
+int ah_cli_flush_stdout(const char *cmd);
 
 /* --- the engine and tank options shared by cycle, map and pv ---------------------------- *
  * Handles --displacement, --compression-ratio, --gas-constant, --gamma, --intake-pressure

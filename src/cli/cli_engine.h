@@ -137,7 +137,5 @@ const char *ah_cli_mode_title(ah_mode m);
 const char *ah_cli_mode_defaults(ah_mode m);
 /* The valve-event, load and output options (map: with the comma-list sentence). */
 void ah_cycle_opts_help(FILE *f, int map);
-/* Flushes stdout; 1 with a message naming cmd when the output could not be written. */
-int ah_cli_flush_stdout(const char *cmd);
 
 #endif

@@ -9,7 +9,9 @@
 #include <string.h>
 #include <strings.h>
 
+#include "text.h"
 #include "cli.h"
+#include "cli_options.h"
 #include "report.h"
 #include "script.h"
 #include "script_test.h"
@@ -25,17 +27,8 @@ static void help(void)
            "CYCLE is a shipped cycle (nedc, ece15, eudc), NAME for NAME.csv in a --cycles\n"
            "directory, a Lua file returning a cycle table (or a scenario: its cycle), or a CSV\n"
            "file (time_s,speed_kmh | time_s,speed_mps[,grade] | t;v in m/s; see\n"
-           "docs/scenarios.md).\n\n"
-           "  --json               the statistics as JSON on stdout (SI units)\n"
-           "  --vehicle FILE.lua   take the vehicle of this scenario for the traction energy\n"
-           "  --cycles DIR         a data directory to find NAME.csv in\n"
-           "  --trust              lift the Lua sandbox\n");
-}
-
-static int ends_with(const char *s, const char *suf)
-{
-    size_t a = strlen(s), b = strlen(suf);
-    return a >= b && strcasecmp(s + a - b, suf) == 0;
+           "docs/scenarios.md).\n\n");
+    ah_args_help(stdout, AH_CMD_CYCLE_INFO);
 }
 
 static ah_status read_csv(const char *path, ah_trace *tr, char *err, size_t errsz)
@@ -71,48 +64,37 @@ int ah_cmd_cycle_info(int argc, char **argv)
 {
     ah_script_opts so;
     ah_script_opts_defaults(&so);
-    ah_opts o;
-    ah_opts_init(&o, argc, argv, "airhybrid cycle-info");
+    ah_args args, *a = &args; /* holds the --cycles directories */
+    ah_args_init(a, AH_CMD_CYCLE_INFO, "airhybrid cycle-info", argc, argv);
     const char *cycle = NULL, *vehicle_file = NULL;
-    int json = 0, nd = 0, r;
-    while ((r = ah_opt_next(&o)) >= 0) {
-        if (r == 0) {
-            if (o.i < argc) {
-                if (cycle) return ah_usage_error(o.cmd, "one cycle at a time ('%s' and '%s')",
-                                                 cycle, argv[o.i]);
-                cycle = argv[o.i++];
-            }
+    int json = 0, r;
+    while ((r = ah_args_next(a)) != AH_ARGS_END) {
+        if (r == AH_ARGS_ERROR) return 2;
+        if (r == AH_ARGS_WORD) {
+            if (cycle)
+                return ah_usage_error(a->cmd_name, "one cycle at a time ('%s' and '%s')", cycle,
+                                      a->value);
+            cycle = a->value;
             continue;
         }
-        if (strcmp(o.name, "help") == 0) {
-            help();
-            return 0;
-        } else if (strcmp(o.name, "json") == 0) {
-            json = 1;
-        } else if (strcmp(o.name, "vehicle") == 0) {
-            if (!(vehicle_file = ah_opt_value(&o))) return 2;
-        } else if (strcmp(o.name, "trust") == 0) {
-            so.trusted = 1;
-        } else if (strcmp(o.name, "cycles") == 0) {
-            const char *v = ah_opt_value(&o);
-            if (!v) return 2;
-            if (nd < 3) so.data_dirs[nd++] = v;
-        } else {
-            return ah_usage_error(o.cmd, "unknown option --%s (airhybrid cycle-info --help)",
-                                  o.name);
+        int s = ah_args_script(a, &so);
+        if (s == AH_ARGS_ERROR) return 2;
+        if (s) continue;
+        switch (a->opt->id) {
+        case AH_O_HELP: help(); return 0;
+        case AH_O_JSON: json = 1; break;
+        case AH_O_VEHICLE: vehicle_file = a->value; break;
+        default: return ah_usage_error(a->cmd_name, "--%s is not handled", a->opt->name);
         }
     }
-    if (!cycle) return ah_usage_error(o.cmd, "which cycle? (airhybrid cycle-info --help)");
-    if (nd == 0) {
-        const char *env = getenv("AH_CYCLES_DIR");
-        if (env && env[0]) so.data_dirs[nd++] = env;
-    }
+    if (!cycle) return ah_usage_error(a->cmd_name, "which cycle? (airhybrid cycle-info --help)");
+    ah_args_cycles_env(a, &so);
 
     char err[4096], name[128];
     ah_trace tr;
     memset(&tr, 0, sizeof tr);
     ah_status rc;
-    if (ends_with(cycle, ".csv")) {
+    if (ah_ends_with_nocase(cycle, ".csv")) {
         rc = read_csv(cycle, &tr, err, sizeof err);
         const char *base = strrchr(cycle, '/');
         snprintf(name, sizeof name, "%s", base ? base + 1 : cycle);
@@ -203,6 +185,6 @@ int ah_cmd_cycle_info(int argc, char **argv)
                veh.mass, veh.rolling_coefficient, veh.frontal_area * veh.drag_coefficient);
     }
     ah_trace_free(&tr);
-    fflush(stdout);
+    if (!json && ah_cli_flush_stdout("airhybrid cycle-info")) failed = 1;
     return failed ? 1 : 0;
 }

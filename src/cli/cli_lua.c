@@ -3,20 +3,17 @@
 #include <string.h>
 
 #include "cli.h"
+#include "cli_options.h"
 #include "script.h"
 
 static void help(void)
 {
-    printf("usage: airhybrid lua [--trust] [--cycles DIR] [--memory-limit MIB] [--time-budget S]\n"
-           "                    FILE [ARGS...]\n\n"
+    printf("usage: airhybrid lua [options] FILE [ARGS...]\n\n"
            "Runs FILE with `require \"airhybrid\"` available (arg[1..] = ARGS).  The script is\n"
            "sandboxed unless --trust: no io, os (but the clocks), debug or C modules; require\n"
-           "and dofile only below FILE's directory, the shipped lua/ library and --cycles DIR.\n\n"
-           "  --trust             lift the sandbox (your own studies)\n"
-           "  --cycles DIR        a data directory readable by the script (CSV cycles)\n"
-           "  --memory-limit MIB  Lua memory ceiling (MiB, default 256)\n"
-           "  --time-budget S     CPU seconds the script (and each strategy call) may take\n"
-           "                      (default 60 s for the script, 1 s per call; 0: no budget)\n");
+           "and dofile only below FILE's directory, the shipped lua/ library and --cycles DIR.\n"
+           "What the script prints goes to stdout; a write error there fails the command.\n\n");
+    ah_args_help(stdout, AH_CMD_LUA);
 }
 
 int ah_cmd_lua(int argc, char **argv)
@@ -24,47 +21,36 @@ int ah_cmd_lua(int argc, char **argv)
     ah_script_opts so;
     ah_script_opts_defaults(&so);
     so.time_budget = 60.0; /* a script is a program (a study may run many simulations) */
-    ah_opts o;
-    ah_opts_init(&o, argc, argv, "airhybrid lua");
-    int nd = 0, r;
-    while ((r = ah_opt_next(&o)) == 1) {
-        if (strcmp(o.name, "help") == 0) {
+    ah_args args, *a = &args; /* holds the --cycles directories */
+    ah_args_init(a, AH_CMD_LUA, "airhybrid lua", argc, argv);
+    a->stop_at_word = 1; /* FILE ends the options: the words after it are the script's */
+    int r;
+    while ((r = ah_args_next(a)) == AH_ARGS_OPTION) {
+        int s = ah_args_script(a, &so);
+        if (s == AH_ARGS_ERROR) return 2;
+        if (s) continue;
+        if (a->opt->id == AH_O_HELP) {
             help();
             return 0;
-        } else if (strcmp(o.name, "trust") == 0) {
-            so.trusted = 1;
-        } else if (strcmp(o.name, "cycles") == 0) {
-            const char *v = ah_opt_value(&o);
-            if (!v) return 2;
-            if (nd < 3) so.data_dirs[nd++] = v;
-        } else if (strcmp(o.name, "time-budget") == 0) {
-            double sec;
-            if (ah_opt_number(&o, "s", &sec)) return 2;
-            if (!(sec >= 0)) return ah_usage_error(o.cmd, "--time-budget must be >= 0 (0: none)");
-            so.time_budget = so.call_budget = sec > 0 ? sec : AH_SCRIPT_NO_BUDGET;
-        } else if (strcmp(o.name, "memory-limit") == 0) {
-            double mib;
-            if (ah_opt_number(&o, "MiB", &mib)) return 2;
-            if (!(mib > 0)) return ah_usage_error(o.cmd, "--memory-limit must be positive");
-            so.memory_limit = (size_t)(mib * 1048576.0);
-        } else {
-            return ah_usage_error(o.cmd, "unknown option --%s (airhybrid lua --help)", o.name);
         }
+        return ah_usage_error(a->cmd_name, "--%s is not handled", a->opt->name);
     }
-    if (o.i >= argc) return ah_usage_error(o.cmd, "no script given (airhybrid lua FILE)");
-    const char *file = argv[o.i];
+    if (r == AH_ARGS_ERROR) return 2;
+    if (r == AH_ARGS_END) return ah_usage_error(a->cmd_name, "no script given (airhybrid lua FILE)");
+    int i = a->i;
+    const char *file = argv[i];
     ah_script *S;
     char err[4096];
     if (ah_script_new(&S, &so, err, sizeof err)) {
         fprintf(stderr, "airhybrid lua: %s\n", err);
         return 2;
     }
-    ah_status rc = ah_script_run_file(S, file, argc - o.i - 1, argv + o.i + 1, err, sizeof err);
+    ah_status rc = ah_script_run_file(S, file, argc - i - 1, argv + i + 1, err, sizeof err);
     ah_script_free(S);
-    fflush(stdout);
+    int wrote = ah_cli_flush_stdout("airhybrid lua");
     if (rc) {
         fprintf(stderr, "airhybrid lua: %s\n", err);
         return 1;
     }
-    return 0;
+    return wrote;
 }

@@ -7,11 +7,13 @@
 #include <time.h>
 
 #include "cli.h"
+#include "cli_options.h"
 #include "report.h"
 #include "report_figures.h"
 #include "report_run.h"
 #include "script.h"
-#include "script_override.h"
+#include "script_test.h"
+#include "version.h"
 
 typedef struct {
     ah_script_opts so;
@@ -21,8 +23,6 @@ typedef struct {
     int no_correct;
     const char *report; /* --report DIR */
     int no_report;
-    const char *sets[AH_OVERRIDE_MAX]; /* --set PATH=VALUE */
-    size_t nsets;
 } run_opts;
 
 static void help(void)
@@ -33,23 +33,9 @@ static void help(void)
            "against scenarios/paper_hybrid.lua over the NEDC, side by side with the fuel saving.\n"
            "A hybrid run that is not charge-sustaining (SAE J1711: tank energy change beyond 1 %%\n"
            "of the fuel energy) is repeated at two other initial tank pressures and its fuel is\n"
-           "corrected by regression to zero net tank energy change.\n\n"
-           "  --json              the summary as JSON on stdout (SI units)\n"
-           "  --csv FILE          the time series of one scenario, one row per step (\"-\": stdout)\n"
-           "  --report DIR        write a report of one scenario, or the comparison of two, into\n"
-           "                      DIR (created if missing): summary.json, the time series, the\n"
-           "                      paper's Figures 7-11 and the operating points as SVG and PNG,\n"
-           "                      and report.html (default job: DIR is ./" AH_REPORT_DEFAULT_DIR ")\n"
-           "  --no-report         the default job without its report\n"
-           "  --dt S              override the scenarios' time step (s)\n"
-           "  --set PATH=VALUE    set a scenario field or strategy parameter before validation\n"
-           "                      (repeatable): tank.volume=0.08, strategy.fill_target=0.6\n"
-           "  --no-correct        skip the charge-balance correction runs\n"
-           "  --trust             lift the Lua sandbox (your own scenarios)\n"
-           "  --cycles DIR        a data directory scenarios may read (NAME.csv cycles)\n"
-           "  --memory-limit MIB  Lua memory ceiling (MiB, default 256)\n"
-           "  --time-budget S     CPU seconds each scenario load and each strategy call may take\n"
-           "                      (default 10 s per load, 1 s per call; 0: no budget)\n");
+           "corrected by regression to zero net tank energy change.  A file holding a list of\n"
+           "scenarios is for `airhybrid test`.\n\n");
+    ah_args_help(stdout, AH_CMD_RUN);
 }
 
 typedef struct {
@@ -60,13 +46,6 @@ typedef struct {
     double tank_temperature;
     ah_engine engine;
 } run_info;
-
-#ifndef AH_VERSION
-#define AH_VERSION "0.1.0"
-#endif
-#ifndef AH_GIT_REVISION
-#define AH_GIT_REVISION ""
-#endif
 
 /* The command as typed, for the report's provenance: "airhybrid run ...", each argument that
  * holds anything but letters, digits and -_./=:,+ in single quotes. */
@@ -189,212 +168,283 @@ static int find_default(const char *name, char *out, size_t n)
     return 0;
 }
 
-int ah_cmd_run(int argc, char **argv)
-{
+/* ---- the stages of `airhybrid run` ------------------------------------------------------ */
+
+#define MAX_SCENARIOS 64
+
+typedef struct {
     run_opts ro;
-    memset(&ro, 0, sizeof ro);
-    ah_script_opts_defaults(&ro.so);
-    ah_opts o;
-    ah_opts_init(&o, argc, argv, "airhybrid run");
-    int nd = 0, r;
-    const char *paths[64];
-    int np = 0;
-    for (;;) {
-        r = ah_opt_next(&o);
-        if (r < 0) break;
-        if (r == 0) {
-            if (o.i < argc) {
-                if (np >= 64) return ah_usage_error(o.cmd, "at most 64 scenarios at a time");
-                paths[np++] = argv[o.i++];
-            }
+    const char *paths[MAX_SCENARIOS];
+    int np;
+    int compare; /* the default job: the paper's two scenarios side by side */
+    const char *report; /* the report's directory, or NULL */
+    ah_out csv_out;
+    ah_sim_summary sums[MAX_SCENARIOS];
+    run_info infos[MAX_SCENARIOS];
+    ah_report_rows *kept; /* the time series kept for the report */
+    ah_report_dest dest;  /* the report built beside its directory, swapped in at the end */
+    char dflt[2][4096];
+    int argc;             /* the command line, for the report's provenance */
+    char **argv;
+} run_job;
+
+/* The options and the scenario paths: -1 go on, 0 help was printed, 2 a bad command line. */
+static int parse_options(run_job *J, ah_args *a, int argc, char **argv)
+{
+    run_opts *ro = &J->ro;
+    ah_script_opts_defaults(&ro->so);
+    ah_args_init(a, AH_CMD_RUN, "airhybrid run", argc, argv);
+    int r;
+    while ((r = ah_args_next(a)) != AH_ARGS_END) {
+        if (r == AH_ARGS_ERROR) return 2;
+        if (r == AH_ARGS_WORD) {
+            if (J->np >= MAX_SCENARIOS)
+                return ah_usage_error(a->cmd_name, "at most %d scenarios at a time",
+                                      MAX_SCENARIOS);
+            J->paths[J->np++] = a->value;
             continue;
         }
-        if (strcmp(o.name, "help") == 0) {
-            help();
-            return 0;
-        } else if (strcmp(o.name, "json") == 0) {
-            ro.json = 1;
-        } else if (strcmp(o.name, "csv") == 0) {
-            if (!(ro.csv = ah_opt_value(&o))) return 2;
-        } else if (strcmp(o.name, "dt") == 0) {
-            if (ah_opt_number(&o, "s", &ro.dt)) return 2;
-            if (!(ro.dt > 0)) return ah_usage_error(o.cmd, "--dt must be positive");
-        } else if (strcmp(o.name, "report") == 0) {
-            if (!(ro.report = ah_opt_value(&o))) return 2;
-        } else if (strcmp(o.name, "no-report") == 0) {
-            ro.no_report = 1;
-        } else if (strcmp(o.name, "set") == 0) {
-            if (ah_opt_override(&o, ro.sets, &ro.nsets, AH_OVERRIDE_MAX)) return 2;
-            ro.so.overrides = ro.sets;
-            ro.so.n_overrides = ro.nsets;
-        } else if (strcmp(o.name, "no-correct") == 0) {
-            ro.no_correct = 1;
-        } else if (strcmp(o.name, "trust") == 0) {
-            ro.so.trusted = 1;
-        } else if (strcmp(o.name, "cycles") == 0) {
-            const char *v = ah_opt_value(&o);
-            if (!v) return 2;
-            if (nd < 3) ro.so.data_dirs[nd++] = v;
-        } else if (strcmp(o.name, "time-budget") == 0) {
-            double sec;
-            if (ah_opt_number(&o, "s", &sec)) return 2;
-            if (!(sec >= 0)) return ah_usage_error(o.cmd, "--time-budget must be >= 0 (0: none)");
-            ro.so.time_budget = ro.so.call_budget = sec > 0 ? sec : AH_SCRIPT_NO_BUDGET;
-        } else if (strcmp(o.name, "memory-limit") == 0) {
-            double mib;
-            if (ah_opt_number(&o, "MiB", &mib)) return 2;
-            if (!(mib > 0)) return ah_usage_error(o.cmd, "--memory-limit must be positive");
-            ro.so.memory_limit = (size_t)(mib * 1048576.0);
-        } else {
-            return ah_usage_error(o.cmd, "unknown option --%s (airhybrid run --help)", o.name);
+        int s = ah_args_script(a, &ro->so);
+        if (s == AH_ARGS_ERROR) return 2;
+        if (s) continue;
+        switch (a->opt->id) {
+        case AH_O_HELP: help(); return 0;
+        case AH_O_JSON: ro->json = 1; break;
+        case AH_O_CSV: ro->csv = a->value; break;
+        case AH_O_DT: ro->dt = a->number; break;
+        case AH_O_REPORT: ro->report = a->value; break;
+        case AH_O_NO_REPORT: ro->no_report = 1; break;
+        case AH_O_NO_CORRECT: ro->no_correct = 1; break;
+        default: return ah_usage_error(a->cmd_name, "--%s is not handled", a->opt->name);
         }
     }
-    static char dflt[2][4096];
-    int compare = 0;
-    if (np == 0) {
-        if (find_default("paper_conventional.lua", dflt[0], sizeof dflt[0]) ||
-            find_default("paper_hybrid.lua", dflt[1], sizeof dflt[1]))
-            return ah_usage_error(o.cmd, "the paper's scenarios were not found next to the Lua "
-                                         "library (scenarios/paper_*.lua)");
-        paths[0] = dflt[0];
-        paths[1] = dflt[1];
-        np = 2;
-        compare = 1;
-    }
-    if (ro.csv && np != 1)
-        return ah_usage_error(o.cmd, "--csv writes the time series of one scenario; %d given", np);
-    if (ro.report && ro.no_report)
-        return ah_usage_error(o.cmd, "--report and --no-report exclude each other");
-    if (ro.report && np > 2)
-        return ah_usage_error(o.cmd,
-                              "--report shows one scenario or compares two; %d given", np);
+    return -1;
+}
 
+/* No scenario: the paper's comparison; then the combinations the options allow. */
+static int resolve_job(run_job *J)
+{
+    const char *cmd = "airhybrid run";
+    if (J->np == 0) {
+        if (find_default("paper_conventional.lua", J->dflt[0], sizeof J->dflt[0]) ||
+            find_default("paper_hybrid.lua", J->dflt[1], sizeof J->dflt[1]))
+            return ah_usage_error(cmd, "the paper's scenarios were not found next to the Lua "
+                                       "library (scenarios/paper_*.lua)");
+        J->paths[0] = J->dflt[0];
+        J->paths[1] = J->dflt[1];
+        J->np = 2;
+        J->compare = 1;
+    }
+    const run_opts *ro = &J->ro;
+    if (ro->csv && J->np != 1)
+        return ah_usage_error(cmd, "--csv writes the time series of one scenario; %d given",
+                              J->np);
+    if (ro->report && ro->no_report)
+        return ah_usage_error(cmd, "--report and --no-report exclude each other");
+    if (ro->report && J->np > 2)
+        return ah_usage_error(cmd, "--report shows one scenario or compares two; %d given",
+                              J->np);
+    /* the default job writes a report unless told not to (or unless this build cannot draw) */
+    J->report = ro->report;
+    if (!J->report && J->compare && !ro->no_report && ah_report_available())
+        J->report = AH_REPORT_DEFAULT_DIR;
+    return 0;
+}
+
+/* The report's directory and the CSV are made and checked before any simulation runs. */
+static int open_outputs(run_job *J)
+{
     char err[4096];
     /* an interrupted run leaves no FILE.tmpXXXXXX and no half-built report behind */
     ah_out_cleanup_on_signals();
-    /* The report's directory is made and checked before any simulation runs.  The default
-     * job writes one unless told not to (or unless this build cannot draw). */
-    const char *report = ro.report;
-    if (!report && compare && !ro.no_report && ah_report_available())
-        report = AH_REPORT_DEFAULT_DIR;
-    ah_report_dest dest;
-    memset(&dest, 0, sizeof dest);
-    if (report && ah_report_begin(&dest, report, err, sizeof err)) {
+    if (J->report && ah_report_begin(&J->dest, J->report, err, sizeof err)) {
         fprintf(stderr, "airhybrid run: %s%s\n", err,
-                ro.report ? "" : " (--report DIR writes it elsewhere, --no-report skips it)");
+                J->ro.report ? "" : " (--report DIR writes it elsewhere, --no-report skips it)");
         return 2;
     }
-    ah_out csv_out;
-    if (ro.csv && ah_out_open(&csv_out, ro.csv, err, sizeof err)) {
+    if (J->ro.csv && ah_out_open(&J->csv_out, J->ro.csv, err, sizeof err)) {
         fprintf(stderr, "airhybrid run: %s\n", err);
-        ah_report_abort(&dest);
-        return 2;
+        return 2; /* the unfinished report goes in ah_cmd_run */
     }
-    ah_sim_summary *sums = calloc((size_t)np, sizeof *sums);
-    run_info *infos = calloc((size_t)np, sizeof *infos);
-    ah_report_rows *kept = report ? calloc((size_t)np, sizeof *kept) : NULL;
-    if (!sums || !infos || (report && !kept)) {
+    if (J->report && !(J->kept = calloc((size_t)J->np, sizeof *J->kept))) {
+        if (J->ro.csv) ah_out_abort(&J->csv_out);
         fprintf(stderr, "airhybrid run: out of memory\n");
-        if (ro.csv) ah_out_abort(&csv_out);
-        ah_report_abort(&dest);
         return 1;
     }
+    return 0;
+}
+
+/* A scenario that does not load because the file holds a list of them: say so, and that
+ * `airhybrid test` runs such a file (the loader's message would be about the list's
+ * fields). */
+static void explain_list(const char *path, const run_opts *ro, char *err, size_t errsz)
+{
+    ah_script *S;
+    char perr[256];
+    if (ah_script_new(&S, &ro->so, perr, sizeof perr)) return;
+    json_t *probe = NULL;
+    if (ah_script_test_probe(S, path, &probe, perr, sizeof perr) == AH_OK) {
+        const json_t *kind = json_object_get(probe, "kind");
+        size_t n = json_array_size(json_object_get(probe, "entries"));
+        const json_t *skip = json_object_get(json_array_get(json_object_get(probe, "entries"), 0),
+                                             "skip");
+        int scenarios = json_is_string(kind) && strcmp(json_string_value(kind), "scenarios") == 0;
+        if (scenarios && n != 1)
+            snprintf(err, errsz,
+                     "the file holds a list of %zu scenarios, not one scenario: `airhybrid test "
+                     "%s` runs them all and checks their expectations",
+                     n, path);
+        else if (scenarios && json_is_string(skip))
+            snprintf(err, errsz,
+                     "the file is a test that holds no scenario to run here (%.300s); "
+                     "`airhybrid test %s` runs it",
+                     json_string_value(skip), path);
+    }
+    json_decref(probe);
+    ah_script_free(S);
+}
+
+/* Every scenario, each corrected for its charge balance; 1 when one failed. */
+static int run_all(run_job *J)
+{
+    char err[4096];
     int failed = 0;
-    for (int i = 0; i < np; i++) {
-        ah_status rc = run_one(paths[i], &ro, 0.0, ro.csv ? csv_out.f : NULL,
-                               kept ? &kept[i] : NULL, &sums[i], &infos[i], err, sizeof err);
+    for (int i = 0; i < J->np; i++) {
+        ah_status rc = run_one(J->paths[i], &J->ro, 0.0, J->ro.csv ? J->csv_out.f : NULL,
+                               J->kept ? &J->kept[i] : NULL, &J->sums[i], &J->infos[i], err,
+                               sizeof err);
         if (rc) {
-            fprintf(stderr, "airhybrid run: %s: %s\n", paths[i], err);
+            explain_list(J->paths[i], &J->ro, err, sizeof err);
+            fprintf(stderr, "airhybrid run: %s: %s\n", J->paths[i], err);
             failed = 1;
             continue;
         }
-        correct(paths[i], &ro, &infos[i], &sums[i]);
+        correct(J->paths[i], &J->ro, &J->infos[i], &J->sums[i]);
     }
-    if (ro.csv) {
-        if (failed) ah_out_abort(&csv_out);
-        else if (ah_out_commit(&csv_out, err, sizeof err)) {
+    if (J->ro.csv) {
+        if (failed) ah_out_abort(&J->csv_out);
+        else if (ah_out_commit(&J->csv_out, err, sizeof err)) {
             fprintf(stderr, "airhybrid run: %s\n", err);
             failed = 1;
         }
     }
-    if (!failed) {
-        if (ro.json) {
-            json_t *j;
-            if (np == 1) {
-                j = ah_summary_json(&sums[0], infos[0].name);
-            } else {
-                j = json_object();
-                json_t *arr = json_array();
-                for (int i = 0; i < np; i++)
-                    json_array_append_new(arr, ah_summary_json(&sums[i], infos[i].name));
-                json_object_set_new(j, "scenarios", arr);
-                if (compare) {
-                    double a = sums[0].fuel_energy, b = sums[1].fuel_energy;
-                    json_object_set_new(j, "fuel_saving", json_real((a - b) / a));
-                    double ca = ah_summary_corrected_fuel(&sums[0]);
-                    double cb = ah_summary_corrected_fuel(&sums[1]);
-                    json_object_set_new(j, "fuel_saving_corrected",
-                                        isfinite(ca) && isfinite(cb) ? json_real((ca - cb) / ca)
-                                                                     : json_null());
-                }
-            }
-            ah_out so;
-            if (ah_out_open(&so, "-", err, sizeof err) || ah_json_dump(&so, j, err, sizeof err) ||
-                ah_out_commit(&so, err, sizeof err)) {
-                fprintf(stderr, "airhybrid run: %s\n", err);
-                failed = 1;
-            }
-            json_decref(j);
-        } else if (compare) {
-            printf("The paper's comparison over the NEDC (Tables IV and V)\n\n");
-            ah_summary_print_compare(stdout, &sums[0], infos[0].name, &sums[1], infos[1].name);
-            printf("The paper reports 26.4 MJ and 22.4 MJ (Tables IV and V), a saving of more "
-                   "than 15 %%;\ndocs/validation.md sets our figures beside them and explains "
-                   "the differences.\n");
-        } else {
-            for (int i = 0; i < np; i++) {
-                if (i) printf("\n");
-                ah_summary_print(stdout, &sums[i], infos[i].name);
-            }
-        }
+    return failed;
+}
+
+static json_t *results_json(const run_job *J)
+{
+    if (J->np == 1) return ah_summary_json(&J->sums[0], J->infos[0].name);
+    json_t *j = json_object(), *arr = json_array();
+    for (int i = 0; i < J->np; i++)
+        json_array_append_new(arr, ah_summary_json(&J->sums[i], J->infos[i].name));
+    json_object_set_new(j, "scenarios", arr);
+    if (J->compare) {
+        double a = J->sums[0].fuel_energy, b = J->sums[1].fuel_energy;
+        json_object_set_new(j, "fuel_saving", json_real((a - b) / a));
+        double ca = ah_summary_corrected_fuel(&J->sums[0]);
+        double cb = ah_summary_corrected_fuel(&J->sums[1]);
+        json_object_set_new(j, "fuel_saving_corrected",
+                            isfinite(ca) && isfinite(cb) ? json_real((ca - cb) / ca)
+                                                         : json_null());
     }
-    if (!failed && report) {
-        ah_report_run runs[2];
-        for (int i = 0; i < np; i++)
-            runs[i] = (ah_report_run){.name = infos[i].name,
-                                      .scenario_file = paths[i],
-                                      .sum = &sums[i],
-                                      .rows = kept[i].rows,
-                                      .n_rows = kept[i].n,
-                                      .engine = infos[i].engine,
-                                      .charging_valve = infos[i].charging_valve,
-                                      .tank_min_pressure = infos[i].tank.min_pressure,
-                                      .tank_max_pressure = infos[i].tank.max_pressure,
-                                      .tank_temperature = infos[i].tank_temperature,
-                                      .paper_table = compare ? 4 + i : 0};
-        char cmdline[4096], date[32];
-        ah_report_provenance prov = {.version = AH_VERSION,
-                                     .git_revision = AH_GIT_REVISION[0] ? AH_GIT_REVISION : NULL,
-                                     .command_line = ah_join_command_line(cmdline, sizeof cmdline,
-                                                                          argc, argv),
-                                     .date = ah_utc_now(date, sizeof date)};
-        ah_report_track(&dest, runs, (size_t)np);
-        if (ah_report_write(dest.tmp, runs, (size_t)np, &prov, err, sizeof err) ||
-            ah_report_commit(&dest, err, sizeof err)) {
-            fprintf(stderr, "airhybrid run: the report: %s\n", err);
+    return j;
+}
+
+/* The summary as JSON or as the tables; 1 when it could not be written. */
+static int print_results(const run_job *J)
+{
+    if (J->ro.json) {
+        char err[4096];
+        json_t *j = results_json(J);
+        ah_out so;
+        int failed = 0;
+        if (ah_out_open(&so, "-", err, sizeof err) || ah_json_dump(&so, j, err, sizeof err) ||
+            ah_out_commit(&so, err, sizeof err)) {
+            fprintf(stderr, "airhybrid run: %s\n", err);
             failed = 1;
-        } else {
-            /* last line of the output; on stderr when stdout carries JSON or CSV */
-            int quiet = ro.json || (ro.csv && strcmp(ro.csv, "-") == 0);
-            fprintf(quiet ? stderr : stdout, "%sReport written to %s/report.html\n",
-                    quiet ? "" : "\n", report);
+        }
+        json_decref(j);
+        return failed;
+    }
+    if (J->compare) {
+        printf("The paper's comparison over the NEDC (Tables IV and V)\n\n");
+        ah_summary_print_compare(stdout, &J->sums[0], J->infos[0].name, &J->sums[1],
+                                 J->infos[1].name);
+        printf("The paper reports 26.4 MJ and 22.4 MJ (Tables IV and V), a saving of more "
+               "than 15 %%;\ndocs/validation.md sets our figures beside them and explains "
+               "the differences.\n");
+    } else {
+        for (int i = 0; i < J->np; i++) {
+            if (i) printf("\n");
+            ah_summary_print(stdout, &J->sums[i], J->infos[i].name);
         }
     }
-    ah_report_abort(&dest); /* an unfinished report (a failed run) goes; a committed one stays */
-    for (int i = 0; kept && i < np; i++) ah_report_rows_free(&kept[i]);
-    free(kept);
-    free(sums);
-    free(infos);
-    fflush(stdout);
-    return failed ? 1 : 0;
+    return ah_cli_flush_stdout("airhybrid run");
+}
+
+/* The report of one run or the comparison of two, with its provenance; 1 when it could not
+ * be written. */
+static int write_report(run_job *J)
+{
+    char err[4096];
+    ah_report_run runs[2];
+    for (int i = 0; i < J->np; i++) {
+        const run_info *in = &J->infos[i];
+        runs[i] = (ah_report_run){.name = in->name,
+                                  .scenario_file = J->paths[i],
+                                  .sum = &J->sums[i],
+                                  .rows = J->kept[i].rows,
+                                  .n_rows = J->kept[i].n,
+                                  .engine = in->engine,
+                                  .charging_valve = in->charging_valve,
+                                  .tank_min_pressure = in->tank.min_pressure,
+                                  .tank_max_pressure = in->tank.max_pressure,
+                                  .tank_temperature = in->tank_temperature,
+                                  .paper_table = J->compare ? 4 + i : 0};
+    }
+    char cmdline[4096], date[32];
+    const char *rev = ah_git_revision();
+    ah_report_provenance prov = {
+        .version = ah_version(),
+        .git_revision = strcmp(rev, "unknown") != 0 ? rev : NULL,
+        .command_line = ah_join_command_line(cmdline, sizeof cmdline, J->argc, J->argv),
+        .date = ah_utc_now(date, sizeof date)};
+    ah_report_track(&J->dest, runs, (size_t)J->np);
+    if (ah_report_write(J->dest.tmp, runs, (size_t)J->np, &prov, err, sizeof err) ||
+        ah_report_commit(&J->dest, err, sizeof err)) {
+        fprintf(stderr, "airhybrid run: the report: %s\n", err);
+        return 1;
+    }
+    /* last line of the output; on stderr when stdout carries JSON or CSV */
+    int quiet = J->ro.json || (J->ro.csv && strcmp(J->ro.csv, "-") == 0);
+    fprintf(quiet ? stderr : stdout, "%sReport written to %s/report.html\n", quiet ? "" : "\n",
+            J->report);
+    return quiet ? 0 : ah_cli_flush_stdout("airhybrid run");
+}
+
+int ah_cmd_run(int argc, char **argv)
+{
+    run_job *J = calloc(1, sizeof *J);
+    ah_args *a = calloc(1, sizeof *a); /* holds the --cycles directories the runs read */
+    int rc = 1;
+    if (!J || !a) {
+        fprintf(stderr, "airhybrid run: out of memory\n");
+        goto done;
+    }
+    J->argc = argc;
+    J->argv = argv;
+    if ((rc = parse_options(J, a, argc, argv)) >= 0) goto done;
+    if ((rc = resolve_job(J)) != 0) goto done;
+    if ((rc = open_outputs(J)) == 0) {
+        rc = run_all(J);
+        if (!rc) rc = print_results(J);
+        if (!rc && J->report) rc = write_report(J);
+    }
+    ah_report_abort(&J->dest); /* an unfinished report (a failed run) goes; a committed one stays */
+    for (int i = 0; J->kept && i < J->np; i++) ah_report_rows_free(&J->kept[i]);
+    free(J->kept);
+done:
+    free(J);
+    free(a);
+    return rc;
 }

@@ -23,11 +23,12 @@
 
 #include <jansson.h>
 
+#include "text.h"
 #include "cli.h"
+#include "cli_options.h"
 #include "report.h"
 #include "script.h"
 #include "script_test.h"
-#include "script_override.h"
 
 #ifndef PATH_MAX
 #define PATH_MAX 4096
@@ -44,22 +45,8 @@ static void help(void)
            "ignored.  Each scenario runs in its own process and Lua state.  Prints one line per\n"
            "expectation (PASS, FAIL or SKIP) in path order, then \"N passed, N failed\".\n"
            "Exit status 0 when every expectation passed, 1 when one failed or no scenario was\n"
-           "found, 2 for a bad command line.\n\n"
-           "  -j N, --jobs N      scenarios run at the same time (default: the number of CPUs)\n"
-           "  --filter TEXT       only scenarios whose name or file path contains TEXT (plain\n"
-           "                      text, not a pattern; the scenarios they compare with still run)\n"
-           "  --junit FILE        also write JUnit XML (a testsuite per scenario, a testcase per\n"
-           "                      expectation), atomically\n"
-           "  --cycles DIR        a data directory scenarios may read (NAME.csv cycles); default\n"
-           "                      $AH_CYCLES_DIR when set\n"
-           "  --trust             lift the Lua sandbox (your own scenarios)\n"
-           "  --set PATH=VALUE    set a field or strategy parameter of every scenario before\n"
-           "                      its validation (repeatable; docs/scripting.md)\n"
-           "  --memory-limit MIB  Lua memory ceiling per scenario (MiB, default 256)\n"
-           "  --timeout S         stop a scenario's process after S s of wall time (default 300)\n"
-           "  --verbose           show ignored files and the Lua tracebacks of errors\n"
-           "  --no-fork           run in this process, one scenario after the other (for\n"
-           "                      debuggers and leak checkers: a crash then ends the runner)\n");
+           "found, 2 for a bad command line.\n\n");
+    ah_args_help(stdout, AH_CMD_TEST);
 }
 
 typedef struct {
@@ -70,8 +57,6 @@ typedef struct {
     double timeout; /* s */
     int verbose;
     int no_fork;
-    const char *sets[AH_OVERRIDE_MAX]; /* --set PATH=VALUE */
-    size_t nsets;
 } test_opts;
 
 /* ---- small helpers ----------------------------------------------------------------------- */
@@ -166,12 +151,6 @@ static void strv_push(strv *s, char *x)
     s->v[s->n++] = x;
 }
 
-static int ends_with(const char *s, const char *suf)
-{
-    size_t a = strlen(s), b = strlen(suf);
-    return a >= b && strcmp(s + a - b, suf) == 0;
-}
-
 /* Every *.lua below dir, skipping names that start with '_' or '.'. */
 static void walk(const char *dir, strv *out, int depth)
 {
@@ -193,7 +172,7 @@ static void walk(const char *dir, strv *out, int depth)
         if (S_ISDIR(st.st_mode)) {
             walk(p, out, depth + 1);
             free(p);
-        } else if (S_ISREG(st.st_mode) && ends_with(e->d_name, ".lua")) {
+        } else if (S_ISREG(st.st_mode) && ah_ends_with(e->d_name, ".lua")) {
             strv_push(out, p);
         } else {
             free(p);
@@ -984,73 +963,33 @@ int ah_cmd_test(int argc, char **argv)
     long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
     to.jobs = ncpu > 0 ? (int)(ncpu > 64 ? 64 : ncpu) : 1;
     to.timeout = 300.0;
-    ah_opts o;
-    ah_opts_init(&o, argc, argv, "airhybrid test");
+    ah_args args, *a = &args; /* holds the --cycles directories the workers read */
+    ah_args_init(a, AH_CMD_TEST, "airhybrid test", argc, argv);
     const char *paths[256];
-    int np = 0, nd = 0, r;
-    for (;;) {
-        if (o.i < argc && strncmp(argv[o.i], "-j", 2) == 0) {
-            /* -j N and -jN, as make spells it */
-            const char *v = argv[o.i][2] ? argv[o.i] + 2 : o.i + 1 < argc ? argv[o.i + 1] : NULL;
-            o.i += argv[o.i][2] ? 1 : 2;
-            double j;
-            if (!v || ah_parse_number(v, &j) || j < 1 || j > 64 || j != floor(j))
-                return ah_usage_error(o.cmd, "-j needs a whole number of jobs from 1 to 64");
-            to.jobs = (int)j;
+    int np = 0, r;
+    while ((r = ah_args_next(a)) != AH_ARGS_END) {
+        if (r == AH_ARGS_ERROR) return 2;
+        if (r == AH_ARGS_WORD) {
+            if (np >= 256) return ah_usage_error(a->cmd_name, "at most 256 paths at a time");
+            paths[np++] = a->value;
             continue;
         }
-        r = ah_opt_next(&o);
-        if (r < 0) break;
-        if (r == 0) {
-            if (o.i < argc) {
-                if (np >= 256) return ah_usage_error(o.cmd, "at most 256 paths at a time");
-                paths[np++] = argv[o.i++];
-            }
-            continue;
-        }
-        if (strcmp(o.name, "help") == 0) {
-            help();
-            return 0;
-        } else if (strcmp(o.name, "jobs") == 0) {
-            double j;
-            if (ah_opt_number(&o, "jobs", &j)) return 2;
-            if (j < 1 || j > 64 || j != floor(j))
-                return ah_usage_error(o.cmd, "--jobs needs a whole number from 1 to 64");
-            to.jobs = (int)j;
-        } else if (strcmp(o.name, "filter") == 0) {
-            if (!(to.filter = ah_opt_value(&o))) return 2;
-        } else if (strcmp(o.name, "junit") == 0) {
-            if (!(to.junit = ah_opt_value(&o))) return 2;
-        } else if (strcmp(o.name, "trust") == 0) {
-            to.so.trusted = 1;
-        } else if (strcmp(o.name, "cycles") == 0) {
-            const char *v = ah_opt_value(&o);
-            if (!v) return 2;
-            if (nd < 3) to.so.data_dirs[nd++] = v;
-        } else if (strcmp(o.name, "memory-limit") == 0) {
-            double mib;
-            if (ah_opt_number(&o, "MiB", &mib)) return 2;
-            if (!(mib > 0)) return ah_usage_error(o.cmd, "--memory-limit must be positive");
-            to.so.memory_limit = (size_t)(mib * 1048576.0);
-        } else if (strcmp(o.name, "timeout") == 0) {
-            if (ah_opt_number(&o, "s", &to.timeout)) return 2;
-            if (!(to.timeout > 0)) return ah_usage_error(o.cmd, "--timeout must be positive");
-        } else if (strcmp(o.name, "verbose") == 0) {
-            to.verbose = 1;
-        } else if (strcmp(o.name, "set") == 0) {
-            if (ah_opt_override(&o, to.sets, &to.nsets, AH_OVERRIDE_MAX)) return 2;
-            to.so.overrides = to.sets;
-            to.so.n_overrides = to.nsets;
-        } else if (strcmp(o.name, "no-fork") == 0) {
-            to.no_fork = 1;
-        } else {
-            return ah_usage_error(o.cmd, "unknown option --%s (airhybrid test --help)", o.name);
+        int s = ah_args_script(a, &to.so);
+        if (s == AH_ARGS_ERROR) return 2;
+        if (s) continue;
+        switch (a->opt->id) {
+        case AH_O_HELP: help(); return 0;
+        case AH_O_JOBS: to.jobs = (int)a->number; break;
+        case AH_O_FILTER: to.filter = a->value; break;
+        case AH_O_JUNIT: to.junit = a->value; break;
+        case AH_O_TIMEOUT: to.timeout = a->number; break;
+        case AH_O_VERBOSE: to.verbose = 1; break;
+        case AH_O_NO_FORK: to.no_fork = 1; break;
+        default: return ah_usage_error(a->cmd_name, "--%s is not handled", a->opt->name);
         }
     }
-    if (nd == 0) {
-        const char *env = getenv("AH_CYCLES_DIR");
-        if (env && env[0]) to.so.data_dirs[nd++] = env;
-    }
+    ah_args_cycles_env(a, &to.so);
+    const char *cmd = a->cmd_name;
     char err[4096];
     if (to.junit && ah_out_check_writable(to.junit, err, sizeof err)) {
         fprintf(stderr, "airhybrid test: --junit: %s\n", err);
@@ -1067,7 +1006,7 @@ int ah_cmd_test(int argc, char **argv)
             snprintf(dflt, sizeof dflt, "%s/../scenarios", ah_script_lua_dir());
             paths[np++] = dflt;
         } else {
-            return ah_usage_error(o.cmd, "no ./scenarios directory and no Lua library to find "
+            return ah_usage_error(cmd, "no ./scenarios directory and no Lua library to find "
                                          "the shipped scenarios by: give a PATH");
         }
     }
@@ -1078,7 +1017,7 @@ int ah_cmd_test(int argc, char **argv)
         size_t n = strlen(p);
         while (n > 1 && p[n - 1] == '/') p[--n] = '\0';
         if (stat(p, &st) != 0)
-            return ah_usage_error(o.cmd, "cannot open '%s': %s", paths[i], strerror(errno));
+            return ah_usage_error(cmd, "cannot open '%s': %s", paths[i], strerror(errno));
         if (S_ISDIR(st.st_mode)) walk(p, &found, 0);
         else strv_push(&found, xstrdup(p));
     }
@@ -1089,7 +1028,7 @@ int ah_cmd_test(int argc, char **argv)
     R.to = &to;
     R.others = json_object();
     R.files = calloc(found.n ? found.n : 1, sizeof *R.files);
-    if (!R.files || !R.others) return ah_usage_error(o.cmd, "out of memory");
+    if (!R.files || !R.others) return ah_usage_error(cmd, "out of memory");
     for (size_t i = 0; i < found.n; i++) {
         char real[PATH_MAX];
         if (!realpath(found.v[i], real)) snprintf(real, sizeof real, "%s", found.v[i]);
@@ -1117,9 +1056,10 @@ int ah_cmd_test(int argc, char **argv)
         printf("no scenarios found under the given paths%s\n", to.filter ? " (--filter)" : "");
     printf("%d scenarios, %d skipped\n", c.scenarios, c.skipped);
     printf("%d passed, %d failed\n", c.passed, c.failed);
-    fflush(stdout);
-    /* nothing found is a failure too: a mistyped path or --filter must not pass a CI job */
+    /* nothing found is a failure too: a mistyped path or --filter must not pass a CI job; a
+     * report that could not be written (a full disk) must not either */
     int rc = c.failed || c.scenarios == 0 ? 1 : 0;
+    if (ah_cli_flush_stdout(cmd)) rc = 1;
     if (to.junit && write_junit(&R, &c, now_s() - t0, err, sizeof err)) {
         fprintf(stderr, "airhybrid test: --junit: %s\n", err);
         rc = 2;

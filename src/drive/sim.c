@@ -35,7 +35,7 @@ void ah_sim_config_defaults(ah_sim_config *c)
     ah_vehicle_defaults(&c->vehicle);
     ah_driveline_defaults(&c->driveline);
     ah_driver_defaults(&c->driver);
-    c->dt = 0.1;
+    c->dt = AH_SIM_DT_DEFAULT;
     c->ambient_pressure = c->engine.intake_pressure;
 }
 

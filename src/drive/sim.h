@@ -21,6 +21,9 @@ typedef enum { AH_CLUTCH_OPEN = 0, AH_CLUTCH_ENGAGED = 1, AH_CLUTCH_SLIPPING = 2
 
 const char *ah_clutch_name(ah_clutch c);
 
+/* The time step when a scenario sets none (s): the one place it is written. */
+#define AH_SIM_DT_DEFAULT 0.1
+
 typedef struct {
     ah_engine engine;
     int charging_valve;        /* 0: a conventional engine (no pneumatic modes, no tank) */
@@ -31,7 +34,7 @@ typedef struct {
     ah_driveline driveline;
     ah_driver_params driver;
     const ah_trace *trace;
-    double dt;                 /* s */
+    double dt;                 /* s, default AH_SIM_DT_DEFAULT */
     double ambient_pressure;   /* Pa, dead state for exergy (default: engine intake pressure) */
 } ah_sim_config;
 

@@ -5,6 +5,7 @@
  * and names the first unreadable line by source:line.  Statistics are defined in trace.h.
  */
 #include "trace.h"
+#include "text.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -132,17 +133,10 @@ static const struct {
 /* Error messages quote at most this many bytes of the input. */
 #define SNIP_MAX 40
 #define SNIP_BUF (SNIP_MAX + 4)
-/* A number field longer than this is refused rather than copied for strtod. */
-#define NUM_MAX 63
 
 static int is_blank(char c)
 {
     return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-static int is_digit(char c)
-{
-    return c >= '0' && c <= '9';
 }
 
 static void trim(const char **s, const char **e)
@@ -194,58 +188,11 @@ static int is_content(const char *ls, const char *le)
     return ls < le && *ls != '#';
 }
 
-enum num_result { NUM_OK, NUM_EMPTY, NUM_BAD, NUM_NONFINITE, NUM_LONG, NUM_LOCALE };
-
-static int equals_nocase(const char *s, const char *e, const char *word)
+/* Numbers follow the one grammar of text.h (ah_parse_decimal): plain decimals, no hex, inf or
+ * nan, '.' the decimal point whatever the locale. */
+static ah_num_result parse_number(const char *s, const char *e, double *x)
 {
-    size_t n = strlen(word);
-    if ((size_t)(e - s) != n) return 0;
-    for (size_t i = 0; i < n; i++) {
-        char c = s[i];
-        if (c >= 'A' && c <= 'Z') c = (char)(c - 'A' + 'a');
-        if (c != word[i]) return 0;
-    }
-    return 1;
-}
-
-/* Reads a plain decimal ([+-]digits[.digits][e[+-]digits]).  The grammar is checked here so
- * that strtod's extras (hex, "inf", "nan", leading blanks) are refused, and '.' is the only
- * decimal point whatever the locale: if strtod stops early the locale is not "C". */
-static enum num_result parse_number(const char *s, const char *e, double *x)
-{
-    if (s == e) return NUM_EMPTY;
-    const char *p = s;
-    if (*p == '+' || *p == '-') p++;
-    if (equals_nocase(p, e, "nan") || equals_nocase(p, e, "inf") || equals_nocase(p, e, "infinity"))
-        return NUM_NONFINITE;
-    size_t digits = 0;
-    for (; p < e && is_digit(*p); p++)
-        digits++;
-    if (p < e && *p == '.') {
-        for (p++; p < e && is_digit(*p); p++)
-            digits++;
-    }
-    if (digits == 0) return NUM_BAD;
-    if (p < e && (*p == 'e' || *p == 'E')) {
-        p++;
-        if (p < e && (*p == '+' || *p == '-')) p++;
-        size_t exp_digits = 0;
-        for (; p < e && is_digit(*p); p++)
-            exp_digits++;
-        if (exp_digits == 0) return NUM_BAD;
-    }
-    if (p != e) return NUM_BAD;
-    size_t n = (size_t)(e - s);
-    if (n > NUM_MAX) return NUM_LONG;
-    char buf[NUM_MAX + 1];
-    memcpy(buf, s, n);
-    buf[n] = '\0';
-    char *stop;
-    double val = strtod(buf, &stop);
-    if (stop != buf + n) return NUM_LOCALE;
-    if (!isfinite(val)) return NUM_NONFINITE; /* overflow such as 1e999 */
-    *x = val;
-    return NUM_OK;
+    return ah_parse_decimal(s, (size_t)(e - s), x);
 }
 
 /* Splits [s, e) at sep into at most max trimmed fields; returns the total field count (which
@@ -294,7 +241,7 @@ static ah_status parse_header(const char *ls, const char *le, const char *src, s
     const char *fs[3], *fe[3];
     size_t nf = split(ls, le, lay->sep, fs, fe, 3);
     double dummy;
-    if (nf >= 1 && parse_number(fs[0], fe[0], &dummy) == NUM_OK)
+    if (nf >= 1 && parse_number(fs[0], fe[0], &dummy) == AH_NUM_OK)
         return ah_errf(AH_ERR_PARSE, err, errsz,
                        "%s:%zu: no header: \"%s\" is data, but the first line must name the "
                        "columns; " ACCEPTED_LAYOUTS,
@@ -346,27 +293,27 @@ static ah_status parse_row(const char *ls, const char *le, const csv_layout *lay
     for (int i = 0; i < lay->ncols; i++) {
         const char *what = field_label[i];
         switch (parse_number(fs[i], fe[i], &row[i])) {
-        case NUM_OK:
+        case AH_NUM_OK:
             break;
-        case NUM_EMPTY:
+        case AH_NUM_EMPTY:
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: the %s field of \"%s\" is empty: expected a number", src,
                            lineno, what, snip(ls, le, sl));
-        case NUM_BAD:
+        case AH_NUM_BAD:
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: %s \"%s\" in \"%s\" is not a number: expected a decimal "
                            "such as 12.5 or 1e-3, with '.' as the decimal point",
                            src, lineno, what, snip(fs[i], fe[i], sf), snip(ls, le, sl));
-        case NUM_NONFINITE:
+        case AH_NUM_NONFINITE:
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: %s \"%s\" in \"%s\" is not finite: NaN and infinity are not "
                            "allowed",
                            src, lineno, what, snip(fs[i], fe[i], sf), snip(ls, le, sl));
-        case NUM_LONG:
+        case AH_NUM_LONG:
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: %s \"%s\" is longer than %d characters: expected a number", src,
-                           lineno, what, snip(fs[i], fe[i], sf), NUM_MAX);
-        case NUM_LOCALE:
+                           lineno, what, snip(fs[i], fe[i], sf), AH_NUM_MAX_LEN);
+        case AH_NUM_LOCALE:
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: %s \"%s\" could not be converted: the numeric locale does "
                            "not use '.' as the decimal point; run under the \"C\" locale",

@@ -13,18 +13,8 @@
 #include <math.h>
 
 #include "cycle_modes.h"
+#include "numeric.h"
 #include "cylinder.h"
-
-static int within(double v, double lo, double hi)
-{
-    double tol = 1e-12 * (fabs(lo) > fabs(hi) ? fabs(lo) : fabs(hi));
-    return v >= lo - tol && v <= hi + tol;
-}
-
-static double clampd(double v, double lo, double hi)
-{
-    return v < lo ? lo : v > hi ? hi : v;
-}
 
 /* Supercharging and undercharging, 1 -> 10 -> 11 -> 12: compression to the charging valve's
  * opening, the exchange with the tank there, and the push into the tank until it closes
@@ -45,7 +35,7 @@ static ah_status tank_phase(const ah_engine *e, ah_mode mode, ah_reservoir tank,
                            "reaches only %g Pa < p_t = %g Pa",
                            p1, p1 * pow(e->compression_ratio, g->gamma), pt);
         if (isnan(Vo)) Vo = V10n;
-        if (!within(Vo, Vm, V10n))
+        if (!ah_within(Vo, Vm, V10n))
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "charging_open = %g m^3 is not allowed in undercharging: the "
                            "valve opens at or after the point where compression reaches "
@@ -53,7 +43,7 @@ static ah_status tank_phase(const ah_engine *e, ah_mode mode, ah_reservoir tank,
                            Vo, V10n, Vm);
     } else {
         if (isnan(Vo)) Vo = NAN; /* no tank air: the conventional cycle */
-        else if (!within(Vo, V10n > Vm ? V10n : Vm, VM))
+        else if (!ah_within(Vo, V10n > Vm ? V10n : Vm, VM))
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "charging_open = %g m^3 is not allowed in supercharging: it "
                            "must lie between V_10 = %g m^3 (compression reaches p_t) and "
@@ -61,14 +51,14 @@ static ah_status tank_phase(const ah_engine *e, ah_mode mode, ah_reservoir tank,
                            Vo, V10n > Vm ? V10n : Vm, VM);
     }
     if (!isnan(Vo)) {
-        Vo = clampd(Vo, Vm, VM);
+        Vo = ah_clamp(Vo, Vm, VM);
         if (isnan(Vc)) Vc = Vo;
-        if (!within(Vc, Vm, Vo))
+        if (!ah_within(Vc, Vm, Vo))
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "charging_close = %g m^3 is not allowed: it must lie between "
                            "V_m = %g m^3 and the opening %g m^3",
                            Vc, Vm, Vo);
-        Vc = clampd(Vc, Vm, Vo);
+        Vc = ah_clamp(Vc, Vm, Vo);
         ah_reservoir tk = tank;
         if (Vo < VM) ah_cyl_isentrope_to_volume(cy, Vo, "10");
         if (fabs(cy->p - pt) <= 1e-12 * pt) {
@@ -96,12 +86,12 @@ static ah_status fourstroke(const ah_engine *e, ah_mode mode, ah_reservoir tank,
 
     double p1 = mode == AH_MODE_CUTOFF ? e->throttle_min_pressure : c->intake_pressure;
     if (isnan(p1)) p1 = e->intake_pressure;
-    if (!within(p1, e->throttle_min_pressure, e->intake_pressure))
+    if (!ah_within(p1, e->throttle_min_pressure, e->intake_pressure))
         return ah_errf(AH_ERR_RANGE, err, errsz,
                        "intake_pressure = %g Pa is not allowed: the throttle spans %g Pa "
                        "(closed) to %g Pa (wide open)",
                        p1, e->throttle_min_pressure, e->intake_pressure);
-    p1 = clampd(p1, e->throttle_min_pressure, e->intake_pressure);
+    p1 = ah_clamp(p1, e->throttle_min_pressure, e->intake_pressure);
 
     if (charged && (!(tank.p > 0.0) || !isfinite(tank.p) || !(tank.T > 0.0) || !isfinite(tank.T)))
         return ah_errf(AH_ERR_RANGE, err, errsz,
@@ -125,12 +115,12 @@ static ah_status fourstroke(const ah_engine *e, ah_mode mode, ah_reservoir tank,
         mf = 0.0;
     } else if (!isnan(c->fuel_mass)) {
         mf = c->fuel_mass;
-        if (!within(mf, 0.0, max_fuel))
+        if (!ah_within(mf, 0.0, max_fuel))
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "fuel_mass = %g kg is not allowed: with %g kg of air trapped it must "
                            "lie between 0 and %g kg (air-fuel ratio %g)",
                            mf, m_trapped, max_fuel, e->afr_rich);
-        mf = clampd(mf, 0.0, max_fuel);
+        mf = ah_clamp(mf, 0.0, max_fuel);
     } else {
         mf = e->control == AH_CONTROL_THROTTLE ? m_trapped / e->afr_stoich : max_fuel;
     }

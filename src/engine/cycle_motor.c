@@ -11,6 +11,7 @@
 #include <math.h>
 
 #include "cycle_modes.h"
+#include "numeric.h"
 #include "cylinder.h"
 
 double ah_motor_full_expansion_volume(const ah_engine *e, double tank_pressure)
@@ -19,17 +20,6 @@ double ah_motor_full_expansion_volume(const ah_engine *e, double tank_pressure)
     if (V3 < e->v_min) return e->v_min;
     if (V3 > e->v_max) return e->v_max;
     return V3;
-}
-
-static int within(double v, double lo, double hi)
-{
-    double tol = 1e-12 * (fabs(lo) > fabs(hi) ? fabs(lo) : fabs(hi));
-    return v >= lo - tol && v <= hi + tol;
-}
-
-static double clampd(double v, double lo, double hi)
-{
-    return v < lo ? lo : v > hi ? hi : v;
 }
 
 ah_status ah_cycle_motor(const ah_engine *e, ah_reservoir tank, const ah_controls *c,
@@ -63,20 +53,20 @@ ah_status ah_cycle_motor(const ah_engine *e, ah_reservoir tank, const ah_control
                            "each other: closing below tank pressure means closing at V_m = %g "
                            "m^3",
                            V3, p3, Vm);
-        if (!within(p3, pe, pt))
+        if (!ah_within(p3, pe, pt))
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "charging_close_pressure = %g Pa is not allowed: it must lie between "
                            "p_e = %g Pa and p_t = %g Pa",
                            p3, pe, pt);
-        p3 = clampd(p3, pe, pt);
+        p3 = ah_clamp(p3, pe, pt);
         V3 = Vm;
     } else {
-        if (!within(V3, Vm, VM))
+        if (!ah_within(V3, Vm, VM))
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "charging_close = %g m^3 is not allowed: it must lie between V_m = %g "
                            "and V_M = %g m^3",
                            V3, Vm, VM);
-        V3 = clampd(V3, Vm, VM);
+        V3 = ah_clamp(V3, Vm, VM);
         p3 = pt;
     }
 

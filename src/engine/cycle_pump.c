@@ -12,17 +12,12 @@
 #include <math.h>
 
 #include "cycle_modes.h"
+#include "numeric.h"
 #include "cylinder.h"
 
 double ah_pump_natural_opening_volume(const ah_engine *e, double tank_pressure)
 {
     return e->v_max * pow(e->intake_pressure / tank_pressure, 1.0 / e->gas.gamma);
-}
-
-static int within(double v, double lo, double hi)
-{
-    double tol = 1e-12 * (fabs(lo) > fabs(hi) ? fabs(lo) : fabs(hi));
-    return v >= lo - tol && v <= hi + tol;
 }
 
 typedef struct {
@@ -113,11 +108,12 @@ ah_status ah_cycle_pump(const ah_engine *e, ah_reservoir tank, const ah_controls
 
     pump_valves v;
     v.V2 = isnan(c->intake_close) ? VM : c->intake_close;
-    if (!within(v.V2, Vm, VM))
+    if (!ah_within(v.V2, Vm, VM))
         return ah_errf(AH_ERR_RANGE, err, errsz,
                        "intake_close = %g m^3 is not allowed: it must lie between V_m = %g and "
                        "V_M = %g m^3",
                        v.V2, Vm, VM);
+    v.V2 = ah_clamp(v.V2, Vm, VM);
     v.V3n = v.V2 * pow(pi / pt, 1.0 / g->gamma);
     if (v.V3n < Vm * (1.0 - 1e-12))
         return ah_errf(AH_ERR_UNREACHABLE, err, errsz,
@@ -126,33 +122,37 @@ ah_status ah_cycle_pump(const ah_engine *e, ah_reservoir tank, const ah_controls
                        v.V2, pi * pow(v.V2 / Vm, g->gamma), pt);
     if (v.V3n < Vm) v.V3n = Vm;
     v.Vo = isnan(c->charging_open) ? v.V3n : c->charging_open;
-    if (!within(v.Vo, Vm, v.V2))
+    if (!ah_within(v.Vo, Vm, v.V2))
         return ah_errf(AH_ERR_RANGE, err, errsz,
                        "charging_open = %g m^3 is not allowed: it must lie between V_m = %g m^3 "
                        "and the intake closing %g m^3",
                        v.Vo, Vm, v.V2);
+    v.Vo = ah_clamp(v.Vo, Vm, v.V2);
     v.Vc = isnan(c->charging_close) ? Vm : c->charging_close;
-    if (!within(v.Vc, Vm, VM))
+    if (!ah_within(v.Vc, Vm, VM))
         return ah_errf(AH_ERR_RANGE, err, errsz,
                        "charging_close = %g m^3 is not allowed: it must lie between V_m = %g and "
                        "V_M = %g m^3",
                        v.Vc, Vm, VM);
+    v.Vc = ah_clamp(v.Vc, Vm, VM);
     v.exhaust = !isnan(c->exhaust_open);
     double V1_natural = v.Vc * pow(pt / pi, 1.0 / g->gamma);
     if (v.exhaust) {
         v.Veo = c->exhaust_open;
-        if (!within(v.Veo, v.Vc, VM))
+        if (!ah_within(v.Veo, v.Vc, VM))
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "exhaust_open = %g m^3 is not allowed: it must lie between the "
                            "charging closing %g m^3 and V_M = %g m^3",
                            v.Veo, v.Vc, VM);
+        v.Veo = ah_clamp(v.Veo, v.Vc, VM);
         v.Vec = isnan(c->exhaust_close) ? V1_natural : c->exhaust_close;
         if (v.Vec < v.Veo) v.Vec = v.Veo;
-        if (!within(v.Vec, v.Veo, v.V2))
+        if (!ah_within(v.Vec, v.Veo, v.V2))
             return ah_errf(AH_ERR_RANGE, err, errsz,
                            "exhaust_close = %g m^3 is not allowed: it must lie between the "
                            "exhaust opening %g m^3 and the intake closing %g m^3",
                            v.Vec, v.Veo, v.V2);
+        v.Vec = ah_clamp(v.Vec, v.Veo, v.V2);
     } else {
         v.Veo = v.Vec = NAN;
         if (!isnan(c->exhaust_close))

@@ -7,6 +7,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "text.h"
 #include "script_internal.h"
 #include "script_test.h"
 
@@ -16,17 +17,11 @@ typedef struct {
     char name[128];
 } cycle_args;
 
-static int ends_with(const char *s, const char *suf)
-{
-    size_t a = strlen(s), b = strlen(suf);
-    return a >= b && strcasecmp(s + a - b, suf) == 0;
-}
-
 static int cycle_protected(lua_State *L)
 {
     cycle_args *a = lua_touserdata(L, 1);
     lua_settop(L, 1);
-    if (ends_with(a->spec, ".lua")) {
+    if (ah_ends_with_nocase(a->spec, ".lua")) {
         if (ah_script_loadfile(ah_script_of(L), a->spec) != LUA_OK) return lua_error(L);
         lua_call(L, 0, 1); /* 2: what the file returned */
         if (!lua_istable(L, 2))
@@ -67,7 +62,7 @@ ah_status ah_script_load_cycle(ah_script *S, const char *spec, ah_trace *out, ch
 {
     lua_State *L = S->L;
     memset(out, 0, sizeof *out);
-    if (ends_with(spec, ".lua")) {
+    if (ah_ends_with_nocase(spec, ".lua")) {
         char dir[PATH_MAX];
         snprintf(dir, sizeof dir, "%s", spec);
         char *slash = strrchr(dir, '/');

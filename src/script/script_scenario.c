@@ -728,12 +728,6 @@ static void trace_from_table(lua_State *L, int idx, const char *path, double dt,
     lua_settop(L, box - 1);
 }
 
-static int ends_with(const char *s, const char *suf)
-{
-    size_t a = strlen(s), b = strlen(suf);
-    return a >= b && strcasecmp(s + a - b, suf) == 0;
-}
-
 typedef struct {
     const char *path;
     double dt;
@@ -794,7 +788,7 @@ static int trace_protected(lua_State *L)
     lua_getfield(L, -1, "cycles");
     if (!lua_istable(L, -1))
         field_error(L, a->path, "%s: airhybrid.cycles is not a table", a->path);
-    int csv = ends_with(s, ".csv");
+    int csv = ah_ends_with_nocase(s, ".csv");
     lua_getfield(L, -1, csv ? "csv" : "named");
     if (csv && s[0] != '/' && a->base_dir[0]) /* relative to the file that names it */
         lua_pushfstring(L, "%s/%s", a->base_dir, s);
@@ -949,13 +943,12 @@ static void read_sections(lua_State *L, int idx, ah_sim_config *c)
     lua_pop(L, 1);
 }
 
-/* dt (default 0.1 s), then the cycle, which a function of time is sampled at; a dt coarser
+/* dt (default AH_SIM_DT_DEFAULT, set by ah_sim_config_defaults), then the cycle, which a function of time is sampled at; a dt coarser
  * than the cycle's samples needs allow_coarse_dt; the number of steps is bounded. */
 static void read_time_and_cycle(lua_State *L, int idx, check_args *a)
 {
     ah_scenario *sc = a->sc;
     ah_sim_config *c = &sc->config;
-    c->dt = 0.1;
     lua_getfield(L, idx, "dt");
     if (!lua_isnil(L, -1)) {
         char d[120];

@@ -71,7 +71,7 @@ then ok "junit: failures and errors"; else bad "junit: failures and errors"; fi
 
 # ---- the command line --------------------------------------------------------------------
 "$AH" test runner -j 0 >"$TMP/u" 2>&1; expect_rc "-j 0" 2 $?
-has "-j 0" "$TMP/u" "airhybrid test: -j needs a whole number of jobs from 1 to 64"
+has "-j 0" "$TMP/u" "airhybrid test: -j 0 is not allowed: a whole number of jobs from 1 to 64"
 "$AH" test runner --frobnicate >"$TMP/u" 2>&1; expect_rc "unknown option" 2 $?
 "$AH" test no/such/dir >"$TMP/u" 2>&1; expect_rc "missing path" 2 $?
 "$AH" test runner --filter no_such_scenario >"$TMP/u" 2>&1; expect_rc "nothing found" 1 $?

@@ -636,6 +636,26 @@ static void test_map_errors(void **state)
     assert_non_null(strstr(R.out, "usage: airhybrid map MODE --tank-pressure FROM:TO:N"));
 }
 
+/* Issue: V_m typed to ten digits (2.2222222222e-4 m^3, 1e-11 below 2/9 * 1e-3) was refused
+ * as below V_m.  A bound copied to ten digits is the bound (numeric.h, 1e-9); a value 1e-6
+ * off is still an error, and a hexadecimal number is not a number (text.h's grammar). */
+static void test_rounded_bounds(void **state)
+{
+    (void)state;
+    CYCLE("undercharge", "--charging-close", "2.2222222222e-4", "--json");
+    json_t *o = cycle_ok();
+    assert_close(jctl(o, "charging_close_m3"), VMIN, 1e-9 * VMIN);
+    json_decref(o);
+    CYCLE("motor", "--charging-close", "2.2222222222e-4", "--json");
+    json_decref(cycle_ok());
+    CYCLE("pump", "--charging-close", "2.2222222222e-4", "--json");
+    json_decref(cycle_ok());
+    CYCLE("undercharge", "--charging-close", "2.2222e-4");
+    expect_error(2, "charging_close = 0.00022222 m^3 is not allowed");
+    CYCLE("motor", "--rpm", "0x10");
+    expect_error(2, "--rpm '0x10' is not a number (rpm expected)");
+}
+
 static int teardown(void **state)
 {
     (void)state;
@@ -662,6 +682,7 @@ int main(void)
         cmocka_unit_test(test_map_csv_and_unreachable_rows),
         cmocka_unit_test(test_map_settings),
         cmocka_unit_test(test_map_errors),
+        cmocka_unit_test(test_rounded_bounds),
     };
     return cmocka_run_group_tests(tests, NULL, teardown);
 }

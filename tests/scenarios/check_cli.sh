@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# check_cli.sh AIRHYBRID SOURCE_DIR — the command line as a user meets it (registered with
+# ctest): --version and bare `airhybrid`; write errors on standard output (a full disk,
+# /dev/full) fail every command with a message; relative --cycles DIR is relative to the
+# working directory; `run` of a file that holds a list of scenarios says what it holds; a
+# scenario that does not load is a FAIL of `airhybrid test` with its file:line.  Each check
+# names the defect it guards against.  Prints one line per check; exits 1 if any failed.
+set -u
+AH=$1
+SRC=$2
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/ah_check_cli.XXXXXX") || exit 2
+trap 'rm -rf "$TMP"' EXIT
+failed=0
+ok() { echo "ok    $1"; }
+bad() { echo "FAIL  $1"; failed=1; }
+expect_rc() { if [ "$3" -eq "$2" ]; then ok "$1: exit status $2"; else bad "$1: exit status $3, expected $2"; fi; }
+has() { if grep -qF -- "$3" "$2"; then ok "$1: '$3'"; else bad "$1: no '$3' in:"; sed 's/^/      /' "$2" | head -20; fi; }
+lacks() { if grep -qF -- "$3" "$2"; then bad "$1: '$3' should not appear"; else ok "$1: no '$3'"; fi; }
+short=$SRC/tests/scenarios/runner/pass_all_forms.lua
+
+# ---- --version: the version and the git revision (issue: only "0.1.0")
+"$AH" --version >"$TMP/v" 2>&1; expect_rc "--version" 0 $?
+if grep -qE '^airhybrid [0-9]+\.[0-9]+\.[0-9]+ \(git [0-9a-f]{7,}(-dirty)?|^airhybrid [0-9]+\.[0-9]+\.[0-9]+ \(git unknown\)' "$TMP/v"
+then ok "--version: version and revision"; else bad "--version: $(cat "$TMP/v")"; fi
+
+# ---- bare airhybrid: the short usage, no run, no ./report/ (issue: it ran the comparison and
+# wrote ./report/ into the working directory)
+mkdir "$TMP/bare"
+(cd "$TMP/bare" && "$AH" >"$TMP/bare.out" 2>&1); expect_rc "bare airhybrid" 2 $?
+has "bare airhybrid" "$TMP/bare.out" "usage: airhybrid COMMAND [options]"
+has "bare airhybrid" "$TMP/bare.out" "\`airhybrid run\` runs the paper's comparison."
+if [ -e "$TMP/bare/report" ]; then bad "bare airhybrid wrote ./report"; else ok "bare airhybrid: no ./report"; fi
+"$AH" --help >"$TMP/help" 2>&1
+lacks "--help lists no engine option" "$TMP/help" "--displacement"
+
+# ---- write errors on standard output (issue: exit 0 with stdout on a full disk)
+if [ -w /dev/full ]; then
+    "$AH" run "$short" --no-correct >/dev/full 2>"$TMP/e1"; expect_rc "run table into /dev/full" 1 $?
+    has "run table into /dev/full" "$TMP/e1" "airhybrid run: cannot write the output: No space left on device"
+    "$AH" cycle-info nedc >/dev/full 2>"$TMP/e2"; expect_rc "cycle-info into /dev/full" 1 $?
+    has "cycle-info into /dev/full" "$TMP/e2" "airhybrid cycle-info: cannot write the output"
+    echo 'print("hello")' >"$TMP/p.lua"
+    "$AH" lua "$TMP/p.lua" >/dev/full 2>"$TMP/e3"; expect_rc "lua print into /dev/full" 1 $?
+    has "lua print into /dev/full" "$TMP/e3" "airhybrid lua: cannot write the output"
+    "$AH" test "$short" >/dev/full 2>"$TMP/e4"; expect_rc "test into /dev/full" 1 $?
+    has "test into /dev/full" "$TMP/e4" "airhybrid test: cannot write the output"
+    "$AH" --version >/dev/full 2>"$TMP/e5"; expect_rc "--version into /dev/full" 1 $?
+fi
+
+# ---- relative --cycles DIR: relative to the working directory (issue: resolved against the
+# library's lua/airhybrid/, a Lua traceback from cycle-info, 34 failures from test)
+mkdir -p "$TMP/work/data" "$TMP/work/s"
+printf 'time_s,speed_kmh\n0,0\n10,36\n20,36\n30,0\n' >"$TMP/work/data/mini.csv"
+(cd "$TMP/work" && "$AH" cycle-info mini --cycles data --json >"$TMP/ci" 2>&1); expect_rc "cycle-info --cycles data" 0 $?
+has "cycle-info --cycles data" "$TMP/ci" '"duration_s": 30'
+cat >"$TMP/work/s/mini.lua" <<'LUA'
+local airhybrid = require "airhybrid"
+local P = airhybrid.presets
+return { name = "mini", engine = P.conventional_engine(), vehicle = P.vehicle(), cycle = "mini",
+         strategy = airhybrid.strategies.paper_conventional(), dt = 0.1,
+         expect = { duration_s = { 30, abs = 1e-9 } } }
+LUA
+(cd "$TMP/work" && "$AH" test s --cycles data >"$TMP/t" 2>&1); expect_rc "test --cycles data" 0 $?
+has "test --cycles data" "$TMP/t" "1 passed, 0 failed"
+(cd "$TMP/work" && AH_CYCLES_DIR=data "$AH" test s >"$TMP/t2" 2>&1); expect_rc "test, AH_CYCLES_DIR=data" 0 $?
+
+# ---- run of a file of many scenarios says what it holds (issue: "engine is missing")
+"$AH" run "$SRC/tests/scenarios/runner/pass_list.lua" >"$TMP/l" 2>&1; expect_rc "run a list" 1 $?
+has "run a list" "$TMP/l" "the file holds a list of 2 scenarios, not one scenario: \`airhybrid test $SRC/tests/scenarios/runner/pass_list.lua\` runs them all"
+
+exit $failed
