@@ -34,8 +34,7 @@ static void short_usage(FILE *f)
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: airhybrid COMMAND [options]\n"
-               "       airhybrid --version | --help\n\n"
+    fprintf(f, "usage: airhybrid COMMAND [options]\n\n"
                "A scriptable simulator of the hybrid pneumatic-combustion engine (Higelin,\n"
                "Charlet, Chamaillard).  SI units in and out (Pa, K, m^3, kg, J, s, m/s, rad/s).\n\n"
                "Commands:\n");
@@ -44,6 +43,7 @@ static void usage(FILE *f)
     fprintf(f, "\n`airhybrid COMMAND --help` lists the options that command takes, with units and\n"
                "defaults (cycle, map and pv take the engine and tank options of Tables I and II).\n"
                "Numbers on the command line are plain decimals (2, 0.5, 1e-3), as in CSV files.\n"
+               "`airhybrid --version` prints the version and the git revision of the build.\n"
                "Exit status: 0 success, 1 a run or test failed (including a scenario that does not\n"
                "load) or its output could not be written, 2 a bad command line or an output that\n"
                "cannot be opened.\n");
