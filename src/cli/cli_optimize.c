@@ -12,6 +12,7 @@
 #include "report_figures.h"
 #include "report_run.h"
 #include "script.h"
+#include "script_override.h"
 #include "text.h"
 
 typedef struct {
@@ -20,6 +21,8 @@ typedef struct {
     double dt;
     int json;
     const char *schedule, *report, *compare, *csv;
+    const char *sets[AH_OVERRIDE_MAX];
+    size_t nsets;
 } opt_opts;
 
 static void help(void)
@@ -48,26 +51,9 @@ static void help(void)
         "  --state S           auto (default), pressure, or full (pressure and temperature)\n"
         "  -j N                threads for the stage loop (default 1)\n"
         "  --dt S              override the scenario's time step (s)\n"
+        "  --set PATH=VALUE    change a scenario field before validation, as for run\n"
         "  --trust, --cycles DIR, --memory-limit MIB, --time-budget S   as for run\n",
         AH_DP_LEVELS_MAX);
-}
-
-/* The replay strategy in C: the schedule played back with the tank guard of dp.h. */
-typedef struct {
-    const ah_schedule *s;
-    const ah_tank_params *tp;
-    size_t hint;
-    int guarded;
-} replay_ud;
-
-static ah_status replay_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
-                             size_t errsz)
-{
-    (void)err;
-    (void)errsz;
-    replay_ud *r = ud;
-    r->guarded += ah_schedule_decide(r->s, &r->hint, in, r->tp, d);
-    return AH_OK;
 }
 
 static double now(void)
@@ -306,6 +292,10 @@ int ah_cmd_optimize(int argc, char **argv)
         } else if (strcmp(o.name, "dt") == 0) {
             if (ah_opt_number(&o, "s", &oo.dt)) return 2;
             if (!(oo.dt > 0)) return ah_usage_error(o.cmd, "--dt must be positive");
+        } else if (strcmp(o.name, "set") == 0) {
+            if (ah_opt_override(&o, oo.sets, &oo.nsets, AH_OVERRIDE_MAX)) return 2;
+            oo.so.overrides = oo.sets;
+            oo.so.n_overrides = oo.nsets;
         } else if (strcmp(o.name, "trust") == 0) {
             oo.so.trusted = 1;
         } else if (strcmp(o.name, "cycles") == 0) {
@@ -367,7 +357,7 @@ int ah_cmd_optimize(int argc, char **argv)
     ah_out csv_out;
     ah_ts_writer w;
     int csv_open = 0;
-    replay_ud ru = {&sch, &sc.config.tank, 0, 0};
+    ah_schedule_player ru = {&sch, &sc.config.tank, 0, 0};
     if (ah_schedule_from_result(&res, &sch, err, sizeof err)) {
         rc = fail(path, err);
         goto done_res;
@@ -382,7 +372,7 @@ int ah_cmd_optimize(int argc, char **argv)
     }
     kept.next = oo.csv ? ah_timeseries_row : NULL;
     kept.next_ud = oo.csv ? &w : NULL;
-    st = ah_sim_run(&sc.config, replay_step, &ru, oo.report || oo.csv ? ah_report_rows_add : NULL,
+    st = ah_sim_run(&sc.config, ah_schedule_strategy, &ru, oo.report || oo.csv ? ah_report_rows_add : NULL,
                     &kept, &rep, err, sizeof err);
     if (st) {
         rc = fail("the replay", err);

@@ -55,6 +55,7 @@ typedef struct {
     double v0, v1;   /* m/s at t and t + h */
     double grade;
     double fdem;     /* N: the driver's demand on the trace (feed-forward, no error) */
+    unsigned overrev; /* bit g - 1: in gear g an engaged engine over-revs on the trace */
 } step_info;
 
 typedef struct {
@@ -71,6 +72,7 @@ typedef struct {
     double T_nominal; /* K: the temperature given to the load solves in the pressure state */
     int n_steps, n_stages, substeps;
     step_info *steps;
+    unsigned modes; /* the modes the controls use */
     int n_controls;
     control ctl[2 + 6 * AH_MAX_GEARS];
     /* the controls that do not touch the tank, precomputed per stage: feasible, fuel (J) and
@@ -201,6 +203,9 @@ static int sim_step(const dp_model *md, const step_info *s, ah_mode m, int gear,
     engine_out eo;
     double h = s->h, grade = s->grade, v = s->v0, fdem = s->fdem;
     ah_driver drv = {0.0};
+    /* on the trace, a gear that over-revs the engaged engine is out before any load solve */
+    if (!vs && m != AH_MODE_OFF && m != AH_MODE_IDLE && (s->overrev >> (gear - 1) & 1u))
+        return 0;
     if (vs) {
         v = vs->v;
         drv = vs->drv;
@@ -209,7 +214,6 @@ static int sim_step(const dp_model *md, const step_info *s, ah_mode m, int gear,
     if (engine_stage(md, tank, m, gear, v, fdem, &eo)) return 0;
     const ah_operating_point *op = &eo.op;
     double fe = eo.clutch == AH_CLUTCH_OPEN ? 0.0 : ah_driveline_force(veh, gear, op->torque);
-    if (fe < fdem - 1.0) return 0; /* behind the trace: sim.c's trace-miss margin */
     double fr = ah_vehicle_rolling_force(veh, grade);
     double fa = ah_vehicle_aero_force(veh, v);
     double fg = ah_vehicle_grade_force(veh, grade);
@@ -235,6 +239,10 @@ static int sim_step(const dp_model *md, const step_info *s, ah_mode m, int gear,
         v1 = v + acc * h;
         if (v1 < 0.0) v1 = 0.0;
     }
+    /* behind the trace by more than sim.c's trace-miss margin (1 N of force over the step);
+     * on the speed, not the force, so that a car held at rest by static friction against a
+     * round-off of speed (the driver then asks for the rolling resistance) is not "behind" */
+    if (v1 < s->v1 - 1.0 * h / m_tot - 1e-12) return 0;
     double vavg = 0.5 * (v + v1);
     double omega_d = ah_driveline_speed(veh, gear, vavg);
     double omega_e = eo.clutch == AH_CLUTCH_ENGAGED ? omega_d : eo.omega;
@@ -314,12 +322,40 @@ static void model_free(dp_model *md)
     free(md->fixed_mode);
 }
 
+/* Whether supercharging can do anything conventional combustion cannot: its envelope starts
+ * where the conventional one ends (its least torque is the conventional full load, with no
+ * tank air: load.h, checked by test_optimize), so below the full-load torque it runs clamped
+ * at that least torque, burning the full-load fuel while the brakes take the excess: never
+ * better than conventional at the torque asked (fuel rises with torque).  It matters only in
+ * a step whose demand exceeds the conventional full load in some gear at a speed the engine
+ * can turn. */
+static int supercharge_useful(const dp_model *md)
+{
+    const ah_sim_config *cfg = md->cfg;
+    ah_reservoir tk = {cfg->tank_pressure, cfg->tank_temperature};
+    for (int k = 0; k < md->n_steps; k++) {
+        const step_info *s = &md->steps[k];
+        for (int g = 1; g <= cfg->vehicle.n_gears; g++) {
+            double w = ah_driveline_speed(&cfg->vehicle, g, s->v0);
+            if (w < cfg->driveline.clutch_slip_speed) w = cfg->driveline.clutch_slip_speed;
+            if (w > md->eng.max_speed) continue;
+            double tdem = ah_driveline_torque(&cfg->vehicle, g, s->fdem);
+            ah_envelope env;
+            if (tdem <= 0.0) continue;
+            if (ah_load_envelope(&md->lm, AH_MODE_CONVENTIONAL, w, tk, &env, NULL, 0)) continue;
+            if (tdem > env.torque_max * (1.0 + 1e-9)) return 1;
+        }
+    }
+    return 0;
+}
+
 /* The default mode set: see dp.h. */
 static unsigned default_modes(const dp_model *md)
 {
     if (!md->has_tank)
         return 1u << AH_MODE_IDLE | 1u << AH_MODE_CUTOFF | 1u << AH_MODE_CONVENTIONAL;
-    return (1u << AH_MODE_COUNT) - 1u;
+    unsigned all = (1u << AH_MODE_COUNT) - 1u;
+    return supercharge_useful(md) ? all : all & ~(1u << AH_MODE_SUPERCHARGE);
 }
 
 static void build_controls(dp_model *md, unsigned modes)
@@ -380,8 +416,13 @@ static ah_status model_init(dp_model *md, const ah_sim_config *cfg, const ah_dp_
         drv.integral = 0.0;
         s->fdem = ah_driver_force(&cfg->driver, &drv, &cfg->vehicle, s->h, s->v0, s->v0, s->v1,
                                   s->grade);
+        s->overrev = 0;
+        for (int g = 1; g <= cfg->vehicle.n_gears; g++)
+            if (ah_driveline_speed(&cfg->vehicle, g, 0.5 * (s->v0 + s->v1)) > md->eng.max_speed)
+                s->overrev |= 1u << (g - 1);
     }
-    build_controls(md, opt->modes ? opt->modes : default_modes(md));
+    md->modes = opt->modes ? opt->modes : default_modes(md);
+    build_controls(md, md->modes);
     size_t nf = (size_t)md->n_stages * (size_t)md->n_controls;
     md->fixed_ok = calloc(nf, 1);
     md->fixed_fuel = calloc(nf, sizeof(double));
@@ -533,7 +574,7 @@ ah_status ah_dp_optimize(const ah_sim_config *cfg, const ah_dp_options *opt, ah_
         model_free(&md);
         return st;
     }
-    unsigned modes = opt->modes ? opt->modes : default_modes(&md);
+    unsigned modes = md.modes;
     int full_needed = md.has_tank && (md.tp.wall_conductance > 0.0 ||
                                       (modes & (1u << AH_MODE_SUPERCHARGE)));
     ah_dp_state state = !md.has_tank    ? AH_DP_STATE_NONE
@@ -695,6 +736,16 @@ ah_status ah_dp_optimize(const ah_sim_config *cfg, const ah_dp_options *opt, ah_
                            "at tank %.4g MPa (a bug: please report it)",
                            md.steps[k * md.substeps].t, x[0] * 1e-6);
         }
+#ifdef AH_DP_DEBUG
+        {
+            ah_dp_move mm;
+            int f2 = model_step(&md, k, u, x, &mm);
+            double tb;
+            int ub = ah_dp_best(&tab, k, x, &tb, NULL);
+            if (!f2 || fabs(mm.cost - cost) > 1e-6 * (cost + 1) || ub != u)
+                fprintf(stderr, "k %d u %d ub %d feas %d back %g fwd %g best %g tot %g\n", k, u, ub, f2, mm.cost, cost, best, tb);
+        }
+#endif
         o->t = md.steps[k * md.substeps].t;
         o->mode = md.ctl[u].mode;
         o->gear = md.ctl[u].gear;
@@ -904,4 +955,14 @@ int ah_schedule_decide(const ah_schedule *s, size_t *hint, const ah_sim_input *i
     d->mode = m;
     d->gear = g;
     return guarded;
+}
+
+ah_status ah_schedule_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
+                               size_t errsz)
+{
+    (void)err;
+    (void)errsz;
+    ah_schedule_player *p = ud;
+    p->guarded += ah_schedule_decide(p->schedule, &p->hint, in, p->tank, d);
+    return AH_OK;
 }

@@ -46,9 +46,11 @@ typedef struct {
                                0: dt */
     ah_dp_end end;
     double end_tolerance;   /* Pa, fixed end (default 0.5 % of the initial pressure) */
-    unsigned modes;         /* bit (1u << mode) per mode allowed; 0: the default set (every
-                               mode for a hybrid but supercharging unless the trace needs it;
-                               idle, cut-off and conventional without a tank) */
+    unsigned modes;         /* bit (1u << mode) per mode allowed; 0: the default set: every
+                               mode for a hybrid, supercharging only where some step asks for
+                               more than the conventional full load (below it supercharging
+                               is dominated by conventional combustion: dp.c); idle, cut-off
+                               and conventional without a tank (off is start-stop: ask for it) */
     ah_dp_state state;      /* AH_DP_STATE_AUTO, or force one (FULL is always allowed;
                                PRESSURE only where it is exact) */
     int threads;            /* 1..AH_DP_THREADS_MAX (default 1) */
@@ -122,5 +124,16 @@ void ah_schedule_free(ah_schedule *s);
  * guard changed the mode. */
 int ah_schedule_decide(const ah_schedule *s, size_t *hint, const ah_sim_input *in,
                        const ah_tank_params *tp, ah_decision *d);
+
+/* The replay as a strategy (ah_strategy_fn) for ah_sim_run: ud is an ah_schedule_player. */
+typedef struct {
+    const ah_schedule *schedule;
+    const ah_tank_params *tank; /* the scenario's tank: its limits for the guard */
+    size_t hint;
+    int guarded;                /* steps whose mode the guard changed */
+} ah_schedule_player;
+
+ah_status ah_schedule_strategy(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
+                               size_t errsz);
 
 #endif

@@ -192,6 +192,13 @@ int ah_override_locate(ah_script *S, const char *path, char *out, size_t n);
 struct json_t;
 void ah_lua_push_json(lua_State *L, const struct json_t *j);
 
+/* A path named by a script, relative to the directory of the calling Lua file (script_module.c). */
+void ah_lua_script_relative(lua_State *L, const char *name, char *path, size_t n);
+
+/* airhybrid.optimize(scenario, options) and core.schedule_csv(path) (script_optimize.c). */
+int ah_lua_optimize(lua_State *L);
+int ah_lua_schedule_csv(lua_State *L);
+
 /* Summary -> Lua table with the JSON field names (script_module.c). */
 void ah_lua_push_summary(lua_State *L, const ah_sim_summary *s, const char *name);
 

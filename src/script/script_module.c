@@ -249,31 +249,34 @@ static int l_max_tank(lua_State *L)
     return 1;
 }
 
+/* A path as a script names it: relative to the directory of the Lua file that calls. */
+void ah_lua_script_relative(lua_State *L, const char *name, char *path, size_t n)
+{
+    snprintf(path, n, "%s", name);
+    if (name[0] == '/') return;
+    lua_Debug ar;
+    for (int level = 1; lua_getstack(L, level, &ar); level++) {
+        lua_getinfo(L, "S", &ar);
+        if (ar.source[0] == '@') {
+            char dir[PATH_MAX];
+            snprintf(dir, sizeof dir, "%s", ar.source + 1);
+            char *sl = strrchr(dir, '/');
+            if (sl) {
+                *sl = '\0';
+                snprintf(path, n, "%s/%s", dir, name);
+            }
+            break;
+        }
+    }
+}
+
 /* A CSV cycle file, read through the sandbox's path rules, as a cycle table. */
 static int l_cycle_csv(lua_State *L)
 {
     const char *name = ah_lua_check_name(L, 1, "cycles.csv");
     ah_script *S = ah_script_of(L);
     char path[2 * PATH_MAX], resolved[PATH_MAX], err[PATH_MAX + 512];
-    if (name[0] != '/') {
-        lua_Debug ar;
-        snprintf(path, sizeof path, "%s", name);
-        for (int level = 1; lua_getstack(L, level, &ar); level++) {
-            lua_getinfo(L, "S", &ar);
-            if (ar.source[0] == '@') {
-                char dir[PATH_MAX];
-                snprintf(dir, sizeof dir, "%s", ar.source + 1);
-                char *sl = strrchr(dir, '/');
-                if (sl) {
-                    *sl = '\0';
-                    snprintf(path, sizeof path, "%s/%s", dir, name);
-                }
-                break;
-            }
-        }
-    } else {
-        snprintf(path, sizeof path, "%s", name);
-    }
+    ah_lua_script_relative(L, name, path, sizeof path);
     char *buf;
     size_t len;
     if (ah_script_read(S, path, &buf, &len, resolved, err, sizeof err))
@@ -412,6 +415,8 @@ int ah_luaopen_core(lua_State *L)
         {"cycle_csv", l_cycle_csv},
         {"find_data", l_find_data},
         {"run", l_run},
+        {"optimize", ah_lua_optimize},
+        {"schedule_csv", ah_lua_schedule_csv},
         {NULL, NULL},
     };
     luaL_newlib(L, funcs);

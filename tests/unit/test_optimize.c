@@ -279,6 +279,29 @@ static void test_pressure_only_property(void **state)
     assert_rel(t2.p, want, 1e-12);
 }
 
+/* Supercharging is dominated below the conventional full load (dp.c, supercharge_useful):
+ * its envelope starts at the conventional full-load torque, at every speed and tank state. */
+static void test_supercharge_starts_at_full_load(void **state)
+{
+    (void)state;
+    ah_engine e;
+    ah_engine_defaults(&e);
+    assert_int_equal(ah_engine_init(&e, err, sizeof err), AH_OK);
+    ah_load_model lm;
+    ah_load_model_init(&lm, &e);
+    for (double rpm = 1000; rpm <= 5000; rpm += 1000)
+        for (double p = 0.4e6; p <= 2.4e6; p += 1.0e6) {
+            ah_reservoir tk = {p, 300.0};
+            ah_envelope sc, cv;
+            assert_int_equal(ah_load_envelope(&lm, AH_MODE_CONVENTIONAL, rpm * AH_RPM, tk, &cv,
+                                              err, sizeof err), AH_OK);
+            if (ah_load_envelope(&lm, AH_MODE_SUPERCHARGE, rpm * AH_RPM, tk, &sc, err,
+                                 sizeof err))
+                continue;
+            assert_rel(sc.torque_min, cv.torque_max, 1e-9);
+        }
+}
+
 /* The options: each bad one is refused with its name and the allowed range. */
 static void test_bad_options(void **state)
 {
@@ -330,6 +353,7 @@ int main(void)
         cmocka_unit_test(test_boundary_line),
         cmocka_unit_test(test_real_model_exhaustive),
         cmocka_unit_test(test_pressure_only_property),
+        cmocka_unit_test(test_supercharge_starts_at_full_load),
         cmocka_unit_test(test_bad_options),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
