@@ -54,6 +54,13 @@ add_executable(ahbench EXCLUDE_FROM_ALL bench/bench.c)
 target_link_libraries(ahbench PRIVATE ah_cli)
 target_compile_definitions(ahbench PRIVATE AH_BENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   AH_BENCH_BINARY="$<TARGET_FILE:airhybrid>")
+# The optimiser's benchmark: cmake --build build --target bench_dp (docs/performance.md)
+add_executable(bench_dp_exe EXCLUDE_FROM_ALL bench/bench_dp.c)
+set_target_properties(bench_dp_exe PROPERTIES OUTPUT_NAME bench_dp)
+target_link_libraries(bench_dp_exe PRIVATE ah_cli)
+target_compile_definitions(bench_dp_exe PRIVATE AH_BENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_custom_target(bench_dp COMMAND bench_dp_exe DEPENDS bench_dp_exe USES_TERMINAL
+  COMMENT "airhybrid optimiser benchmark")
 add_custom_target(bench COMMAND ahbench DEPENDS ahbench airhybrid USES_TERMINAL
   COMMENT "airhybrid benchmark")
 

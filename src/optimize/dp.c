@@ -736,16 +736,6 @@ ah_status ah_dp_optimize(const ah_sim_config *cfg, const ah_dp_options *opt, ah_
                            "at tank %.4g MPa (a bug: please report it)",
                            md.steps[k * md.substeps].t, x[0] * 1e-6);
         }
-#ifdef AH_DP_DEBUG
-        {
-            ah_dp_move mm;
-            int f2 = model_step(&md, k, u, x, &mm);
-            double tb;
-            int ub = ah_dp_best(&tab, k, x, &tb, NULL);
-            if (!f2 || fabs(mm.cost - cost) > 1e-6 * (cost + 1) || ub != u)
-                fprintf(stderr, "k %d u %d ub %d feas %d back %g fwd %g best %g tot %g\n", k, u, ub, f2, mm.cost, cost, best, tb);
-        }
-#endif
         o->t = md.steps[k * md.substeps].t;
         o->mode = md.ctl[u].mode;
         o->gear = md.ctl[u].gear;
