@@ -295,9 +295,13 @@ static ah_status check_series(const ah_series *se, const ah_axis *ax, const ah_a
     if ((int)se->kind < 0 || se->kind > AH_SERIES_ENVELOPE)
         return ah_errf(AH_ERR_RANGE, err, errsz, "%s: unknown series kind %d.", who,
                        (int)se->kind);
-    if (se->n < min_n || se->n > AH_PLOT_MAX_POINTS)
-        return ah_errf(AH_ERR_RANGE, err, errsz, "%s: n = %zu; a %s series needs %zu to %d %s.",
-                       who, se->n, kind_name(se->kind), min_n, AH_PLOT_MAX_POINTS,
+    /* a line is decimated to the picture's resolution and a band merges its runs, so their
+     * length is bounded by memory only */
+    size_t max_n = se->kind == AH_SERIES_LINE || se->kind == AH_SERIES_BAND ? (size_t)-1 / 16
+                                                                           : AH_PLOT_MAX_POINTS;
+    if (se->n < min_n || se->n > max_n)
+        return ah_errf(AH_ERR_RANGE, err, errsz, "%s: n = %zu; a %s series needs %zu to %zu %s.",
+                       who, se->n, kind_name(se->kind), min_n, max_n,
                        se->kind == AH_SERIES_BAND ? "segments" : "points");
     char what[400];
     snprintf(what, sizeof what, "%s: the label", who);
@@ -611,7 +615,8 @@ static void trace(rctx *rc, ah_draw_kind k, size_t p, size_t s, size_t idx, int 
                   const double *x, const double *y, const char *text)
 {
     if (!rc->f->trace) return;
-    ah_draw d = {k, p, s, idx, cat, n, x, y, text};
+    ah_draw d = {k, p, s, idx, cat, n, x, y, text, 0.0};
+    if (k == AH_DRAW_WINDOW) d.columns = (rc->g[p].vx1 - rc->g[p].vx0) * rc->width;
     rc->f->trace(rc->f->trace_ctx, &d);
 }
 
@@ -908,6 +913,42 @@ static ah_status transform(rctx *rc, size_t n, const double *x, const ah_axis *a
 
 /* ---- series ---------------------------------------------------------------------------- */
 
+/* Min/max decimation of a polyline whose x never decreases (a time series), to what the
+ * picture can show: of each run of consecutive vertices that fall in one pixel column, the
+ * lowest and the highest are kept, in their order.  Every column's extremes survive (so do
+ * peaks one step wide), the column's vertical stroke is the one the whole run would paint,
+ * and nothing drawn is invented: every vertex kept is an input vertex.
+ * Compacts x, y in place and returns the new count; lines with fewer than
+ * AH_PLOT_DECIMATE_FACTOR vertices per column, or whose x decreases, are left whole. */
+static size_t decimate(const rctx *rc, size_t p, size_t n, double *x, double *y)
+{
+    const geom *g = &rc->g[p];
+    double cols = (g->vx1 - g->vx0) * rc->width;
+    if (!(cols >= 1.0) || (double)n <= AH_PLOT_DECIMATE_FACTOR * cols) return n;
+    for (size_t i = 1; i < n; i++)
+        if (x[i] < x[i - 1]) return n;
+    double scale = cols / (g->xmax - g->xmin);
+    size_t out = 0, i = 0;
+    while (i < n) {
+        double c = floor((x[i] - g->xmin) * scale);
+        size_t j = i, lo = i, hi = i;
+        while (j + 1 < n && floor((x[j + 1] - g->xmin) * scale) == c) {
+            j++;
+            if (y[j] < y[lo]) lo = j;
+            if (y[j] > y[hi]) hi = j;
+        }
+        size_t keep[2] = {lo < hi ? lo : hi, lo < hi ? hi : lo};
+        for (int k = 0; k < 2; k++) {
+            if (k > 0 && keep[k] == keep[k - 1]) continue;
+            x[out] = x[keep[k]];
+            y[out] = y[keep[k]];
+            out++;
+        }
+        i = j + 1;
+    }
+    return out;
+}
+
 static ah_status draw_line(rctx *rc, size_t p, size_t s, const ah_series *se)
 {
     double *x, *y;
@@ -918,7 +959,9 @@ static ah_status draw_line(rctx *rc, size_t p, size_t s, const ah_series *se)
         plcol0(ci);
         set_line(&se->style);
     }
-    if ((st = emit_line(rc, p, s, se->n, x, y))) return st;
+    /* markers mark every vertex: such a line is drawn whole */
+    size_t n = se->style.marker == AH_MARKER_NONE ? decimate(rc, p, se->n, x, y) : se->n;
+    if ((st = emit_line(rc, p, s, n, x, y))) return st;
     if (rc->live) pllsty(1);
     if (se->style.marker != AH_MARKER_NONE)
         return emit_points(rc, p, s, se->n, x, y, se->style.marker);
@@ -1144,6 +1187,8 @@ static ah_status draw_envelope(rctx *rc, size_t p, size_t s, const ah_series *se
     return AH_OK;
 }
 
+#define HATCH_MIN_PX 14.0
+
 static ah_status draw_band(rctx *rc, size_t p, size_t s, const ah_series *se)
 {
     const geom *g = &rc->g[p];
@@ -1182,7 +1227,12 @@ static ah_status draw_band(rctx *rc, size_t p, size_t s, const ah_series *se)
                     st = colour(rc, cs->colour, 1.0, &fill);
                     if (!st) st = contrast(rc, cs->colour, &hc);
                 }
-                if (!st) st = emit_fill(rc, p, s, i, c, 4, rx, ry, fill, cs->hatch, hc);
+                /* a hatch needs room to show (its lines are ~1.5 mm apart): a segment
+                 * narrower than HATCH_MIN_PX is filled plainly, which keeps a strip of a
+                 * thousand short runs from costing a thousand hatch paths in the SVG */
+                ah_hatch h = (x1 - x0) / px_world >= HATCH_MIN_PX ? cs->hatch : AH_HATCH_NONE;
+                if (cs->no_fill) h = cs->hatch; /* a hatch-only category has nothing else */
+                if (!st) st = emit_fill(rc, p, s, i, c, 4, rx, ry, fill, h, hc);
                 if (st) return st;
             }
         }

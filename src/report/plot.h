@@ -38,7 +38,11 @@
 #define AH_PLOT_MAX_SERIES 32     /* per panel */
 #define AH_PLOT_MAX_CATEGORIES 32 /* per band series */
 #define AH_PLOT_MAX_TEXT 200      /* bytes of UTF-8 in any title, label or category name */
-#define AH_PLOT_MAX_POINTS 10000000
+#define AH_PLOT_MAX_POINTS 10000000 /* POINTS and ENVELOPE series; LINE and BAND: unbounded */
+/* A LINE whose x never decreases and that has more vertices than this many per pixel column
+ * of its panel is drawn min/max-decimated: of each column's run of vertices the lowest and
+ * the highest, in their order (the trace hook sees what is drawn). */
+#define AH_PLOT_DECIMATE_FACTOR 2
 #define AH_PLOT_DEFAULT_WIDTH 1000
 #define AH_PLOT_DEFAULT_HEIGHT 600
 
@@ -180,6 +184,8 @@ typedef struct {
     const double *x;
     const double *y;
     const char *text; /* TEXT: the label as given (PLplot receives it with '#' doubled) */
+    double columns;   /* WINDOW: the plot area's width in pixels; pixel column c of a panel
+                         holds world x in xmin + [c, c + 1) * (xmax - xmin) / columns */
 } ah_draw;
 
 /* Called synchronously while the figure is laid out or drawn; it must not call ah_plot_*. */

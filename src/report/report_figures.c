@@ -1,14 +1,14 @@
-/* report_figures.c — the run report (see report_figures.h): its directory and files, the
- * paper's Figures 7-11 and the operating points over the torque envelopes of load.h (eq 51
- * friction included: brake torque) built from the rows of the run, and the P-V diagram of
- * Figures 2-6 built from the cycles of cycle.h.  The HTML page is report_html.c.
+/* report_figures.c — the run report's figures (see report_figures.h; which figures and
+ * their file names are report_run.c's): the paper's Figures 7-11 and the operating points
+ * over the torque envelopes of load.h (eq 51 friction included: brake torque) built from the
+ * rows of the run, and the P-V diagram of Figures 2-6 built from the cycles of cycle.h.
  *
- * The figures draw the rows as they are, one vertex per time step (11 800 over the NEDC at
- * 0.1 s): PLplot takes that in about 50 ms a file, and the drawn data stay exactly the CSV's,
- * which the tests check through the trace hook.  Only the operating-point scatter is thinned,
- * to one marker per cell of a 400 x 400 grid, about two pixels: a marker is eight pixels
- * wide, so nothing visible is lost, and each marker is a glyph that costs far more than a
- * line vertex.
+ * The figures hand the rows to plot.c as they are; plot.c min/max-decimates every time-series
+ * line to its pixel columns (AH_PLOT_DECIMATE_FACTOR), so the drawn vertices are a subset of
+ * the CSV's rows that keeps each column's extremes, which the tests check through the trace
+ * hook.  The operating-point scatter is thinned to one marker per cell of a 200 x 200 grid,
+ * about four pixels: a marker is eight pixels wide, so nothing visible is lost, and each
+ * marker is a glyph that costs far more than a line vertex.
  */
 #include "report_figures.h"
 
@@ -234,8 +234,11 @@ static void columns_free(columns *c)
 
 /* ---- styles ------------------------------------------------------------------------------ */
 
-/* Runs are not modes: they are drawn in black and grey, solid and dashed, so that the mode
- * colours keep their one meaning. */
+/* Runs are not modes: they are drawn in black and grey, so that the mode colours keep their
+ * one meaning.  The later runs are drawn first, wide and grey, the first run last, thin and
+ * black on top: where two coincide the black line shows with a grey halo, where they part
+ * both show.  Solid lines only: a dashed line reaches the SVG as one element per dash, which
+ * made a figure of two NEDC runs 2 MB. */
 static ah_style run_style(size_t k)
 {
     ah_style s;
@@ -244,10 +247,8 @@ static ah_style run_style(size_t k)
         s.colour = (ah_rgb){0x10, 0x10, 0x10};
         s.width = 1.6;
     } else {
-        /* dashed and drawn after the first: where the two coincide both stay visible */
-        s.colour = (ah_rgb){0x78, 0x78, 0x78};
-        s.dash = AH_DASH_LONG;
-        s.width = 2.2;
+        s.colour = (ah_rgb){0x80, 0x80, 0x80};
+        s.width = 4.0;
     }
     return s;
 }
@@ -302,7 +303,8 @@ static ah_status figure_speed(const char *dir, const char *stem, const ah_report
                      .x = c[0].t,
                      .y = c[0].target,
                      .style = target_style()};
-    for (size_t k = 0; k < n; k++) {
+    for (size_t j = 0; j < n; j++) {
+        size_t k = n - 1 - j; /* the first run on top */
         s = fb_series(fb, 0);
         *s = (ah_series){.kind = AH_SERIES_LINE,
                          .label = run_label(fb, runs, n, k, "vehicle"),
@@ -337,7 +339,9 @@ static const char *band_label(figbuf *fb, const ah_report_run *runs, size_t n, s
 static const char *speed_label(figbuf *fb, const ah_report_run *runs, size_t n, size_t k)
 {
     if (n == 1) return "vehicle speed";
-    if (pair_by_engine(runs, n)) return band_label(fb, runs, n, k);
+    /* "conventional car", not "conventional": the legend merges equal labels, and the
+     * conventional mode needs its own swatch */
+    if (pair_by_engine(runs, n)) return runs[k].charging_valve ? "hybrid car" : "conventional car";
     return fb_text(fb, "run %zu: %.22s", k + 1, runs[k].name);
 }
 
@@ -364,7 +368,8 @@ static ah_status figure_modes(const char *dir, const char *stem, const ah_report
     pa->x = time_axis(c, n);
     pa->y = speed_axis;
     pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
-    for (size_t k = 0; k < n; k++) {
+    for (size_t j = 0; j < n; j++) {
+        size_t k = n - 1 - j; /* the first run on top */
         ah_series *s = fb_series(fb, 0);
         *s = (ah_series){.kind = AH_SERIES_LINE,
                          .label = speed_label(fb, runs, n, k),
@@ -524,7 +529,8 @@ static ah_status figure_fuel(const char *dir, const char *stem, const ah_report_
     pa->x = time_axis(c, n);
     pa->y = (ah_axis){.quantity = "fuel mass consumed", .unit = "g", .scale = 1e3};
     pa->legend = AH_LEGEND_UPPER_LEFT;
-    for (size_t k = 0; k < n; k++) {
+    for (size_t j = 0; j < n; j++) {
+        size_t k = n - 1 - j; /* the first run on top */
         ah_series *s = fb_series(fb, 0);
         *s = (ah_series){.kind = AH_SERIES_LINE,
                          .label = run_label(fb, runs, n, k, "fuel"),
@@ -574,12 +580,12 @@ static int index_cmp(const void *a, const void *b)
     return x->i < y->i ? -1 : x->i > y->i;
 }
 
-/* The rows of mode m, one per cell of a grid `res` cells across each axis range (about two
+/* The rows of mode m, one per cell of a grid `res` cells across each axis range (about four
  * figure pixels): the first row in time of each occupied cell. */
 static size_t thin_points(const ah_report_run *run, ah_mode m, double wmax, double tlo, double thi,
                           double *x, double *y, cell *scratch)
 {
-    const double res = 400.0;
+    const double res = 200.0; /* cells of ~4 px: half a marker */
     size_t k = 0;
     for (size_t i = 0; i < run->n_rows; i++) {
         const ah_sim_row *r = &run->rows[i];
@@ -681,6 +687,7 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
         ah_style st = ah_plot_mode_style((ah_mode)m);
         st.marker = AH_MARKER_NONE;
         st.hatch = AH_HATCH_NONE;
+        st.dash = AH_DASH_SOLID; /* a dashed outline is one SVG element per dash */
         st.width = 1.5;
         /* cutoff has one torque per speed: a line */
         *s = (ah_series){.kind = m == AH_MODE_CUTOFF ? AH_SERIES_LINE : AH_SERIES_ENVELOPE,

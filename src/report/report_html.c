@@ -298,7 +298,7 @@ static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_repo
         pt = ah_report_mean_tank_pressure(r);
         if (isfinite(pt))
             snprintf(cap, sz,
-                     "Engine operating points of %.100s (one marker per two-pixel cell, by mode) "
+                     "Engine operating points of %.100s (one marker per four-pixel cell, by mode) "
                      "over the brake-torque envelopes of the modes it used, computed at the "
                      "run's mean tank pressure %.3g MPa (time average) and its initial tank "
                      "temperature %.0f K; at other tank pressures the pneumatic envelopes move, "
@@ -307,7 +307,7 @@ static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_repo
                      r->name, pt * 1e-6, r->tank_temperature);
         else
             snprintf(cap, sz,
-                     "Engine operating points of %.100s (one marker per two-pixel cell, by mode) "
+                     "Engine operating points of %.100s (one marker per four-pixel cell, by mode) "
                      "over the brake-torque envelopes of the modes it used (no tank).  Cut-off "
                      "steps above the cut-off line cut the fuel in part of the cycles only.",
                      r->name);

@@ -6,6 +6,7 @@
  *
  * Set AH_PLOT_KEEP=1 to keep the written files (their directory is printed). */
 #include <dirent.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -403,6 +404,60 @@ static void test_line_data_path(void **state)
     cap_free(&real);
 }
 
+/* A line of 3 000 000 points (far beyond a picture, never an error) is drawn min/max
+ * decimated: at most two vertices per pixel column, each an input point, and a one-sample
+ * spike and a one-sample dip both survive.  The file is written too. */
+static void test_long_line_decimated(void **state)
+{
+    (void)state;
+    const size_t n = 3000000;
+    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y);
+    assert_true(x && y);
+    for (size_t i = 0; i < n; i++) {
+        x[i] = (double)i * 1e-3;
+        y[i] = sin((double)i * 1e-4);
+    }
+    y[1234567] = 50.0;  /* a spike of one sample */
+    y[2345678] = -40.0; /* a dip of one sample */
+    ah_series se = {.kind = AH_SERIES_LINE, .n = n, .x = x, .y = y, .label = "long"};
+    ah_panel pa = {.x = {.quantity = "t", .unit = "s"}, .y = {.quantity = "y"}, .series = &se,
+                   .n_series = 1};
+    ah_figure f = {.title = "long", .panels = &pa, .n_panels = 1};
+    capture dry = {0};
+    f.trace = cap_fn;
+    f.trace_ctx = &dry;
+    assert_int_equal(ah_plot_layout(&f, err, sizeof err), AH_OK);
+    const rec *w = find(&dry, AH_DRAW_WINDOW, 0, (size_t)-1, 0);
+    assert_non_null(w);
+    assert_true(w->d.columns > 500.0 && w->d.columns < 1000.0);
+    size_t m = 0, j = 0;
+    int spike = 0, dip = 0;
+    for (size_t i = 0; i < dry.n; i++) {
+        const rec *r = &dry.r[i];
+        if (r->d.kind != AH_DRAW_LINE) continue;
+        for (size_t k = 0; k < r->d.n; k++, m++) {
+            while (j < n && !(x[j] == r->x[k] && y[j] == r->y[k]))
+                j++;
+            assert_true(j < n); /* an input point, in order */
+            spike |= r->y[k] == 50.0;
+            dip |= r->y[k] == -40.0;
+        }
+    }
+    assert_true(m >= 2 * (size_t)w->d.columns - 4);
+    assert_true(m <= 2 * ((size_t)w->d.columns + 1));
+    assert_true(spike && dip);
+    char path[160];
+    snprintf(path, sizeof path, "%s/long.svg", dir);
+    f.trace = NULL;
+    assert_int_equal(ah_plot_write(&f, path, err, sizeof err), AH_OK);
+    struct stat st;
+    assert_int_equal(stat(path, &st), 0);
+    assert_true(st.st_size < 300 * 1000);
+    cap_free(&dry);
+    free(x);
+    free(y);
+}
+
 static void test_scale_data_path(void **state)
 {
     (void)state;
@@ -785,6 +840,7 @@ int main(void)
         cmocka_unit_test(test_pv_file),
         cmocka_unit_test(test_envelope_file),
         cmocka_unit_test(test_line_data_path),
+        cmocka_unit_test(test_long_line_decimated),
         cmocka_unit_test(test_scale_data_path),
         cmocka_unit_test(test_band_data_path),
         cmocka_unit_test(test_band_runs_merge),

@@ -14,6 +14,7 @@
  * Set AH_REPORT_KEEP=1 to keep the written files (their directory is printed). */
 #include <dirent.h>
 #include <errno.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <fcntl.h>
@@ -121,6 +122,75 @@ static size_t line_of(const capture *c, const char *file, size_t panel, size_t s
         n += r->d.n;
     }
     return n;
+}
+
+/* What a time-series line draws, against its CSV columns tx (s) and ty (times yscale, as
+ * drawn), derived without the drawing code: the panel's pixel columns come from its WINDOW
+ * record.  When the series has more rows than twice its columns, the drawn vertices must be
+ * rows of the CSV in their order (nothing invented), at most two per column, and each
+ * column's lowest and highest value must be among them (min/max decimation keeps peaks);
+ * otherwise every row is drawn exactly. */
+static void check_line(const capture *c, const char *file, size_t panel, size_t series,
+                       const double *tx, const double *ty, size_t n, double yscale)
+{
+    double xmin = NAN, xmax = NAN, cols = 0.0;
+    for (size_t i = 0; i < c->n; i++)
+        if (ends_with(c->r[i].path, file) && c->r[i].d.kind == AH_DRAW_WINDOW &&
+            c->r[i].d.panel == panel) {
+            xmin = c->r[i].x[0];
+            xmax = c->r[i].x[1];
+            cols = c->r[i].d.columns;
+        }
+    assert_true(cols > 100.0 && xmax > xmin);
+    double *x, *y;
+    size_t m = line_of(c, file, panel, series, &x, &y);
+    if ((double)n <= 2.0 * cols) {
+        assert_int_equal(m, n);
+        for (size_t i = 0; i < n; i++)
+            assert_true(x[i] == tx[i] && y[i] == ty[i] * yscale);
+    } else {
+        /* a subsequence of the rows */
+        size_t j = 0;
+        for (size_t i = 0; i < m; i++) {
+            while (j < n && !(tx[j] == x[i] && ty[j] * yscale == y[i]))
+                j++;
+            if (j == n) fail_msg("%s: drawn vertex %zu (%g, %g) is no row of the CSV", file, i,
+                                 x[i], y[i]);
+            j++;
+        }
+        size_t ncol = (size_t)cols + 1;
+        assert_true(m <= 2 * ncol);
+        /* every column's extremes */
+        double *lo = malloc(ncol * sizeof *lo), *hi = malloc(ncol * sizeof *hi);
+        int *has = calloc(ncol, sizeof *has);
+        for (size_t i = 0; i < n; i++) {
+            size_t k = (size_t)floor((tx[i] - xmin) * cols / (xmax - xmin));
+            if (k >= ncol) k = ncol - 1;
+            double v = ty[i] * yscale;
+            if (!has[k] || v < lo[k]) lo[k] = v;
+            if (!has[k] || v > hi[k]) hi[k] = v;
+            has[k] = 1;
+        }
+        for (size_t k = 0; k < ncol; k++) {
+            if (!has[k]) continue;
+            int got_lo = 0, got_hi = 0;
+            for (size_t i = 0; i < m; i++) {
+                size_t kk = (size_t)floor((x[i] - xmin) * cols / (xmax - xmin));
+                if (kk >= ncol) kk = ncol - 1;
+                if (kk != k) continue;
+                got_lo |= y[i] == lo[k];
+                got_hi |= y[i] == hi[k];
+            }
+            if (!got_lo || !got_hi)
+                fail_msg("%s: pixel column %zu lost its %s (%g)", file, k,
+                         got_lo ? "maximum" : "minimum", got_lo ? hi[k] : lo[k]);
+        }
+        free(lo);
+        free(hi);
+        free(has);
+    }
+    free(x);
+    free(y);
 }
 
 /* ---- files ------------------------------------------------------------------------------ */
@@ -372,40 +442,20 @@ static void test_report_hybrid(void **state)
     free(from_report);
     free(from_csv);
 
-    /* Figure 7: series 0 the target, 1 the vehicle, in km/h as drawn */
+    /* Figure 7: series 0 the target, 1 the vehicle, in km/h as drawn; 11 800 rows over
+     * ~850 pixel columns, so min/max-decimated */
     double *x, *y;
-    size_t n = line_of(&C, "/speed.png", 0, 0, &x, &y);
-    assert_int_equal(n, ts.n);
-    for (size_t i = 0; i < n; i++) {
-        assert_true(x[i] == ts.col[AH_TS_TIME][i]);
-        assert_true(y[i] == ts.col[AH_TS_TARGET_SPEED][i] * 3.6);
-    }
-    free(x);
-    free(y);
-    n = line_of(&C, "/speed.png", 0, 1, &x, &y);
-    assert_int_equal(n, ts.n);
-    for (size_t i = 0; i < n; i++)
-        assert_true(y[i] == ts.col[AH_TS_SPEED][i] * 3.6);
-    free(x);
-    free(y);
+    const double *t = ts.col[AH_TS_TIME];
+    check_line(&C, "/speed.png", 0, 0, t, ts.col[AH_TS_TARGET_SPEED], ts.n, 3.6);
+    check_line(&C, "/speed.png", 0, 1, t, ts.col[AH_TS_SPEED], ts.n, 3.6);
     /* Figure 11 in g, Figure 10 in MPa */
-    n = line_of(&C, "/fuel.png", 0, 0, &x, &y);
-    assert_int_equal(n, ts.n);
-    for (size_t i = 0; i < n; i++) {
-        assert_true(x[i] == ts.col[AH_TS_TIME][i]);
-        assert_true(y[i] == ts.col[AH_TS_FUEL_MASS][i] * 1e3);
-    }
-    free(x);
-    free(y);
-    n = line_of(&C, "/tank.png", 0, 0, &x, &y);
-    assert_int_equal(n, ts.n);
-    for (size_t i = 0; i < n; i++)
-        assert_true(y[i] == ts.col[AH_TS_TANK_PRESSURE][i] * 1e-6);
-    free(x);
-    free(y);
+    check_line(&C, "/fuel.png", 0, 0, t, ts.col[AH_TS_FUEL_MASS], ts.n, 1e3);
+    check_line(&C, "/tank.png", 0, 0, t, ts.col[AH_TS_TANK_PRESSURE], ts.n, 1e-6);
     /* the SVG draws what the PNG draws */
-    n = line_of(&C, "/fuel.svg", 0, 0, &x, &y);
-    assert_int_equal(n, ts.n);
+    size_t n = line_of(&C, "/fuel.svg", 0, 0, &x, &y), n_png = line_of(&C, "/fuel.png", 0, 0,
+                                                                         &x, &y);
+    assert_int_equal(n, n_png);
+    assert_true(n < ts.n); /* decimated */
     free(x);
     free(y);
 
@@ -560,14 +610,10 @@ static void test_default_comparison(void **state)
         char path[600];
         snprintf(path, sizeof path, "%s/%s", rdir, csv[k]);
         ah_timeseries ts = read_csv(path);
-        double *x, *y;
-        size_t n = line_of(&C, "/fuel.png", 0, k, &x, &y);
-        assert_int_equal(n, ts.n);
-        for (size_t i = 0; i < n; i++)
-            assert_true(y[i] == ts.col[AH_TS_FUEL_MASS][i] * 1e3);
-        fuel_end[k] = y[n - 1];
-        free(x);
-        free(y);
+        /* the later run is drawn first (wide, grey), the first on top */
+        check_line(&C, "/fuel.png", 0, 1 - k, ts.col[AH_TS_TIME], ts.col[AH_TS_FUEL_MASS],
+                   ts.n, 1e3);
+        fuel_end[k] = ts.col[AH_TS_FUEL_MASS][ts.n - 1];
         /* both mode bands: panel 1 the conventional car's, panel 2 the hybrid's */
         size_t next = 0;
         for (size_t i = 0; i < C.n; i++) {
