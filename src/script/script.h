@@ -59,6 +59,7 @@ typedef struct {
     int table_ref;    /* the scenario table */
     int strategy_ref; /* the strategy's step function */
     int strategy_obj; /* the strategy table (for init/finish), or LUA_NOREF */
+    int trace_ref;    /* the box owning the trace's arrays (> 0), released with the scenario */
 } ah_scenario;
 
 /* Loads and validates a scenario file.  Messages name the file, line and field. */

@@ -40,6 +40,23 @@ static double check_finite(lua_State *L, int idx, const char *what)
     return v;
 }
 
+/* An engine speed within the engine's range, 0 to max_speed (rad/s): 0 writes the result
+ * into *w and returns 1; otherwise pushes fail and the message (the model's convention for a
+ * state it cannot run at) and returns 0.  A non-number raises, as a wrong type always does. */
+static int engine_speed_arg(lua_State *L, const engine_ud *u, int idx, double *w)
+{
+    double x = luaL_checknumber(L, idx);
+    if (x >= 0.0 && x <= u->e.max_speed) {
+        *w = x;
+        return 1;
+    }
+    luaL_pushfail(L);
+    lua_pushfstring(L, "engine speed %f rad/s is outside the engine's range: 0 to %f rad/s "
+                       "(engine.max_speed; rad/s, not rpm)",
+                    x, u->e.max_speed);
+    return 0;
+}
+
 static int l_engine_model(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TTABLE);
@@ -54,7 +71,8 @@ static int l_envelope(lua_State *L)
 {
     engine_ud *u = check_engine(L);
     ah_mode m = check_mode(L, 2);
-    double w = check_finite(L, 3, "speed");
+    double w;
+    if (!engine_speed_arg(L, u, 3, &w)) return 2;
     ah_reservoir tk = {luaL_optnumber(L, 4, 2e6), luaL_optnumber(L, 5, 300.0)};
     ah_envelope env;
     char err[512];
@@ -131,7 +149,8 @@ static int l_solve(lua_State *L)
 {
     engine_ud *u = check_engine(L);
     ah_mode m = check_mode(L, 2);
-    double w = check_finite(L, 3, "speed");
+    double w;
+    if (!engine_speed_arg(L, u, 3, &w)) return 2;
     ah_reservoir tk = {luaL_checknumber(L, 4), luaL_checknumber(L, 5)};
     double torque = check_finite(L, 6, "torque");
     ah_operating_point op;
@@ -149,7 +168,8 @@ static int l_apply(lua_State *L)
 {
     engine_ud *u = check_engine(L);
     ah_mode m = check_mode(L, 2);
-    double w = check_finite(L, 3, "speed");
+    double w;
+    if (!engine_speed_arg(L, u, 3, &w)) return 2;
     ah_reservoir tk = {luaL_checknumber(L, 4), luaL_checknumber(L, 5)};
     ah_controls c;
     read_controls(L, 6, &c);
@@ -238,7 +258,9 @@ static int l_cycle(lua_State *L)
 static int l_friction(lua_State *L)
 {
     engine_ud *u = check_engine(L);
-    lua_pushnumber(L, ah_friction_torque(&u->e, check_finite(L, 2, "speed")));
+    double w;
+    if (!engine_speed_arg(L, u, 2, &w)) return lua_error(L); /* a number, or nothing */
+    lua_pushnumber(L, ah_friction_torque(&u->e, w));
     return 1;
 }
 

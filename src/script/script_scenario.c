@@ -631,7 +631,22 @@ static int trace_error(lua_State *L, const char *path, const char *msg)
     return field_error(L, path, "%s", msg);
 }
 
-static void trace_from_table(lua_State *L, int idx, const char *path, double dt, ah_trace *out)
+/* Keeps the trace box at `box` alive: with ref, until the scenario that holds *ref is freed
+ * (a run's arrays go when the run ends, issue 12: a loop of runs kept every one); without,
+ * until the state closes.  Pops everything from box up. */
+static void keep_box(lua_State *L, int box, int *ref)
+{
+    lua_pushvalue(L, box);
+    int r = luaL_ref(L, LUA_REGISTRYINDEX);
+    if (ref) {
+        if (*ref > 0) luaL_unref(L, LUA_REGISTRYINDEX, *ref);
+        *ref = r;
+    }
+    lua_settop(L, box - 1);
+}
+
+static void trace_from_table(lua_State *L, int idx, const char *path, double dt, ah_trace *out,
+                             int *ref)
 {
     static const char *const known[] = {"name", "time", "speed", "grade", "fn", "duration",
                                         "step", NULL};
@@ -686,9 +701,7 @@ static void trace_from_table(lua_State *L, int idx, const char *path, double dt,
         }
         if (ah_trace_check(tr, path, msg, sizeof msg)) field_error(L, path, "%s.fn: %s", path, msg);
         *out = *tr;
-        lua_pushvalue(L, box);
-        luaL_ref(L, LUA_REGISTRYINDEX); /* keep the arrays alive with the state */
-        lua_settop(L, box - 1);
+        keep_box(L, box, ref);
         return;
     }
     lua_getfield(L, idx, "time");
@@ -723,9 +736,7 @@ static void trace_from_table(lua_State *L, int idx, const char *path, double dt,
     if (grade) read_array(L, idx, path, "grade", tr->grade, n);
     if (ah_trace_check(tr, path, msg, sizeof msg)) trace_error(L, path, msg);
     *out = *tr;
-    lua_pushvalue(L, box);
-    luaL_ref(L, LUA_REGISTRYINDEX);
-    lua_settop(L, box - 1);
+    keep_box(L, box, ref);
 }
 
 typedef struct {
@@ -734,6 +745,7 @@ typedef struct {
     ah_trace *out;
     ah_scenario *sc;
     char base_dir[PATH_MAX]; /* a relative CSV path in the table starts here ("": the cwd) */
+    int *trace_ref;          /* where the trace box's ref goes (NULL: kept with the state) */
 } check_args;
 
 /* The directory a scenario's relative paths start from, resolved: the scenario file's, or
@@ -766,7 +778,7 @@ static int trace_protected(lua_State *L)
     lua_settop(L, 1);
     int ty = lua_type(L, 1);
     if (ty == LUA_TTABLE) {
-        trace_from_table(L, 1, a->path, a->dt, a->out);
+        trace_from_table(L, 1, a->path, a->dt, a->out, a->trace_ref);
         return 0;
     }
     if (ty != LUA_TSTRING) {
@@ -795,7 +807,7 @@ static int trace_protected(lua_State *L)
     else
         lua_pushvalue(L, 1);
     lua_call(L, 1, 1);
-    trace_from_table(L, -1, a->path, a->dt, a->out);
+    trace_from_table(L, -1, a->path, a->dt, a->out, a->trace_ref);
     return 0;
 }
 
@@ -823,7 +835,7 @@ static void run_checked(lua_State *L, lua_CFunction f, int idx, check_args *a)
 
 void ah_lua_trace(lua_State *L, int idx, const char *path, double dt, ah_trace *out)
 {
-    check_args a = {path, dt, out, NULL, ""};
+    check_args a = {path, dt, out, NULL, "", NULL};
     run_checked(L, trace_protected, idx, &a);
 }
 
@@ -972,6 +984,7 @@ static void read_time_and_cycle(lua_State *L, int idx, check_args *a)
     ca.path = "cycle";
     ca.dt = c->dt;
     ca.out = &sc->trace;
+    ca.trace_ref = &sc->trace_ref;
     run_checked(L, trace_protected, -1, &ca);
     lua_pop(L, 1);
     c->trace = &sc->trace;
@@ -1066,7 +1079,7 @@ static int scenario_protected(lua_State *L)
 
 void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc)
 {
-    check_args a = {"", 0.0, NULL, sc, ""};
+    check_args a = {"", 0.0, NULL, sc, "", NULL};
     scenario_dir(L, sc, a.base_dir);
     run_checked(L, scenario_protected, idx, &a);
 }
@@ -1129,5 +1142,7 @@ void ah_scenario_free(ah_script *S, ah_scenario *sc)
     luaL_unref(S->L, LUA_REGISTRYINDEX, sc->table_ref);
     luaL_unref(S->L, LUA_REGISTRYINDEX, sc->strategy_ref);
     luaL_unref(S->L, LUA_REGISTRYINDEX, sc->strategy_obj);
-    sc->table_ref = sc->strategy_ref = sc->strategy_obj = LUA_NOREF;
+    if (sc->trace_ref > 0) luaL_unref(S->L, LUA_REGISTRYINDEX, sc->trace_ref);
+    sc->table_ref = sc->strategy_ref = sc->strategy_obj = sc->trace_ref = LUA_NOREF;
+    memset(&sc->trace, 0, sizeof sc->trace); /* the arrays are the box's, collected later */
 }

@@ -366,9 +366,10 @@ static void set_opt(json_t *o, const char *key, json_t *v)
 
 /* ---- paths ------------------------------------------------------------------------------- */
 
-/* raw (a compare path) relative to the directory of the scenario file, resolved. */
-static int resolve_dep(const char *scenario, const char *raw, char *out, char *err,
-                       size_t errsz)
+/* raw (a compare path) relative to the directory of the scenario file, resolved, and allowed
+ * as dofile would allow it (issue 12: a compare target ran any *.lua of the machine). */
+static int resolve_dep(ah_script *S, const char *scenario, const char *raw, char *out,
+                       char *err, size_t errsz)
 {
     char cand[PATH_MAX + 256];
     if (raw[0] == '/') {
@@ -384,6 +385,12 @@ static int resolve_dep(const char *scenario, const char *raw, char *out, char *e
         snprintf(err, errsz, "cannot open '%.*s' (compare, relative to the scenario's "
                              "directory): %s",
                  (int)(errsz > 200 ? errsz - 200 : 1), cand, strerror(errno));
+        return -1;
+    }
+    char why[PATH_MAX + 1024];
+    if (ah_script_path_allowed(S, cand, out, why, sizeof why)) {
+        snprintf(err, errsz, "compare = \"%.200s\": %.*s", raw,
+                 (int)(errsz > 300 ? errsz - 300 : 1), why);
         return -1;
     }
     return 0;
@@ -508,7 +515,7 @@ ah_status ah_script_test_probe(ah_script *S, const char *path, json_t **out, cha
                     json_t *jd = json_object();
                     json_object_set_new(jd, "raw", json_string(raw));
                     char resolved[PATH_MAX], why[PATH_MAX + 256];
-                    if (resolve_dep(path, raw, resolved, why, sizeof why) == 0)
+                    if (resolve_dep(S, path, raw, resolved, why, sizeof why) == 0)
                         json_object_set_new(jd, "path", json_string(resolved));
                     else
                         json_object_set_new(jd, "error", json_string(why));
@@ -650,7 +657,7 @@ static int run_eval_protected(lua_State *L)
         const char *raw = lua_tostring(L, -1);
         char resolved[PATH_MAX], why[PATH_MAX + 256];
         lua_createtable(L, 0, 1);
-        if (resolve_dep(e->a->path, raw, resolved, why, sizeof why) != 0) {
+        if (resolve_dep(ah_script_of(L), e->a->path, raw, resolved, why, sizeof why) != 0) {
             lua_pushstring(L, why);
             lua_setfield(L, -2, "error");
         } else {
