@@ -12,7 +12,7 @@
 #include "report_figures.h"
 #include "report_run.h"
 #include "script.h"
-#include "script_override.h"
+#include "cli_options.h"
 #include "text.h"
 
 typedef struct {
@@ -21,39 +21,18 @@ typedef struct {
     double dt;
     int json;
     const char *schedule, *report, *compare, *csv;
-    const char *sets[AH_OVERRIDE_MAX];
-    size_t nsets;
 } opt_opts;
 
 static void help(void)
 {
-    printf(
-        "usage: airhybrid optimize [options] SCENARIO.lua\n\n"
-        "The least fuel any strategy can burn on the scenario's cycle with its engine, tank\n"
-        "and car: a dynamic programme (Bellman's backward recursion over time stages and a\n"
-        "tank-pressure grid) chooses the mode and gear of every stage, the trace followed\n"
-        "exactly.  The schedule is then replayed through the forward simulation (the replay\n"
-        "strategy); both the predicted and the replayed fuel are printed, with the replay's\n"
-        "summary.  A car without a tank gets its best gears and cut-off.\n\n"
-        "  --json              one JSON object: predicted_fuel_energy_J, replay (as run --json),\n"
-        "                      state, grid, stages, wall_time_s, ...\n"
-        "  --schedule FILE     write the schedule (time_s, mode, gear, ..., equivalence_factor)\n"
-        "  --csv FILE          the replay's time series (\"-\": stdout)\n"
-        "  --report DIR        the replay's run report; with --compare, beside that scenario's\n"
-        "  --compare SCENARIO  the strategy run to set beside the optimum in the report\n"
-        "  --grid N            tank pressure levels (2 to %d, default 101)\n"
-        "  --temperature-grid N  tank temperature levels of the full state (default 13)\n"
-        "  --stage S           stage length, s: a multiple of dt dividing the cycle (default dt)\n"
-        "  --end E             charge-sustaining (default: the tank ends at least at its initial\n"
-        "                      pressure, i.e. internal energy), free, or fixed (at it, +-0.5 %%)\n"
-        "  --modes LIST        modes the optimum may use, comma-separated (default: all with a\n"
-        "                      tank; idle, cutoff, conventional without)\n"
-        "  --state S           auto (default), pressure, or full (pressure and temperature)\n"
-        "  -j N                threads for the stage loop (default 1)\n"
-        "  --dt S              override the scenario's time step (s)\n"
-        "  --set PATH=VALUE    change a scenario field before validation, as for run\n"
-        "  --trust, --cycles DIR, --memory-limit MIB, --time-budget S   as for run\n",
-        AH_DP_LEVELS_MAX);
+    printf("usage: airhybrid optimize [options] SCENARIO.lua\n\n"
+           "The least fuel any strategy can burn on the scenario's cycle with its engine, tank\n"
+           "and car: a dynamic programme (Bellman's backward recursion over time stages and a\n"
+           "tank-pressure grid) chooses the mode and gear of every stage, the trace followed\n"
+           "exactly.  The schedule is then replayed through the forward simulation (the replay\n"
+           "strategy); both the predicted and the replayed fuel are printed, with the replay's\n"
+           "summary.  A car without a tank gets its best gears and cut-off.\n\n");
+    ah_args_help(stdout, AH_CMD_OPTIMIZE);
 }
 
 static double now(void)
@@ -212,109 +191,65 @@ int ah_cmd_optimize(int argc, char **argv)
     memset(&oo, 0, sizeof oo);
     ah_script_opts_defaults(&oo.so);
     ah_dp_options_defaults(&oo.dp);
-    ah_opts o;
-    ah_opts_init(&o, argc, argv, "airhybrid optimize");
+    ah_args args; /* holds the --cycles directories the runs read: lives to the end */
+    ah_args *a = &args;
+    ah_args_init(a, AH_CMD_OPTIMIZE, "airhybrid optimize", argc, argv);
     const char *path = NULL;
-    int nd = 0, r;
-    for (;;) {
-        if (o.i < argc && strncmp(argv[o.i], "-j", 2) == 0) {
-            const char *v = argv[o.i][2] ? argv[o.i] + 2 : o.i + 1 < argc ? argv[o.i + 1] : NULL;
-            o.i += argv[o.i][2] ? 1 : 2;
-            double j;
-            if (!v || ah_parse_number(v, &j) || j < 1 || j > AH_DP_THREADS_MAX || j != floor(j))
-                return ah_usage_error(o.cmd, "-j needs a whole number of threads from 1 to %d",
-                                      AH_DP_THREADS_MAX);
-            oo.dp.threads = (int)j;
+    int r, bad = 0;
+    while (!bad && (r = ah_args_next(a)) != AH_ARGS_END) {
+        if (r == AH_ARGS_ERROR) {
+            bad = 2;
+            break;
+        }
+        if (r == AH_ARGS_WORD) {
+            if (path)
+                bad = ah_usage_error(a->cmd_name, "one scenario at a time (%s and %s given)",
+                                     path, a->value);
+            path = a->value;
             continue;
         }
-        r = ah_opt_next(&o);
-        if (r < 0) break;
-        if (r == 0) {
-            if (o.i < argc) {
-                if (path) return ah_usage_error(o.cmd, "one scenario at a time (%s and %s given)",
-                                                path, argv[o.i]);
-                path = argv[o.i++];
-            }
-            continue;
-        }
-        double x;
-        if (strcmp(o.name, "help") == 0) {
-            help();
-            return 0;
-        } else if (strcmp(o.name, "json") == 0) {
-            oo.json = 1;
-        } else if (strcmp(o.name, "schedule") == 0) {
-            if (!(oo.schedule = ah_opt_value(&o))) return 2;
-        } else if (strcmp(o.name, "csv") == 0) {
-            if (!(oo.csv = ah_opt_value(&o))) return 2;
-        } else if (strcmp(o.name, "report") == 0) {
-            if (!(oo.report = ah_opt_value(&o))) return 2;
-        } else if (strcmp(o.name, "compare") == 0) {
-            if (!(oo.compare = ah_opt_value(&o))) return 2;
-        } else if (strcmp(o.name, "grid") == 0 || strcmp(o.name, "temperature-grid") == 0) {
-            int t = o.name[0] == 't';
-            int hi = t ? AH_DP_TLEVELS_MAX : AH_DP_LEVELS_MAX;
-            if (ah_opt_number(&o, "levels", &x)) return 2;
-            if (!(x >= 2 && x <= hi && x == floor(x)))
-                return ah_usage_error(o.cmd, "--%s %g is not allowed: a whole number of levels "
-                                             "from 2 to %d",
-                                      t ? "temperature-grid" : "grid", x, hi);
-            if (t) oo.dp.temperature_levels = (int)x;
-            else oo.dp.levels = (int)x;
-        } else if (strcmp(o.name, "stage") == 0) {
-            if (ah_opt_number(&o, "s", &x)) return 2;
-            if (!(x > 0))
-                return ah_usage_error(o.cmd, "--stage %g is not allowed: a positive number of "
-                                             "seconds, a multiple of dt dividing the cycle", x);
-            oo.dp.stage = x;
-        } else if (strcmp(o.name, "end") == 0) {
-            const char *v = ah_opt_value(&o);
-            if (!v) return 2;
+        int sc = ah_args_script(a, &oo.so);
+        if (sc == AH_ARGS_ERROR) bad = 2;
+        if (sc) continue;
+        const char *v = a->value;
+        switch (a->opt->id) {
+        case AH_O_HELP: help(); return 0;
+        case AH_O_JSON: oo.json = 1; break;
+        case AH_O_SCHEDULE: oo.schedule = v; break;
+        case AH_O_CSV: oo.csv = v; break;
+        case AH_O_REPORT: oo.report = v; break;
+        case AH_O_COMPARE: oo.compare = v; break;
+        case AH_O_GRID: oo.dp.levels = (int)a->number; break;
+        case AH_O_TEMPERATURE_GRID: oo.dp.temperature_levels = (int)a->number; break;
+        case AH_O_STAGE: oo.dp.stage = a->number; break;
+        case AH_O_DT: oo.dt = a->number; break;
+        case AH_O_JOBS: oo.dp.threads = (int)a->number; break;
+        case AH_O_END:
             if (ah_dp_end_parse(v, &oo.dp.end))
-                return ah_usage_error(o.cmd, "--end %s is not allowed: charge-sustaining, free "
-                                             "or fixed", v);
-        } else if (strcmp(o.name, "modes") == 0) {
-            const char *v = ah_opt_value(&o);
-            if (!v) return 2;
+                bad = ah_usage_error(a->cmd_name, "--end %s is not allowed: charge-sustaining, "
+                                                  "free or fixed", v);
+            break;
+        case AH_O_MODES:
             if (parse_modes(v, &oo.dp.modes))
-                return ah_usage_error(o.cmd, "--modes %s is not allowed: a comma-separated list "
-                                             "of off, idle, cutoff, conventional, motor, pump, "
-                                             "supercharge, undercharge", v);
-        } else if (strcmp(o.name, "state") == 0) {
-            const char *v = ah_opt_value(&o);
-            if (!v) return 2;
+                bad = ah_usage_error(a->cmd_name, "--modes %s is not allowed: a comma-separated "
+                                                  "list of off, idle, cutoff, conventional, "
+                                                  "motor, pump, supercharge, undercharge", v);
+            break;
+        case AH_O_STATE:
             if (strcmp(v, "auto") == 0) oo.dp.state = AH_DP_STATE_AUTO;
             else if (strcmp(v, "pressure") == 0) oo.dp.state = AH_DP_STATE_PRESSURE;
             else if (strcmp(v, "full") == 0) oo.dp.state = AH_DP_STATE_FULL;
             else
-                return ah_usage_error(o.cmd, "--state %s is not allowed: auto, pressure or full",
-                                      v);
-        } else if (strcmp(o.name, "dt") == 0) {
-            if (ah_opt_number(&o, "s", &oo.dt)) return 2;
-            if (!(oo.dt > 0)) return ah_usage_error(o.cmd, "--dt must be positive");
-        } else if (strcmp(o.name, "set") == 0) {
-            if (ah_opt_override(&o, oo.sets, &oo.nsets, AH_OVERRIDE_MAX)) return 2;
-            oo.so.overrides = oo.sets;
-            oo.so.n_overrides = oo.nsets;
-        } else if (strcmp(o.name, "trust") == 0) {
-            oo.so.trusted = 1;
-        } else if (strcmp(o.name, "cycles") == 0) {
-            const char *v = ah_opt_value(&o);
-            if (!v) return 2;
-            if (nd < 3) oo.so.data_dirs[nd++] = v;
-        } else if (strcmp(o.name, "time-budget") == 0) {
-            if (ah_opt_number(&o, "s", &x)) return 2;
-            if (!(x >= 0)) return ah_usage_error(o.cmd, "--time-budget must be >= 0 (0: none)");
-            oo.so.time_budget = oo.so.call_budget = x > 0 ? x : AH_SCRIPT_NO_BUDGET;
-        } else if (strcmp(o.name, "memory-limit") == 0) {
-            if (ah_opt_number(&o, "MiB", &x)) return 2;
-            if (!(x > 0)) return ah_usage_error(o.cmd, "--memory-limit must be positive");
-            oo.so.memory_limit = (size_t)(x * 1048576.0);
-        } else {
-            return ah_usage_error(o.cmd, "unknown option --%s (airhybrid optimize --help)",
-                                  o.name);
+                bad = ah_usage_error(a->cmd_name, "--state %s is not allowed: auto, pressure or "
+                                                  "full", v);
+            break;
+        default: bad = ah_usage_error(a->cmd_name, "--%s is not handled", a->opt->name);
         }
     }
+    if (bad) return bad;
+    ah_args_cycles_env(a, &oo.so);
+    ah_opts o; /* for the messages below */
+    o.cmd = "airhybrid optimize";
     if (!path) return ah_usage_error(o.cmd, "give a scenario (airhybrid optimize SCENARIO.lua)");
     if (oo.compare && !oo.report)
         return ah_usage_error(o.cmd, "--compare sets a strategy beside the optimum in the "
@@ -451,6 +386,6 @@ done_res:
     ah_dp_result_free(&res);
     ah_scenario_free(S, &sc);
     ah_script_free(S);
-    fflush(stdout);
+    if (ah_cli_flush_stdout("airhybrid optimize") && !rc) rc = 1;
     return rc;
 }

@@ -37,7 +37,7 @@ const ah_option ah_option_table[] = {
      "and report.html (default job: DIR is ./" AH_REPORT_DEFAULT_DIR ")"},
     {"no-report", 0, AH_ARG_FLAG, 0, RUN, AH_O_NO_REPORT, NULL, 0, 0, NULL,
      "the default job without its report"},
-    {"dt", 0, AH_ARG_NUMBER, AH_OPTF_MIN_OPEN, RUN, AH_O_DT, "S", 0, DBL_MAX, "a time step > 0 s",
+    {"dt", 0, AH_ARG_NUMBER, AH_OPTF_MIN_OPEN, RUN | AH_CMD_OPTIMIZE, AH_O_DT, "S", 0, DBL_MAX, "a time step > 0 s",
      "override the scenarios' time step (s)"},
     {"no-correct", 0, AH_ARG_FLAG, 0, RUN, AH_O_NO_CORRECT, NULL, 0, 0, NULL,
      "skip the charge-balance correction runs"},
@@ -87,6 +87,38 @@ const ah_option ah_option_table[] = {
     {"no-fork", 0, AH_ARG_FLAG, 0, TEST, AH_O_NO_FORK, NULL, 0, 0, NULL,
      "run in this process, one scenario after the other (for\n"
      "debuggers and leak checkers: a crash then ends the runner)"},
+    /* airhybrid optimize (cli_optimize.c) */
+    {"json", 0, AH_ARG_FLAG, 0, AH_CMD_OPTIMIZE, AH_O_JSON, NULL, 0, 0, NULL,
+     "one JSON object: predicted_fuel_energy_J, replay (as run --json),\n"
+     "state, grid, stages, wall_time_s, ..."},
+    {"schedule", 0, AH_ARG_PATH, 0, AH_CMD_OPTIMIZE, AH_O_SCHEDULE, "FILE", 0, 0, NULL,
+     "write the schedule (time_s, mode, gear, ..., equivalence_factor)"},
+    {"csv", 0, AH_ARG_PATH, 0, AH_CMD_OPTIMIZE, AH_O_CSV, "FILE", 0, 0, NULL,
+     "the replay's time series, one row per step (\"-\": stdout)"},
+    {"report", 0, AH_ARG_PATH, 0, AH_CMD_OPTIMIZE, AH_O_REPORT, "DIR", 0, 0, NULL,
+     "the replay's run report; with --compare, beside that scenario's"},
+    {"compare", 0, AH_ARG_PATH, 0, AH_CMD_OPTIMIZE, AH_O_COMPARE, "SCENARIO", 0, 0, NULL,
+     "the strategy run to set beside the optimum in the report"},
+    {"grid", 0, AH_ARG_WHOLE, 0, AH_CMD_OPTIMIZE, AH_O_GRID, "N", 2, 10001,
+     "a whole number of levels from 2 to 10001",
+     "tank pressure levels (default 101)"},
+    {"temperature-grid", 0, AH_ARG_WHOLE, 0, AH_CMD_OPTIMIZE, AH_O_TEMPERATURE_GRID, "N", 2,
+     1001, "a whole number of levels from 2 to 1001",
+     "tank temperature levels of the full state (default 13)"},
+    {"stage", 0, AH_ARG_NUMBER, AH_OPTF_MIN_OPEN, AH_CMD_OPTIMIZE, AH_O_STAGE, "S", 0, DBL_MAX,
+     "a stage > 0 s (a multiple of dt dividing the cycle)",
+     "stage length, s: a multiple of dt dividing the cycle (default dt)"},
+    {"end", 0, AH_ARG_TEXT, 0, AH_CMD_OPTIMIZE, AH_O_END, "E", 0, 0, NULL,
+     "charge-sustaining (default: the tank ends at least at its initial\n"
+     "pressure, i.e. internal energy), free, or fixed (at it, +-0.5 %)"},
+    {"modes", 0, AH_ARG_TEXT, 0, AH_CMD_OPTIMIZE, AH_O_MODES, "LIST", 0, 0, NULL,
+     "modes the optimum may use, comma-separated (default: every mode\n"
+     "with a tank, supercharge where not dominated; idle, cutoff,\n"
+     "conventional without)"},
+    {"state", 0, AH_ARG_TEXT, 0, AH_CMD_OPTIMIZE, AH_O_STATE, "S", 0, 0, NULL,
+     "auto (default), pressure, or full (pressure and temperature)"},
+    {"jobs", 'j', AH_ARG_WHOLE, 0, AH_CMD_OPTIMIZE, AH_O_JOBS, "N", 1, 64,
+     "a whole number of threads from 1 to 64", "threads for the stage loop (default 1)"},
     {"help", 'h', AH_ARG_FLAG, 0, AH_CMDS_ALL, AH_O_HELP, NULL, 0, 0, NULL,
      "this text"},
 };

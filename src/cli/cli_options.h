@@ -70,6 +70,14 @@ typedef enum {
     AH_O_MEMORY_LIMIT,
     AH_O_TIME_BUDGET,
     AH_O_SET,
+    AH_O_SCHEDULE,
+    AH_O_COMPARE,
+    AH_O_GRID,
+    AH_O_TEMPERATURE_GRID,
+    AH_O_STAGE,
+    AH_O_END,
+    AH_O_MODES,
+    AH_O_STATE,
     AH_O_COUNT
 } ah_option_id;
 
