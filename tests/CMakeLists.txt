@@ -18,6 +18,14 @@ add_executable(test_optimize unit/test_optimize.c)
 target_link_libraries(test_optimize PRIVATE ah_optimize PkgConfig::CMOCKA)
 add_test(NAME unit_optimize COMMAND test_optimize)
 
+# The cycle formats of FASTSim, VECTO and SUMO, on the samples in tests/formats.
+add_executable(test_trace_formats unit/test_trace_formats.c)
+target_link_libraries(test_trace_formats PRIVATE ah_drive PkgConfig::CMOCKA)
+target_compile_definitions(test_trace_formats PRIVATE AH_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME unit_trace_formats COMMAND test_trace_formats)
+add_test(NAME formats_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/formats/check_cli.sh
+  $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/formats)
+
 add_executable(test_report unit/test_report.c)
 target_link_libraries(test_report PRIVATE ah_cli PkgConfig::CMOCKA)
 add_test(NAME unit_report COMMAND test_report)

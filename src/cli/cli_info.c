@@ -15,6 +15,7 @@
 #include "report.h"
 #include "script.h"
 #include "script_test.h"
+#include "trace_formats.h"
 
 static void help(void)
 {
@@ -25,9 +26,14 @@ static void help(void)
            "(RPA = sum of v a+ dt / distance) and the positive traction energy at the wheels\n"
            "per km for a vehicle (eqs 55, 57, 58; default the paper's Table III car).\n\n"
            "CYCLE is a shipped cycle (nedc, ece15, eudc), NAME for NAME.csv in a --cycles\n"
-           "directory, a Lua file returning a cycle table (or a scenario: its cycle), or a CSV\n"
-           "file (time_s,speed_kmh | time_s,speed_mps[,grade] | t;v in m/s; see\n"
-           "docs/scenarios.md).\n\n");
+           "directory, a Lua file returning a cycle table (or a scenario: its cycle), or a\n"
+           "cycle file (.csv, .vdri, .dri, .txt, .dat) in any of these formats, detected from\n"
+           "its first line (docs/scenarios.md, \"Cycles from other tools\"):\n"
+           "  airhybrid       time_s,speed_kmh | time_s,speed_mps[,grade] | t;v (m/s)\n"
+           "  fastsim         time_s,mps[,grade[,road_type]]          (m/s, rise over run)\n"
+           "  fastsim-legacy  cycSecs,cycMps[,cycGrade[,cycRoadType]]\n"
+           "  vecto           <t>,<v>[,<grad>]  time-based .vdri      (km/h, %%)\n"
+           "  sumo            t;v[;a[;slope]]   no header             (m/s, m/s^2, degrees)\n\n");
     ah_args_help(stdout, AH_CMD_CYCLE_INFO);
 }
 
@@ -55,8 +61,26 @@ static ah_status read_csv(const char *path, ah_trace *tr, char *err, size_t errs
         free(buf);
         return ah_errf(AH_ERR_IO, err, errsz, "cannot read '%s'", path);
     }
-    ah_status rc = ah_trace_parse_csv(buf, n, path, tr, err, errsz);
+    ah_status rc = ah_trace_parse(buf, n, path, tr, NULL, err, errsz);
     free(buf);
+    return rc;
+}
+
+/* Writes the trace in a peer's format, atomically (nothing is left at the path on failure). */
+static ah_status export_cycle(const ah_trace *tr, ah_trace_format f, const char *path, char *err,
+                              size_t errsz)
+{
+    char *text;
+    size_t len;
+    ah_status rc = ah_trace_write(tr, f, &text, &len, err, errsz);
+    if (rc) return rc;
+    ah_out out;
+    rc = ah_out_open(&out, path, err, errsz);
+    if (!rc) {
+        fwrite(text, 1, len, out.f);
+        rc = ah_out_commit(&out, err, errsz);
+    }
+    free(text);
     return rc;
 }
 
@@ -66,7 +90,8 @@ int ah_cmd_cycle_info(int argc, char **argv)
     ah_script_opts_defaults(&so);
     ah_args args, *a = &args; /* holds the --cycles directories */
     ah_args_init(a, AH_CMD_CYCLE_INFO, "airhybrid cycle-info", argc, argv);
-    const char *cycle = NULL, *vehicle_file = NULL;
+    const char *cycle = NULL, *vehicle_file = NULL, *export_file = NULL;
+    ah_trace_format export_fmt = AH_TRACE_FMT_AIRHYBRID;
     int json = 0, r;
     while ((r = ah_args_next(a)) != AH_ARGS_END) {
         if (r == AH_ARGS_ERROR) return 2;
@@ -84,6 +109,15 @@ int ah_cmd_cycle_info(int argc, char **argv)
         case AH_O_HELP: help(); return 0;
         case AH_O_JSON: json = 1; break;
         case AH_O_VEHICLE: vehicle_file = a->value; break;
+        case AH_O_EXPORT:
+            if (ah_trace_format_parse(a->value, &export_fmt))
+                return ah_usage_error(a->cmd_name, "--export: unknown format '%s' (allowed: %s)",
+                                      a->value, AH_TRACE_FORMAT_NAMES);
+            if (a->i >= a->argc || a->argv[a->i][0] == '\0')
+                return ah_usage_error(a->cmd_name,
+                                      "--export %s: which file? (--export FORMAT FILE)", a->value);
+            export_file = a->argv[a->i++];
+            break;
         default: return ah_usage_error(a->cmd_name, "--%s is not handled", a->opt->name);
         }
     }
@@ -94,7 +128,7 @@ int ah_cmd_cycle_info(int argc, char **argv)
     ah_trace tr;
     memset(&tr, 0, sizeof tr);
     ah_status rc;
-    if (ah_ends_with_nocase(cycle, ".csv")) {
+    if (ah_trace_is_file_name(cycle)) {
         rc = read_csv(cycle, &tr, err, sizeof err);
         const char *base = strrchr(cycle, '/');
         snprintf(name, sizeof name, "%s", base ? base + 1 : cycle);
@@ -132,6 +166,17 @@ int ah_cmd_cycle_info(int argc, char **argv)
             fprintf(stderr, "airhybrid cycle-info: --vehicle: %s\n", err);
             return 2;
         }
+    }
+
+    if (export_file && export_cycle(&tr, export_fmt, export_file, err, sizeof err)) {
+        ah_trace_free(&tr);
+        fprintf(stderr, "airhybrid cycle-info: --export %s %s: %s\n",
+                ah_trace_format_name(export_fmt), export_file, err);
+        return 2;
+    }
+    if (export_file && strcmp(export_file, "-") == 0) { /* stdout carries the cycle alone */
+        ah_trace_free(&tr);
+        return 0;
     }
 
     ah_trace_stats st;

@@ -78,6 +78,7 @@ typedef enum {
     AH_O_END,
     AH_O_MODES,
     AH_O_STATE,
+    AH_O_EXPORT,
     AH_O_COUNT
 } ah_option_id;
 

@@ -10,6 +10,7 @@
 #include "friction.h"
 #include "report.h"
 #include "script_internal.h"
+#include "trace_formats.h"
 #include "units.h"
 
 typedef struct {
@@ -304,7 +305,7 @@ static int l_cycle_csv(lua_State *L)
     if (ah_script_read(S, path, &buf, &len, resolved, err, sizeof err))
         return ah_lua_plain_error(L, "%s", err);
     ah_trace tr;
-    ah_status rc = ah_trace_parse_csv(buf, len, name, &tr, err, sizeof err);
+    ah_status rc = ah_trace_parse(buf, len, name, &tr, NULL, err, sizeof err);
     free(buf);
     if (rc) return ah_lua_plain_error(L, "%s", err);
     lua_createtable(L, 0, 4);

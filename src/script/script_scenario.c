@@ -17,6 +17,7 @@
 #include "text.h"
 #include "units.h"
 #include "script_internal.h"
+#include "trace_formats.h"
 
 /* ---- locating a field in the files that built the table ---------------------------------- */
 
@@ -800,7 +801,7 @@ static int trace_protected(lua_State *L)
     lua_getfield(L, -1, "cycles");
     if (!lua_istable(L, -1))
         field_error(L, a->path, "%s: airhybrid.cycles is not a table", a->path);
-    int csv = ah_ends_with_nocase(s, ".csv");
+    int csv = ah_trace_is_file_name(s);
     lua_getfield(L, -1, csv ? "csv" : "named");
     if (csv && s[0] != '/' && a->base_dir[0]) /* relative to the file that names it */
         lua_pushfstring(L, "%s/%s", a->base_dir, s);
