@@ -1,5 +1,5 @@
 -- luacheck configuration for every shipped Lua file (lua/, scenarios/, tests/, docs/):
---   luacheck lua scenarios tests/lua tests/lua_trusted tests/scenarios tests/bench docs
+--   luacheck lua scenarios tests/lua tests/lua_trusted tests/scenarios tests/bench tests/formats docs
 -- CI runs it and fails on any warning (docs/scripting.md, "Lint and editor support").
 
 -- Scenarios, strategies and cycle scripts run in the sandbox (docs/security.md): Lua 5.4's
@@ -29,8 +29,13 @@ max_line_length = 120
 files["tests/lua_trusted"] = { std = "lua54" }
 files["docs/validation.lua"] = { std = "lua54" }
 files["tests/bench/nedc_sumo.lua"] = { std = "lua54" }
+files["tests/formats/make_samples.lua"] = { std = "lua54" }
 -- test_cycles.lua reads CSVs with io where it exists (a stock Lua) and asks first.
 files["tests/lua/test_cycles.lua"] = { read_globals = { "io" } }
+
+-- LuaLS annotations: declarations only (empty functions whose arguments are the documentation),
+-- and a `---@param` with an inline table type must stay on one line.
+files["lua/airhybrid/types"] = { ignore = { "212", "241" }, max_line_length = false }
 
 -- Fixtures that must fail to load, and fuzz seeds, are not shipped code.
 exclude_files = { "tests/scenarios/runner/fail_syntax_error.lua", "tests/bad/cases", "tests/fuzz" }

@@ -11,6 +11,11 @@ endif()
 option(AH_WERROR "Treat warnings as errors" OFF)
 option(AH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AH_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+option(AH_ROCK "Build only the Lua module airhybrid.core and install it with the Lua files into \
+AH_ROCK_LIBDIR and AH_ROCK_LUADIR (LuaRocks: airhybrid-dev-1.rockspec)" OFF)
+# The layers are position-independent so that they link into the Lua module as well as the
+# program (docs/install.md, "From a stock Lua").
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # PLplot is required: the figures are part of every build (AH_PLOT stays for the test lists).
 set(AH_PLOT ON)
 
@@ -41,7 +46,9 @@ endif()
 find_package(Lua 5.4 EXACT REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
-pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+if(NOT AH_ROCK)
+  pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+endif()
 if(AH_PLOT)
   pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 endif()
@@ -84,6 +91,29 @@ target_include_directories(ah_script PRIVATE ${LUA_INCLUDE_DIR})
 get_filename_component(AH_REAL_BINARY_DIR "${CMAKE_BINARY_DIR}" REALPATH)
 target_compile_definitions(ah_script PRIVATE AH_SOURCE_LUA_DIR="${CMAKE_SOURCE_DIR}/lua"
   AH_BUILD_DIR="${AH_REAL_BINARY_DIR}")
+
+# The Lua module for a stock Lua 5.4 (src/script/script_rock.c): the script layer once more,
+# linked without liblua, whose symbols the interpreter provides (Debian's lua5.4 has Lua
+# linked in statically: a second copy in the module would be a second VM).  Not with the
+# sanitizers, whose runtime must come first in the process and cannot in lua5.4.
+if(NOT AH_SANITIZE AND NOT AH_FUZZ)
+  file(GLOB AH_SCRIPT_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/script/*.c)
+  add_library(airhybrid_core MODULE ${AH_SCRIPT_SOURCES})
+  set_target_properties(airhybrid_core PROPERTIES PREFIX "" OUTPUT_NAME core
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/rock/airhybrid)
+  target_include_directories(airhybrid_core PRIVATE ${CMAKE_SOURCE_DIR}/src/script
+    ${LUA_INCLUDE_DIR})
+  target_link_libraries(airhybrid_core PRIVATE ah_report Threads::Threads)
+  target_compile_definitions(airhybrid_core PRIVATE AH_VERSION="${PROJECT_VERSION}")
+endif()
+if(AH_ROCK)
+  set(AH_ROCK_LIBDIR "lib" CACHE PATH "where airhybrid/core.so goes (LuaRocks' LIBDIR)")
+  set(AH_ROCK_LUADIR "lua" CACHE PATH "where airhybrid/*.lua go (LuaRocks' LUADIR)")
+  install(TARGETS airhybrid_core LIBRARY DESTINATION ${AH_ROCK_LIBDIR}/airhybrid)
+  install(DIRECTORY lua/airhybrid DESTINATION ${AH_ROCK_LUADIR})
+  return()
+endif()
+
 # The command line.
 ah_layer(cli ah_script)
 add_executable(airhybrid src/cli/main.c)

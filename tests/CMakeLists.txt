@@ -114,3 +114,14 @@ add_test(NAME layout_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout/layer
 add_test(NAME set_overrides COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/set/check_set.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR}/scenarios)
 set_tests_properties(set_overrides PROPERTIES TIMEOUT 300)
+
+# The Lua module from a stock lua5.4 (tests/rock/check_rock.sh): the build's rock/ module with
+# the source tree's Lua files; CI does the same through `luarocks make` (.ci/run).
+find_program(AH_LUA54 lua5.4)
+if(AH_LUA54 AND TARGET airhybrid_core)
+  add_test(NAME rock_module COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/rock/check_rock.sh
+    $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR}/scenarios/paper_hybrid.lua)
+  set_tests_properties(rock_module PROPERTIES ENVIRONMENT
+    "LUA_PATH=${CMAKE_SOURCE_DIR}/lua/?.lua\;${CMAKE_SOURCE_DIR}/lua/?/init.lua\;\;;LUA_CPATH=${CMAKE_BINARY_DIR}/rock/?.so\;\;")
+endif()
+

@@ -27,7 +27,8 @@ static int has_library(const char *dir)
     return access(p, R_OK) == 0;
 }
 
-/* Takes dir as the library if it holds airhybrid/init.lua (the real path goes into shipped_lua_dir). */
+/* Takes dir as the library if it holds airhybrid/init.lua (its real path goes into
+ * shipped_lua_dir). */
 static int take_library(const char *dir, size_t len)
 {
     char cand[PATH_MAX];
@@ -68,6 +69,11 @@ static int take_from_lua_path(const char *path)
         p = end ? end + 1 : NULL;
     }
     return 0;
+}
+
+void ah_script_set_lua_dir(const char *dir)
+{
+    if (!dir || !take_library(dir, strlen(dir))) shipped_lua_dir[0] = '\0';
 }
 
 /* Where the library is, in this order (docs/scripting.md, "Where the library is found"):

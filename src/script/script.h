@@ -45,6 +45,9 @@ void ah_script_free(ah_script *S);
 
 /* The directory of the shipped Lua library (lua/), as found at start-up. */
 const char *ah_script_lua_dir(void);
+/* Sets the library's directory (the LuaRocks module: where the host's package.path found
+ * airhybrid/init.lua); a directory without the library leaves the search as it was. */
+void ah_script_set_lua_dir(const char *dir);
 
 /* Runs a Lua file with arg = {[0] = path, ...}; its own errors come back as AH_ERR_SCRIPT. */
 ah_status ah_script_run_file(ah_script *S, const char *path, int argc, char **argv, char *err,

@@ -16,6 +16,7 @@ fail() { echo "check_install: $*" >&2; exit 1; }
 
 [ -x "$bin" ] || fail "$bin is not installed"
 [ -f "$P/share/airhybrid/lua/airhybrid/init.lua" ] || fail "the Lua library is not installed"
+[ -f "$P/share/airhybrid/lua/airhybrid/types/airhybrid.lua" ] || fail "the LuaLS annotations are not installed"
 
 "$bin" run "$P/share/airhybrid/scenarios/paper_hybrid.lua" --json >run.json ||
     fail "airhybrid run of the installed paper_hybrid.lua failed"

@@ -1,0 +1,399 @@
+---@meta airhybrid
+-- LuaLS (lua-language-server) annotations for the airhybrid module, the scenario table, the
+-- strategy's state and what a strategy returns.  Never loaded at run time: point the editor's
+-- `workspace.library` at this folder (docs/scripting.md, "Editor support").  SI units
+-- throughout (Pa, K, m^3, kg, J, s, m/s, rad/s).
+
+---@alias airhybrid.Mode
+---| "off"          # engine stopped, declutched
+---| "idle"         # fired at zero torque, declutched
+---| "cutoff"       # motored, no fuel
+---| "conventional" # four-stroke spark ignition
+---| "motor"        # pneumatic motor, two-stroke (needs engine.charging_valve)
+---| "pump"         # pneumatic pump, two-stroke: regenerative braking
+---| "supercharge"  # tank air added to the charge, four-stroke
+---| "undercharge"  # part of the charge pushed into the tank while firing
+
+---@alias airhybrid.Clutch "open"|"engaged"|"slipping"
+
+---@class airhybrid.Friction Bidan eq 51: FMEP in bar with N in 1000 rpm
+---@field a number bar (0.776)
+---@field b number bar per 1000 rpm (0.189)
+---@field c number bar per (1000 rpm)^2 (0.0209)
+
+---@class airhybrid.Engine Table I
+---@field displacement number m^3, V_M - V_m
+---@field compression_ratio number V_M / V_m
+---@field gas_constant number J/(kg K)
+---@field gamma number c_p / c_v
+---@field intake_pressure number Pa, wide-open throttle
+---@field intake_temperature number K
+---@field exhaust_pressure number Pa
+---@field lhv number J/kg
+---@field combustion_efficiency number eta_c, eq 33
+---@field eps_v number heat fraction at constant volume, eq 34
+---@field friction airhybrid.Friction
+---@field idle_speed number rad/s
+---@field max_speed? number rad/s (default 6000 rpm)
+---@field afr_stoich? number
+---@field afr_rich? number
+---@field load_control? "throttle"|"quality"
+---@field throttle_min_pressure? number Pa
+---@field peak_pressure_limit? number Pa
+---@field backflow_temperature? number K
+---@field charging_valve? boolean a hybrid engine (default true)
+
+---@class airhybrid.Tank Table II
+---@field volume number m^3
+---@field pressure number Pa, initial
+---@field temperature number K, initial
+---@field max_pressure? number Pa (default p_i eps^gamma)
+---@field min_pressure? number Pa (default 0.2e6)
+---@field wall_conductance? number W/K (default 0, adiabatic)
+---@field ambient_temperature? number K (default the intake temperature)
+
+---@class airhybrid.Vehicle Table III
+---@field mass number kg
+---@field rolling_coefficient number
+---@field frontal_area number m^2
+---@field drag_coefficient number
+---@field air_density number kg/m^3
+---@field wheel_radius number m
+---@field gear_ratios number[] overall engine-to-wheel ratios, descending
+---@field driveline_efficiency number
+---@field gravity? number m/s^2 (default 9.81)
+
+---@class airhybrid.Driveline
+---@field clutch_slip_speed? number rad/s (default 1000 rpm)
+---@field fuel_cutoff? boolean overrun fuel cut-off (default true)
+
+---@class airhybrid.Driver
+---@field response_time? number s (0: dead-beat)
+---@field integral_time? number s (0: no integral action)
+
+---@class airhybrid.Cycle a driving cycle, linear between samples
+---@field name? string
+---@field time number[] s, strictly increasing
+---@field speed number[] m/s, >= 0
+---@field grade? number[] rise over run
+
+---@class airhybrid.CycleFn a cycle sampled from a function at the time step
+---@field fn fun(t: number): number, number?
+---@field duration number s
+
+---@class airhybrid.Controls valve events and load instead of the solved ones (SI)
+---@field charging_close? number m^3
+---@field charging_close_pressure? number Pa
+---@field charging_open? number m^3
+---@field intake_close? number m^3
+---@field exhaust_open? number m^3
+---@field exhaust_close? number m^3
+---@field intake_pressure? number Pa
+---@field fuel_mass? number kg per cycle
+
+---@class airhybrid.Options the optional third return value of a strategy
+---@field fallback? airhybrid.Mode the mode to run when the asked one cannot
+---@field strict? boolean a torque outside the envelope is an error
+---@field controls? airhybrid.Controls
+
+---@class airhybrid.Decision: airhybrid.Options a strategy's answer as one table
+---@field mode airhybrid.Mode
+---@field gear integer
+
+---@class airhybrid.State the strategy's view of the step (read-only, the same object each step)
+---@field t number s, the step runs from t to t + dt
+---@field dt number s
+---@field step integer
+---@field speed number m/s now
+---@field target_speed number m/s, what the trace asks for at t + dt
+---@field target_accel number m/s^2 over the step
+---@field grade number rise over run
+---@field force number N demanded at the wheels
+---@field power number W demanded at the wheels
+---@field engine_speed number rad/s in the current gear
+---@field gear integer
+---@field n_gears integer
+---@field gear_ratios number[]
+---@field mode airhybrid.Mode the previous step's actual mode
+---@field clutch airhybrid.Clutch the previous step's clutch
+---@field tank_pressure number Pa
+---@field tank_temperature number K
+---@field tank_mass number kg
+---@field soc number state of charge on mass
+---@field soc_pressure number state of charge on pressure
+---@field soc_exergy number state of charge on exergy
+---@field tank_min_pressure number Pa
+---@field tank_max_pressure number Pa
+---@field distance number m so far
+---@field fuel_mass number kg so far
+---@field mass number kg, the vehicle
+---@field wheel_radius number m
+---@field driveline_efficiency number
+---@field idle_speed number rad/s
+---@field max_speed number rad/s
+---@field clutch_slip_speed number rad/s
+---@field charging_valve boolean a hybrid engine
+---@field engine airhybrid.EngineModel
+
+---@alias airhybrid.StepFn fun(s: airhybrid.State): (airhybrid.Mode|airhybrid.Decision), integer?, airhybrid.Options?
+
+---@class airhybrid.Strategy
+---@field name? string
+---@field step airhybrid.StepFn
+---@field init? fun(self: airhybrid.Strategy, scenario: airhybrid.Scenario) called once before the run
+
+---@class airhybrid.Scenario what a scenario file returns
+---@field name? string default: the file name
+---@field description? string
+---@field engine airhybrid.Engine
+---@field tank? airhybrid.Tank required when engine.charging_valve is true
+---@field vehicle airhybrid.Vehicle
+---@field driveline? airhybrid.Driveline
+---@field driver? airhybrid.Driver
+---@field cycle airhybrid.Cycle|airhybrid.CycleFn|string a table, a shipped name or a cycle file
+---@field strategy airhybrid.Strategy|airhybrid.StepFn
+---@field dt? number s (default 0.1)
+---@field expect? table expectations for `airhybrid test` (docs/scenarios.md)
+
+---@class airhybrid.OperatingPoint
+---@field mode airhybrid.Mode
+---@field fit "exact"|"clamped_max"|"clamped_min"
+---@field torque number N m, brake
+---@field indicated_torque number N m
+---@field friction_torque number N m
+---@field power number W
+---@field work number J per cycle
+---@field fuel number kg per cycle
+---@field tank_mass number kg per cycle, + into the tank
+---@field tank_enthalpy number J per cycle
+---@field heat number J per cycle
+---@field peak_pressure number Pa
+---@field fuel_rate number kg/s
+---@field tank_rate number kg/s
+---@field tank_power number W, + into the tank
+---@field revolutions number per cycle
+---@field controls airhybrid.Controls the valve events / throttle / fuel that deliver it
+
+---@class airhybrid.CyclePoint
+---@field label string
+---@field p number Pa
+---@field V number m^3
+---@field T number K
+---@field m number kg
+---@field process string
+---@field work number J
+
+---@class airhybrid.IdealCycle
+---@field work number J
+---@field fuel number kg
+---@field tank_mass number kg
+---@field peak_pressure number Pa
+---@field efficiency number
+---@field specific_work number J/kg
+---@field specific_mass number kg/J
+---@field points airhybrid.CyclePoint[]
+
+---@class airhybrid.EngineModel what the engine can do and what it costs
+local EngineModel = {}
+---Least and greatest brake torque (N m) in a mode at engine speed w (rad/s).
+---@param mode airhybrid.Mode
+---@param w number rad/s
+---@param p_t? number Pa (default 2e6)
+---@param T_t? number K (default 300)
+---@return number|nil min N m, or nil
+---@return number|string max N m, or the reason
+function EngineModel:envelope(mode, w, p_t, T_t) end
+---The operating point for a brake torque, clamped to the envelope.
+---@param mode airhybrid.Mode
+---@param w number rad/s
+---@param p_t number Pa
+---@param T_t number K
+---@param torque number N m
+---@return airhybrid.OperatingPoint|nil
+---@return string? reason
+function EngineModel:solve(mode, w, p_t, T_t, torque) end
+---The operating point of explicit valve events.
+---@param mode airhybrid.Mode
+---@param w number rad/s
+---@param p_t number Pa
+---@param T_t number K
+---@param controls airhybrid.Controls
+---@return airhybrid.OperatingPoint|nil
+---@return string? reason
+function EngineModel:apply(mode, w, p_t, T_t, controls) end
+---One ideal cycle of a mode.
+---@param mode airhybrid.Mode
+---@param opts? table tank_pressure, tank_temperature and controls
+---@return airhybrid.IdealCycle
+function EngineModel:cycle(mode, opts) end
+---Friction torque, eq 51 (N m).
+---@param w number rad/s
+---@return number
+function EngineModel:friction(w) end
+---p_i eps^gamma (Pa).
+---@return number
+function EngineModel:max_tank_pressure() end
+
+---@class airhybrid.Summary the summary of a run, with the field names of `airhybrid run --json`
+---@field scenario string
+---@field steps integer
+---@field duration_s number
+---@field distance_m number
+---@field fuel_mass_kg number
+---@field fuel_energy_J number
+---@field effective_work_J number
+---@field efficiency number
+---@field fuel_consumption_l_per_100km number
+---@field brake_energy_J number
+---@field brake_events integer
+---@field clutch_slip_energy_J number
+---@field recovered_braking_energy_J number
+---@field wheel_positive_energy_J number
+---@field tank_initial_pressure_Pa number
+---@field tank_final_pressure_Pa number
+---@field tank_min_pressure_Pa number
+---@field tank_max_pressure_Pa number
+---@field charge_balance number tank energy change / fuel energy
+---@field max_speed_error_mps number
+---@field trace_miss_steps integer
+---@field energy_balance_residual number
+---@field time_in_mode_s table<airhybrid.Mode, number>
+---@field [string] any the other fields of the JSON summary
+
+---@class airhybrid.CycleStats
+---@field duration number s
+---@field distance number m
+---@field max_speed number m/s
+---@field mean_speed number m/s, idling included
+---@field idle_time number s
+---@field moving_time number s
+---@field stops integer
+---@field max_accel number m/s^2
+---@field max_decel number m/s^2, positive
+---@field samples integer
+
+---@class airhybrid.cycles driving cycles: regulation tables, builders, files
+local cycles = {}
+---@return airhybrid.Cycle
+function cycles.nedc() end
+---@return airhybrid.Cycle
+function cycles.ece15() end
+---@return airhybrid.Cycle
+function cycles.eudc() end
+---The regulation way: { {"idle", 11}, {"accel", 15, 4}, {"cruise", 8}, {"decel", 10, 2}, ... }
+---(target speeds in km/h, durations in s).
+---@param ops table[]
+---@param opts? {name?: string}
+---@return airhybrid.Cycle
+function cycles.operations(ops, opts) end
+---From { {t, v}, ... } or { {t, v, grade}, ... }.
+---@param list number[][]
+---@param opts? {unit?: "mps"|"kmh"|"mph", name?: string}
+---@return airhybrid.Cycle
+function cycles.points(list, opts) end
+---From a function f(t) -> speed_mps [, grade].
+---@param f fun(t: number): number, number?
+---@param opts {duration: number, step?: number, name?: string}
+---@return airhybrid.Cycle
+function cycles.fn(f, opts) end
+---Synthetic stop-and-go with exact corner points.
+---@param opts {cruise_speed: number, accel?: number, decel?: number, cruise_time?: number, stop_time?: number, count?: integer, lead_idle?: number, final_idle?: number, name?: string}
+---@return airhybrid.Cycle
+function cycles.microtrips(opts) end
+---A cycle file (airhybrid CSV layouts, FASTSim, VECTO .vdri, SUMO), relative to the calling script.
+---@param path string
+---@return airhybrid.Cycle
+function cycles.csv(path) end
+---A shipped cycle by name, or NAME.csv from a data directory.
+---@param name string
+---@return airhybrid.Cycle
+function cycles.named(name) end
+---@param ... airhybrid.Cycle
+---@return airhybrid.Cycle
+function cycles.concat(...) end
+---@param c airhybrid.Cycle
+---@param n integer
+---@return airhybrid.Cycle
+function cycles.rep(c, n) end
+---@param c airhybrid.Cycle
+---@param opts? table
+---@return airhybrid.CycleStats
+function cycles.stats(c, opts) end
+---Checks a cycle value; returns it unchanged or raises.
+---@param c airhybrid.Cycle
+---@return airhybrid.Cycle
+function cycles.validate(c) end
+
+---@class airhybrid.presets the paper's Tables I-III, fresh copies
+local presets = {}
+---@return airhybrid.Engine
+function presets.engine() end
+---The same engine without the charging valve.
+---@return airhybrid.Engine
+function presets.conventional_engine() end
+---@return airhybrid.Tank
+function presets.tank() end
+---@return airhybrid.Vehicle
+function presets.vehicle() end
+
+---@class airhybrid.strategies the shipped strategies
+local strategies = {}
+---@param p? {downshift_speed?: number, upshift_speed?: number, stop_speed?: number}
+---@return airhybrid.Strategy
+function strategies.paper_conventional(p) end
+---@param p? {braking?: "decel"|"friction", launch?: "until_empty"|"until_combustion_speed", fill_target?: number, fill_band?: number, fill_measure?: "pressure"|"mass"|"exergy", cruise_speed?: number, empty_pressure?: number, supercharge?: boolean, low_speed_motor?: boolean, downshift_speed?: number, upshift_speed?: number}
+---@return airhybrid.Strategy
+function strategies.paper_hybrid(p) end
+---@param p? {price?: number, soc_gain?: number, soc_target?: number, modes?: airhybrid.Mode[], stop_speed?: number, lhv?: number}
+---@return airhybrid.Strategy
+function strategies.ecms(p) end
+
+---@class airhybrid
+---@field RPM number rad/s per rpm
+---@field KMH number m/s per km/h
+---@field version string
+---@field host? boolean true in a stock Lua (the LuaRocks module)
+---@field cycles airhybrid.cycles
+---@field presets airhybrid.presets
+---@field strategies airhybrid.strategies
+local airhybrid = {}
+
+---The engine model of an engine table.
+---@param engine airhybrid.Engine
+---@return airhybrid.EngineModel
+function airhybrid.engine_model(engine) end
+
+---A whole run.  In the program: a scenario table, in the same state.  From a stock Lua: the
+---path of a scenario file, run in a state of its own, sandboxed unless opts.trust.
+---@param scenario airhybrid.Scenario|string
+---@param opts? {trust?: boolean, cycles?: string|string[], memory_limit?: number, time_budget?: number}
+---@return airhybrid.Summary
+function airhybrid.run(scenario, opts) end
+
+---Engine-side speed of the driveline in gear g at the state's speed (rad/s).
+---@param s airhybrid.State
+---@param g integer
+---@return number
+function airhybrid.gear_speed(s, g) end
+
+---Engine brake torque (N m) that gives the state's demanded wheel force in gear g (eq 56).
+---@param s airhybrid.State
+---@param g integer
+---@return number
+function airhybrid.demand_torque(s, g) end
+
+---The paper's gear rule: one gear down below `down`, one up above `up` (rad/s).
+---@param s airhybrid.State
+---@param down number rad/s
+---@param up number rad/s
+---@return integer
+function airhybrid.shift(s, down, up) end
+
+---Makes a strategy factory's parameters settable with `--set strategy.NAME=VALUE`.
+---@generic F
+---@param factory F
+---@param name? string
+---@return F
+function airhybrid.tunable(factory, name) end
+
+return airhybrid
