@@ -115,7 +115,7 @@ int ah_cmd_cycle_info(int argc, char **argv)
                                       a->value, AH_TRACE_FORMAT_NAMES);
             if (a->i >= a->argc || a->argv[a->i][0] == '\0')
                 return ah_usage_error(a->cmd_name,
-                                      "--export %s: which file? (--export FORMAT FILE)", a->value);
+                                      "--export %s: which file? (--export FMT FILE)", a->value);
             export_file = a->argv[a->i++];
             break;
         default: return ah_usage_error(a->cmd_name, "--%s is not handled", a->opt->name);

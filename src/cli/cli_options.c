@@ -51,8 +51,8 @@ const ah_option ah_option_table[] = {
      "expectation), atomically"},
     {"vehicle", 0, AH_ARG_PATH, 0, INFO, AH_O_VEHICLE, "FILE.lua", 0, 0, NULL,
      "take the vehicle of this scenario for the traction energy"},
-    {"export", 0, AH_ARG_TEXT, 0, INFO, AH_O_EXPORT, "FORMAT FILE", 0, 0, NULL,
-     "also write the cycle to FILE in FORMAT (one of those above;\n"
+    {"export", 0, AH_ARG_TEXT, 0, INFO, AH_O_EXPORT, "FMT FILE", 0, 0, NULL,
+     "also write the cycle to FILE in format FMT (one of those above;\n"
      "FILE \"-\": stdout, the cycle alone), to run it through the peer"},
     {"cycles", 0, AH_ARG_PATH, AH_OPTF_REPEAT, RUN | LUA | AH_CMD_OPTIMIZE | AH_CMD_SWEEP,
      AH_O_CYCLES, "DIR", 0, 0, NULL,
