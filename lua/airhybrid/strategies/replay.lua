@@ -37,10 +37,10 @@ return function(p)
             if t[i] > now then i = 1 end
             while i < n and t[i + 1] <= now do i = i + 1 end
             local m = mode[i]
-            local p = s.tank_pressure
-            if pmax and (m == "pump" or m == "undercharge") and p >= pmax then
+            local pt = s.tank_pressure
+            if pmax and (m == "pump" or m == "undercharge") and pt >= pmax then
                 m = m == "pump" and "cutoff" or "conventional"
-            elseif pmin and (m == "motor" or m == "supercharge") and p <= pmin then
+            elseif pmin and (m == "motor" or m == "supercharge") and pt <= pmin then
                 m = "conventional"
             end
             return m, gear[i]
