@@ -35,15 +35,13 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 
-# The fast subset, in two stages so that a mutant the C unit tests catch costs no link of the
-# program: (1) the unit tests of the physics and the accounting, (2) the Lua tests and the
-# scenario suite, run by the program.  The slow sandbox, corpus and figure tests are left out.
-DEFAULT_STAGES = [
-    (["test_cycles", "test_load", "test_physics", "test_trace", "test_sim", "test_energy",
-      "test_exergy", "test_edges"],
-     r"^unit_(cycles|load|physics|trace|sim|energy|exergy|edges)$"),
-    (["airhybrid"], r"^(lua_test_.*|lua_trusted_test_run|scenario_suite)$"),
-]
+# The fast subset, in stages so that a mutant is caught as cheaply as possible: each C unit
+# test of the physics and the accounting is built and run on its own (the ones that catch most
+# first), then the program with the Lua tests and the scenario suite.  The first failing stage
+# ends the mutant's run.  The slow sandbox, corpus and figure tests are left out.
+DEFAULT_STAGES = [([f"test_{n}"], f"^unit_{n}$") for n in
+                  ("edges", "energy", "exergy", "cycles", "load", "physics", "sim", "trace")]
+DEFAULT_STAGES.append((["airhybrid"], r"^(lua_test_.*|lua_trusted_test_run|scenario_suite)$"))
 
 
 class Mutant:
@@ -204,8 +202,8 @@ def main():
     ap.add_argument("-j", type=int, default=1, help="mutants at once (scratch copies)")
     ap.add_argument("--build-jobs", type=int, default=1, help="compiler jobs per build")
     ap.add_argument("--timeout", type=int, default=60, help="seconds per test")
-    ap.add_argument("--tests", help="ctest -R regex of the subset (default: two stages, "
-                    "the C unit tests of the physics, then the Lua tests and scenario suite)")
+    ap.add_argument("--tests", help="ctest -R regex of the subset (default: stages, "
+                    "each C unit test of the physics, then the Lua tests and the scenario suite)")
     ap.add_argument("--targets", help="comma-separated build targets for --tests "
                     "(default: airhybrid and every test_* executable)")
     ap.add_argument("--mutants", default=os.path.join(HERE, "mutants.txt"))
@@ -247,7 +245,7 @@ def main():
             ["airhybrid"] + [t for st in DEFAULT_STAGES for t in st[0] if t != "airhybrid"])
         args.stages = [([t for t in targets if t and exists(t)], args.tests)]
     else:
-        args.stages = [([t for t in ts if exists(t)], rx) for ts, rx in DEFAULT_STAGES]
+        args.stages = [(ts, rx) for ts, rx in DEFAULT_STAGES if all(exists(t) for t in ts)]
 
     nslots = max(1, min(args.j, len(mutants)))
     slots = [Slot(args.work, i, args) for i in range(nslots)]
