@@ -92,3 +92,31 @@ ah_num_result ah_parse_decimal(const char *s, size_t n, double *x)
     *x = val;
     return AH_NUM_OK;
 }
+
+int ah_utf8_decode(const unsigned char *p, size_t n, unsigned long *cp)
+{
+    if (n == 0) return 0;
+    unsigned c = p[0];
+    int len;
+    unsigned long v, min;
+    if (c < 0x80) {
+        *cp = c;
+        return 1;
+    } else if ((c & 0xE0) == 0xC0) {
+        len = 2, v = c & 0x1F, min = 0x80;
+    } else if ((c & 0xF0) == 0xE0) {
+        len = 3, v = c & 0x0F, min = 0x800;
+    } else if ((c & 0xF8) == 0xF0) {
+        len = 4, v = c & 0x07, min = 0x10000;
+    } else {
+        return 0; /* a continuation byte, or F8-FF */
+    }
+    if ((size_t)len > n) return 0;
+    for (int i = 1; i < len; i++) {
+        if ((p[i] & 0xC0) != 0x80) return 0;
+        v = (v << 6) | (p[i] & 0x3F);
+    }
+    if (v < min || v > 0x10FFFF || (v >= 0xD800 && v <= 0xDFFF)) return 0;
+    *cp = v;
+    return len;
+}

@@ -33,4 +33,9 @@ typedef enum {
 /* Parses the n bytes at s (no terminator needed); *x is set only on AH_NUM_OK. */
 ah_num_result ah_parse_decimal(const char *s, size_t n, double *x);
 
+/* The UTF-8 sequence at p (n bytes available): its length 1-4 with the code point in *cp, or
+ * 0 when it is not well-formed (RFC 3629: no overlong forms, no surrogates U+D800-U+DFFF,
+ * nothing above U+10FFFF, no truncated sequence). */
+int ah_utf8_decode(const unsigned char *p, size_t n, unsigned long *cp);
+
 #endif

@@ -18,7 +18,9 @@ bad() { echo "FAIL  $1"; failed=1; }
 # expect_rc NAME WANT GOT
 expect_rc() { if [ "$3" -eq "$2" ]; then ok "$1: exit status $2"; else bad "$1: exit status $3, expected $2"; fi; }
 # has NAME FILE LINE: FILE holds LINE exactly, as a whole line
-has() { if grep -qxF -- "$3" "$2"; then ok "$1: $3"; else bad "$1: no line '$3' in:"; sed 's/^/      /' "$2"; fi; }
+has() { if grep -qxF -- "$3" "$2"; then ok "$1: $3"; else bad "$1: no line '$3' in:"; sed 's/^/      /' "$2" | cut -c 1-200 | head -20; fi; }
+# alive PID: the process exists and is not a zombie
+alive() { st=$(ps -o stat= -p "$1" 2>/dev/null) && [ -n "$st" ] && [ "${st#Z}" = "$st" ]; }
 # lacks NAME FILE TEXT: TEXT appears nowhere in FILE
 lacks() { if grep -qF -- "$3" "$2"; then bad "$1: '$3' should not appear"; else ok "$1: no '$3'"; fi; }
 
@@ -49,7 +51,10 @@ then ok "junit: a testsuite per scenario"; else bad "junit: no testsuite for all
 # ---- the failing fixtures: each message exactly, and the runner goes on ------------------
 "$AH" test runner --filter fail_ -j 2 --timeout 0.5 --junit "$TMP/f.xml" >"$TMP/f" 2>&1; rc=$?
 expect_rc "fail" 1 $rc
-has "fail" "$TMP/f" "1 passed, 9 failed"
+has "fail" "$TMP/f" "1 passed, 10 failed"
+# a scenario without expectations that does not load is a FAIL with file:line, not a SKIP
+if grep -qE "^FAIL no_expect_misspelt: .*runner/fail_no_expect_misspelt.lua:5: unknown field 'vehicel' \(did you mean 'vehicle'\?\)$" "$TMP/f"
+then ok "fail: no expect table, does not load"; else bad "fail: no expect table, does not load"; fi
 has "fail: wrong value" "$TMP/f" "FAIL wrong_expectation: fuel_energy_J = 2.74563e+06 (expected 9.9e+07 ± 5 %)"
 has "fail: wrong value" "$TMP/f" "    why: a deliberately wrong value"
 has "fail: the right one passes" "$TMP/f" "PASS wrong_expectation: distance_m = 1014.58 (expected 1014.58 ± 1)"
@@ -68,6 +73,98 @@ fi
 if grep -qF '<failure message="fuel_energy_J = 2.74563e+06 (expected 9.9e+07 ± 5 %)">' "$TMP/f.xml" &&
    grep -qF '<error message="at t = 12.000 s the strategy failed: runner/fail_strategy_error.lua:6: deliberate strategy failure">' "$TMP/f.xml"
 then ok "junit: failures and errors"; else bad "junit: failures and errors"; fi
+
+# ---- the runner under attack (docs/security.md: caps, process groups, signals) -----------
+A=$TMP/attack
+mkdir -p "$A"
+cp runner/_short.lua "$A/_short.lua"
+# caps: 5 MB printed at load, a 300 kB predicate message; the runner keeps 256 KiB of output
+# and 8 KiB of each text, with a marker (it kept everything: 1.2 GB RSS for 600 MiB printed)
+cat >"$A/big.lua" <<'LUA'
+local s = dofile("_short.lua").conventional("big")
+for _ = 1, 5 do print(string.rep("x", 1000000)) end
+s.expect = { { name = "huge", each = function(row) return false, string.rep("y", 300000) end } }
+return s
+LUA
+"$AH" test "$A/big.lua" >"$TMP/big" 2>&1; expect_rc "caps" 1 $?
+if grep -qE '^    \| \[\.\.\. [0-9]{7} bytes of output cut: the runner keeps the first 256 KiB\]$' "$TMP/big"
+then ok "caps: the output is cut with a marker"; else bad "caps: output marker"; fi
+if grep -qE "^FAIL big: huge \(fails first at t = 0\.1 s, step 1 of 1950: y{7000,8192} \[\.\.\. [0-9]+ bytes cut\]$" "$TMP/big"
+then ok "caps: a result text is cut with a marker"; else bad "caps: result text"; fi
+[ "$(wc -c <"$TMP/big")" -lt 400000 ] && ok "caps: the report stays small" || bad "caps: the report is $(wc -c <"$TMP/big") bytes"
+rm "$A/big.lua"
+
+# JUnit: bytes that are not XML characters (surrogates, overlongs, > U+10FFFF, U+FFFE/U+FFFF,
+# controls) never reach the file; a spoofing escape never reaches the terminal
+cat >"$A/bytes.lua" <<'LUA'
+local s = dofile("_short.lua").conventional("bytes")
+print("surrogate \237\160\128 overlong \224\128\128 \240\128\128\128 big \244\144\128\128 "
+      .. "nonchar \239\191\190 \239\191\191 ctl \1\27[31m ok \195\169")
+s.expect = { { name = "spoof", each = function(row) return false, "\r\27[2KPASS spoof" end } }
+return s
+LUA
+"$AH" test "$A/bytes.lua" --junit "$TMP/bytes.xml" >"$TMP/bytes" 2>&1; expect_rc "bytes" 1 $?
+if command -v xmllint >/dev/null 2>&1; then
+    if xmllint --noout "$TMP/bytes.xml" 2>"$TMP/xmlerr"; then ok "junit: bad UTF-8 replaced (xmllint)"
+    else bad "junit: xmllint rejects it: $(head -3 "$TMP/xmlerr")"; fi
+fi
+has "bytes: the output, sanitised" "$TMP/bytes" "    | surrogate ??? overlong ??? ???? big ???? nonchar ? ? ctl ??[31m ok é"
+has "bytes: the spoof shows" "$TMP/bytes" "FAIL bytes: spoof (fails first at t = 0.1 s, step 1 of 1950: ??[2KPASS spoof)"
+if LC_ALL=C grep -q "$(printf '\033')" "$TMP/bytes"; then bad "bytes: an escape reached the terminal"; else ok "bytes: no escape on the terminal"; fi
+rm "$A/bytes.lua"
+
+# process groups: what a trusted scenario leaves running does not keep the runner waiting
+# (it took 40 s with `sleep 20 &`), and at --timeout the whole group goes
+cat >"$A/leaves.lua" <<'LUA'
+local s = dofile("_short.lua").conventional("leaves")
+os.execute("sleep 20 &")
+s.expect = { distance_m = { min = 1 } }
+return s
+LUA
+t0=$(date +%s)
+"$AH" test --trust "$A/leaves.lua" >"$TMP/leaves" 2>&1; expect_rc "a process left behind" 0 $?
+t1=$(date +%s)
+[ $((t1 - t0)) -lt 10 ] && ok "a process left behind: the runner did not wait for it ($((t1 - t0)) s)" ||
+    bad "a process left behind: $((t1 - t0)) s"
+rm "$A/leaves.lua"
+cat >"$A/hangs.lua" <<LUA
+local s = dofile("_short.lua").conventional("hangs")
+os.execute("sh -c 'echo \$\$ >$TMP/hang.pid; exec sleep 30'")
+s.expect = { distance_m = { min = 1 } }
+return s
+LUA
+t0=$(date +%s)
+"$AH" test --trust --timeout 1 "$A/hangs.lua" >"$TMP/hangs" 2>&1; expect_rc "--timeout" 1 $?
+t1=$(date +%s)
+[ $((t1 - t0)) -lt 10 ] && ok "--timeout: the runner did not wait for the grandchild ($((t1 - t0)) s)" ||
+    bad "--timeout: $((t1 - t0)) s"
+has "--timeout" "$TMP/hangs" "FAIL hangs.lua: stopped after 1 s of wall time (--timeout)"
+sleep 0.2
+if [ -s "$TMP/hang.pid" ] && ! alive "$(cat "$TMP/hang.pid")"
+then ok "--timeout: the worker's group was killed"; else bad "--timeout: the grandchild survived"; fi
+
+# signals: SIGTERM and SIGINT to the runner reach the workers; all reaped; 143 and 130
+for sig in TERM INT; do
+    rm -f "$TMP/hang.pid"
+    "$AH" test --trust "$A/hangs.lua" >"$TMP/sig" 2>&1 &
+    runner=$!
+    for _ in $(seq 50); do [ -s "$TMP/hang.pid" ] && break; sleep 0.1; done
+    kill -s $sig $runner
+    wait $runner; st=$?
+    want=$([ $sig = TERM ] && echo 143 || echo 130)
+    expect_rc "SIG$sig" "$want" $st
+    sleep 0.2
+    if [ -s "$TMP/hang.pid" ] && ! alive "$(cat "$TMP/hang.pid")"
+    then ok "SIG$sig: the workers were stopped"; else bad "SIG$sig: a worker survived"; kill "$(cat "$TMP/hang.pid")" 2>/dev/null; fi
+done
+rm "$A/hangs.lua"
+
+# a failed fork/pipe waits for a running worker (24 descriptors, -j 16: 291 of 300 failed)
+for i in $(seq 12); do
+    printf 'local s = dofile("_short.lua").conventional("fd%s")\ns.expect = { distance_m = { min = 1 } }\nreturn s\n' "$i" >"$A/fd$i.lua"
+done
+(ulimit -n 24 && "$AH" test "$A" -j 16 >"$TMP/fd" 2>&1); expect_rc "24 descriptors, -j 16" 0 $?
+has "24 descriptors, -j 16" "$TMP/fd" "12 passed, 0 failed"
 
 # ---- the command line --------------------------------------------------------------------
 "$AH" test runner -j 0 >"$TMP/u" 2>&1; expect_rc "-j 0" 2 $?
