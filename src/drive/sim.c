@@ -117,26 +117,6 @@ static ah_status fail_at(ah_status st, double t, char *err, size_t errsz, const 
     return st;
 }
 
-/* a <- (1 - f) a + f b for every per-cycle quantity: a fraction f of the cycles run as b. */
-static void op_blend(ah_operating_point *a, const ah_operating_point *b, double f)
-{
-#define MIX(x) a->x = (1.0 - f) * a->x + f * b->x
-    MIX(torque);
-    MIX(indicated_torque);
-    MIX(friction_torque);
-    MIX(work);
-    MIX(fuel);
-    MIX(heat);
-    MIX(tank_mass);
-    MIX(tank_enthalpy);
-    MIX(intake_mass);
-    MIX(intake_enthalpy);
-    MIX(exhaust_mass);
-    MIX(exhaust_enthalpy);
-#undef MIX
-    if (b->peak_pressure > a->peak_pressure) a->peak_pressure = b->peak_pressure;
-}
-
 /* Runs mode m in gear for the demanded wheel force: speed, clutch, load solve. */
 static ah_status engine_mode(run_ctx *rc, ah_mode m, int gear, double v, double fdem,
                              const ah_decision *d, engine_out *o, char *why, size_t whysz)
@@ -209,7 +189,7 @@ static ah_status engine_mode(run_ctx *rc, ah_mode m, int gear, double v, double 
                 o->op.fit = tdem < cut.torque ? AH_FIT_CLAMPED_MIN : AH_FIT_EXACT;
             } else {
                 double f = (o->op.torque - tdem) / (o->op.torque - cut.torque);
-                op_blend(&o->op, &cut, f);
+                ah_load_blend(&o->op, &cut, f);
                 o->op.fit = AH_FIT_EXACT;
             }
             o->op.mode = AH_MODE_CUTOFF;
@@ -727,6 +707,13 @@ static ah_status stage_summary(run_ctx *rc, char *err, size_t errsz)
     if (!finite_summary(sum, &bad))
         return ah_errf(AH_ERR_NUMERIC, err, errsz,
                        "the run produced a non-finite %s by its end (t = %.3f s)", bad, rc->t_end);
+    if (!(fabs(sum->energy_balance_residual) <= AH_ENERGY_RESIDUAL_MAX))
+        return ah_errf(AH_ERR_NUMERIC, err, errsz,
+                       "the energy balance does not close: %.3g J (a residual of %.3g of %.4g J) "
+                       "is not booked, more than the bound %.0e allows (docs/model.md, \"energy "
+                       "balance\"); the run's numbers are not a result",
+                       sum->energy_balance_residual * scale, sum->energy_balance_residual, scale,
+                       AH_ENERGY_RESIDUAL_MAX);
     return AH_OK;
 }
 

@@ -185,6 +185,11 @@ static inline int ah_sum_int(const ah_sim_summary *s, const ah_sum_field *f)
     return *(const int *)(const void *)((const char *)s + f->offset);
 }
 
+/* A run whose energy balance leaves more than this fraction of its scale (the fuel energy,
+ * or the largest term) unbooked is a defect of the model, not a result: it fails with
+ * AH_ERR_NUMERIC (docs/model.md, "energy balance").  Shipped runs close to about 1e-14. */
+#define AH_ENERGY_RESIDUAL_MAX 1e-6
+
 #define AH_FUEL_DENSITY 745.0 /* kg/m^3, petrol, for L/100 km only */
 
 void ah_sim_config_defaults(ah_sim_config *c);

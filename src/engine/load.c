@@ -99,6 +99,26 @@ void ah_load_from_cycle(const ah_load_model *lm, const ah_cycle *cy, double omeg
     torques(lm, omega, op);
 }
 
+/* a <- (1 - f) a + f b for every per-cycle quantity: a fraction f of the cycles run as b. */
+void ah_load_blend(ah_operating_point *a, const ah_operating_point *b, double f)
+{
+#define MIX(x) a->x = (1.0 - f) * a->x + f * b->x
+    MIX(torque);
+    MIX(indicated_torque);
+    MIX(friction_torque);
+    MIX(work);
+    MIX(fuel);
+    MIX(heat);
+    MIX(tank_mass);
+    MIX(tank_enthalpy);
+    MIX(intake_mass);
+    MIX(intake_enthalpy);
+    MIX(exhaust_mass);
+    MIX(exhaust_enthalpy);
+#undef MIX
+    if (b->peak_pressure > a->peak_pressure) a->peak_pressure = b->peak_pressure;
+}
+
 /* ---- closed forms ------------------------------------------------------------------- */
 
 /* The four-stroke cycle in closed form — the same process chain as cycle_fourstroke.c,
@@ -562,9 +582,11 @@ ah_status ah_load_envelope(const ah_load_model *lm, ah_mode mode, double omega,
     solver_init(&s, lm, mode, omega, tank);
     double x0, x1;
     if ((rc = path_range(&s, &x0, &x1, err, errsz))) return rc;
+    env->x_min = x0;
+    env->x_max = x1;
+    if (mode == AH_MODE_IDLE) return AH_OK; /* the clutch is open: zero, as solve gives */
     if (mode == AH_MODE_SUPERCHARGE && (rc = super_limit(&s, x0, &x1, err, errsz))) return rc;
     if ((rc = point(&s, x0, &a, err, errsz)) || (rc = point(&s, x1, &b, err, errsz))) return rc;
-    env->x_min = x0;
     env->x_max = x1;
     env->torque_min = a.torque < b.torque ? a.torque : b.torque;
     env->torque_max = a.torque < b.torque ? b.torque : a.torque;
@@ -813,6 +835,42 @@ static ah_status solve_path(solver *s, double x0, double x1, double torque,
     return AH_OK;
 }
 
+/* How a request for `torque` compares with an envelope [lo, hi]: delivered exactly (to
+ * rounding), above or below it. */
+static ah_load_fit fit_of(double torque, double lo, double hi)
+{
+    double ttol = 1e-12 * (fabs(hi) + fabs(lo)) + 1e-12;
+    if (torque > hi + ttol) return AH_FIT_CLAMPED_MAX;
+    if (torque < lo - ttol) return AH_FIT_CLAMPED_MIN;
+    return AH_FIT_EXACT;
+}
+
+/* Idle: the clutch is open, so the engine must deliver zero brake torque.  When even the
+ * throttle's floor (engine.throttle_min_pressure) gives more than idling needs, the fuel is
+ * cut in the fraction of the cycles that brings the mean torque to zero, as conventional mode
+ * does in overrun (docs/model.md, "idle at the throttle floor"); otherwise the surplus would
+ * be work that goes nowhere.  The fit compares the request with zero, idle's only torque. */
+static ah_status solve_idle(const ah_load_model *lm, double omega, ah_reservoir tank,
+                            double torque, ah_operating_point *op, char *err, size_t errsz)
+{
+    solver s;
+    solver_init(&s, lm, AH_MODE_IDLE, omega, tank);
+    double x0, x1;
+    ah_status rc;
+    if ((rc = path_range(&s, &x0, &x1, err, errsz))) return rc;
+    if ((rc = solve_path(&s, x0, x1, 0.0, op, err, errsz))) return rc;
+    if (op->fit == AH_FIT_CLAMPED_MIN) {
+        ah_operating_point cut = lm->cutoff;
+        torques(lm, omega, &cut);
+        if (!(cut.torque < 0.0)) return AH_OK; /* nothing can absorb the surplus: say so */
+        ah_load_blend(op, &cut, op->torque / (op->torque - cut.torque));
+        op->mode = AH_MODE_IDLE;
+        op->torque = 0.0; /* by definition, not to the blend's rounding */
+    }
+    op->fit = isfinite(torque) ? fit_of(torque, 0.0, 0.0) : AH_FIT_EXACT;
+    return AH_OK;
+}
+
 ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
                         double torque, ah_operating_point *op, char *err, size_t errsz)
 {
@@ -821,16 +879,16 @@ ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_
         op_clear(op, mode);
         return AH_OK;
     }
+    if (!isfinite(torque) && mode != AH_MODE_IDLE)
+        return ah_errf(AH_ERR_RANGE, err, errsz, "requested torque %g N m is not finite",
+                       torque);
     if (mode == AH_MODE_CUTOFF) {
         *op = lm->cutoff; /* closed throttle, no fuel: speed-independent but for friction */
         torques(lm, omega, op);
-        op->fit = AH_FIT_EXACT;
+        op->fit = fit_of(torque, op->torque, op->torque);
         return AH_OK;
     }
-    if (mode == AH_MODE_IDLE) torque = 0.0;
-    if (!isfinite(torque))
-        return ah_errf(AH_ERR_RANGE, err, errsz, "requested torque %g N m is not finite",
-                       torque);
+    if (mode == AH_MODE_IDLE) return solve_idle(lm, omega, tank, torque, op, err, errsz);
 
     solver s;
     solver_init(&s, lm, mode, omega, tank);

@@ -82,6 +82,10 @@ ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_
 ah_status ah_load_apply(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
                         const ah_controls *c, ah_operating_point *op, char *err, size_t errsz);
 
+/* a <- (1 - f) a + f b for every per-cycle quantity: a fraction f of the cycles run as b
+ * (the peak pressure is the greater).  Partial cut-off in overrun and at idle. */
+void ah_load_blend(ah_operating_point *a, const ah_operating_point *b, double f);
+
 /* Fills op from a full cycle (used by ah_load_apply and by tests). */
 void ah_load_from_cycle(const ah_load_model *lm, const ah_cycle *cy, double omega,
                         ah_operating_point *op);

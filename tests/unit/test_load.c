@@ -191,6 +191,67 @@ static void test_undercharge_envelope(void **state)
     assert_rel(envq.torque_max, env.torque_max, 1e-9); /* both end at the WOT cycle */
 }
 
+/* Idle at a throttle floor above what idling needs (30 kPa; idling at 800 rpm needs about
+ * 11.6 kPa): the fuel is cut in the fraction f of the cycles that brings the mean brake torque
+ * to zero, f = T_floor / (T_floor - T_cut), so the indicated work per cycle equals the friction
+ * work (zero brake work), and the fuel is (1 - f) times the floor's. */
+static void test_idle_at_throttle_floor(void **state)
+{
+    (void)state;
+    ah_engine e = E;
+    e.throttle_min_pressure = 30e3;
+    assert_int_equal(ah_engine_init(&e, err, sizeof err), AH_OK);
+    ah_load_model lm;
+    ah_load_model_init(&lm, &e);
+    ah_reservoir none = {0.1e6, 300.0};
+    double w = e.idle_speed;
+    ah_operating_point op, floor_op, cut;
+    assert_int_equal(ah_load_solve(&lm, AH_MODE_IDLE, w, none, 0.0, &op, err, sizeof err), AH_OK);
+    assert_int_equal(op.fit, AH_FIT_EXACT);
+    assert_true(op.torque == 0.0);
+    /* zero brake work per cycle: W_ind = T_f 4 pi */
+    assert_close(op.work, op.friction_torque * 4.0 * AH_PI, 1e-9 * fabs(op.work));
+    /* the floor's cycle (conventional at the floor, clamped) and the cut-off cycle */
+    assert_int_equal(ah_load_solve(&lm, AH_MODE_CONVENTIONAL, w, none, -1e3, &floor_op, err,
+                                   sizeof err),
+                     AH_OK);
+    assert_int_equal(floor_op.fit, AH_FIT_CLAMPED_MIN);
+    assert_true(floor_op.torque > 0.0); /* the floor gives more than idling needs */
+    assert_int_equal(ah_load_solve(&lm, AH_MODE_CUTOFF, w, none, 0.0, &cut, err, sizeof err),
+                     AH_OK);
+    double f = floor_op.torque / (floor_op.torque - cut.torque);
+    assert_true(f > 0.0 && f < 1.0);
+    assert_close(op.fuel, (1.0 - f) * floor_op.fuel, 1e-12 * floor_op.fuel);
+    /* at the default floor (10 kPa) idle is solved on the throttle, no cut-off */
+    assert_int_equal(ah_load_solve(&LM, AH_MODE_IDLE, w, none, 0.0, &op, err, sizeof err), AH_OK);
+    assert_true(op.controls.intake_pressure > E.throttle_min_pressure);
+}
+
+/* fit tells the truth for the modes with one torque: cut-off's is fixed, idle's is zero. */
+static void test_fixed_torque_modes_fit(void **state)
+{
+    (void)state;
+    ah_reservoir tk = {2e6, 300.0};
+    double w = 1000 * AH_RPM;
+    ah_operating_point op;
+    assert_int_equal(ah_load_solve(&LM, AH_MODE_CUTOFF, w, tk, 100.0, &op, err, sizeof err), AH_OK);
+    assert_true(op.torque < 0.0);
+    assert_int_equal(op.fit, AH_FIT_CLAMPED_MAX);
+    assert_int_equal(ah_load_solve(&LM, AH_MODE_CUTOFF, w, tk, -1e3, &op, err, sizeof err), AH_OK);
+    assert_int_equal(op.fit, AH_FIT_CLAMPED_MIN);
+    double tcut = op.torque;
+    assert_int_equal(ah_load_solve(&LM, AH_MODE_CUTOFF, w, tk, tcut, &op, err, sizeof err), AH_OK);
+    assert_int_equal(op.fit, AH_FIT_EXACT);
+    assert_int_equal(ah_load_solve(&LM, AH_MODE_IDLE, w, tk, 100.0, &op, err, sizeof err), AH_OK);
+    assert_true(op.torque == 0.0);
+    assert_int_equal(op.fit, AH_FIT_CLAMPED_MAX);
+    assert_int_equal(ah_load_solve(&LM, AH_MODE_IDLE, w, tk, -100.0, &op, err, sizeof err), AH_OK);
+    assert_int_equal(op.fit, AH_FIT_CLAMPED_MIN);
+    ah_envelope env;
+    assert_int_equal(ah_load_envelope(&LM, AH_MODE_IDLE, w, tk, &env, err, sizeof err), AH_OK);
+    assert_true(env.torque_min == 0.0 && env.torque_max == 0.0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -200,6 +261,8 @@ int main(void)
         cmocka_unit_test(test_cutoff_and_off),
         cmocka_unit_test(test_unreachable_and_clamping),
         cmocka_unit_test(test_undercharge_envelope),
+        cmocka_unit_test(test_idle_at_throttle_floor),
+        cmocka_unit_test(test_fixed_torque_modes_fit),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

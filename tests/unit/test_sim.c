@@ -1,5 +1,6 @@
 /* test_sim.c — the drive simulation (eqs 55-61) against closed forms: road load at constant
  * speed, a coast-down, energy and mass conservation over whole runs, time-step convergence. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -229,6 +230,27 @@ static void test_errors_name_time(void **state)
     ah_trace_free(&tr);
 }
 
+/* A conventional car idling at rest with the throttle floor at 30 kPa (above the ~11.6 kPa idling
+ * needs): the surplus is cut, not booked as work that goes nowhere, so the balance closes. */
+static void test_idle_throttle_floor_balance(void **state)
+{
+    (void)state;
+    ah_trace tr = flat(0.0, 20.0);
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.charging_valve = 0;
+    c.engine.throttle_min_pressure = 30e3;
+    c.trace = &tr;
+    fixed f = {AH_MODE_IDLE, 1};
+    ah_sim_summary s;
+    assert_int_equal(ah_sim_run(&c, fixed_strategy, &f, NULL, NULL, &s, err, sizeof err), AH_OK);
+    assert_true(fabs(s.energy_balance_residual) <= 1e-9);
+    assert_true(s.fuel_energy > 0.0);
+    assert_true(s.effective_work <= 1e-9 * s.fuel_energy);
+    assert_true(s.engine_brake_work <= 1e-9 * s.fuel_energy);
+    ah_trace_free(&tr);
+}
+
 /* A strategy that fails with a given status at a given step. */
 typedef struct {
     int at;
@@ -351,6 +373,7 @@ int main(void)
         cmocka_unit_test(test_idle_and_clutch_slip),
         cmocka_unit_test(test_errors_name_time),
         cmocka_unit_test(test_callback_status_passes_through),
+        cmocka_unit_test(test_idle_throttle_floor_balance),
         cmocka_unit_test(test_summary_field_table),
         cmocka_unit_test(test_engine_field_table),
     };
