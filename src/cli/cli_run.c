@@ -320,6 +320,9 @@ static int run_all(run_job *J)
             continue;
         }
         correct(J->paths[i], &J->ro, &J->infos[i], &J->sums[i]);
+        char warn[512];
+        for (int k = 0; ah_sim_warning(&J->sums[i], k, warn, sizeof warn); k++)
+            fprintf(stderr, "airhybrid run: warning: %s: %s\n", J->paths[i], warn);
     }
     if (J->ro.csv) {
         if (failed) ah_out_abort(&J->csv_out);

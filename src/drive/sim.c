@@ -247,6 +247,7 @@ const ah_sum_field ah_summary_fields[] = {
     F("fallback_steps", fallback_steps, AH_SUM_INT, ""),
     F("over_rev_steps", over_rev_steps, AH_SUM_INT, ""),
     F("max_speed_error_mps", max_speed_error, AH_SUM_REAL, "m/s"),
+    F("trace_followed", trace_followed, AH_SUM_BOOL, ""),
     F("has_tank", has_tank, AH_SUM_BOOL, ""),
     F("tank_initial_pressure_Pa", tank_initial_pressure, AH_SUM_REAL, "Pa"),
     F("tank_final_pressure_Pa", tank_final_pressure, AH_SUM_REAL, "Pa"),
@@ -591,7 +592,9 @@ static void stage_book(run_ctx *rc, const step_state *s)
         if (!rc->braking) sum->brake_events++;
     }
     rc->braking = brakes_on;
-    int miss = s->eo.op.fit == AH_FIT_CLAMPED_MAX && s->fe < s->fdem - 1.0;
+    /* the wheels got less than the driver asked; holding the car at rest is not a miss */
+    int at_rest = v < 1e-6 && v1 < 1e-6 && s->v1t < 1e-6; /* m/s: round-off of zero */
+    int miss = s->fe < s->fdem - 1.0 && !at_rest;
     if (miss) {
         sum->trace_miss_steps++;
         sum->trace_miss_time += h;
@@ -703,6 +706,8 @@ static ah_status stage_summary(run_ctx *rc, char *err, size_t errsz)
     sum->fuel_consumption_l100km =
         sum->distance > 0.0 ? sum->fuel_mass / AH_FUEL_DENSITY * 1e3 / (sum->distance / 1e5)
                             : NAN;
+    sum->trace_followed = sum->max_speed_error <= AH_TRACE_TOLERANCE;
+    sum->trace_misses_expected = cfg->expect_trace_misses;
     const char *bad;
     if (!finite_summary(sum, &bad))
         return ah_errf(AH_ERR_NUMERIC, err, errsz,
@@ -715,6 +720,26 @@ static ah_status stage_summary(run_ctx *rc, char *err, size_t errsz)
                        sum->energy_balance_residual * scale, sum->energy_balance_residual, scale,
                        AH_ENERGY_RESIDUAL_MAX);
     return AH_OK;
+}
+
+const char *ah_sim_warning(const ah_sim_summary *s, int i, char *buf, size_t n)
+{
+    int k = 0;
+    if (!s->trace_followed && !s->trace_misses_expected && k++ == i) {
+        snprintf(buf, n,
+                 "the car did not follow its trace: largest speed error %.1f km/h (the "
+                 "regulation allows 2 km/h), %d steps (%.1f s) short of the driver's demand",
+                 s->max_speed_error * 3.6, s->trace_miss_steps, s->trace_miss_time);
+        return buf;
+    }
+    if (s->fuel_consumption_l100km > AH_FUEL_PLAUSIBLE_MAX && k++ == i) {
+        snprintf(buf, n,
+                 "a fuel consumption of %.4g L/100 km is not plausible for a car (above %.0f "
+                 "L/100 km): check the units of the scenario's fields",
+                 s->fuel_consumption_l100km, AH_FUEL_PLAUSIBLE_MAX);
+        return buf;
+    }
+    return NULL;
 }
 
 /* ---- the run ---------------------------------------------------------------------------- */

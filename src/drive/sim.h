@@ -36,6 +36,10 @@ typedef struct {
     const ah_trace *trace;
     double dt;                 /* s, default AH_SIM_DT_DEFAULT */
     double ambient_pressure;   /* Pa, dead state for exergy (default: engine intake pressure) */
+    /* 1: the scenario expects the car not to follow its trace (a test of a vehicle that
+     * cannot), so no warning is given; the summary's trace_followed still says.  Scenario
+     * field `expect_trace_misses = true` (read by the scenario loader). */
+    int expect_trace_misses;
 } ah_sim_config;
 
 /* What the strategy sees each step. */
@@ -141,8 +145,13 @@ typedef struct {
     double time_in_mode[AH_MODE_COUNT]; /* s */
     double clutch_slip_time, brake_time, trace_miss_time; /* s */
     int brake_events;                /* separate intervals with the friction brakes on */
+    /* trace misses: steps where the wheels got less driving force than the driver asked (by
+     * more than 1 N), whatever the reason (full load, a mode that cannot drive, an open
+     * clutch), except holding the car at rest */
     int trace_miss_steps, clamped_steps, fallback_steps, over_rev_steps;
     double max_speed_error;          /* m/s */
+    int trace_followed;              /* max_speed_error within AH_TRACE_TOLERANCE (2 km/h) */
+    int trace_misses_expected;       /* the configuration's expect_trace_misses (not in JSON) */
     double tank_initial_pressure, tank_final_pressure;    /* Pa */
     double tank_initial_temperature, tank_final_temperature; /* K */
     double tank_initial_mass, tank_final_mass;            /* kg */
@@ -189,6 +198,17 @@ static inline int ah_sum_int(const ah_sim_summary *s, const ah_sum_field *f)
  * or the largest term) unbooked is a defect of the model, not a result: it fails with
  * AH_ERR_NUMERIC (docs/model.md, "energy balance").  Shipped runs close to about 1e-14. */
 #define AH_ENERGY_RESIDUAL_MAX 1e-6
+
+/* The regulation's tolerance on the speed trace: +-2 km/h. */
+#define AH_TRACE_TOLERANCE (2.0 / 3.6)
+
+/* A fuel consumption above this (L/100 km) is not a car: a warning (a unit slip, a vehicle
+ * that cannot follow its trace). */
+#define AH_FUEL_PLAUSIBLE_MAX 100.0
+
+/* The i-th warning a summary calls for (a trace not followed, an implausible consumption),
+ * formatted into buf; NULL when there is no i-th.  The outputs print them (table, stderr). */
+const char *ah_sim_warning(const ah_sim_summary *s, int i, char *buf, size_t n);
 
 #define AH_FUEL_DENSITY 745.0 /* kg/m^3, petrol, for L/100 km only */
 

@@ -1113,7 +1113,8 @@ void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
 
 trace:
     fprintf(f, "Trace\n");
-    line1(f, "Largest speed error", sig(v, s->max_speed_error / AH_KMH, 3), "km/h", NULL);
+    line1(f, "Largest speed error", sig(v, s->max_speed_error / AH_KMH, 3), "km/h",
+          s->trace_followed ? "followed (2 km/h)" : "NOT followed (2 km/h)");
     snprintf(v, sizeof v, "%d", s->trace_miss_steps);
     snprintf(note, sizeof note, "%.1f s", s->trace_miss_time);
     line1(f, "Trace misses", v, "steps", note);
@@ -1122,6 +1123,8 @@ trace:
     line1(f, "Fallback steps", v, "steps", note);
     residual(v, sizeof v, s->energy_balance_residual);
     line1(f, "Energy balance residual", v, "", "of the fuel energy");
+    char warn[512];
+    for (int i = 0; ah_sim_warning(s, i, warn, sizeof warn); i++) fprintf(f, "Warning: %s\n", warn);
 }
 
 /* The side-by-side table's lines; colw is its column width (the scenario names'). */

@@ -111,7 +111,10 @@ static void test_coast_down_closed_form(void **state)
     assert_true(s.fuel_mass == 0.0);
     /* the kinetic energy lost is all road load */
     assert_rel(-s.kinetic_energy_change, s.rolling_energy + s.aero_energy, 1e-9);
-    assert_true(s.trace_miss_steps == 0); /* off is not a miss: the clamp is the strategy's */
+    /* every step the wheels got nothing of the positive demand: all 6000 are misses (issue
+     * 13: a mode that cannot drive is a miss whoever chose it) */
+    assert_int_equal(s.trace_miss_steps, 6000);
+    assert_false(s.trace_followed);
     ah_trace_free(&tr);
 }
 
@@ -251,6 +254,39 @@ static void test_idle_throttle_floor_balance(void **state)
     ah_trace_free(&tr);
 }
 
+/* A car held in cut-off on a 10 m/s cruise cannot drive: every one of its 200 steps is short
+ * of the driver's (positive) demand, and the speed error soon passes 2 km/h.  The same cruise
+ * in conventional mode follows the trace with no miss and no warning. */
+static void test_trace_misses_every_shortfall(void **state)
+{
+    (void)state;
+    ah_trace tr = flat(10.0, 20.0);
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.trace = &tr;
+    fixed f = {AH_MODE_CUTOFF, 3};
+    ah_sim_summary s;
+    char w[512];
+    assert_int_equal(ah_sim_run(&c, fixed_strategy, &f, NULL, NULL, &s, err, sizeof err), AH_OK);
+    assert_int_equal(s.trace_miss_steps, 200);
+    assert_close(s.trace_miss_time, 20.0, 1e-9);
+    assert_false(s.trace_followed);
+    assert_true(s.max_speed_error > AH_TRACE_TOLERANCE);
+    assert_non_null(ah_sim_warning(&s, 0, w, sizeof w));
+    assert_non_null(strstr(w, "did not follow its trace"));
+    c.expect_trace_misses = 1; /* declared: no warning, the summary still says */
+    assert_int_equal(ah_sim_run(&c, fixed_strategy, &f, NULL, NULL, &s, err, sizeof err), AH_OK);
+    assert_false(s.trace_followed);
+    assert_null(ah_sim_warning(&s, 0, w, sizeof w));
+    c.expect_trace_misses = 0;
+    f.mode = AH_MODE_CONVENTIONAL;
+    assert_int_equal(ah_sim_run(&c, fixed_strategy, &f, NULL, NULL, &s, err, sizeof err), AH_OK);
+    assert_int_equal(s.trace_miss_steps, 0);
+    assert_true(s.trace_followed);
+    assert_null(ah_sim_warning(&s, 0, w, sizeof w));
+    ah_trace_free(&tr);
+}
+
 /* A strategy that fails with a given status at a given step. */
 typedef struct {
     int at;
@@ -374,6 +410,7 @@ int main(void)
         cmocka_unit_test(test_errors_name_time),
         cmocka_unit_test(test_callback_status_passes_through),
         cmocka_unit_test(test_idle_throttle_floor_balance),
+        cmocka_unit_test(test_trace_misses_every_shortfall),
         cmocka_unit_test(test_summary_field_table),
         cmocka_unit_test(test_engine_field_table),
     };
