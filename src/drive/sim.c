@@ -262,6 +262,7 @@ const ah_sum_field ah_summary_fields[] = {
     F("tank_mass_in_kg", tank_mass_in, AH_SUM_REAL, "kg"),
     F("tank_mass_out_kg", tank_mass_out, AH_SUM_REAL, "kg"),
     F("charge_balance", charge_balance, AH_SUM_RATIO, ""),
+    F("exergy_charge_balance", exergy_charge_balance, AH_SUM_RATIO, ""),
     F("charge_sustaining", charge_sustaining, AH_SUM_BOOL, ""),
     F("corrected_fuel_energy_J", corrected_fuel_energy, AH_SUM_RATIO, "J"),
 };
@@ -701,6 +702,10 @@ static ah_status stage_summary(run_ctx *rc, char *err, size_t errsz)
     sum->energy_balance_residual = scale > 0.0 ? (sum->fuel_energy - sinks) / scale : 0.0;
     sum->charge_balance =
         sum->fuel_energy > 0.0 ? sum->tank_energy_change / sum->fuel_energy : NAN;
+    sum->exergy_charge_balance =
+        sum->fuel_energy > 0.0 ? (sum->tank_final_exergy - sum->tank_initial_exergy) /
+                                     sum->fuel_energy
+                               : NAN;
     sum->charge_sustaining =
         !cfg->charging_valve || (isfinite(sum->charge_balance) && fabs(sum->charge_balance) <= 0.01);
     sum->fuel_consumption_l100km =

@@ -159,6 +159,7 @@ typedef struct {
     double tank_initial_exergy, tank_final_exergy;        /* J */
     double tank_mass_in, tank_mass_out;                   /* kg */
     double charge_balance;           /* (U_final - U_initial) / fuel energy (SAE J1711 style) */
+    double exergy_charge_balance;    /* (X_final - X_initial) / fuel energy */
     int charge_sustaining;           /* |charge_balance| <= 1 % */
     double corrected_fuel_energy;    /* J: fuel energy minus the tank's net energy change */
     double fuel_consumption_l100km;  /* L/100 km, at the density fuel_density */

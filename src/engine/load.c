@@ -111,6 +111,7 @@ void ah_load_blend(ah_operating_point *a, const ah_operating_point *b, double f)
     MIX(heat);
     MIX(tank_mass);
     MIX(tank_enthalpy);
+    MIX(tank_exergy);
     MIX(intake_mass);
     MIX(intake_enthalpy);
     MIX(exhaust_mass);
@@ -871,8 +872,9 @@ static ah_status solve_idle(const ah_load_model *lm, double omega, ah_reservoir 
     return AH_OK;
 }
 
-ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
-                        double torque, ah_operating_point *op, char *err, size_t errsz)
+static ah_status load_solve(const ah_load_model *lm, ah_mode mode, double omega,
+                            ah_reservoir tank, double torque, ah_operating_point *op, char *err,
+                            size_t errsz)
 {
     ah_status rc;
     if (mode == AH_MODE_OFF) {
@@ -902,6 +904,31 @@ ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_
     return solve_path(&s, x0, x1, torque, op, err, errsz);
 }
 
+/* The exergy the cycle's air brings the tank at state (p_t, T_t), dead state (p_i, T_i).  With
+ * the tank's volume fixed, T dS = dU - g dm (g = h - T s, the tank's specific Gibbs energy),
+ * and X = U - m u_0 + p_0 (V - m v_0) - T_0 (S - m s_0), so
+ * dX = dU (1 - T_0/T) + dm (T_0 g/T - g_0) = dH (1 - T_0/T) - dm T_0 s(T, p),
+ * s = c_p ln(T/T_0) - r ln(p/p_0): at T = T_0 the isothermal flow exergy dm r T_0 ln(p/p_0). */
+static void tank_exergy(const ah_load_model *lm, ah_reservoir tk, ah_operating_point *op)
+{
+    const ah_engine *e = lm->e;
+    const ah_gas *g = &e->gas;
+    op->tank_exergy = 0.0;
+    if (op->tank_mass == 0.0 && op->tank_enthalpy == 0.0) return;
+    if (!(tk.p > 0.0) || !(tk.T > 0.0) || !isfinite(tk.p) || !isfinite(tk.T)) return;
+    double T0 = e->intake_temperature, p0 = e->intake_pressure;
+    double s = g->cp * log(tk.T / T0) - g->r * log(tk.p / p0);
+    op->tank_exergy = op->tank_enthalpy * (1.0 - T0 / tk.T) - op->tank_mass * T0 * s;
+}
+
+ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
+                        double torque, ah_operating_point *op, char *err, size_t errsz)
+{
+    ah_status rc = load_solve(lm, mode, omega, tank, torque, op, err, errsz);
+    if (rc == AH_OK) tank_exergy(lm, tank, op);
+    return rc;
+}
+
 ah_status ah_load_apply(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
                         const ah_controls *c, ah_operating_point *op, char *err, size_t errsz)
 {
@@ -913,5 +940,6 @@ ah_status ah_load_apply(const ah_load_model *lm, ah_mode mode, double omega, ah_
     ah_load_from_cycle(lm, &cy, omega, op);
     op->controls = *c;
     op->fit = AH_FIT_EXACT;
+    tank_exergy(lm, tank, op);
     return AH_OK;
 }

@@ -35,6 +35,9 @@ typedef struct {
     double heat;              /* J per cycle released into the gas */
     double tank_mass;         /* kg per cycle into the tank (net) */
     double tank_enthalpy;     /* J per cycle into the tank (net) */
+    double tank_exergy;       /* J per cycle: the tank's exergy change, dead state the intake
+                               * (p_i, T_i): dH (1 - T_i/T_t) - dm T_i s(T_t, p_t), docs/model.md
+                               * 6 (0 when no air flows or the tank state is not given) */
     double intake_mass;       /* kg per cycle from the intake (net) */
     double intake_enthalpy;   /* J per cycle from the intake (net) */
     double exhaust_mass;      /* kg per cycle to the exhaust (net) */

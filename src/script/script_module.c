@@ -136,6 +136,8 @@ static void push_op(lua_State *L, const ah_operating_point *op, double omega)
     N("tank_rate", op->tank_mass * rate);
     N("tank_enthalpy", op->tank_enthalpy);
     N("tank_power", op->tank_enthalpy * rate);
+    N("tank_exergy", op->tank_exergy);
+    N("tank_exergy_rate", op->tank_exergy * rate);
     N("heat", op->heat);
     N("peak_pressure", op->peak_pressure);
     N("power", op->torque * omega);

@@ -287,6 +287,57 @@ static void test_trace_misses_every_shortfall(void **state)
     ah_trace_free(&tr);
 }
 
+/* The tank's exergy at ambient temperature has the closed form p V [ln(p/p0) - 1 + p0/p]
+ * (isothermal: no thermal part); the exergy the motor's and the pump's cycles bring a tank,
+ * op.tank_exergy, is the change of that state function to first order: at T_t = T_0 the
+ * isothermal flow exergy dm r T_0 ln(p/p_0), at 600 K the difference of the closed form
+ * before and after a small exchange. */
+static void test_tank_exergy_closed_forms(void **state)
+{
+    (void)state;
+    ah_engine e;
+    ah_engine_defaults(&e);
+    const ah_gas *g = &e.gas;
+    ah_tank_params tp = {0.05, 2.5e6, 0.2e6, 0.0, 300.0};
+    double p0 = e.intake_pressure, T0 = e.intake_temperature;
+    const double ps[] = {0.3e6, 1e6, 2e6};
+    for (int i = 0; i < 3; i++) {
+        ah_tank t;
+        assert_int_equal(ah_tank_init(&t, &tp, g, ps[i], T0, err, sizeof err), AH_OK);
+        double p = ps[i], V = tp.volume;
+        assert_rel(ah_tank_exergy(&t, g, p0, T0), p * V * (log(p / p0) - 1.0 + p0 / p), 1e-12);
+    }
+    ah_load_model lm;
+    ah_load_model_init(&lm, &e);
+    ah_operating_point op;
+    ah_reservoir cold = {0.5e6, T0};
+    double w = 2000 * AH_RPM;
+    assert_int_equal(ah_load_solve(&lm, AH_MODE_MOTOR, w, cold, 90.0, &op, err, sizeof err), AH_OK);
+    assert_true(op.tank_mass < 0.0);
+    assert_rel(op.tank_exergy, op.tank_mass * g->r * T0 * log(cold.p / p0), 1e-12);
+    /* the exergy rate is far below the enthalpy flow referred to 0 K (issue 13: -81 kW) */
+    double rate = w / (2.0 * AH_PI);
+    assert_true(fabs(op.tank_exergy * rate) < 0.5 * fabs(op.tank_enthalpy * rate));
+    assert_true(fabs(op.tank_exergy * rate) > op.torque * w); /* more than the shaft gets */
+    /* a hot tank, each direction: a 1e-4 share of the tank's mass exchanged */
+    const ah_mode modes[] = {AH_MODE_MOTOR, AH_MODE_PUMP};
+    const double torques[] = {60.0, -40.0};
+    for (int i = 0; i < 2; i++) {
+        ah_tank t;
+        assert_int_equal(ah_tank_init(&t, &tp, g, 1.2e6, 600.0, err, sizeof err), AH_OK);
+        ah_reservoir hot = {t.p, t.T};
+        assert_int_equal(ah_load_solve(&lm, modes[i], w, hot, torques[i], &op, err, sizeof err),
+                         AH_OK);
+        double k = 1e-4 * t.m / fabs(op.tank_mass);
+        double x0 = ah_tank_exergy(&t, g, p0, T0);
+        assert_int_equal(ah_tank_exchange(&t, &tp, g, k * op.tank_mass, k * op.tank_enthalpy, err,
+                                          sizeof err),
+                         AH_OK);
+        double dx = ah_tank_exergy(&t, g, p0, T0) - x0;
+        assert_rel(dx, k * op.tank_exergy, 1e-3); /* first order in the exchanged share */
+    }
+}
+
 /* A strategy that fails with a given status at a given step. */
 typedef struct {
     int at;
@@ -411,6 +462,7 @@ int main(void)
         cmocka_unit_test(test_callback_status_passes_through),
         cmocka_unit_test(test_idle_throttle_floor_balance),
         cmocka_unit_test(test_trace_misses_every_shortfall),
+        cmocka_unit_test(test_tank_exergy_closed_forms),
         cmocka_unit_test(test_summary_field_table),
         cmocka_unit_test(test_engine_field_table),
     };
