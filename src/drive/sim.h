@@ -208,7 +208,7 @@ static inline int ah_sum_int(const ah_sim_summary *s, const ah_sum_field *f)
 #define AH_FUEL_PLAUSIBLE_MAX 100.0
 
 /* The i-th warning a summary calls for (a trace not followed, an implausible consumption),
- * formatted into buf; NULL when there is no i-th.  The outputs print them (table, stderr). */
+ * formatted into buf; NULL when there is no i-th.  The outputs print them (the table, the warnings). */
 const char *ah_sim_warning(const ah_sim_summary *s, int i, char *buf, size_t n);
 
 #define AH_FUEL_DENSITY 745.0 /* kg/m^3, petrol, for L/100 km only */

@@ -850,6 +850,7 @@ static const struct {
     F("tank_mass_in_kg", tank_mass_in),
     F("tank_mass_out_kg", tank_mass_out),
     F("charge_balance", charge_balance),
+    F("exergy_charge_balance", exergy_charge_balance),
     F("corrected_fuel_energy_J", corrected_fuel_energy),
     F("fuel_consumption_l_per_100km", fuel_consumption_l100km),
 };
@@ -933,6 +934,7 @@ static void test_json_fields(void **state)
     }
     assert_true(json_is_true(json_object_get(j, "charge_sustaining")));
     assert_true(json_is_boolean(json_object_get(j, "has_tank")));
+    assert_true(json_is_boolean(json_object_get(j, "trace_followed")));
     assert_string_equal(json_string_value(json_object_get(j, "scenario")), "NEDC hybrid");
     json_t *tm = json_object_get(j, "time_in_mode_s");
     assert_true(json_is_object(tm));
@@ -943,7 +945,7 @@ static void test_json_fields(void **state)
         assert_true(same_bits(json_real_value(v), s.time_in_mode[m]));
     }
     /* nothing unexpected: every key is one of the above */
-    assert_int_equal(json_object_size(j), NDOUBLES + NINTS + 4);
+    assert_int_equal(json_object_size(j), NDOUBLES + NINTS + 5);
     json_decref(j);
 
     /* an unnamed run, a name that is not UTF-8, and charge_sustaining false */
