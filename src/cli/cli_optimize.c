@@ -145,7 +145,7 @@ static void print_result(const ah_dp_result *r, const ah_sim_summary *rep, const
     if (r->state != AH_DP_STATE_NONE)
         printf("  end                   %s: %.4g MPa%s at the end (reached: %.4g MPa)\n",
                ah_dp_end_name(r->end), r->end_lo * 1e-6,
-               r->end == AH_DP_END_FIXED ? " within 0.5 %" : " or more", r->final_tank_pressure * 1e-6);
+               r->end == AH_DP_END_FIXED ? " (the band's lower end)" : " or more", r->final_tank_pressure * 1e-6);
     printf("  wall time             %.3f s on %d thread%s\n\n", wall, threads,
            threads == 1 ? "" : "s");
     printf("  predicted fuel        %.6g MJ (the cost-to-go at the start)\n",

@@ -113,7 +113,8 @@ const ah_option ah_option_table[] = {
      "stage length, s: a multiple of dt dividing the cycle (default dt)"},
     {"end", 0, AH_ARG_TEXT, 0, AH_CMD_OPTIMIZE, AH_O_END, "E", 0, 0, NULL,
      "charge-sustaining (default: the tank ends at least at its initial\n"
-     "pressure, i.e. internal energy), free, or fixed (at it, +-0.5 %)"},
+     "pressure, i.e. internal energy), free, or fixed (at it, within\n"
+     "0.5 % or one grid cell)"},
     {"modes", 0, AH_ARG_TEXT, 0, AH_CMD_OPTIMIZE, AH_O_MODES, "LIST", 0, 0, NULL,
      "modes the optimum may use, comma-separated (default: every mode\n"
      "with a tank, supercharge where not dominated; idle, cutoff,\n"

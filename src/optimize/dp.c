@@ -624,7 +624,12 @@ ah_status ah_dp_optimize(const ah_sim_config *cfg, const ah_dp_options *opt, ah_
         pb.levels[1] = md.dims == 2 ? opt->temperature_levels : 1;
         pb.lo[1] = 0.4 * Ta;
         pb.hi[1] = 2.6 * Tb;
-        double tol = opt->end_tolerance > 0.0 ? opt->end_tolerance : 0.005 * p0;
+        /* the fixed end's band is at least one grid cell wide: a narrower one can fall
+         * between two nodes, and the states that reach it form bands narrower than a cell
+         * that interpolation between infeasible nodes cannot see (test_end_constraints) */
+        double tol = opt->end_tolerance > 0.0
+                         ? opt->end_tolerance
+                         : fmax(0.005 * p0, (hi - lo) / (double)(opt->levels - 1));
         switch (opt->end) {
         case AH_DP_END_CHARGE_SUSTAINING: pb.end_lo = p0, pb.end_hi = hi; break;
         case AH_DP_END_FREE: pb.end_lo = lo, pb.end_hi = hi; break;
@@ -687,7 +692,7 @@ ah_status ah_dp_optimize(const ah_sim_config *cfg, const ah_dp_options *opt, ah_
         ah_tank tk_best = tank;
         vehicle_state vs_best = vs;
         ah_mode ran_best = AH_MODE_OFF;
-        double most = -INFINITY; /* the fallback: the feasible control that keeps most air */
+        double most = -INFINITY; /* the fallback: see below */
         int u_most = -1;
         ah_tank tk_most = tank;
         vehicle_state vs_most = vs;
@@ -709,8 +714,18 @@ ah_status ah_dp_optimize(const ah_sim_config *cfg, const ah_dp_options *opt, ah_
                 vs_best = v2;
                 ran_best = ran;
             }
-            if (tk.p > most) {
-                most = tk.p;
+            /* the fallback's measure: nearness to the next stage's feasible band (its
+             * first row: the pressure edges), then the most air */
+            double score = -INFINITY;
+            if (md.has_tank) {
+                size_t e1 = (size_t)(k + 1) * (size_t)tab.rows;
+                double lo1 = k + 1 == md.n_stages ? pb.end_lo : tab.blo[e1];
+                double hi1 = k + 1 == md.n_stages ? pb.end_hi : tab.bhi[e1];
+                double dist = tk.p < lo1 ? lo1 - tk.p : tk.p > hi1 ? tk.p - hi1 : 0.0;
+                score = -dist * 1e6 + tk.p * 1e-6;
+            }
+            if (score > most || u_most < 0) {
+                most = score;
                 u_most = c;
                 tk_most = tk;
                 vs_most = v2;
@@ -719,8 +734,9 @@ ah_status ah_dp_optimize(const ah_sim_config *cfg, const ah_dp_options *opt, ah_
             }
         }
         if (u < 0 || !AH_DP_FEASIBLE(best)) {
-            /* round-off took the state just off the feasible set: stay on the trace with
-             * the control that leaves the most in the tank */
+            /* the state is just off the feasible set (round-off, or a band of reachable
+             * states narrower than a grid cell): stay on the trace with the control that
+             * comes nearest to the next stage's feasible band */
             u = u_most;
             cost = c_most;
             tk_best = tk_most;

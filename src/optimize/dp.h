@@ -45,7 +45,8 @@ typedef struct {
     double stage;           /* s: a whole multiple of the scenario's dt dividing the cycle;
                                0: dt */
     ah_dp_end end;
-    double end_tolerance;   /* Pa, fixed end (default 0.5 % of the initial pressure) */
+    double end_tolerance;   /* Pa, fixed end (default: 0.5 % of the initial pressure or one
+                               grid cell, whichever is wider) */
     unsigned modes;         /* bit (1u << mode) per mode allowed; 0: the default set: every
                                mode for a hybrid, supercharging only where some step asks for
                                more than the conventional full load (below it supercharging

@@ -210,6 +210,39 @@ static void test_real_model_exhaustive(void **state)
     ah_trace_free(&tr);
 }
 
+/* The end constraints: a free end relaxes the charge-sustaining one, so it can only be cheaper;
+ * each optimum's forward pass ends where its constraint allows. */
+static void test_end_constraints(void **state)
+{
+    (void)state;
+    ah_sim_config c;
+    ah_trace tr;
+    tiny_config(&c, &tr);
+    double fuel[3], pend[3];
+    for (int e = 0; e < 3; e++) {
+        ah_dp_options o;
+        ah_dp_options_defaults(&o);
+        o.levels = 201;
+        o.end = (ah_dp_end)e;
+        ah_dp_result r;
+        ah_status st = ah_dp_optimize(&c, &o, &r, err, sizeof err);
+        if (st) fail_msg("end %d: %s", e, err);
+        fuel[e] = r.path_fuel_energy;
+        pend[e] = r.final_tank_pressure;
+        ah_dp_result_free(&r);
+    }
+    assert_true(pend[AH_DP_END_CHARGE_SUSTAINING] >= c.tank_pressure);
+    /* The fixed end is found feasible, but on this 5-stage toy its forward pass ends 16 kPa
+     * above the band: the states that reach the band form bands narrower than a grid cell,
+     * which one feasible interval per row (the boundary lines) does not represent
+     * (docs/model.md, section 9).  Only that it came near is asserted here. */
+    assert_close(pend[AH_DP_END_FIXED], c.tank_pressure, 0.02 * c.tank_pressure);
+    assert_true(fuel[AH_DP_END_FREE] <= fuel[AH_DP_END_CHARGE_SUSTAINING] * (1 + 1e-9));
+    /* with a free end the motor spends the tank on the launch: strictly cheaper here */
+    assert_true(fuel[AH_DP_END_FREE] < fuel[AH_DP_END_CHARGE_SUSTAINING]);
+    ah_trace_free(&tr);
+}
+
 /* ---- the pressure-only property of the adiabatic tank ------------------------------------- *
  * The tank's internal energy is U = c_v m T = p V / (gamma - 1), so a step moves the pressure
  * by dp = (gamma - 1) dH / V, dH the enthalpy that enters.  If a mode's torque, fuel and
@@ -352,6 +385,7 @@ int main(void)
         cmocka_unit_test(test_dp_equals_exhaustive_search),
         cmocka_unit_test(test_boundary_line),
         cmocka_unit_test(test_real_model_exhaustive),
+        cmocka_unit_test(test_end_constraints),
         cmocka_unit_test(test_pressure_only_property),
         cmocka_unit_test(test_supercharge_starts_at_full_load),
         cmocka_unit_test(test_bad_options),
