@@ -37,6 +37,10 @@ const ah_option ah_option_table[] = {
      "and report.html (default job: DIR is ./" AH_REPORT_DEFAULT_DIR ")"},
     {"no-report", 0, AH_ARG_FLAG, 0, RUN, AH_O_NO_REPORT, NULL, 0, 0, NULL,
      "the default job without its report"},
+    {"output-every", 0, AH_ARG_TEXT, 0, RUN, AH_O_OUTPUT_EVERY, "N|Ts", 0, 0, NULL,
+     "the time series of --csv and --report every N steps or every T\n"
+     "seconds (e.g. 10, 1s; default: every step); the summary still\n"
+     "counts every step"},
     {"dt", 0, AH_ARG_NUMBER, AH_OPTF_MIN_OPEN, RUN | AH_CMD_OPTIMIZE, AH_O_DT, "S", 0, DBL_MAX, "a time step > 0 s",
      "override the scenarios' time step (s)"},
     {"no-correct", 0, AH_ARG_FLAG, 0, RUN, AH_O_NO_CORRECT, NULL, 0, 0, NULL,

@@ -1,7 +1,9 @@
 /* cli_run.c — `airhybrid run [SCENARIO...]`: runs scenarios and prints their energy balance
  * (Tables IV and V); with no scenario, the paper's comparison of the conventional and the
  * hybrid car over the NEDC, also written as a report with its figures (report_figures.h). */
+#include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -23,6 +25,7 @@ typedef struct {
     int no_correct;
     const char *report; /* --report DIR */
     int no_report;
+    ah_row_thin thin;   /* --output-every: the rows of --csv and the report */
 } run_opts;
 
 static void help(void)
@@ -83,10 +86,12 @@ static const char *ah_utc_now(char *out, size_t sz)
     return out;
 }
 
-/* keep: the rows are kept for the report (and passed on to the CSV); NULL: streamed only. */
+/* keep: the rows are kept for the report's figures, report_csv its time series, csv the
+ * --csv stream (each NULL: none); the output interval thins what the CSVs and the figures
+ * get, never what the summary counts. */
 static ah_status run_one(const char *path, const run_opts *ro, double tank_p, FILE *csv,
-                         ah_report_rows *keep, ah_sim_summary *sum, run_info *info, char *err,
-                         size_t errsz)
+                         FILE *report_csv, ah_report_rows *keep, ah_sim_summary *sum,
+                         run_info *info, char *err, size_t errsz)
 {
     ah_script *S;
     ah_status rc = ah_script_new(&S, &ro->so, err, errsz);
@@ -104,15 +109,30 @@ static ah_status run_one(const char *path, const run_opts *ro, double tank_p, FI
             info->tank_temperature = sc.config.tank_temperature;
             info->engine = sc.config.engine;
         }
-        ah_ts_writer w;
-        if (csv) rc = ah_timeseries_begin(&w, csv, err, errsz);
-        ah_row_fn row = csv ? ah_timeseries_row : NULL;
-        void *rud = csv ? &w : NULL;
+        /* thin -> keep (figures) -> tee (--csv, the report's CSV) */
+        ah_ts_writer w[2];
+        ah_row_tee tee = {{NULL, NULL}, {NULL, NULL}};
+        FILE *out[2] = {csv, report_csv};
+        for (int k = 0; k < 2 && !rc; k++)
+            if (out[k]) {
+                rc = ah_timeseries_begin(&w[k], out[k], err, errsz);
+                tee.fn[k] = ah_timeseries_row;
+                tee.ud[k] = &w[k];
+            }
+        ah_row_fn row = csv || report_csv ? ah_row_tee_row : NULL;
+        void *rud = &tee;
         if (keep) {
             keep->next = row;
             keep->next_ud = rud;
             row = ah_report_rows_add;
             rud = keep;
+        }
+        ah_row_thin thin = ro->thin;
+        if (row && (thin.every_steps > 1 || thin.every_s > 0.0)) {
+            thin.next = row;
+            thin.next_ud = rud;
+            row = ah_row_thin_row;
+            rud = &thin;
         }
         if (!rc) rc = ah_script_simulate(S, &sc, row, rud, sum, err, errsz);
         if (rc && keep && keep->nomem)
@@ -143,7 +163,7 @@ static void correct(const char *path, const run_opts *ro, const run_info *info,
         if (p <= info->tank.min_pressure) p = 0.5 * (p0 + info->tank.min_pressure);
         ah_sim_summary s2;
         char err[1024];
-        if (run_one(path, ro, p, NULL, NULL, &s2, NULL, err, sizeof err) == AH_OK) {
+        if (run_one(path, ro, p, NULL, NULL, NULL, &s2, NULL, err, sizeof err) == AH_OK) {
             N[n] = s2.tank_energy_change;
             F[n] = s2.fuel_energy;
             n++;
@@ -215,6 +235,12 @@ static int parse_options(run_job *J, ah_args *a, int argc, char **argv)
         case AH_O_REPORT: ro->report = a->value; break;
         case AH_O_NO_REPORT: ro->no_report = 1; break;
         case AH_O_NO_CORRECT: ro->no_correct = 1; break;
+        case AH_O_OUTPUT_EVERY: {
+            char e[256];
+            if (ah_row_thin_parse(&ro->thin, a->value, e, sizeof e))
+                return ah_usage_error(a->cmd_name, "%s", e);
+            break;
+        }
         default: return ah_usage_error(a->cmd_name, "--%s is not handled", a->opt->name);
         }
     }
@@ -304,15 +330,45 @@ static void explain_list(const char *path, const run_opts *ro, char *err, size_t
     ah_script_free(S);
 }
 
+/* Where run i's report time series is streamed during the run: inside the report's
+ * temporary directory, renamed to its final name (which needs every run's name) by
+ * write_report. */
+static void stream_path(const run_job *J, int i, char *out, size_t sz)
+{
+    snprintf(out, sz, "%s/timeseries.run%d.csv", J->dest.tmp, i);
+}
+
 /* Every scenario, each corrected for its charge balance; 1 when one failed. */
 static int run_all(run_job *J)
 {
     char err[4096];
     int failed = 0;
     for (int i = 0; i < J->np; i++) {
+        ah_out rcsv;
+        char spath[4200];
+        int streaming = J->report != NULL;
+        if (streaming) {
+            stream_path(J, i, spath, sizeof spath);
+            if (ah_out_open(&rcsv, spath, err, sizeof err)) {
+                fprintf(stderr, "airhybrid run: the report: %s\n", err);
+                failed = 1;
+                continue;
+            }
+        }
         ah_status rc = run_one(J->paths[i], &J->ro, 0.0, J->ro.csv ? J->csv_out.f : NULL,
-                               J->kept ? &J->kept[i] : NULL, &J->sums[i], &J->infos[i], err,
-                               sizeof err);
+                               streaming ? rcsv.f : NULL, J->kept ? &J->kept[i] : NULL,
+                               &J->sums[i], &J->infos[i], err, sizeof err);
+        if (streaming) {
+            char cerr[4096];
+            if (rc)
+                ah_out_abort(&rcsv);
+            else if (ah_out_commit(&rcsv, cerr, sizeof cerr)) {
+                fprintf(stderr, "airhybrid run: the report: %s\n", cerr);
+                failed = 1;
+            } else {
+                ah_out_register_temp(spath, 0); /* a signal removes it with the directory */
+            }
+        }
         if (rc) {
             explain_list(J->paths[i], &J->ro, err, sizeof err);
             fprintf(stderr, "airhybrid run: %s: %s\n", J->paths[i], err);
@@ -403,7 +459,20 @@ static int write_report(run_job *J)
                                   .tank_min_pressure = in->tank.min_pressure,
                                   .tank_max_pressure = in->tank.max_pressure,
                                   .tank_temperature = in->tank_temperature,
-                                  .paper_table = J->compare ? 4 + i : 0};
+                                  .paper_table = J->compare ? 4 + i : 0,
+                                  .timeseries_streamed = 1};
+    }
+    /* the streamed time series get their names now that every run's name is known */
+    for (int i = 0; i < J->np; i++) {
+        char from[4200], name[200], to[4400];
+        stream_path(J, i, from, sizeof from);
+        ah_report_file_name(name, sizeof name, runs, (size_t)J->np, (size_t)i, "timeseries", "csv");
+        snprintf(to, sizeof to, "%s/%s", J->dest.tmp, name);
+        if (rename(from, to) != 0) {
+            fprintf(stderr, "airhybrid run: the report: cannot rename %s: %s\n", from,
+                    strerror(errno));
+            return 1;
+        }
     }
     char cmdline[4096], date[32];
     const char *rev = ah_git_revision();

@@ -18,6 +18,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "text.h"
 #include "units.h"
 
 /* ---- atomic output files ------------------------------------------------------------------ */
@@ -895,6 +896,59 @@ fail:
     free(map);
     ah_timeseries_free(out);
     return st;
+}
+
+/* ---- output interval and tee ------------------------------------------------------------ */
+
+ah_status ah_row_thin_row(void *ud, const ah_sim_row *r)
+{
+    ah_row_thin *t = ud;
+    long k = t->seen++;
+    int pass;
+    if (t->every_s > 0.0) {
+        /* a small tolerance: 10 steps of 0.1 s sum to 0.9999999999999999 s */
+        pass = k == 0 || r->t >= t->next_t - 1e-9 * t->every_s;
+        /* the next multiple of every_s after this row: rows at 0, T, 2T, ... of the time axis */
+        if (pass) t->next_t = (floor(r->t / t->every_s + 1e-9) + 1.0) * t->every_s;
+    } else {
+        pass = t->every_steps <= 1 || k % t->every_steps == 0;
+    }
+    return pass && t->next ? t->next(t->next_ud, r) : AH_OK;
+}
+
+int ah_row_thin_parse(ah_row_thin *t, const char *text, char *err, size_t errsz)
+{
+    memset(t, 0, sizeof *t);
+    size_t n = text ? strlen(text) : 0;
+    double v;
+    int secs = n > 1 && text[n - 1] == 's';
+    /* the numbers' one grammar (text.h): no hexadecimal, inf or nan */
+    if (n > 0 && ah_parse_decimal(text, secs ? n - 1 : n, &v) == AH_NUM_OK) {
+        if (secs && v > 0.0 && v <= 1e9) {
+            t->every_s = v;
+            return 0;
+        }
+        if (!secs && v >= 1.0 && v <= 1e12 && v == floor(v)) {
+            t->every_steps = (long)v;
+            return 0;
+        }
+    }
+    snprintf(err, errsz,
+             "--output-every %s is not allowed: give a whole number of steps (>= 1, e.g. 10) or "
+             "seconds with an s (> 0, e.g. 1s)",
+             text ? text : "");
+    return -1;
+}
+
+ah_status ah_row_tee_row(void *ud, const ah_sim_row *r)
+{
+    ah_row_tee *t = ud;
+    for (int k = 0; k < 2; k++)
+        if (t->fn[k]) {
+            ah_status st = t->fn[k](t->ud[k], r);
+            if (st) return st;
+        }
+    return AH_OK;
 }
 
 /* ---- summary JSON ------------------------------------------------------------------------- */

@@ -114,6 +114,31 @@ ah_status ah_timeseries_begin(ah_ts_writer *w, FILE *f, char *err, size_t errsz)
  * then says why).  Allocates nothing. */
 ah_status ah_timeseries_row(void *ud, const ah_sim_row *r);
 
+/* The output interval of --csv and --report: a row is passed on when it is the first, when
+ * `every_steps` steps have passed since the last one passed (>= 1), or when `every_s` seconds
+ * have (> 0; the row whose time reaches the next multiple of every_s).  Both 0: every row. */
+typedef struct {
+    long every_steps;
+    double every_s;
+    long seen;       /* rows offered so far */
+    double next_t;   /* the time the next row passes at (every_s) */
+    ah_row_fn next;  /* the writer(s) behind the filter */
+    void *next_ud;
+} ah_row_thin;
+
+/* An ah_row_fn: ud is an ah_row_thin. */
+ah_status ah_row_thin_row(void *ud, const ah_sim_row *r);
+/* Parses "N" (every N steps, a whole number >= 1) or "Ts" (every T seconds, T > 0), e.g.
+ * "10", "1s", "0.5s"; -1 with a message naming the value and the two forms. */
+int ah_row_thin_parse(ah_row_thin *t, const char *text, char *err, size_t errsz);
+
+/* Passes every row to both writers (the --csv stream and the report's). */
+typedef struct {
+    ah_row_fn fn[2];
+    void *ud[2];
+} ah_row_tee;
+ah_status ah_row_tee_row(void *ud, const ah_sim_row *r);
+
 /* A time series read back: col[c][i] is column c of row i.  Enum columns hold the enum value,
  * empty fields NAN. */
 typedef struct {

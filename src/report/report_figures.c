@@ -30,28 +30,120 @@
 
 /* ---- rows kept for the figures ----------------------------------------------------------- */
 
+/* Memory stays flat however long the run: up to AH_REPORT_KEEP_ROWS rows are kept as they
+ * come; when that fills, the rows are grouped into at most AH_REPORT_KEEP_GROUPS groups of
+ * consecutive rows (by their ordinal, so every later row falls in the same grid) and of each
+ * group only the rows a picture needs are kept: its first and last, the lowest and highest of
+ * every quantity a figure draws (speed, target, tank pressure and temperature, engine speed and
+ * torque), and the first rows where the mode, the clutch slip or the friction brake change
+ * (at most AH_REPORT_KEEP_CHANGES).  With more groups than a figure has pixel columns, each
+ * column keeps its extremes (to within one column where a group straddles two), which is what
+ * plot.c's decimation would keep of the full series; the CSV still gets every row. */
+
+static int brake_on(const ah_sim_row *r)
+{
+    return r->force_brake > 1.0;
+}
+
+static int state_changed(const ah_sim_row *a, const ah_sim_row *b)
+{
+    return a->mode != b->mode || (a->clutch == AH_CLUTCH_SLIPPING) != (b->clutch == AH_CLUTCH_SLIPPING) ||
+           brake_on(a) != brake_on(b);
+}
+
+/* The quantities whose extremes each group keeps. */
+static double drawn_quantity(const ah_sim_row *r, int q)
+{
+    switch (q) {
+    case 0: return r->speed;
+    case 1: return r->target_speed;
+    case 2: return r->tank_pressure;
+    case 3: return r->tank_temperature;
+    case 4: return r->engine_speed;
+    default: return r->engine_torque;
+    }
+}
+#define N_DRAWN 6
+
+/* Keeps the needed rows of rows[a, b) (one group), compacted to rows[*out...]. */
+static void keep_group(ah_report_rows *rr, size_t a, size_t b, size_t *out)
+{
+    unsigned char *keep = rr->mark + a;
+    memset(keep, 0, b - a);
+    keep[0] = 1;
+    keep[b - a - 1] = 1;
+    for (int q = 0; q < N_DRAWN; q++) {
+        size_t lo = a, hi = a;
+        for (size_t i = a + 1; i < b; i++) {
+            double v = drawn_quantity(&rr->rows[i], q);
+            if (v < drawn_quantity(&rr->rows[lo], q)) lo = i;
+            if (v > drawn_quantity(&rr->rows[hi], q)) hi = i;
+        }
+        keep[lo - a] = keep[hi - a] = 1;
+    }
+    int changes = 0;
+    for (size_t i = a + 1; i < b && changes < AH_REPORT_KEEP_CHANGES; i++)
+        if (state_changed(&rr->rows[i - 1], &rr->rows[i])) {
+            keep[i - a] = keep[i - 1 - a] = 1;
+            changes++;
+        }
+    for (size_t i = a; i < b; i++)
+        if (keep[i - a]) {
+            rr->rows[*out] = rr->rows[i];
+            rr->ord[*out] = rr->ord[i];
+            (*out)++;
+        }
+}
+
+static void compact(ah_report_rows *rr)
+{
+    size_t group = rr->group ? rr->group : 1;
+    while (rr->seen / group > AH_REPORT_KEEP_GROUPS)
+        group *= 2;
+    rr->group = group;
+    size_t out = 0, a = 0;
+    while (a < rr->n) {
+        size_t g = rr->ord[a] / group, b = a + 1;
+        while (b < rr->n && rr->ord[b] / group == g)
+            b++;
+        keep_group(rr, a, b, &out);
+        a = b;
+    }
+    rr->n = out;
+}
+
 ah_status ah_report_rows_add(void *ud, const ah_sim_row *r)
 {
     ah_report_rows *rr = ud;
-    if (rr->n == rr->cap) {
-        size_t cap = rr->cap ? 2 * rr->cap : 4096;
-        ah_sim_row *p = realloc(rr->rows, cap * sizeof *p);
-        if (!p) {
+    if (!rr->rows) {
+        rr->cap = AH_REPORT_KEEP_ROWS;
+        rr->rows = malloc(rr->cap * sizeof *rr->rows);
+        rr->ord = malloc(rr->cap * sizeof *rr->ord);
+        rr->mark = malloc(rr->cap);
+        if (!rr->rows || !rr->ord || !rr->mark) {
             rr->nomem = 1;
             return AH_ERR_NOMEM;
         }
-        rr->rows = p;
-        rr->cap = cap;
     }
-    rr->rows[rr->n++] = *r;
+    if (rr->n == rr->cap) compact(rr);
+    /* 26 rows per group at most (ends, 12 extremes, 12 around changes) x 1024 groups: the
+     * compaction always frees room; the guard only keeps a broken invariant from writing
+     * past the array */
+    if (rr->n == rr->cap) return rr->next ? rr->next(rr->next_ud, r) : AH_OK;
+    rr->rows[rr->n] = *r;
+    rr->ord[rr->n++] = rr->seen++;
     return rr->next ? rr->next(rr->next_ud, r) : AH_OK;
 }
 
 void ah_report_rows_free(ah_report_rows *rr)
 {
     free(rr->rows);
+    free(rr->ord);
+    free(rr->mark);
     rr->rows = NULL;
-    rr->n = rr->cap = 0;
+    rr->ord = NULL;
+    rr->mark = NULL;
+    rr->n = rr->cap = rr->seen = rr->group = 0;
 }
 
 #ifdef AH_HAVE_PLOT

@@ -29,17 +29,27 @@
 
 /* ---- rows kept for the figures ----------------------------------------------------------- */
 
-/* The time series of one run in memory, collected only when a report is asked for. */
+/* The rows of one run kept for its figures, collected only when a report is asked for: all
+ * of them up to AH_REPORT_KEEP_ROWS, beyond that the ones a picture needs (report_figures.c:
+ * each of at most AH_REPORT_KEEP_GROUPS groups keeps its ends, extremes and mode changes), so
+ * memory stays flat however long the run. */
+#define AH_REPORT_KEEP_ROWS 32768
+#define AH_REPORT_KEEP_GROUPS 1024
+#define AH_REPORT_KEEP_CHANGES 6
 typedef struct {
     ah_sim_row *rows;
     size_t n, cap;
+    size_t *ord;         /* each kept row's ordinal among all rows */
+    unsigned char *mark; /* scratch of the compaction */
+    size_t seen;         /* rows passed so far */
+    size_t group;        /* rows per group after the last compaction (0: none yet) */
     int nomem;      /* an allocation failed: the run stops, the report is not written */
     ah_row_fn next; /* every row is passed on (the --csv stream); NULL: none */
     void *next_ud;
 } ah_report_rows;
 
-/* An ah_row_fn: ud is an ah_report_rows.  Appends the row (amortised doubling), then calls
- * next; AH_ERR_NOMEM (out of memory) or next's status stops the run. */
+/* An ah_row_fn: ud is an ah_report_rows.  Keeps the row (see above), then calls next; an
+ * error stops the run (out of memory, or next failed). */
 ah_status ah_report_rows_add(void *ud, const ah_sim_row *r);
 void ah_report_rows_free(ah_report_rows *rr);
 

@@ -128,5 +128,25 @@ for sig in TERM INT; do
         "$(ls "$work/sig_$sig")"
 done
 
+# ---- the output interval (issue 11 item 9): every N steps, every T seconds
+"$bin" run "$scenario" --json --csv "$work/every10.csv" --output-every 10 >/dev/null 2>&1
+st=$?
+full=$(($(wc -l <"$work/run1.csv") - 1))
+thin=$(($(wc -l <"$work/every10.csv") - 1))
+# rows 0, 10, 20, ... of the full series, byte for byte
+awk 'NR == 1 || (NR - 2) % 10 == 0' "$work/run1.csv" >"$work/every10_expected.csv"
+[ $st = 0 ] && [ $thin = $(((full + 9) / 10)) ] && cmp -s "$work/every10.csv" "$work/every10_expected.csv"
+check "--output-every 10 keeps every 10th row of the full series ($thin of $full)" $?
+"$bin" run "$scenario" --json --csv "$work/every1s.csv" --output-every 1s >/dev/null 2>&1
+st=$?
+# the first row, then the first row at or after each whole second
+awk -F, 'NR == 1 { print; next } { t = $1 + 0; if (!seen || t >= next_t - 1e-9) { print; seen = 1; next_t = (int(t + 1e-9) + 1) } }' \
+    "$work/run1.csv" >"$work/every1s_expected.csv"
+[ $st = 0 ] && cmp -s "$work/every1s.csv" "$work/every1s_expected.csv"
+check "--output-every 1s keeps one row per second" $? "$(diff "$work/every1s.csv" "$work/every1s_expected.csv" | head -3)"
+out=$("$bin" run "$scenario" --output-every 0x10 2>&1)
+[ $? = 2 ] && grep -q "output-every 0x10 is not allowed" <<<"$out"
+check "--output-every refuses hexadecimal" $? "$out"
+
 [ $fail = 0 ] && echo "all output checks passed"
 exit $fail

@@ -792,7 +792,7 @@ static void test_report_atomic(void **state)
     setrlimit(RLIMIT_FSIZE, &old);
     signal(SIGXFSZ, old_handler);
     assert_int_equal(R.rc, 1);
-    assert_non_null(strstr(R.err, "the report"));
+    assert_non_null(strstr(R.err, "could not be written")); /* streamed into the new report */
     expect_same(dir, first, n, "a failed write");
     expect_no_siblings(parent, "rep");
 
@@ -850,6 +850,86 @@ static void test_report_atomic(void **state)
     assert_int_equal(m, n);
     snap_free(last, m);
     snap_free(first, n);
+}
+
+/* ---- the rows kept for the figures: memory flat for a long run (issue 11 item 9) --------- */
+
+/* Two million rows of a synthetic run (a sine speed with one spike, modes switching every
+ * 997 rows) through the keeper: it never holds more than AH_REPORT_KEEP_ROWS, passes every
+ * row on, and keeps the run's ends, the spike and each group's extremes, derived here from
+ * the same grid of groups. */
+static long passed_on;
+static ah_status count_row(void *ud, const ah_sim_row *r)
+{
+    (void)ud, (void)r;
+    passed_on++;
+    return AH_OK;
+}
+
+static void test_rows_kept_flat(void **state)
+{
+    (void)state;
+    const size_t n = 2000000;
+    ah_report_rows rr;
+    memset(&rr, 0, sizeof rr);
+    rr.next = count_row;
+    passed_on = 0;
+    size_t max_held = 0;
+    double *speed = malloc(n * sizeof *speed);
+    assert_non_null(speed);
+    for (size_t i = 0; i < n; i++) {
+        ah_sim_row r;
+        memset(&r, 0, sizeof r);
+        r.step = (int)i;
+        r.t = 0.01 * (double)(i + 1);
+        r.speed = speed[i] = 10.0 + 5.0 * sin(1e-4 * (double)i) + (i == 1234567 ? 30.0 : 0.0);
+        r.mode = (i / 997) % 2 ? AH_MODE_CONVENTIONAL : AH_MODE_IDLE;
+        assert_int_equal(ah_report_rows_add(&rr, &r), AH_OK);
+        if (rr.n > max_held) max_held = rr.n;
+    }
+    assert_int_equal(passed_on, (long)n);
+    assert_true(max_held <= AH_REPORT_KEEP_ROWS);
+    assert_true(rr.cap == AH_REPORT_KEEP_ROWS);
+    assert_true(rr.n > 2 * AH_REPORT_KEEP_GROUPS);
+    assert_true(rr.group >= n / AH_REPORT_KEEP_GROUPS / 2);
+    /* in time order, the first and last rows, the spike */
+    assert_true(rr.rows[0].t == 0.01);
+    assert_true(rr.rows[rr.n - 1].t == 0.01 * (double)n);
+    int spike = 0;
+    for (size_t i = 0; i < rr.n; i++) {
+        if (i) assert_true(rr.rows[i].t > rr.rows[i - 1].t);
+        spike |= rr.rows[i].speed == speed[1234567];
+    }
+    assert_true(spike);
+    /* each group of the final grid keeps its lowest and highest speed */
+    size_t g = rr.group;
+    for (size_t a = 0; a < n; a += g) {
+        size_t b = a + g < n ? a + g : n;
+        double lo = speed[a], hi = speed[a];
+        for (size_t i = a; i < b; i++) {
+            if (speed[i] < lo) lo = speed[i];
+            if (speed[i] > hi) hi = speed[i];
+        }
+        int got_lo = 0, got_hi = 0;
+        for (size_t i = 0; i < rr.n; i++) {
+            size_t k = (size_t)rr.rows[i].step;
+            if (k < a || k >= b) continue;
+            got_lo |= rr.rows[i].speed == lo;
+            got_hi |= rr.rows[i].speed == hi;
+        }
+        if (!got_lo || !got_hi) fail_msg("group at row %zu lost its extremes", a);
+    }
+    /* every mode change is kept: the row before and the row after it */
+    for (size_t c = 997; c < n; c += 997) {
+        int before = 0, after = 0;
+        for (size_t i = 0; i < rr.n; i++) {
+            before |= (size_t)rr.rows[i].step == c - 1;
+            after |= (size_t)rr.rows[i].step == c;
+        }
+        if (!before || !after) fail_msg("the mode change at row %zu was lost", c);
+    }
+    ah_report_rows_free(&rr);
+    free(speed);
 }
 
 /* ---- P-V diagrams -------------------------------------------------------------------------- */
@@ -1156,6 +1236,7 @@ int main(void)
         cmocka_unit_test(test_default_comparison),
         cmocka_unit_test(test_report_unwritable),
         cmocka_unit_test(test_report_atomic),
+        cmocka_unit_test(test_rows_kept_flat),
         cmocka_unit_test(test_pv_area_every_mode),
         cmocka_unit_test(test_pv_command),
         cmocka_unit_test(test_map_plot),
