@@ -92,18 +92,28 @@ void ah_tr_catch_signals(void)
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
-    for (size_t k = 0; k < N_STOP_SIGNALS; k++) sigaction(stop_signals[k], &sa, NULL);
+    for (size_t k = 0; k < N_STOP_SIGNALS; k++) {
+        struct sigaction old;
+        /* a signal ignored when the program started (nohup, a shell's background job) stays
+         * ignored, as in `airhybrid run` */
+        if (sigaction(stop_signals[k], NULL, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+        sigaction(stop_signals[k], &sa, NULL);
+    }
 }
 
-/* In a new worker: the default dispositions back (the runner's handler would only set a
- * flag in the child's copy), the runner's wake pipe closed. */
+/* In a new worker: the default dispositions back where the runner catches them (its handler
+ * would only set a flag in the child's copy), the runner's wake pipe closed. */
 static void child_signals(void)
 {
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = SIG_DFL;
     sigemptyset(&sa.sa_mask);
-    for (size_t k = 0; k < N_STOP_SIGNALS; k++) sigaction(stop_signals[k], &sa, NULL);
+    for (size_t k = 0; k < N_STOP_SIGNALS; k++) {
+        struct sigaction old;
+        if (sigaction(stop_signals[k], NULL, &old) == 0 && old.sa_handler == on_signal)
+            sigaction(stop_signals[k], &sa, NULL);
+    }
     if (wake[0] >= 0) close(wake[0]), close(wake[1]);
 }
 

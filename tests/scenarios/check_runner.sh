@@ -143,10 +143,12 @@ sleep 0.2
 if [ -s "$TMP/hang.pid" ] && ! alive "$(cat "$TMP/hang.pid")"
 then ok "--timeout: the worker's group was killed"; else bad "--timeout: the grandchild survived"; fi
 
-# signals: SIGTERM and SIGINT to the runner reach the workers; all reaped; 143 and 130
+# signals: SIGTERM and SIGINT to the runner reach the workers; all reaped; 143 and 130 (a
+# shell's background job starts with SIGINT ignored, and a signal ignored at the start stays
+# ignored: env --default-signal gives the runner the default back)
 for sig in TERM INT; do
     rm -f "$TMP/hang.pid"
-    "$AH" test --trust "$A/hangs.lua" >"$TMP/sig" 2>&1 &
+    env --default-signal=INT "$AH" test --trust "$A/hangs.lua" >"$TMP/sig" 2>&1 &
     runner=$!
     for _ in $(seq 50); do [ -s "$TMP/hang.pid" ] && break; sleep 0.1; done
     kill -s $sig $runner
