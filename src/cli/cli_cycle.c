@@ -206,7 +206,7 @@ static void cycle_help(FILE *f)
             "Exit status: 0 success; 1 the mode cannot run there (unreachable, peak-pressure\n"
             "limit); 2 a bad command line or a control out of its range.\n\n",
             list);
-    ah_cycle_opts_help(f, 0);
+    ah_cycle_opts_help(f, 0, 1);
 }
 
 static void map_help(FILE *f)
@@ -232,7 +232,7 @@ static void map_help(FILE *f)
             "                             IMEP against tank pressure, one curve per setting (at\n"
             "                             most %d): .svg, .png or .pdf\n",
             list, MAX_POINTS, MAX_PLOT_SETTINGS);
-    ah_cycle_opts_help(f, 1);
+    ah_cycle_opts_help(f, 1, 1);
 }
 
 /* ---- airhybrid cycle ------------------------------------------------------------------- */

@@ -582,7 +582,7 @@ int ah_cli_flush_stdout(const char *cmd)
     return 0;
 }
 
-void ah_cycle_opts_help(FILE *f, int map)
+void ah_cycle_opts_help(FILE *f, int map, int json)
 {
     const char *list = map ? "Every value may be a comma list (e.g. --charging-close "
                              "2.5e-4,4e-4,1e-3):\none setting per value, every combination of "
@@ -621,8 +621,10 @@ void ah_cycle_opts_help(FILE *f, int map)
             "Output:\n"
             "  --rpm RPM                  engine speed for friction (eq 51) and brake torque\n"
             "                             (rpm, default 2000)\n"
-            "  --json                     JSON (SI units, NaN as null) instead of %s\n\n",
-            list, map ? ", comma lists too" : "", map ? "CSV" : "the table");
+            "%s%s",
+            list, map ? ", comma lists too" : "",
+            json ? "  --json                     JSON (SI units, NaN as null) instead of " : "",
+            json ? (map ? "CSV\n\n" : "the table\n\n") : "\n");
     fprintf(f,
             "Crank angles: DEG is the crank angle after the TDC that starts the cycle, and\n"
             "V(DEG) = V_m + V_d/2 [1 - cos t + (1 - sqrt(1 - L^2 sin^2 t))/L], L = --rod-ratio.\n"

@@ -135,7 +135,8 @@ void ah_cli_mode_list(char *buf, size_t n);
 const char *ah_cli_mode_title(ah_mode m);
 /* What the mode does with no control given. */
 const char *ah_cli_mode_defaults(ah_mode m);
-/* The valve-event, load and output options (map: with the comma-list sentence). */
-void ah_cycle_opts_help(FILE *f, int map);
+/* The valve-event, load and output options (map: with the comma-list sentence; json: the
+ * command takes --json, which pv, a figure, does not). */
+void ah_cycle_opts_help(FILE *f, int map, int json);
 
 #endif

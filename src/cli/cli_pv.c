@@ -84,7 +84,7 @@ static void pv_help(FILE *f)
             "Exit status: 0 written; 1 a cycle cannot run there (unreachable, peak-pressure\n"
             "limit) or the file could not be written; 2 a bad command line.\n\n",
             AH_REPORT_PV_MAX_CURVES, list);
-    ah_cycle_opts_help(f, 1);
+    ah_cycle_opts_help(f, 1, 0); /* a figure: no --json */
 }
 
 int ah_cmd_pv(int argc, char **argv)
@@ -109,6 +109,17 @@ int ah_cmd_pv(int argc, char **argv)
                               "--reference draws the atmospheric cycle beside a supercharged or "
                               "undercharged one, not beside the %s mode",
                               ah_mode_name(co.mode));
+    /* with no valve event the mode exchanges no air with the tank: its cycle is the
+     * atmospheric one, and the diagram would show one curve twice */
+    int event = co.mode == AH_MODE_SUPERCHARGE ? AH_CTL_CHARGING_OPEN : AH_CTL_CHARGING_CLOSE;
+    if (po.reference && four && !co.ctl[event].given)
+        return ah_usage_error(co.cmd,
+                              "--reference: without --%s the %s cycle exchanges no air with the "
+                              "tank and is the atmospheric cycle itself; give --%s (e.g. %s)",
+                              ah_control_defs[event].opt, ah_mode_name(co.mode),
+                              ah_control_defs[event].opt,
+                              co.mode == AH_MODE_SUPERCHARGE ? "--charging-open 3e-4"
+                                                             : "--charging-close 2.4e-4");
     long ns = ah_cycle_opts_settings(&co);
     if (ns + po.reference > AH_REPORT_PV_MAX_CURVES)
         return ah_usage_error(co.cmd, "%ld cycles on one diagram is too many to read (at most %d)",

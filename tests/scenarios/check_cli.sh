@@ -68,4 +68,11 @@ has "test --cycles data" "$TMP/t" "1 passed, 0 failed"
 "$AH" run "$SRC/tests/scenarios/runner/pass_list.lua" >"$TMP/l" 2>&1; expect_rc "run a list" 1 $?
 has "run a list" "$TMP/l" "the file holds a list of 2 scenarios, not one scenario: \`airhybrid test $SRC/tests/scenarios/runner/pass_list.lua\` runs them all"
 
+# ---- pv: --help lists only what pv takes (it listed --json, which pv refuses); --reference
+# beside a cycle that takes no tank air drew one curve twice
+"$AH" pv --help >"$TMP/pvh" 2>&1
+lacks "pv --help" "$TMP/pvh" "--json"
+"$AH" pv undercharge --reference --out "$TMP/u.svg" >"$TMP/pvr" 2>&1; expect_rc "pv undercharge --reference" 2 $?
+has "pv undercharge --reference" "$TMP/pvr" "airhybrid pv: --reference: without --charging-close the undercharge cycle exchanges no air with the tank and is the atmospheric cycle itself"
+
 exit $failed
