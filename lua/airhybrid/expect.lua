@@ -61,28 +61,13 @@ local function show(x)
     return tostring(x)
 end
 
-local function edit_distance(a, b)
-    a, b = a:lower(), b:lower()
-    local na, nb = #a, #b
-    if na > 64 or nb > 64 then return 99 end
-    local prev = {}
-    for j = 0, nb do prev[j] = j end
-    for i = 1, na do
-        local cur = { [0] = i }
-        for j = 1, nb do
-            local c = prev[j - 1] + (a:sub(i, i) == b:sub(j, j) and 0 or 1)
-            if prev[j] + 1 < c then c = prev[j] + 1 end
-            if cur[j - 1] + 1 < c then c = cur[j - 1] + 1 end
-            cur[j] = c
-        end
-        prev = cur
-    end
-    return prev[nb]
-end
+-- the C side's distance (ASCII case ignored, adjacent transpositions count one), so that the
+-- runner and the scenario loader suggest the same names
+local edit_distance = require("airhybrid.core").edit_distance
 
 -- " (did you mean 'x'?)" or "; known: a, b, ..." for an unknown name.
 local function suggest(name, known)
-    local best, bd = nil, 99
+    local best, bd = nil, math.huge
     local list = {}
     for _, k in ipairs(known) do
         list[#list + 1] = k

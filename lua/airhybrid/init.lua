@@ -107,7 +107,17 @@ function M._retune(st, key, value)
     return new
 end
 
+-- The shipped strategies, loaded on first use; pairs(airhybrid.strategies) lists every one
+-- (name, factory) in name order, loading those not loaded yet.
 M.strategies = setmetatable({}, {
+    __pairs = function(t)
+        local names, i = core.shipped_strategies(), 0
+        return function()
+            i = i + 1
+            local k = names[i]
+            if k then return k, t[k] end
+        end, t, nil
+    end,
     __index = function(t, k)
         local ok, s = pcall(require, "airhybrid.strategies." .. k)
         if not ok then
@@ -118,6 +128,32 @@ M.strategies = setmetatable({}, {
         return s
     end,
 })
+
+-- Checks that value is one of the allowed strings; otherwise raises (at the caller's caller,
+-- level 3: the strategy's user) "who: what = value is not allowed: "a", "b" or "c"" with the
+-- nearest name when one is close.  Returns value.
+function M.one_of(who, what, value, allowed)
+    for _, a in ipairs(allowed) do
+        if value == a then return value end
+    end
+    local quoted, best, bd = {}, nil, math.huge
+    for i, a in ipairs(allowed) do
+        quoted[i] = ("%q"):format(a)
+        if type(value) == "string" then
+            local d = core.edit_distance(value, a)
+            if d < bd then best, bd = a, d end
+        end
+    end
+    local list = #quoted > 1
+        and table.concat(quoted, ", ", 1, #quoted - 1) .. " or " .. quoted[#quoted]
+        or quoted[1] or "nothing"
+    local hint = best and bd <= 3 and bd < #value and (" (did you mean %q?)"):format(best) or ""
+    local shown = type(value) == "string" and ("%q"):format(value) or tostring(value)
+    error(("%s: %s = %s is not allowed: %s%s"):format(who, what, shown, list, hint), 3)
+end
+
+-- The "did you mean" distance of the C side (case-insensitive optimal string alignment).
+M.edit_distance = core.edit_distance
 
 -- Engine-side speed of the driveline in gear g at the state's speed (rad/s).
 function M.gear_speed(s, g)

@@ -79,6 +79,14 @@ const ah_option ah_option_table[] = {
      "from 0 to 1e9 s (0: no budget)",
      "CPU seconds the script (and each strategy call) may take\n"
      "(default 60 s for the script, 1 s per call; 0: no budget)"},
+    {"max-steps", 0, AH_ARG_NUMBER, 0, AH_CMDS_SCRIPT, AH_O_MAX_STEPS, "N", 1, 1e12,
+     "from 1 to 1e12 steps",
+     "the most steps a run may take, checked when the scenario loads\n"
+     "(default 3e7: 83 h of driving at dt = 0.01 s)"},
+    {"run-budget", 0, AH_ARG_NUMBER, 0, AH_CMDS_SCRIPT, AH_O_RUN_BUDGET, "S", 0, 1e9,
+     "from 0 to 1e9 s (0: no budget)",
+     "CPU seconds one whole run of an untrusted scenario may take\n"
+     "(default 600 s; 0: no budget)"},
     {"set", 0, AH_ARG_TEXT, AH_OPTF_MANY, RUN | AH_CMD_OPTIMIZE | AH_CMD_SWEEP, AH_O_SET,
      "PATH=VALUE", 0, 0, NULL,
      "set a scenario field or strategy parameter before validation\n"
@@ -331,6 +339,12 @@ int ah_args_script(ah_args *a, ah_script_opts *so)
         return 1;
     case AH_O_TIME_BUDGET:
         so->time_budget = so->call_budget = a->number > 0 ? a->number : AH_SCRIPT_NO_BUDGET;
+        return 1;
+    case AH_O_MAX_STEPS:
+        so->max_steps = a->number;
+        return 1;
+    case AH_O_RUN_BUDGET:
+        so->run_budget = a->number > 0 ? a->number : AH_SCRIPT_NO_BUDGET;
         return 1;
     case AH_O_MEMORY_LIMIT:
         /* the range keeps the product finite and far below SIZE_MAX on 64-bit systems; the

@@ -80,6 +80,8 @@ typedef enum {
     AH_O_MODES,
     AH_O_STATE,
     AH_O_EXPORT,
+    AH_O_MAX_STEPS,
+    AH_O_RUN_BUDGET,
     AH_O_COUNT
 } ah_option_id;
 

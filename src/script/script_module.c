@@ -1,13 +1,17 @@
 /* script_module.c — airhybrid.core: the engine model, cycle files and whole runs, callable
  * from Lua (strategies, users' studies, tests). */
 #define _XOPEN_SOURCE 700
+#include <dirent.h>
 #include <math.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <jansson.h>
 
 #include "friction.h"
+#include "text.h"
 #include "report.h"
 #include "script_internal.h"
 #include "trace_formats.h"
@@ -336,6 +340,53 @@ static int l_cycle_csv(lua_State *L)
     return 1;
 }
 
+/* edit_distance(a, b) -> the "did you mean" distance of the C side (text.h: optimal string
+ * alignment, ASCII case ignored; math.huge for names of 64 bytes or more), so that Lua and C
+ * suggest the same names. */
+static int l_edit_distance(lua_State *L)
+{
+    size_t d = ah_edit_distance(luaL_checkstring(L, 1), luaL_checkstring(L, 2));
+    if (d == SIZE_MAX) lua_pushnumber(L, HUGE_VAL);
+    else lua_pushinteger(L, (lua_Integer)d);
+    return 1;
+}
+
+static int cmp_cstr(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* shipped_strategies() -> the sorted names of lua/airhybrid/strategies/NAME.lua, so that
+ * pairs(airhybrid.strategies) lists them before any is loaded. */
+static int l_shipped_strategies(lua_State *L)
+{
+    const char *ld = ah_script_lua_dir();
+    char dir[PATH_MAX + 64];
+    lua_newtable(L);
+    if (!ld) return 1;
+    snprintf(dir, sizeof dir, "%s/airhybrid/strategies", ld);
+    DIR *d = opendir(dir);
+    if (!d) return 1;
+    char *names[64];
+    size_t n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL && n < 64) {
+        size_t len = strlen(e->d_name);
+        if (len <= 4 || e->d_name[0] == '.' || strcmp(e->d_name + len - 4, ".lua") != 0) continue;
+        names[n] = strndup(e->d_name, len - 4);
+        if (names[n]) n++;
+    }
+    closedir(d);
+    qsort(names, n, sizeof names[0], cmp_cstr);
+    for (size_t i = 0; i < n; i++) {
+        lua_pushstring(L, names[i]); /* may raise: free first what is left */
+        free(names[i]);
+        names[i] = NULL;
+        lua_rawseti(L, -2, (lua_Integer)i + 1);
+    }
+    return 1;
+}
+
 /* find_data(name) -> path of a file in a declared data directory, or nil. */
 static int l_find_data(lua_State *L)
 {
@@ -400,22 +451,72 @@ void ah_lua_push_summary(lua_State *L, const ah_sim_summary *s, const char *name
     json_decref(j);
 }
 
-/* run(scenario_table) -> summary table: a whole simulation from Lua. */
-static int l_run(lua_State *L)
+/* One run of the scenario table at 1 with the initial tank pressure p (> 0) or its own. */
+static ah_status run_table(lua_State *L, double p, ah_sim_summary *sum, char *name,
+                           size_t namesz, char *err, size_t errsz)
 {
-    luaL_checktype(L, 1, LUA_TTABLE);
     ah_script *S = ah_script_of(L);
     ah_scenario *sc = lua_newuserdatauv(L, sizeof *sc, 0);
     memset(sc, 0, sizeof *sc);
-    sc->table_ref = sc->strategy_ref = sc->strategy_obj = LUA_NOREF;
+    sc->table_ref = sc->strategy_ref = sc->strategy_obj = sc->trace_ref = LUA_NOREF;
     snprintf(sc->name, sizeof sc->name, "scenario");
     ah_lua_scenario(L, 1, sc);
-    ah_sim_summary sum;
-    char err[2048];
-    ah_status rc = ah_script_simulate(S, sc, NULL, NULL, &sum, err, sizeof err);
+    if (p > 0) sc->config.tank_pressure = p;
+    ah_status rc = ah_script_simulate(S, sc, NULL, NULL, sum, err, errsz);
+    if (name) snprintf(name, namesz, "%s", sc->name);
     ah_scenario_free(S, sc);
+    lua_pop(L, 1);
+    return rc;
+}
+
+/* The SAE J1711-style correction of `airhybrid run` (cli_run.c): a hybrid run that is not
+ * charge-sustaining is run again from 0.1 MPa above and below its initial tank pressure, and
+ * the fuel energy regressed on the tank's net energy change is read at zero change. */
+static void correct_fuel(lua_State *L, ah_sim_summary *sum)
+{
+    if (!sum->has_tank || sum->charge_sustaining) {
+        sum->corrected_fuel_energy = sum->fuel_energy;
+        return;
+    }
+    double p0 = sum->tank_initial_pressure, d = 0.1e6;
+    double N[3] = {sum->tank_energy_change}, F[3] = {sum->fuel_energy};
+    int n = 1;
+    for (int k = 0; k < 2; k++) {
+        ah_sim_summary s2;
+        char err[1024];
+        if (run_table(L, k ? p0 - d : p0 + d, &s2, NULL, 0, err, sizeof err) == AH_OK) {
+            N[n] = s2.tank_energy_change;
+            F[n] = s2.fuel_energy;
+            n++;
+        }
+    }
+    double mn = 0, mf = 0;
+    for (int i = 0; i < n; i++) mn += N[i] / n, mf += F[i] / n;
+    double sxx = 0, sxy = 0;
+    for (int i = 0; i < n; i++) sxx += (N[i] - mn) * (N[i] - mn), sxy += (N[i] - mn) * (F[i] - mf);
+    if (n >= 2 && sxx > 1e-6 * (fabs(mn) + 1.0) * (fabs(mn) + 1.0))
+        sum->corrected_fuel_energy = mf - sxy / sxx * mn;
+}
+
+/* run(scenario_table [, {correct = false}]) -> summary table: a whole simulation from Lua,
+ * with the corrected fuel energy as `airhybrid run` gives it (correct = false skips the two
+ * extra runs the correction of a hybrid that is not charge-sustaining takes). */
+static int l_run(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    int want_correct = 1;
+    if (lua_istable(L, 2)) {
+        lua_getfield(L, 2, "correct");
+        want_correct = lua_isnil(L, -1) || lua_toboolean(L, -1);
+        lua_pop(L, 1);
+    }
+    lua_settop(L, 1);
+    ah_sim_summary sum;
+    char err[2048], name[128];
+    ah_status rc = run_table(L, 0.0, &sum, name, sizeof name, err, sizeof err);
     if (rc) return luaL_error(L, "%s", err);
-    ah_lua_push_summary(L, &sum, sc->name);
+    if (want_correct) correct_fuel(L, &sum);
+    ah_lua_push_summary(L, &sum, name);
     return 1;
 }
 
@@ -439,6 +540,8 @@ int ah_luaopen_core(lua_State *L)
         {"engine_model", l_engine_model},
         {"cycle_csv", l_cycle_csv},
         {"find_data", l_find_data},
+        {"edit_distance", l_edit_distance},
+        {"shipped_strategies", l_shipped_strategies},
         {"run", l_run},
         {"optimize", ah_lua_optimize},
         {"schedule_csv", ah_lua_schedule_csv},
@@ -498,7 +601,12 @@ ah_status ah_script_simulate(ah_script *S, ah_scenario *sc, ah_row_fn row, void 
     lua_pushcfunction(L, ah_lua_msgh);
     lua_pushcfunction(L, sim_protected);
     lua_pushlightuserdata(L, &a);
-    if (lua_pcall(L, 1, 0, top + 1) != LUA_OK) {
+    /* the whole run is a budget level of its own (untrusted scripts: each strategy call is
+     * bounded, and so is their sum; the hook raises in the next call after it runs out) */
+    int level = ah_budget_enter(S, AH_ENTRY_RUN);
+    int rc = lua_pcall(L, 1, 0, top + 1);
+    ah_budget_leave(S, level);
+    if (rc != LUA_OK) {
         ah_errf(AH_ERR_SCRIPT, err, errsz, "%s", lua_tostring(L, -1));
         lua_settop(L, top);
         return S->mem_exceeded ? AH_ERR_NOMEM : AH_ERR_SCRIPT;

@@ -77,7 +77,7 @@ msg "wrong type" 1 "--set vehicle.mass=heavy: vehicle.mass must be a number (kg)
     --set vehicle.mass=heavy
 msg "typo in a strategy parameter" 1 "--set strategy.fill_targt=0.6: paper_hybrid has no parameter 'fill_targt' (did you mean 'fill_target'?)" \
     --set strategy.fill_targt=0.6
-msg "a bad strategy parameter" 1 "--set strategy.braking=foo: paper_hybrid: braking = foo is not allowed: \"decel\" or \"friction\"" \
+msg "a bad strategy parameter" 1 "--set strategy.braking=foo: paper_hybrid: braking = \"foo\" is not allowed: \"decel\" or \"friction\"" \
     --set strategy.braking=foo
 msg "not a table" 1 "--set name.x=1: name is \"paper_hybrid\", not a table with fields" --set name.x=1
 msg "beyond a list" 1 "--set vehicle.gear_ratios[9]=3: vehicle.gear_ratios[9] is beyond the end of the list (5 entries)" \

@@ -13,16 +13,12 @@ return function(p)
     local down = p.downshift_speed or 1000 * RPM -- rad/s
     local up = p.upshift_speed or 2500 * RPM     -- rad/s
     local stop = p.stop_speed or 0.01            -- m/s: below it the car counts as stopped
-    local n_gears
+    local shift = airhybrid.shift
     return {
         name = "paper_conventional",
         step = function(s)
             if s.speed < stop and s.target_speed < stop then return "idle", 1 end
-            n_gears = n_gears or s.n_gears
-            local g, w = s.gear, s.engine_speed -- the paper's rule, as airhybrid.shift
-            if w > up and g < n_gears then return "conventional", g + 1 end
-            if w < down and g > 1 then return "conventional", g - 1 end
-            return "conventional", g
+            return "conventional", shift(s, down, up)
         end,
     }
 end

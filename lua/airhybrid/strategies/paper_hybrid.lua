@@ -23,19 +23,13 @@ local RPM, KMH = airhybrid.RPM, airhybrid.KMH
 
 return function(p)
     p = p or {}
-    local braking = p.braking or "decel"
-    if braking ~= "decel" and braking ~= "friction" then
-        error("paper_hybrid: braking = " .. tostring(braking)
-            .. " is not allowed: \"decel\" or \"friction\"", 2)
-    end
+    local one_of = airhybrid.one_of
+    local braking = one_of("paper_hybrid", "braking", p.braking or "decel", { "decel", "friction" })
     local fill_target = p.fill_target or 0.8  -- of capacity
     local fill_band = p.fill_band or 0.02     -- hysteresis below the target
-    local measure = p.fill_measure or "pressure" -- "pressure" | "mass" | "exergy"
+    local measure = one_of("paper_hybrid", "fill_measure", p.fill_measure or "pressure",
+        { "pressure", "mass", "exergy" })
     local field = ({ pressure = "soc_pressure", mass = "soc", exergy = "soc_exergy" })[measure]
-    if not field then
-        error("paper_hybrid: fill_measure = " .. tostring(measure)
-            .. " is not allowed: \"pressure\", \"mass\" or \"exergy\"", 2)
-    end
     local cruise = p.cruise_speed or 40 * KMH   -- m/s
     local down = p.downshift_speed or 1000 * RPM
     local up = p.upshift_speed or 2500 * RPM
@@ -43,11 +37,8 @@ return function(p)
     local stop = p.stop_speed or 0.01
     local supercharge = p.supercharge ~= false
     local low_speed_motor = p.low_speed_motor ~= false
-    local launch = p.launch or "until_empty"
-    if launch ~= "until_empty" and launch ~= "until_combustion_speed" then
-        error("paper_hybrid: launch = " .. tostring(launch)
-            .. " is not allowed: \"until_empty\" or \"until_combustion_speed\"", 2)
-    end
+    local launch = one_of("paper_hybrid", "launch", p.launch or "until_empty",
+        { "until_empty", "until_combustion_speed" })
 
     local launching, charging = false, false
     local wot_floor -- N m, set at the first step
@@ -55,15 +46,15 @@ return function(p)
 
     -- what never changes during a run, read from the state once (each read of the read-only
     -- state costs a lookup through its view)
-    local ratios, rw, eta, n_gears, e_empty, slip, vmax, engine
+    local shift, gear_speed, demand_torque = airhybrid.shift, airhybrid.gear_speed,
+        airhybrid.demand_torque
+    local e_empty, slip, vmax, engine
 
     return {
         name = "paper_hybrid",
         braking = braking,
         step = function(s)
-            if not ratios then
-                ratios, rw, eta, n_gears = s.gear_ratios, s.wheel_radius, s.driveline_efficiency,
-                    s.n_gears
+            if not engine then
                 e_empty = empty or s.tank_min_pressure * 1.05
                 slip, vmax, engine = s.clutch_slip_speed, s.max_speed, s.engine
             end
@@ -72,13 +63,11 @@ return function(p)
                 launching = true -- the next start is on the motor
                 return "off", 1
             end
-            -- the paper's gear rule (airhybrid.shift), then eq 56 inverted (airhybrid.demand_torque)
-            local g, we = s.gear, s.engine_speed
-            if we > up and g < n_gears then g = g + 1 elseif we < down and g > 1 then g = g - 1 end
-            local w = ratios[g] * speed / rw
-            local k = ratios[g] / rw
+            -- the paper's gear rule, then eq 56 inverted
+            local g = shift(s, down, up)
+            local w = gear_speed(s, g)
             local force = s.force
-            local torque = force >= 0 and force / (k * eta) or force * eta / k
+            local torque = demand_torque(s, g)
             if force < 0 then
                 launching = false
                 if braking == "decel" then return "pump", g, fallback_conv end
