@@ -452,8 +452,10 @@ static void test_report_hybrid(void **state)
     check_line(&C, "/fuel.png", 0, 0, t, ts.col[AH_TS_FUEL_MASS], ts.n, 1e3);
     check_line(&C, "/tank.png", 0, 0, t, ts.col[AH_TS_TANK_PRESSURE], ts.n, 1e-6);
     /* the SVG draws what the PNG draws */
-    size_t n = line_of(&C, "/fuel.svg", 0, 0, &x, &y), n_png = line_of(&C, "/fuel.png", 0, 0,
-                                                                         &x, &y);
+    size_t n = line_of(&C, "/fuel.svg", 0, 0, &x, &y);
+    free(x);
+    free(y);
+    size_t n_png = line_of(&C, "/fuel.png", 0, 0, &x, &y);
     assert_int_equal(n, n_png);
     assert_true(n < ts.n); /* decimated */
     free(x);
