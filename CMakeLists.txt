@@ -114,8 +114,10 @@ if(AH_ROCK)
   return()
 endif()
 
+# Design studies: points, shards, workers, the study's CSV (no Lua: the script layer's API).
+ah_layer(study ah_script)
 # The command line.
-ah_layer(cli ah_script)
+ah_layer(cli ah_study)
 add_executable(airhybrid src/cli/main.c)
 target_link_libraries(airhybrid PRIVATE ah_cli)
 

@@ -125,3 +125,8 @@ if(AH_LUA54 AND TARGET airhybrid_core)
     "LUA_PATH=${CMAKE_SOURCE_DIR}/lua/?.lua\;${CMAKE_SOURCE_DIR}/lua/?/init.lua\;\;;LUA_CPATH=${CMAKE_BINARY_DIR}/rock/?.so\;\;")
 endif()
 
+# airhybrid sweep: the same rows for any -j, sharding (merged), resume and after a kill -9;
+# refused shards, merges and outputs; the Slurm scripts without sbatch (tests/study).
+add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/check_sweep.sh
+  $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR})
+set_tests_properties(sweep PROPERTIES TIMEOUT 600)

@@ -18,6 +18,7 @@ static const command commands[] = {
     {"cycle-info", ah_cmd_cycle_info, "statistics and traction energy of a driving cycle"},
     {"map", ah_cmd_map, "tabulate a mode's characteristics against tank pressure"},
     {"pv", ah_cmd_pv, "draw the P-V diagram of a mode's cycle (Figures 2-6)"},
+    {"sweep", ah_cmd_sweep, "a design study: every point of a design, on all cores or Slurm"},
     {"lua", ah_cmd_lua, "run a Lua script with the airhybrid module loaded"},
 };
 

@@ -22,6 +22,7 @@ int ah_cmd_map(int argc, char **argv);
 int ah_cmd_pv(int argc, char **argv);
 int ah_cmd_cycle_info(int argc, char **argv);
 int ah_cmd_lua(int argc, char **argv);
+int ah_cmd_sweep(int argc, char **argv);
 
 /* --- option parsing ------------------------------------------------------------------- *
  * Options are `--name value` or `--name=value`; flags are `--name`.  ah_opt_next walks argv

@@ -14,6 +14,7 @@
 #include <lualib.h>
 
 #include "script.h"
+#include "script_override.h"
 
 #ifndef PATH_MAX
 #define PATH_MAX 4096
@@ -187,6 +188,9 @@ void ah_lua_apply_overrides(lua_State *L, int idx);
 /* "--set PATH=VALUE" into out when the field path (or a field above it) was set by an
  * override, for the validation's messages; 1 if so, 0 if not. */
 int ah_override_locate(ah_script *S, const char *path, char *out, size_t n);
+/* Pushes a parsed override value (script_override.h) as the Lua value it stands for. */
+void ah_lua_push_override_value(lua_State *L, const ah_override_value *v);
+
 
 /* A JSON value -> the equivalent Lua value (objects and arrays as tables, null as nil). */
 struct json_t;

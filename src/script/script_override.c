@@ -13,8 +13,6 @@
 #include "script_override.h"
 #include "text.h"
 
-typedef enum { VAL_BOOL, VAL_NUMBER, VAL_STRING } value_kind;
-
 typedef struct {
     char name[AH_OVERRIDE_PATH_MAX];
     long index; /* 0: none, else the [INDEX] after the name */
@@ -25,11 +23,7 @@ typedef struct {
 typedef struct {
     segment seg[MAX_SEGMENTS];
     int nseg;
-    value_kind kind;
-    int boolean;
-    double number;
-    const char *text; /* the string value (within the spec, quotes excluded) */
-    size_t text_len;
+    ah_override_value value;
     size_t path_len;  /* bytes of PATH in the spec */
 } parsed;
 
@@ -81,28 +75,7 @@ static ah_status parse(const char *spec, parsed *p, char *err, size_t errsz)
             s++;
         }
     }
-    const char *v = eq + 1;
-    size_t vl = strlen(v);
-    double num;
-    char *end;
-    if (strcmp(v, "true") == 0 || strcmp(v, "false") == 0) {
-        p->kind = VAL_BOOL;
-        p->boolean = v[0] == 't';
-    } else if (vl > 0 && !isspace((unsigned char)v[0]) &&
-               (num = strtod(v, &end), *end == '\0') && isfinite(num) &&
-               strpbrk(v, "xXnN") == NULL) {
-        /* decimal only: no hexadecimal, inf or nan (those read as text) */
-        p->kind = VAL_NUMBER;
-        p->number = num;
-    } else {
-        p->kind = VAL_STRING;
-        p->text = v;
-        p->text_len = vl;
-        if (vl >= 2 && (v[0] == '"' || v[0] == '\'') && v[vl - 1] == v[0]) {
-            p->text = v + 1;
-            p->text_len = vl - 2;
-        }
-    }
+    ah_override_value_parse(eq + 1, &p->value);
     return AH_OK;
 }
 
@@ -156,11 +129,42 @@ int ah_override_locate(ah_script *S, const char *path, char *out, size_t n)
     return 0;
 }
 
+void ah_override_value_parse(const char *v, ah_override_value *out)
+{
+    size_t vl = strlen(v);
+    double num;
+    char *end;
+    memset(out, 0, sizeof *out);
+    if (strcmp(v, "true") == 0 || strcmp(v, "false") == 0) {
+        out->kind = AH_VALUE_BOOL;
+        out->boolean = v[0] == 't';
+    } else if (vl > 0 && !isspace((unsigned char)v[0]) &&
+               (num = strtod(v, &end), *end == '\0') && isfinite(num) &&
+               strpbrk(v, "xXnN") == NULL) {
+        /* decimal only: no hexadecimal, inf or nan (those read as text) */
+        out->kind = AH_VALUE_NUMBER;
+        out->number = num;
+    } else {
+        out->kind = AH_VALUE_STRING;
+        out->text = v;
+        out->len = vl;
+        if (vl >= 2 && (v[0] == '"' || v[0] == '\'') && v[vl - 1] == v[0]) {
+            out->text = v + 1;
+            out->len = vl - 2;
+        }
+    }
+}
+
+void ah_lua_push_override_value(lua_State *L, const ah_override_value *v)
+{
+    if (v->kind == AH_VALUE_BOOL) lua_pushboolean(L, v->boolean);
+    else if (v->kind == AH_VALUE_NUMBER) lua_pushnumber(L, v->number);
+    else lua_pushlstring(L, v->text, v->len);
+}
+
 static void push_value(lua_State *L, const parsed *p)
 {
-    if (p->kind == VAL_BOOL) lua_pushboolean(L, p->boolean);
-    else if (p->kind == VAL_NUMBER) lua_pushnumber(L, p->number);
-    else lua_pushlstring(L, p->text, p->text_len);
+    ah_lua_push_override_value(L, &p->value);
 }
 
 /* Pushes airhybrid[fname] (through the require saved at start-up). */
@@ -228,10 +232,10 @@ static void retune(lua_State *L, int t, const char *spec, const parsed *p)
 /* strategy=NAME: the shipped strategy NAME with its defaults. */
 static void replace_strategy(lua_State *L, int t, const char *spec, const parsed *p)
 {
-    if (p->kind != VAL_STRING)
+    if (p->value.kind != AH_VALUE_STRING)
         luaL_error(L, "--set %s: strategy=NAME takes the name of a shipped strategy", spec);
     push_module_fn(L, "strategies");
-    lua_pushlstring(L, p->text, p->text_len);
+    lua_pushlstring(L, p->value.text, p->value.len);
     lua_gettable(L, -2); /* raises "no shipped strategy 'x'" */
     lua_call(L, 0, 1);
     lua_setfield(L, t, "strategy");

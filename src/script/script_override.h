@@ -36,6 +36,18 @@ ah_status ah_override_check(const char *spec, char *err, size_t errsz);
 ah_status ah_script_set_overrides(ah_script *S, const char *const *specs, size_t n, char *err,
                                   size_t errsz);
 
+/* A VALUE of the grammar, parsed: a boolean, a number or a string (text/len point into the
+ * given text, quotes excluded). */
+typedef enum { AH_VALUE_BOOL = 0, AH_VALUE_NUMBER, AH_VALUE_STRING } ah_value_kind;
+typedef struct {
+    ah_value_kind kind;
+    int boolean;
+    double number;
+    const char *text;
+    size_t len;
+} ah_override_value;
+void ah_override_value_parse(const char *text, ah_override_value *out);
+
 /* The shortest decimal text of v that reads back as exactly v ("0.08", not
  * "0.080000000000000002"). */
 void ah_format_number(double v, char *buf, size_t n);

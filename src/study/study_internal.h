@@ -1,0 +1,30 @@
+/* study_internal.h — shared between the study_*.c files only: the study's CSV file as read
+ * back, and its lines. */
+#ifndef AH_STUDY_INTERNAL_H
+#define AH_STUDY_INTERNAL_H
+
+#include "study.h"
+
+typedef struct {
+    char *study_line;       /* the first line: "# airhybrid sweep: study NAME, N points, hash H" */
+    unsigned shard_k, shard_n; /* from a "# shard K/N" line, or 0 */
+    char *header;
+    size_t total;           /* N of the study line */
+    char **rows;            /* rows[id - 1]: the row (no newline), or NULL */
+    size_t n_rows;
+    size_t first_duplicate; /* the first id found twice, or 0 */
+    size_t good_bytes;      /* bytes up to the end of the last complete line */
+} ah_study_file;
+
+ah_status ah_study_file_read(const char *path, ah_study_file *f, char *err, size_t errsz);
+void ah_study_file_free(ah_study_file *f);
+/* The final file: the lines, then the rows in id order; atomically (temporary file, fsync,
+ * rename). */
+ah_status ah_study_file_write(const char *path, const char *study_line, const char *shard_line,
+                              const char *header, char *const *rows, size_t total, char *err,
+                              size_t errsz);
+/* malloc'd lines for a design */
+char *ah_study_line(const ah_design *d);
+char *ah_study_header(const ah_design *d);
+
+#endif
