@@ -7,13 +7,17 @@
  *   - the Pareto front of two columns (factors or outputs), both minimised: the points no other
  *     point beats in both.
  * Only the points whose status is "ok" count. */
+#define _XOPEN_SOURCE 700
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
+#include <errno.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "plot.h"
-#include "report_figures.h"
 #include "study_internal.h"
 
 #define MAXG 16 /* groups: scenario x run */
@@ -427,25 +431,93 @@ static int pareto(const table *t, const ah_study *st, const char *dir, FILE *htm
     return rc;
 }
 
+/* mkdir -p of dir's parents */
+static void make_parents(const char *dir)
+{
+    char p[4096];
+    snprintf(p, sizeof p, "%s", dir);
+    for (char *s = p + 1; *s; s++)
+        if (*s == '/') {
+            *s = '\0';
+            mkdir(p, 0755);
+            *s = '/';
+        }
+}
+
+/* A previous study report in dir: its files (index.html, *.svg, *.png) and nothing else, or
+ * an empty directory.  Returns 0 if dir is free to replace, -1 (with why) if not. */
+static int removable(const char *dir, char *why, size_t n)
+{
+    DIR *d = opendir(dir);
+    if (!d) {
+        if (errno == ENOENT) return 0;
+        snprintf(why, n, "%s: %s", dir, strerror(errno));
+        return -1;
+    }
+    struct dirent *e;
+    int ok = 1;
+    while ((e = readdir(d))) {
+        const char *nm = e->d_name;
+        if (strcmp(nm, ".") == 0 || strcmp(nm, "..") == 0) continue;
+        size_t l = strlen(nm);
+        if (strcmp(nm, "index.html") == 0 || (l > 4 && (strcmp(nm + l - 4, ".svg") == 0 ||
+                                                         strcmp(nm + l - 4, ".png") == 0)))
+            continue;
+        snprintf(why, n, "%s holds %s, which is not a file of a study report: give another "
+                         "--report directory",
+                 dir, nm);
+        ok = 0;
+        break;
+    }
+    closedir(d);
+    return ok ? 0 : -1;
+}
+
+static void remove_tree(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d) return;
+    struct dirent *e;
+    char p[4400];
+    while ((e = readdir(d))) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
+        snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+        unlink(p);
+    }
+    closedir(d);
+    rmdir(dir);
+}
+
+/* The report is built in DIR.tmpXXXXXX beside DIR and renamed into place when complete, so a
+ * failure leaves the previous report as it was. */
 int ah_study_report(const ah_study *st, const ah_design *d, char *const *rows, const char *dir,
                     const char *cmd)
 {
-    char err[1024];
-    if (ah_report_prepare_dir(dir, err, sizeof err)) {
-        fprintf(stderr, "%s: --report: %s\n", cmd, err);
+    char why[4400];
+    if (removable(dir, why, sizeof why)) {
+        fprintf(stderr, "%s: --report: %s\n", cmd, why);
+        return 2;
+    }
+    make_parents(dir);
+    char tmp[4200];
+    snprintf(tmp, sizeof tmp, "%s.tmpXXXXXX", dir);
+    if (!mkdtemp(tmp)) {
+        fprintf(stderr, "%s: --report: %s: %s\n", cmd, tmp, strerror(errno));
         return 2;
     }
     table t;
     if (table_load(&t, d, rows)) {
         fprintf(stderr, "%s: --report: out of memory\n", cmd);
+        remove_tree(tmp);
         return 2;
     }
-    char path[4200];
-    snprintf(path, sizeof path, "%s/index.html", dir);
+    char path[4300];
+    snprintf(path, sizeof path, "%s/index.html", tmp);
     FILE *html = fopen(path, "w");
     if (!html) {
-        fprintf(stderr, "%s: --report: %s: cannot write\n", cmd, path);
+        fprintf(stderr, "%s: --report: %s: %s\n", cmd, path, strerror(errno));
         table_free(&t);
+        remove_tree(tmp);
         return 2;
     }
     fprintf(html, "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Study %s</title>"
@@ -454,12 +526,20 @@ int ah_study_report(const ah_study *st, const ah_design *d, char *const *rows, c
             st->name, st->name, d->n, t.n);
     int rc = 0;
     if (t.n == 0) fprintf(html, "<p>No point ran ok: nothing to draw.</p>\n");
-    else if (main_effects(&t, st, dir, html, cmd) || heat_map(&t, st, dir, html, cmd) ||
-             pareto(&t, st, dir, html, cmd))
+    else if (main_effects(&t, st, tmp, html, cmd) || heat_map(&t, st, tmp, html, cmd) ||
+             pareto(&t, st, tmp, html, cmd))
         rc = 2;
     fprintf(html, "</body></html>\n");
     if (fclose(html) != 0) rc = 2;
     table_free(&t);
-    if (!rc) fprintf(stderr, "%s: report written to %s/index.html\n", cmd, dir);
+    if (!rc) {
+        remove_tree(dir); /* checked above: only a previous study report's files */
+        if (rename(tmp, dir) != 0) {
+            fprintf(stderr, "%s: --report: %s: %s\n", cmd, dir, strerror(errno));
+            rc = 2;
+        }
+    }
+    if (rc) remove_tree(tmp);
+    else fprintf(stderr, "%s: report written to %s/index.html\n", cmd, dir);
     return rc;
 }
