@@ -3,7 +3,7 @@
 -- command: sweep
 -- args: --out - --quiet -j 2
 -- expect-exit: 1
--- expect-message: 2,_base,-0.01,strategy,,--set tank.volume=-0.01: tank.volume = -0.01 m^3 is not allowed: it must be positive
+-- expect-message: 2,_base,-0.01,strategy,,--set tank.volume=-0.01: tank.volume = -0.01 m^3 is not allowed: a plausible value lies between 0.0001 and 10 m^3
 -- expect-regex: ^3,_base,0.08,strategy,[0-9.e+]+,ok$
 return {
     scenarios = { "_base.lua" },
