@@ -82,6 +82,18 @@ typedef enum {
     AH_O_EXPORT,
     AH_O_MAX_STEPS,
     AH_O_RUN_BUDGET,
+    /* sweep */
+    AH_O_OUT,
+    AH_O_JSON_FILE,
+    AH_O_RESUME,
+    AH_O_QUIET,
+    AH_O_SHARD,
+    AH_O_MERGE,
+    AH_O_SLURM,
+    AH_O_SHARDS,
+    AH_O_SUBMIT,
+    AH_O_PARTITION,
+    AH_O_TIME_LIMIT,
     AH_O_COUNT
 } ah_option_id;
 
