@@ -49,11 +49,6 @@ int ah_opt_number(ah_opts *o, const char *unit, double *out);
 /* A number given as text: the whole string must be a finite plain decimal (text.h). */
 int ah_parse_number(const char *s, double *out);
 
-/* --set PATH=VALUE for the commands still on ah_opts (the others take it from the option
- * table, cli_options.h): checks the override's syntax (script_override.h) and appends it to
- * sets[*n] (at most cap).  Returns 0, or 2 after printing the error. */
-int ah_opt_override(ah_opts *o, const char **sets, size_t *n, size_t cap);
-
 /* Prints "airhybrid CMD: message" to stderr and returns 2. */
 int ah_usage_error(const char *cmd, const char *fmt, ...)
 #if defined(__GNUC__)

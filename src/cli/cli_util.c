@@ -6,7 +6,6 @@
 #include <string.h>
 
 #include "cli.h"
-#include "script_override.h"
 #include "text.h"
 #include "units.h"
 
@@ -181,15 +180,4 @@ void ah_engine_opts_help(FILE *f)
             e.intake_temperature, e.exhaust_pressure, e.backflow_temperature, e.lhv,
             e.combustion_efficiency, e.eps_v, e.afr_stoich, e.afr_rich, e.throttle_min_pressure,
             e.peak_pressure_limit, e.fmep_a, e.fmep_b, e.fmep_c);
-}
-
-int ah_opt_override(ah_opts *o, const char **sets, size_t *n, size_t cap)
-{
-    const char *v = ah_opt_value(o);
-    if (!v) return 2;
-    char err[512];
-    if (ah_override_check(v, err, sizeof err)) return ah_usage_error(o->cmd, "--set %s", err);
-    if (*n >= cap) return ah_usage_error(o->cmd, "at most %zu --set options", cap);
-    sets[(*n)++] = v;
-    return 0;
 }
