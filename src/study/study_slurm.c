@@ -238,6 +238,5 @@ int ah_sweep_slurm(const ah_sweep_opts *o, const ah_slurm_opts *so, int argc_ext
     printf("Submitted the job array %s (%u shards of the study %s) and the merge job %s (after "
            "it).\nThe merged result: %s\n",
            job, n, name, job2, out);
-    printf("%s %s\n", job, job2);
     return 0;
 }
