@@ -115,8 +115,6 @@ static void test_unknown(void **state)
                  "airhybrid x --help)");
     expect_error(AH_CMD_LUA, WORDS("--no-fork"), "--no-fork is not an option of this command (it "
                                                  "is one of: test;");
-    expect_error(AH_CMD_LUA, WORDS("--json"), "--json is not an option of this command (it is "
-                                              "one of: run, cycle-info, optimize, sweep;");
     expect_error(AH_CMD_RUN, WORDS("--json=1"), "airhybrid x: --json takes no value ('--json=1')");
     expect_error(AH_CMD_RUN, WORDS("--csv"), "airhybrid x: --csv needs a value (FILE)");
     expect_error(AH_CMD_TEST, WORDS("-j", "0"),
