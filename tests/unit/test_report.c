@@ -403,16 +403,9 @@ static void test_csv_write_failure(void **state)
     fclose(f);
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* The NEDC at dt = 0.1 s is ~12 000 rows; the budget is ~2 us a row in an optimised build.
- * The bound asserted is loose (sanitizers, loaded machines); the figure is printed. */
-static void test_csv_cost(void **state)
+/* 12 000 realistic rows stream into one file of one header and 12 000 lines (the writer's cost
+ * per row is measured by the benchmark, tests/bench, never asserted here). */
+static void test_csv_rows(void **state)
 {
     (void)state;
     enum { N = 12000 };
@@ -422,23 +415,18 @@ static void test_csv_cost(void **state)
     for (int k = 0; k < N; k++) rows[k].force_engine = 300.0 * sin(0.01 * k); /* realistic */
     char path[512];
     snprintf(path, sizeof path, "%s/ts.csv", dir);
-    double best = 1e30;
-    for (int rep = 0; rep < 3; rep++) {
-        ah_out o;
-        assert_int_equal(ah_out_open(&o, path, err, sizeof err), AH_OK);
-        ah_ts_writer w;
-        double t0 = now_s();
-        assert_int_equal(ah_timeseries_begin(&w, o.f, err, sizeof err), AH_OK);
-        for (int k = 0; k < N; k++) assert_int_equal(ah_timeseries_row(&w, &rows[k]), 0);
-        double t1 = now_s();
-        assert_int_equal(ah_out_commit(&o, err, sizeof err), AH_OK);
-        if (t1 - t0 < best) best = t1 - t0;
-    }
-    struct stat st;
-    assert_int_equal(stat(path, &st), 0);
-    printf("[ INFO     ] CSV: %.2f us per row (%d rows, %.0f bytes per row)\n", best / N * 1e6,
-           N, (double)st.st_size / N);
-    assert_true(best / N < 20e-6);
+    ah_out o;
+    assert_int_equal(ah_out_open(&o, path, err, sizeof err), AH_OK);
+    ah_ts_writer w;
+    assert_int_equal(ah_timeseries_begin(&w, o.f, err, sizeof err), AH_OK);
+    for (int k = 0; k < N; k++) assert_int_equal(ah_timeseries_row(&w, &rows[k]), 0);
+    assert_int_equal(ah_out_commit(&o, err, sizeof err), AH_OK);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    int lines = 0, c;
+    while ((c = fgetc(f)) != EOF) lines += c == '\n';
+    fclose(f);
+    assert_int_equal(lines, N + 1);
 }
 
 /* ---- atomic output files ------------------------------------------------------------------ */
@@ -1279,7 +1267,7 @@ int main(void)
         cmocka_unit_test(test_csv_roundtrip),
         cmocka_unit_test(test_csv_reader),
         cmocka_unit_test(test_csv_write_failure),
-        cmocka_unit_test_setup_teardown(test_csv_cost, setup_dir, teardown_dir),
+        cmocka_unit_test_setup_teardown(test_csv_rows, setup_dir, teardown_dir),
         cmocka_unit_test_setup_teardown(test_out_commit, setup_dir, teardown_dir),
         cmocka_unit_test_setup_teardown(test_out_abort, setup_dir, teardown_dir),
         cmocka_unit_test_setup_teardown(test_out_failed_write, setup_dir, teardown_dir),
