@@ -49,7 +49,7 @@ if grep -qF '<testsuite name="all_forms" file="runner/pass_all_forms.lua" tests=
 then ok "junit: a testsuite per scenario"; else bad "junit: no testsuite for all_forms"; fi
 
 # ---- the failing fixtures: each message exactly, and the runner goes on ------------------
-"$AH" test runner --filter fail_ -j 2 --timeout 0.9 --junit "$TMP/f.xml" >"$TMP/f" 2>&1; rc=$?
+"$AH" test runner --filter fail_ -j 2 --timeout 0.5 --junit "$TMP/f.xml" >"$TMP/f" 2>&1; rc=$?
 expect_rc "fail" 1 $rc
 has "fail" "$TMP/f" "1 passed, 10 failed"
 # a scenario without expectations that does not load is a FAIL with file:line, not a SKIP
@@ -66,7 +66,7 @@ has "fail: missing compare" "$TMP/f" "FAIL missing_compare: fuel_energy_J = 2.74
 has "fail: predicate" "$TMP/f" "FAIL predicate_fails: never moves (fails first at t = 11.1 s, step 111 of 1950: 0.104167)"
 if grep -qF "FAIL predicate_fails: a check that raises: the check raised an error: runner/fail_predicate_fails.lua:6: the series has no column 'no_such_column'" "$TMP/f"
 then ok "fail: a check that raises"; else bad "fail: a check that raises"; fi
-has "fail: worker killed" "$TMP/f" "FAIL worker_killed: stopped after 0.9 s of wall time (--timeout)"
+has "fail: worker killed" "$TMP/f" "FAIL worker_killed: stopped after 0.5 s of wall time (--timeout)"
 if command -v xmllint >/dev/null 2>&1; then
     if xmllint --noout "$TMP/f.xml"; then ok "junit with failures: well-formed"; else bad "junit with failures: xmllint"; fi
 fi
