@@ -15,6 +15,15 @@
 
 /* ---- messages ---------------------------------------------------------------------------- */
 
+/* dst = src cut to dsz - 1 bytes: names are shorter fields than the paths they default to. */
+static void copy_text(char *dst, size_t dsz, const char *src)
+{
+    size_t n = strlen(src);
+    if (n >= dsz) n = dsz - 1;
+    memmove(dst, src, n);
+    dst[n] = '\0';
+}
+
 static int study_error(lua_State *L, const ah_study *st, const char *key, const char *fmt, ...)
 {
     char msg[1024];
@@ -201,7 +210,7 @@ static void load_factor(lua_State *L, ah_study *st, int t, size_t i)
                     lua_tostring(L, -1));
     snprintf(f->path, sizeof f->path, "%s", lua_tostring(L, -1));
     lua_pop(L, 1);
-    snprintf(f->name, sizeof f->name, "%s", f->path);
+    copy_text(f->name, sizeof f->name, f->path);
     get_name(L, st, t, "name", where, f->name);
     int has_levels = lua_getfield(L, t, "levels") != LUA_TNIL;
     int has_range = lua_getfield(L, t, "range") != LUA_TNIL;
@@ -480,7 +489,7 @@ static void load_outputs(lua_State *L, ah_study *st, int t)
         lua_rawgeti(L, o, (lua_Integer)i + 1);
         if (lua_type(L, -1) == LUA_TSTRING) {
             snprintf(out->field, sizeof out->field, "%s", lua_tostring(L, -1));
-            snprintf(out->name, sizeof out->name, "%s", out->field);
+            copy_text(out->name, sizeof out->name, out->field);
         } else if (lua_istable(L, -1)) {
             check_keys(L, st, -1, where, known);
             get_name(L, st, lua_gettop(L), "name", where, out->name);
@@ -497,7 +506,7 @@ static void load_outputs(lua_State *L, ah_study *st, int t)
             if (!out->name[0]) {
                 if (out->fn_ref != LUA_NOREF)
                     study_error(L, st, where, "a function output needs a name");
-                snprintf(out->name, sizeof out->name, "%s", out->field);
+                copy_text(out->name, sizeof out->name, out->field);
             }
         } else {
             study_error(L, st, where, "must be a summary field name or {name = ..., value = "
