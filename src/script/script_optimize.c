@@ -84,7 +84,7 @@ static void read_options(lua_State *L, int idx, ah_dp_options *o)
         lua_Integer n = luaL_len(L, -1);
         for (lua_Integer i = 1; i <= n; i++) {
             lua_rawgeti(L, -1, i);
-            ah_mode m;
+            ah_mode m = AH_MODE_OFF; /* luaL_error below does not return */
             const char *name = lua_tostring(L, -1);
             if (!name || ah_mode_parse(name, &m))
                 luaL_error(L, "airhybrid.optimize: options.modes[%d] = %s is not a mode",
