@@ -11,7 +11,9 @@ assert(airhybrid.edit_distance(("x"):rep(70), "x") == math.huge)
 -- one_of: the value back, or the allowed values and the nearest one
 assert(airhybrid.one_of("t", "k", "b", { "a", "b" }) == "b")
 local ok, e = pcall(function() airhybrid.one_of("paper_hybrid", "braking", "frction", { "decel", "friction" }) end)
-assert(not ok and e:find('paper_hybrid: braking = "frction" is not allowed: "decel" or "friction" (did you mean "friction"?)', 1, true), e)
+local want = 'paper_hybrid: braking = "frction" is not allowed: "decel" or "friction" '
+    .. '(did you mean "friction"?)'
+assert(not ok and e:find(want, 1, true), e)
 ok, e = pcall(airhybrid.strategies.paper_hybrid, { launch = "now" })
 assert(not ok and e:find('launch = "now" is not allowed: "until_empty" or "until_combustion_speed"', 1, true), e)
 
