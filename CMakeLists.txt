@@ -81,7 +81,20 @@ ah_layer(drive ah_engine)
 find_package(Threads REQUIRED)
 ah_layer(optimize ah_drive Threads::Threads)
 # Outputs: tables, JSON, CSV, figures (PLplot), HTML.
-ah_layer(report ah_optimize PkgConfig::JANSSON PkgConfig::PLPLOT)
+# PLplot is not linked: src/report/plot_dl.c loads it when the first figure is drawn, so a
+# run that draws none does not map its dozen libraries at start-up (docs/performance.md).
+# Only its headers are used at build time; the soname comes from the library found.
+ah_layer(report ah_optimize PkgConfig::JANSSON ${CMAKE_DL_LIBS} Threads::Threads)
+target_include_directories(ah_report PUBLIC ${PLPLOT_INCLUDE_DIRS})
+find_library(AH_PLPLOT_LIBRARY NAMES plplot HINTS ${PLPLOT_LIBRARY_DIRS} REQUIRED)
+get_filename_component(AH_PLPLOT_REAL "${AH_PLPLOT_LIBRARY}" REALPATH)
+get_filename_component(AH_PLPLOT_FILE "${AH_PLPLOT_REAL}" NAME)
+string(REGEX MATCH "^lib[^.]+\\.so\\.[0-9]+" AH_PLPLOT_SONAME "${AH_PLPLOT_FILE}")
+if(NOT AH_PLPLOT_SONAME)
+  set(AH_PLPLOT_SONAME "${AH_PLPLOT_FILE}")
+endif()
+set_property(SOURCE ${CMAKE_SOURCE_DIR}/src/report/plot_dl.c APPEND PROPERTY
+  COMPILE_DEFINITIONS AH_PLPLOT_SONAME="${AH_PLPLOT_SONAME}" AH_PLPLOT_PATH="${AH_PLPLOT_REAL}")
 target_compile_definitions(ah_report PUBLIC AH_HAVE_PLOT=1)
 # The Lua boundary: the only layer that sees the Lua headers.
 ah_layer(script ah_report ${LUA_LIBRARIES} Threads::Threads)

@@ -108,6 +108,9 @@ set_property(TEST scenario_suite scenario_suite_no_fork scenario_runner unit_cli
 # no mutable globals in the physics layers.
 add_test(NAME layout_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout/layers.sh
   ${CMAKE_SOURCE_DIR}/src)
+# PLplot is loaded when a figure is drawn, not linked (src/report/plot_dl.h).
+add_test(NAME start_libs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/layout/start_libs.sh
+  $<TARGET_FILE:airhybrid>)
 
 # --set PATH=VALUE: the same result as an edited copy of the file, byte for byte; bad overrides
 # with the field's own message (tests/set/check_set.sh).

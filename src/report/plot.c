@@ -19,7 +19,6 @@
 
 #include <errno.h>
 #include <math.h>
-#include <plplot.h>
 #include <setjmp.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -28,6 +27,8 @@
 #include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include "plot_dl.h" /* PLplot, loaded when the first figure is drawn */
 
 /* The trace hook receives our double arrays and PLplot gets the same pointers. */
 _Static_assert(sizeof(PLFLT) == sizeof(double), "PLplot must be built with double PLFLT");
@@ -1695,10 +1696,16 @@ ah_status ah_plot_write(const ah_figure *f, const char *path, char *err, size_t 
     rctx rc;
     ah_status st = prepare(&rc, f, err, errsz);
     if (st) return st;
-    if (!device_available(dev))
+    if ((st = ah_plot_dl_load(err, errsz))) {
+        release(&rc);
+        return st;
+    }
+    if (!device_available(dev)) {
+        release(&rc);
         return ah_errf(AH_ERR_IO, err, errsz,
                        "PLplot has no %s driver (package plplot-driver-cairo), needed for %s.",
                        dev, path);
+    }
 
     /* The temporary file lives next to the target so that rename() is atomic, and exists
      * before PLplot opens it: PLplot exits the process when it cannot open its output. */

@@ -12,7 +12,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <plplot.h> /* plgstrm only: the caller's stream must survive a write */
+#include "plot_dl.h" /* plgstrm only: the caller's stream must survive a write */
 
 #include "ahtest.h"
 #include "plot.h"
@@ -639,6 +639,7 @@ static void test_relative_path_and_stream(void **state)
     assert_non_null(getcwd(cwd, sizeof cwd));
     assert_int_equal(chdir(dir), 0);
     PLINT before = -1, after = -2;
+    if (ah_plot_dl_load(err, sizeof err)) fail_msg("%s", err); /* PLplot is loaded on first use */
     plgstrm(&before);
     ah_status rc = ah_plot_write(&f, "relative.PDF", err, sizeof err);
     plgstrm(&after);
