@@ -261,12 +261,26 @@ typedef struct {
      * a literal returned by the strategy is the same string, found by pointer */
     const char *mode_str[AH_MODE_COUNT];
     const char *decision_key[AH_DK_COUNT];
+    /* s:preview's context (a userdata kept alive by the state table): the step in progress is
+     * stored into it for the call and cleared after, so it never points into a dead frame */
+    struct ah_lua_preview_ctx *preview_ctx;
 } ah_lua_strategy;
 
-/* Pushes the message handler and the protected step closure; fills st.  Raises on error. */
+/* Pushes the message handler and the protected step closure; fills st (s.cycle and s:preview
+ * included).  Raises on error. */
 void ah_lua_strategy_begin(lua_State *L, ah_scenario *sc, ah_lua_strategy *st);
 ah_status ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
                                size_t errsz);
+
+/* ---- the look-ahead (script_strategy_cycle.c) ---------------------------------------------- */
+
+/* Pushes the read-only view of the scenario's resolved cycle: `s.cycle` and init's third
+ * argument (arrays time, speed, grade over the C arrays; n, duration, speed_at(t), ...). */
+void ah_lua_push_cycle_view(lua_State *L, const ah_scenario *sc);
+/* Pushes s:preview (a closure) and sets st->preview_ctx. */
+void ah_lua_push_preview(lua_State *L, const ah_scenario *sc, ah_lua_strategy *st);
+/* The step in progress for s:preview (NULL after the call). */
+void ah_lua_preview_set(struct ah_lua_preview_ctx *c, const ah_sim_input *in);
 
 /* ---- stack discipline -------------------------------------------------------------------- *
  * In debug builds every entry into Lua checks that it leaves the stack as it found it (plus

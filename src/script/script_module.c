@@ -578,7 +578,8 @@ static int sim_protected(lua_State *L)
         if (lua_isfunction(L, -1)) {
             lua_pushvalue(L, -2);
             lua_rawgeti(L, LUA_REGISTRYINDEX, sc->table_ref);
-            lua_call(L, 2, 0);
+            ah_lua_push_cycle_view(L, sc); /* the resolved cycle (the arrays of s.cycle) */
+            lua_call(L, 3, 0);
         } else {
             lua_pop(L, 1);
         }

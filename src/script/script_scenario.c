@@ -842,19 +842,21 @@ void ah_lua_trace(lua_State *L, int idx, const char *path, double dt, ah_trace *
 
 /* ---- the scenario ------------------------------------------------------------------------ */
 
-/* strategy:init(scenario), called by the simulation, as a budget level of its own.
- * Upvalue 1: the strategy table; arguments: the proxy (ignored) and the scenario. */
+/* strategy:init(scenario, cycle), called by the simulation, as a budget level of its own.
+ * Upvalue 1: the strategy table; arguments: the proxy (ignored), the scenario and the resolved
+ * cycle (script_strategy_cycle.c). */
 static int budgeted_init(lua_State *L)
 {
     ah_script *S = ah_script_of(L);
-    lua_settop(L, 2);
-    lua_pushcfunction(L, ah_lua_msgh); /* 3 */
+    lua_settop(L, 3);
+    lua_pushcfunction(L, ah_lua_msgh); /* 4 */
     lua_pushvalue(L, lua_upvalueindex(1));
-    lua_getfield(L, -1, "init");       /* 4 table, 5 init */
-    lua_insert(L, 4);                  /* 4 init, 5 table */
+    lua_getfield(L, -1, "init");       /* 5 table, 6 init */
+    lua_insert(L, 5);                  /* 5 init, 6 table */
     lua_pushvalue(L, 2);
+    lua_pushvalue(L, 3);
     int level = ah_budget_enter(S, AH_ENTRY_INIT);
-    int rc = lua_pcall(L, 2, 0, 3);
+    int rc = lua_pcall(L, 3, 0, 4);
     if (rc == LUA_ERRMEM) {
         char m[512];
         ah_script_error(L, rc, S->budget_hits, m, sizeof m);
@@ -1037,7 +1039,7 @@ static void read_strategy(lua_State *L, int idx, ah_scenario *sc)
                     ah_lua_describe(L, -1, d, sizeof d));
     lua_pop(L, 1);
     if (has_init) {
-        /* the simulation calls obj:init(scenario); a proxy whose init is budgeted (the rest
+        /* the simulation calls obj:init(scenario, cycle); a proxy whose init is budgeted (the rest
          * of the table is reached through __index) */
         lua_createtable(L, 0, 1);
         lua_pushvalue(L, t);

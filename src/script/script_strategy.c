@@ -434,6 +434,7 @@ ah_status ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d,
     st->err = err;
     st->errsz = errsz;
     st->refused = 0;
+    ah_lua_preview_set(st->preview_ctx, in);
     lua_pushvalue(L, st->call_idx);
     unsigned hits = S->budget_hits;
     int level = ah_budget_enter_call(S);
@@ -448,6 +449,7 @@ ah_status ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d,
     }
     AH_STACK_CHECK(L, 0);
     /* nothing of the caller's frame stays behind */
+    ah_lua_preview_set(st->preview_ctx, NULL);
     st->in = NULL;
     st->d = NULL;
     st->err = NULL;
@@ -597,8 +599,12 @@ static int setup_protected(lua_State *L)
 {
     ah_scenario *sc = lua_touserdata(L, 1);
     ah_lua_strategy *st = lua_touserdata(L, 2);
-    lua_settop(L, 0);
+    lua_settop(L, 2);
+    ah_lua_push_cycle_view(L, sc);                       /* 3: the cycle view */
     lua_rawgeti(L, LUA_REGISTRYINDEX, sc->strategy_ref); /* 1: the step function */
+    lua_replace(L, 1);
+    lua_pushnil(L);
+    lua_replace(L, 2); /* 2: free for the state table */
     if (!lua_isfunction(L, 1))
         return luaL_error(L, "the scenario's strategy is not loaded (no step function)");
     lua_Debug ar;
@@ -607,7 +613,14 @@ static int setup_protected(lua_State *L)
     snprintf(st->where, sizeof st->where, "%s:%d", ar.short_src, ar.linedefined);
 
     lua_createtable(L, 0, 40); /* 2: the state table */
+    lua_replace(L, 2);
     write_constants(L, &sc->config);
+    /* the look-ahead: the resolved cycle and s:preview (script_strategy_cycle.c) */
+    lua_pushvalue(L, 3);
+    lua_setfield(L, 2, "cycle");
+    ah_lua_push_preview(L, sc, st);
+    lua_setfield(L, 2, "preview");
+    lua_settop(L, 2);
     /* the engine model, for strategies that ask what a torque costs; the module is opened
      * afresh, not found through package.loaded, which the script can change */
     lua_pushcfunction(L, ah_luaopen_core);

@@ -134,13 +134,42 @@
 ---@field clutch_slip_speed number rad/s
 ---@field charging_valve boolean a hybrid engine
 ---@field engine airhybrid.EngineModel
+---@field cycle airhybrid.CycleView the run's resolved driving cycle (read-only)
+local State = {}
+---The trace ahead: from the step's end (s.t + s.dt) over horizon_s seconds, clamped at the
+---cycle's end; without step_s on the run's own step grid (speeds[1] == s.target_speed).
+---@param horizon_s number s, >= 0
+---@param step_s? number s, > 0 (default: the run's steps)
+---@return number[] times s
+---@return number[] speeds m/s
+---@return number[] grades rise over run
+function State:preview(horizon_s, step_s) end
+
+---@class airhybrid.CycleView the resolved driving cycle, a read-only view over the program's arrays
+---@field time number[] s, samples 1..n
+---@field speed number[] m/s
+---@field grade number[] rise over run (0 on a flat cycle)
+---@field n integer samples
+---@field duration number s
+---@field t_start number s
+---@field t_end number s
+---@field has_grade boolean
+local CycleView = {}
+---Speed (m/s) at time t, linear between samples, held at the ends.
+---@param t number s
+---@return number
+function CycleView:speed_at(t) end
+---Grade at time t, linear between samples, held at the ends.
+---@param t number s
+---@return number
+function CycleView:grade_at(t) end
 
 ---@alias airhybrid.StepFn fun(s: airhybrid.State): (airhybrid.Mode|airhybrid.Decision), integer?, airhybrid.Options?
 
 ---@class airhybrid.Strategy
 ---@field name? string
 ---@field step airhybrid.StepFn
----@field init? fun(self: airhybrid.Strategy, scenario: airhybrid.Scenario) called once before the run
+---@field init? fun(self: airhybrid.Strategy, scenario: airhybrid.Scenario, cycle: airhybrid.CycleView) called once before the run
 
 ---@class airhybrid.Scenario what a scenario file returns
 ---@field name? string default: the file name
