@@ -56,6 +56,9 @@ typedef struct {
     const ah_vehicle *veh;
     const ah_gas *g;
     ah_load_model lm;
+    ah_load_memo memo[AH_MODE_COUNT]; /* per mode: the full-cycle solves' ends at the last tank */
+    ah_tank soc_tank;        /* the tank state soc_exergy was last computed at */
+    double soc_exergy;       /* its exergy SOC (the tank changes only when air flows) */
     ah_tank_params tp;       /* the tank's parameters (a nominal tank without a charging valve) */
     ah_tank tank;
     double p0;               /* Pa, dead state for exergy */
@@ -173,7 +176,8 @@ static ah_status engine_mode(run_ctx *rc, ah_mode m, int gear, double v, double 
     if (d->has_controls && m != AH_MODE_CUTOFF)
         st = ah_load_apply(&rc->lm, m, o->omega, tk, &d->controls, &o->op, why, whysz);
     else
-        st = ah_load_solve(&rc->lm, m, o->omega, tk, tdem, &o->op, why, whysz);
+        st = ah_load_solve_memo(&rc->lm, &rc->memo[m], m, o->omega, tk, tdem, &o->op, why,
+                                whysz);
     if (st) return st;
     if (m == AH_MODE_CONVENTIONAL && cfg->driveline.fuel_cutoff && !d->has_controls &&
         o->op.fit == AH_FIT_CLAMPED_MIN && o->clutch == AH_CLUTCH_ENGAGED) {
@@ -394,8 +398,13 @@ static void stage_input(run_ctx *rc, step_state *s)
     in->tank_mass = rc->tank.m;
     in->soc = ah_tank_soc_mass(&rc->tank, &rc->tp, rc->g);
     in->soc_pressure = ah_tank_soc_pressure(&rc->tank, &rc->tp);
-    in->soc_exergy =
-        ah_tank_exergy(&rc->tank, rc->g, rc->p0, rc->tp.ambient_temperature) / rc->x_full;
+    if (s->k == 0 || rc->tank.m != rc->soc_tank.m || rc->tank.T != rc->soc_tank.T ||
+        rc->tank.p != rc->soc_tank.p) {
+        rc->soc_tank = rc->tank;
+        rc->soc_exergy =
+            ah_tank_exergy(&rc->tank, rc->g, rc->p0, rc->tp.ambient_temperature) / rc->x_full;
+    }
+    in->soc_exergy = rc->soc_exergy;
     in->distance = rc->sum->distance;
     in->fuel_mass = rc->sum->fuel_mass;
 }

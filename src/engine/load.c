@@ -404,6 +404,7 @@ typedef struct {
     ah_reservoir tk;
     double omega;
     path_ctx pc;
+    ah_load_memo *memo; /* the full-cycle pneumatic modes' ends, or NULL (load.h) */
 } solver;
 
 static ah_status point(solver *s, double x, ah_operating_point *op, char *err, size_t errsz)
@@ -522,6 +523,15 @@ static void solver_init(solver *s, const ah_load_model *lm, ah_mode mode, double
     s->pc.lm = lm;
     s->pc.mode = mode;
     s->pc.tk = tank;
+    s->memo = NULL;
+}
+
+/* The memo's cycle at x, with its torques at this solve's speed: the same numbers point()
+ * gives (the cycle does not depend on the speed, the torques are recomputed). */
+static void memo_point(const solver *s, const ah_operating_point *m, ah_operating_point *op)
+{
+    *op = *m;
+    torques(s->lm, s->omega, op);
 }
 
 /* Supercharging stops where the peak pressure reaches its limit: bisect on the opening. */
@@ -772,9 +782,31 @@ static ah_status solve_path(solver *s, double x0, double x1, double torque,
     const ah_load_model *lm = s->lm;
     ah_mode mode = s->mode;
     ah_status rc;
-    if (mode == AH_MODE_SUPERCHARGE && (rc = super_limit(s, x0, &x1, err, errsz))) return rc;
+    ah_load_memo *memo = s->memo;
     ah_operating_point a, b;
-    if ((rc = point(s, x0, &a, err, errsz)) || (rc = point(s, x1, &b, err, errsz))) return rc;
+    if (memo && memo->valid) { /* the ends at this tank state are known (load_solve) */
+        x1 = memo->x1;
+        memo_point(s, &memo->a, &a);
+        memo_point(s, &memo->b, &b);
+    } else {
+        if (mode == AH_MODE_SUPERCHARGE && (rc = super_limit(s, x0, &x1, err, errsz)))
+            return rc;
+        if ((rc = point(s, x0, &a, err, errsz)) || (rc = point(s, x1, &b, err, errsz)))
+            return rc;
+        if (memo) {
+            memo->valid = 1;
+            memo->has_joint = 0;
+            memo->mode = mode;
+            memo->p = s->tk.p;
+            memo->T = s->tk.T;
+            memo->x0 = x0;
+            memo->x1 = x1;
+            memo->p_lo = s->pc.p_lo;
+            memo->v10_wot = s->pc.v10_wot;
+            memo->a = a;
+            memo->b = b;
+        }
+    }
     int up = b.torque >= a.torque; /* the pump's path runs towards more braking */
     const ah_operating_point *lo = up ? &a : &b, *hi = up ? &b : &a;
     /* a request at an end, to rounding, is delivered exactly */
@@ -807,7 +839,15 @@ static ah_status solve_path(solver *s, double x0, double x1, double torque,
     if (mode == AH_MODE_MOTOR || mode == AH_MODE_PUMP || mode == AH_MODE_UNDERCHARGE) {
         /* two segments joined at x = 1: pick the one that holds the target */
         ah_operating_point j;
-        if ((rc = point(s, 1.0, &j, err, errsz))) return rc;
+        if (memo && memo->has_joint) {
+            memo_point(s, &memo->joint, &j);
+        } else {
+            if ((rc = point(s, 1.0, &j, err, errsz))) return rc;
+            if (memo) {
+                memo->joint = j;
+                memo->has_joint = 1;
+            }
+        }
         if ((target - wa) * (target - j.work) <= 0.0) {
             xb = 1.0;
             wb = j.work;
@@ -872,9 +912,9 @@ static ah_status solve_idle(const ah_load_model *lm, double omega, ah_reservoir 
     return AH_OK;
 }
 
-static ah_status load_solve(const ah_load_model *lm, ah_mode mode, double omega,
-                            ah_reservoir tank, double torque, ah_operating_point *op, char *err,
-                            size_t errsz)
+static ah_status load_solve(const ah_load_model *lm, ah_load_memo *memo, ah_mode mode,
+                            double omega, ah_reservoir tank, double torque,
+                            ah_operating_point *op, char *err, size_t errsz)
 {
     ah_status rc;
     if (mode == AH_MODE_OFF) {
@@ -895,6 +935,19 @@ static ah_status load_solve(const ah_load_model *lm, ah_mode mode, double omega,
     solver s;
     solver_init(&s, lm, mode, omega, tank);
     double x0, x1;
+    if (memo && (mode == AH_MODE_SUPERCHARGE || mode == AH_MODE_UNDERCHARGE)) {
+        if (memo->valid && memo->mode == mode && memo->p == tank.p && memo->T == tank.T) {
+            /* path_range's results at this tank state (it succeeded there) */
+            x0 = memo->x0;
+            x1 = memo->x1;
+            s.pc.p_lo = memo->p_lo;
+            s.pc.v10_wot = memo->v10_wot;
+            s.memo = memo;
+            return solve_path(&s, x0, x1, torque, op, err, errsz);
+        }
+        memo->valid = 0;
+        s.memo = memo;
+    }
     if ((rc = path_range(&s, &x0, &x1, err, errsz))) return rc;
     if (mode == AH_MODE_MOTOR || mode == AH_MODE_PUMP) {
         int done;
@@ -921,12 +974,19 @@ static void tank_exergy(const ah_load_model *lm, ah_reservoir tk, ah_operating_p
     op->tank_exergy = op->tank_enthalpy * (1.0 - T0 / tk.T) - op->tank_mass * T0 * s;
 }
 
+ah_status ah_load_solve_memo(const ah_load_model *lm, ah_load_memo *memo, ah_mode mode,
+                             double omega, ah_reservoir tank, double torque,
+                             ah_operating_point *op, char *err, size_t errsz)
+{
+    ah_status rc = load_solve(lm, memo, mode, omega, tank, torque, op, err, errsz);
+    if (rc == AH_OK) tank_exergy(lm, tank, op);
+    return rc;
+}
+
 ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
                         double torque, ah_operating_point *op, char *err, size_t errsz)
 {
-    ah_status rc = load_solve(lm, mode, omega, tank, torque, op, err, errsz);
-    if (rc == AH_OK) tank_exergy(lm, tank, op);
-    return rc;
+    return ah_load_solve_memo(lm, NULL, mode, omega, tank, torque, op, err, errsz);
 }
 
 ah_status ah_load_apply(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,

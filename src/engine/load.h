@@ -80,6 +80,30 @@ ah_status ah_load_envelope(const ah_load_model *lm, ah_mode mode, double omega,
 ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
                         double torque, ah_operating_point *op, char *err, size_t errsz);
 
+/* What the solve of a full-cycle pneumatic mode (supercharge, undercharge) computes from the
+ * tank state alone, kept for the next solve at the same state: the path's ends (after the
+ * peak-pressure limit), their cycles and the junction of the two segments.  The step loop
+ * asks for undercharging at an unchanged tank in every step whose request falls back (the
+ * tank changes only when air flows), and these ends are most of a solve's cost.  A memo
+ * belongs to one caller (it is not shared between threads); zero it before the first use.
+ * The tank state is matched bit for bit and a cycle does not depend on the engine speed
+ * (only the friction does, recomputed), so a solve with a memo gives exactly the numbers of
+ * one without. */
+typedef struct {
+    int valid;              /* the fields below hold the ends for (mode, p, T) */
+    int has_joint;          /* joint holds the cycle at x = 1 */
+    ah_mode mode;
+    double p, T;            /* Pa, K: the tank state they were computed at */
+    double x0, x1;          /* the path's ends, x1 after the peak-pressure limit */
+    double p_lo, v10_wot;   /* undercharge: the path's constants (path_range) */
+    ah_operating_point a, b, joint; /* the cycles at x0, x1 and 1 (torques at any speed) */
+} ah_load_memo;
+
+/* ah_load_solve with a memo (NULL: none) for the full-cycle pneumatic modes. */
+ah_status ah_load_solve_memo(const ah_load_model *lm, ah_load_memo *memo, ah_mode mode,
+                             double omega, ah_reservoir tank, double torque,
+                             ah_operating_point *op, char *err, size_t errsz);
+
 /* The operating point for explicit controls (a strategy's own valve events): the full
  * cycle with those controls. */
 ah_status ah_load_apply(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,

@@ -1,6 +1,7 @@
 /* test_load.c — torque envelopes and load solving: the solver inverts the envelope over
  * its whole range, and what it returns, replayed through the full cycle, gives back the
  * torque asked for (so the closed-form kernels agree with the process chain). */
+#include <stdio.h>
 #include <string.h>
 
 #include "ahtest.h"
@@ -252,6 +253,76 @@ static void test_fixed_torque_modes_fit(void **state)
     assert_true(env.torque_min == 0.0 && env.torque_max == 0.0);
 }
 
+/* Every number of two operating points, bit for bit (a memo must change nothing). */
+static void same_point(const ah_operating_point *a, const ah_operating_point *b,
+                       const char *what)
+{
+    const double x[] = {a->torque, a->indicated_torque, a->friction_torque, a->work, a->fuel,
+                        a->heat, a->tank_mass, a->tank_enthalpy, a->tank_exergy,
+                        a->intake_mass, a->intake_enthalpy, a->exhaust_mass,
+                        a->exhaust_enthalpy, a->peak_pressure, a->controls.charging_open,
+                        a->controls.charging_close, a->controls.intake_pressure,
+                        a->controls.fuel_mass};
+    const double y[] = {b->torque, b->indicated_torque, b->friction_torque, b->work, b->fuel,
+                        b->heat, b->tank_mass, b->tank_enthalpy, b->tank_exergy,
+                        b->intake_mass, b->intake_enthalpy, b->exhaust_mass,
+                        b->exhaust_enthalpy, b->peak_pressure, b->controls.charging_open,
+                        b->controls.charging_close, b->controls.intake_pressure,
+                        b->controls.fuel_mass};
+    for (size_t i = 0; i < sizeof x / sizeof x[0]; i++)
+        if (memcmp(&x[i], &y[i], sizeof x[i]) != 0)
+            fail_msg("%s: number %zu is %.17g with the memo, %.17g without", what, i, x[i],
+                     y[i]);
+    assert_int_equal(a->mode, b->mode);
+    assert_int_equal(a->fit, b->fit);
+    assert_int_equal(a->revolutions, b->revolutions);
+}
+
+/* A solve with a memo (load.h) gives exactly what one without gives: over tank states that
+ * repeat, change, come back, share a pressure with another temperature, or cannot run the
+ * mode, at several speeds and torques below, inside and above the envelope.  The memo is
+ * matched on the whole tank state: keyed on the pressure alone, the 320 K state would reuse
+ * the 350 K ends and differ. */
+static void test_memo_exact(void **state)
+{
+    (void)state;
+    const ah_reservoir tanks[] = {{1.5e6, 350.0}, {1.5e6, 350.0}, {1.5e6, 320.0},
+                                  {1.2e6, 320.0}, {1.5e6, 350.0}, {2.4e6, 300.0},
+                                  {0.05e6, 300.0}, {3.0e6, 300.0}, {0.9e6, 300.0}};
+    const double rpm[] = {1500.0, 2500.0, 4000.0};
+    const ah_mode modes[] = {AH_MODE_SUPERCHARGE, AH_MODE_UNDERCHARGE};
+    const ah_load_model *lms[] = {&LM, &LQ};
+    int compared = 0;
+    for (size_t l = 0; l < 2; l++)
+        for (size_t m = 0; m < 2; m++) {
+            ah_load_memo memo;
+            memset(&memo, 0, sizeof memo);
+            for (size_t k = 0; k < sizeof tanks / sizeof tanks[0]; k++)
+                for (size_t w = 0; w < 3; w++)
+                    for (int q = -1; q <= 18; q++) {
+                        double omega = rpm[w] * AH_RPM, t = 25.0 * q; /* N m */
+                        ah_operating_point a, b;
+                        char e1[512], e2[512];
+                        ah_status r1 = ah_load_solve_memo(lms[l], &memo, modes[m], omega,
+                                                          tanks[k], t, &a, e1, sizeof e1);
+                        ah_status r2 = ah_load_solve(lms[l], modes[m], omega, tanks[k], t, &b,
+                                                     e2, sizeof e2);
+                        assert_int_equal(r1, r2);
+                        if (r1) {
+                            assert_string_equal(e1, e2);
+                            continue;
+                        }
+                        char what[160];
+                        snprintf(what, sizeof what, "%s, %s control, p_t = %g Pa, T_t = %g K, "
+                                 "%g rpm, %g N m", ah_mode_name(modes[m]), l ? "quality" :
+                                 "throttle", tanks[k].p, tanks[k].T, rpm[w], t);
+                        same_point(&a, &b, what);
+                        compared++;
+                    }
+        }
+    assert_true(compared > 200); /* most states can run the modes */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -263,6 +334,7 @@ int main(void)
         cmocka_unit_test(test_undercharge_envelope),
         cmocka_unit_test(test_idle_at_throttle_floor),
         cmocka_unit_test(test_fixed_torque_modes_fit),
+        cmocka_unit_test(test_memo_exact),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
