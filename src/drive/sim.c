@@ -212,7 +212,8 @@ static ah_status engine_mode(run_ctx *rc, ah_mode m, int gear, double v, double 
 
 /* ---- the summary's fields ---------------------------------------------------------------- */
 
-#define F(key, field, kind, unit) {key, offsetof(ah_sim_summary, field), kind, unit}
+#define F(key, field, kind, unit) {key, offsetof(ah_sim_summary, field), kind, unit, 0}
+#define T(key, field, kind, unit) {key, offsetof(ah_sim_summary, field), kind, unit, 1}
 const ah_sum_field ah_summary_fields[] = {
     F("steps", steps, AH_SUM_INT, ""),
     F("duration_s", duration, AH_SUM_REAL, "s"),
@@ -253,24 +254,25 @@ const ah_sum_field ah_summary_fields[] = {
     F("max_speed_error_mps", max_speed_error, AH_SUM_REAL, "m/s"),
     F("trace_followed", trace_followed, AH_SUM_BOOL, ""),
     F("has_tank", has_tank, AH_SUM_BOOL, ""),
-    F("tank_initial_pressure_Pa", tank_initial_pressure, AH_SUM_REAL, "Pa"),
-    F("tank_final_pressure_Pa", tank_final_pressure, AH_SUM_REAL, "Pa"),
-    F("tank_initial_temperature_K", tank_initial_temperature, AH_SUM_REAL, "K"),
-    F("tank_final_temperature_K", tank_final_temperature, AH_SUM_REAL, "K"),
-    F("tank_initial_mass_kg", tank_initial_mass, AH_SUM_REAL, "kg"),
-    F("tank_final_mass_kg", tank_final_mass, AH_SUM_REAL, "kg"),
-    F("tank_min_pressure_Pa", tank_min_pressure, AH_SUM_REAL, "Pa"),
-    F("tank_max_pressure_Pa", tank_max_pressure, AH_SUM_REAL, "Pa"),
-    F("tank_initial_exergy_J", tank_initial_exergy, AH_SUM_REAL, "J"),
-    F("tank_final_exergy_J", tank_final_exergy, AH_SUM_REAL, "J"),
-    F("tank_mass_in_kg", tank_mass_in, AH_SUM_REAL, "kg"),
-    F("tank_mass_out_kg", tank_mass_out, AH_SUM_REAL, "kg"),
+    T("tank_initial_pressure_Pa", tank_initial_pressure, AH_SUM_REAL, "Pa"),
+    T("tank_final_pressure_Pa", tank_final_pressure, AH_SUM_REAL, "Pa"),
+    T("tank_initial_temperature_K", tank_initial_temperature, AH_SUM_REAL, "K"),
+    T("tank_final_temperature_K", tank_final_temperature, AH_SUM_REAL, "K"),
+    T("tank_initial_mass_kg", tank_initial_mass, AH_SUM_REAL, "kg"),
+    T("tank_final_mass_kg", tank_final_mass, AH_SUM_REAL, "kg"),
+    T("tank_min_pressure_Pa", tank_min_pressure, AH_SUM_REAL, "Pa"),
+    T("tank_max_pressure_Pa", tank_max_pressure, AH_SUM_REAL, "Pa"),
+    T("tank_initial_exergy_J", tank_initial_exergy, AH_SUM_REAL, "J"),
+    T("tank_final_exergy_J", tank_final_exergy, AH_SUM_REAL, "J"),
+    T("tank_mass_in_kg", tank_mass_in, AH_SUM_REAL, "kg"),
+    T("tank_mass_out_kg", tank_mass_out, AH_SUM_REAL, "kg"),
     F("charge_balance", charge_balance, AH_SUM_RATIO, ""),
     F("exergy_charge_balance", exergy_charge_balance, AH_SUM_RATIO, ""),
     F("charge_sustaining", charge_sustaining, AH_SUM_BOOL, ""),
     F("corrected_fuel_energy_J", corrected_fuel_energy, AH_SUM_RATIO, "J"),
 };
 #undef F
+#undef T
 const int ah_summary_field_count = (int)(sizeof ah_summary_fields / sizeof ah_summary_fields[0]);
 
 /* Every number of the summary must be finite, except the ratios that have no value when their

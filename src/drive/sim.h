@@ -180,6 +180,7 @@ typedef struct {
     size_t offset;    /* in ah_sim_summary */
     ah_sum_kind kind;
     const char *unit; /* SI unit, "" for a count or a pure number */
+    int tank_only;    /* 1: meaningless without a tank (has_tank false): JSON null */
 } ah_sum_field;
 
 extern const ah_sum_field ah_summary_fields[];

@@ -993,6 +993,10 @@ json_t *ah_summary_json(const ah_sim_summary *s, const char *scenario_name)
     /* the fields in the order of the drive layer's table (sim.h): listed once */
     for (int i = 0; i < ah_summary_field_count; i++) {
         const ah_sum_field *f = &ah_summary_fields[i];
+        if (f->tank_only && !s->has_tank) { /* a conventional car: no tank to report */
+            bad |= put(o, f->key, json_null());
+            continue;
+        }
         switch (f->kind) {
         case AH_SUM_INT: bad |= put(o, f->key, json_integer(ah_sum_int(s, f))); break;
         case AH_SUM_BOOL: bad |= put(o, f->key, json_boolean(ah_sum_int(s, f))); break;

@@ -880,6 +880,7 @@ static void fill_summary(ah_sim_summary *s)
     for (size_t i = 0; i < NINTS; i++) *ifield(s, i) = (int)(i * 1000 + 7);
     for (int m = 0; m < AH_MODE_COUNT; m++) s->time_in_mode[m] = 0.1 * (m + 1) + 1.0 / 3.0;
     s->charge_sustaining = 1;
+    s->has_tank = 1; /* the tank fields are numbers only with a tank (test_json_no_tank) */
 }
 
 static json_t *dump_and_load(const ah_sim_summary *s, const char *name)
@@ -1259,6 +1260,33 @@ static void test_table_compare(void **state)
     free(text);
 }
 
+/* A conventional car (no tank) has no tank state to report: those fields are null, the rest
+ * (and the tank's zero energy change) stay numbers. */
+static void test_json_no_tank(void **state)
+{
+    (void)state;
+    ah_sim_summary s;
+    memset(&s, 0, sizeof s);
+    s.fuel_energy = 1e6;
+    s.tank_final_pressure = 0.1e6; /* the nominal tank's, meaningless */
+    s.tank_initial_exergy = 0.0;
+    s.efficiency = s.charge_balance = s.exergy_charge_balance = 0.0;
+    s.corrected_fuel_energy = s.fuel_consumption_l100km = 0.0;
+    json_t *j = ah_summary_json(&s, "conventional");
+    assert_non_null(j);
+    assert_true(json_is_false(json_object_get(j, "has_tank")));
+    assert_true(json_is_null(json_object_get(j, "tank_final_pressure_Pa")));
+    assert_true(json_is_null(json_object_get(j, "tank_initial_exergy_J")));
+    assert_true(json_is_null(json_object_get(j, "tank_mass_in_kg")));
+    assert_true(json_is_real(json_object_get(j, "tank_energy_change_J")));
+    assert_true(json_is_real(json_object_get(j, "fuel_energy_J")));
+    json_decref(j);
+    s.has_tank = 1;
+    j = ah_summary_json(&s, "hybrid");
+    assert_true(json_is_real(json_object_get(j, "tank_final_pressure_Pa")));
+    json_decref(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1279,6 +1307,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_out_signal_cleanup, setup_dir, teardown_dir),
         cmocka_unit_test(test_sha256),
         cmocka_unit_test(test_json_fields),
+        cmocka_unit_test(test_json_no_tank),
         cmocka_unit_test(test_json_roundtrip),
         cmocka_unit_test(test_json_nan_null),
         cmocka_unit_test_setup_teardown(test_json_write_file, setup_dir, teardown_dir),
