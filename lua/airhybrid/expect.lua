@@ -545,7 +545,11 @@ local function eval_field(c, ctx)
     local x = get(ctx.summary, c.parts)
     local label = c.label
     if x == nil then
-        return false, label .. " has no value (null in the summary: it was not finite)"
+        local why = "it was not finite"
+        if ctx.summary.has_tank == false and tostring(c.parts[1]):match("^tank_") then
+            why = "the run has no tank"
+        end
+        return false, label .. " has no value (null in the summary: " .. why .. ")"
     end
     if not c.ref then
         local ok = pass(c.test, x)

@@ -1193,6 +1193,17 @@ static void line2(FILE *f, int colw, const char *label, double a, double b, int 
             sig(vb, b, digits), colw, sig_signed(vd, b - a, digits));
 }
 
+/* A tank state: "-" where a run has no tank (a conventional car: null in the JSON), so it
+ * does not read as a value that failed to compute ("n/a") */
+static void line2_tank(FILE *f, int colw, const char *label, const ah_sim_summary *a, double va,
+                       const ah_sim_summary *b, double vb)
+{
+    char sa[NUMSZ], sb[NUMSZ], sd[NUMSZ + 1];
+    fprintf(f, "  %-38s %*s %*s %*s\n", label, colw, a->has_tank ? sig(sa, va, 3) : "-", colw,
+            b->has_tank ? sig(sb, vb, 3) : "-", colw,
+            a->has_tank && b->has_tank ? sig_signed(sd, vb - va, 3) : "-");
+}
+
 /* no sign on a zero difference, as sig_signed */
 static void line2i(FILE *f, int colw, const char *label, int a, int b)
 {
@@ -1251,10 +1262,10 @@ void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name
     }
     line2t(f, colw, "Clutch slipping time (s)", a->clutch_slip_time, b->clutch_slip_time);
     line2t(f, colw, "Friction brake time (s)", a->brake_time, b->brake_time);
-    line2(f, colw, "Tank pressure at start (MPa)", a->has_tank ? a->tank_initial_pressure / 1e6 : NAN,
-          b->has_tank ? b->tank_initial_pressure / 1e6 : NAN, 3);
-    line2(f, colw, "Tank pressure at end (MPa)", a->has_tank ? a->tank_final_pressure / 1e6 : NAN,
-          b->has_tank ? b->tank_final_pressure / 1e6 : NAN, 3);
+    line2_tank(f, colw, "Tank pressure at start (MPa)", a, a->tank_initial_pressure / 1e6, b,
+               b->tank_initial_pressure / 1e6);
+    line2_tank(f, colw, "Tank pressure at end (MPa)", a, a->tank_final_pressure / 1e6, b,
+               b->tank_final_pressure / 1e6);
     line2(f, colw, "Charge balance (% of fuel energy)", a->charge_balance * 100.0,
           b->charge_balance * 100.0, 3);
     double ca = ah_summary_corrected_fuel(a), cb = ah_summary_corrected_fuel(b);

@@ -79,9 +79,21 @@ end
 -- 3. the JSON fields the issue names
 local required = { "fuel_energy_J", "fuel_mass_kg", "effective_work_J", "wheel_positive_energy_J",
     "brake_energy_J", "clutch_slip_energy_J", "recovered_braking_energy_J", "efficiency",
-    "distance_m", "duration_s", "time_in_mode_s", "tank_initial_pressure_Pa",
-    "tank_final_pressure_Pa", "max_speed_error_mps", "energy_balance_residual" }
+    "distance_m", "duration_s", "time_in_mode_s", "max_speed_error_mps", "energy_balance_residual",
+    "has_tank" }
 for _, k in ipairs(required) do check(paper[k] ~= nil, "summary has " .. k) end
+-- the tank's state: numbers with a tank, nil (JSON null) for a conventional car, which has none
+local tank_fields = { "tank_initial_pressure_Pa", "tank_final_pressure_Pa", "tank_initial_temperature_K",
+    "tank_final_temperature_K", "tank_initial_mass_kg", "tank_final_mass_kg", "tank_min_pressure_Pa",
+    "tank_max_pressure_Pa", "tank_initial_exergy_J", "tank_final_exergy_J", "tank_mass_in_kg",
+    "tank_mass_out_kg" }
+local hybrid = airhybrid.run(dofile(scen .. "paper_hybrid.lua"))
+check(paper.has_tank == false and hybrid.has_tank == true, "has_tank: false conventional, true hybrid")
+for _, k in ipairs(tank_fields) do
+    check(paper[k] == nil, "a conventional car's summary has no " .. k)
+    check(type(hybrid[k]) == "number", "a hybrid's summary has " .. k)
+end
+check(paper.tank_energy_change_J == 0, "a conventional car's tank energy change is 0 J")
 check(math.abs(paper.distance_m - 11013.19) < 0.5, ("NEDC distance %.2f m"):format(paper.distance_m))
 
 print(("%d passed, %d failed"):format(n_ok, n_fail))

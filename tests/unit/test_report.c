@@ -1229,6 +1229,17 @@ static void test_table_compare(void **state)
     assert_non_null(strstr(l, " +5964"));
     line_with(text, "Distance (km)", l, sizeof l);
     assert_null(strstr(l, "e-")); /* equal distances: a 0.00 difference, not noise */
+    free(text);
+    /* a conventional car (no tank) beside a hybrid: its tank rows are "-", not 0.1 MPa or n/a */
+    a.has_tank = 0;
+    b.tank_final_pressure = 2.24e6;
+    text = print_to_string(&a, &b);
+    line_with(text, "Tank pressure at end (MPa)", l, sizeof l);
+    assert_string_equal(l + strlen(l) - 2, " -");
+    assert_non_null(strstr(l, " 2.24 "));
+    assert_null(strstr(l, "n/a"));
+    char *dash = strstr(l, " - ");
+    assert_non_null(dash); /* the conventional column */
     /* aligned: every table line has the same width */
     size_t width = 0;
     for (char *p = text; *p;) {

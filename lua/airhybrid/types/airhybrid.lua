@@ -278,10 +278,11 @@ function EngineModel:max_tank_pressure() end
 ---@field clutch_slip_energy_J number
 ---@field recovered_braking_energy_J number
 ---@field wheel_positive_energy_J number
----@field tank_initial_pressure_Pa number
----@field tank_final_pressure_Pa number
----@field tank_min_pressure_Pa number
----@field tank_max_pressure_Pa number
+---@field has_tank boolean false for a conventional engine: its tank_* state fields are then nil
+---@field tank_initial_pressure_Pa number?
+---@field tank_final_pressure_Pa number?
+---@field tank_min_pressure_Pa number?
+---@field tank_max_pressure_Pa number?
 ---@field charge_balance number tank energy change / fuel energy
 ---@field max_speed_error_mps number
 ---@field trace_miss_steps integer
