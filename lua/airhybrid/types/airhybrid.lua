@@ -302,6 +302,15 @@ function EngineModel:max_tank_pressure() end
 ---@field max_decel number m/s^2, positive
 ---@field samples integer
 
+---@class airhybrid.Operation {"idle", duration_s}, {"accel", target_kmh, duration_s},
+---{"cruise", duration_s}, {"decel", target_kmh, duration_s}; or the named fields
+---@field [1]? "idle"|"accel"|"cruise"|"decel"
+---@field [2]? number target_kmh (accel, decel: km/h) or duration_s (idle, cruise: s)
+---@field [3]? number duration_s (accel, decel: s)
+---@field op? "idle"|"accel"|"cruise"|"decel"
+---@field to_kmh? number km/h (accel, decel)
+---@field duration? number s
+
 ---@class airhybrid.cycles driving cycles: regulation tables, builders, files
 local cycles = {}
 ---@return airhybrid.Cycle
@@ -310,10 +319,14 @@ function cycles.nedc() end
 function cycles.ece15() end
 ---@return airhybrid.Cycle
 function cycles.eudc() end
----The regulation way: { {"idle", 11}, {"accel", 15, 4}, {"cruise", 8}, {"decel", 10, 2}, ... }
----(target speeds in km/h, durations in s).
----@param ops table[]
----@param opts? {name?: string}
+---The regulation way: { {"idle", 11}, {"accel", 15, 4}, {"cruise", 8}, {"decel", 10, 2}, ... }.
+---Each operation, target speed before duration:
+---  {"idle", duration_s}  {"accel", target_kmh, duration_s}  {"cruise", duration_s}
+---  {"decel", target_kmh, duration_s}
+---or named: {op = "accel", to_kmh = 15, duration = 4}.  The speed changes linearly to the
+---target over the duration; accel must raise it, decel lower it, idle needs speed 0.
+---@param ops airhybrid.Operation[]
+---@param opts? {name?: string, start_kmh?: number} start_kmh: speed at t = 0 (km/h, default 0)
 ---@return airhybrid.Cycle
 function cycles.operations(ops, opts) end
 ---From { {t, v}, ... } or { {t, v, grade}, ... }.
