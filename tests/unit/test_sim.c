@@ -287,6 +287,53 @@ static void test_trace_misses_every_shortfall(void **state)
     ah_trace_free(&tr);
 }
 
+/* Every 10th step in "off" (clutch open), the others in conventional mode (which follows the
+ * trace exactly), on a flat cruise: each "off" step is short of the driver's demand by the whole
+ * road load, F_r + F_a = m g C_r + rho C_d A v^2 / 2 (eqs 57, 58; nothing else is asked at a
+ * constant target speed on the trace).  At 5 m/s that is 800 * 9.81 * 0.00863 + 0.5 * 1.293 *
+ * 2.06 * 0.312 * 25 = 67.73 + 10.39 = 78.1 N, between the 1 N a miss needs and 100 N: all 100
+ * "off" steps of the 1000 are misses, none of the conventional ones (their catch-up demand, about
+ * 2 x 78 N, is within the engine's envelope).  At 15 m/s the shortfall is 67.73 + 93.5 = 161 N:
+ * 100 misses again. */
+static ah_status off_every_tenth(void *ud, const ah_sim_input *in, ah_decision *d, char *e,
+                                 size_t n)
+{
+    (void)e, (void)n;
+    d->mode = in->step % 10 == 5 ? AH_MODE_OFF : AH_MODE_CONVENTIONAL;
+    d->gear = *(const int *)ud;
+    return AH_OK;
+}
+
+static void test_trace_miss_small_shortfall(void **state)
+{
+    (void)state;
+    const double m = 800.0, fr = m * 9.81 * 0.00863, cc = 0.5 * 1.293 * 2.06 * 0.312;
+    const double speeds[] = {5.0, 15.0};
+    int gears[] = {1, 3}; /* 2277 and 2545 rpm */
+    for (int k = 0; k < 2; k++) {
+        double v = speeds[k], shortfall = fr + cc * v * v;
+        if (k == 0) assert_true(shortfall > 1.0 && shortfall < 100.0);
+        else assert_true(shortfall > 100.0);
+        ah_trace tr = flat(v, 100.0);
+        ah_sim_config c;
+        ah_sim_config_defaults(&c);
+        c.trace = &tr;
+        c.dt = 0.1;
+        ah_sim_summary s;
+        assert_int_equal(ah_sim_run(&c, off_every_tenth, &gears[k], NULL, NULL, &s, err, sizeof err),
+                         AH_OK);
+        assert_int_equal(s.steps, 1000);
+        assert_close(s.time_in_mode[AH_MODE_OFF], 10.0, 1e-9);
+        assert_int_equal(s.trace_miss_steps, 100);
+        assert_close(s.trace_miss_time, 10.0, 1e-9);
+        /* one "off" step loses shortfall / m * dt of speed, which the next step makes up */
+        assert_close(s.max_speed_error, shortfall / m * 0.1, 1e-6);
+        assert_true(s.trace_followed);
+        assert_int_equal(s.over_rev_steps, 0);
+        ah_trace_free(&tr);
+    }
+}
+
 /* The tank's exergy at ambient temperature has the closed form p V [ln(p/p0) - 1 + p0/p]
  * (isothermal: no thermal part); the exergy the motor's and the pump's cycles bring a tank,
  * op.tank_exergy, is the change of that state function to first order: at T_t = T_0 the
@@ -462,6 +509,7 @@ int main(void)
         cmocka_unit_test(test_callback_status_passes_through),
         cmocka_unit_test(test_idle_throttle_floor_balance),
         cmocka_unit_test(test_trace_misses_every_shortfall),
+        cmocka_unit_test(test_trace_miss_small_shortfall),
         cmocka_unit_test(test_tank_exergy_closed_forms),
         cmocka_unit_test(test_summary_field_table),
         cmocka_unit_test(test_engine_field_table),
