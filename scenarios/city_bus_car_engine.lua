@@ -11,6 +11,8 @@ return {
     cycle = bus.cycle(),
     strategy = bus.conventional_strategy(),
     dt = 0.1,
+    -- it is meant to fall behind: no warning, and `airhybrid test` does not fail it for that
+    expect_trace_misses = true,
     expect = {
         -- 100 kW are needed at the end of each acceleration (city_bus_conventional.lua); the
         -- 2 L engine, governed at 2200 rpm, gives about 14 bar x 2 L / 4 pi = 223 N m, at most

@@ -248,7 +248,7 @@ static int get_number(lua_State *L, int t, const char *path, const char *key, co
                       int required, double *out)
 {
     char p[200];
-    snprintf(p, sizeof p, "%s.%s", path, key);
+    snprintf(p, sizeof p, "%s%s%s", path, path[0] ? "." : "", key); /* a top-level field: no dot */
     lua_getfield(L, t, key);
     int ty = lua_type(L, -1);
     if (ty == LUA_TNIL) {
@@ -325,7 +325,7 @@ static void field_names(const number_field *f, size_t n, const char *const *extr
 static int get_bool(lua_State *L, int t, const char *path, const char *key, int *out)
 {
     char p[200];
-    snprintf(p, sizeof p, "%s.%s", path, key);
+    snprintf(p, sizeof p, "%s%s%s", path, path[0] ? "." : "", key); /* a top-level field: no dot */
     lua_getfield(L, t, key);
     int ty = lua_type(L, -1);
     if (ty == LUA_TNIL) {
@@ -1061,7 +1061,8 @@ static int scenario_protected(lua_State *L)
 {
     static const char *const known[] = {"name", "description", "engine", "tank", "vehicle",
                                         "driveline", "driver", "cycle", "strategy", "dt",
-                                        "allow_coarse_dt", "expect", "compare", "tags", NULL};
+                                        "allow_coarse_dt", "expect_trace_misses", "expect",
+                                        "compare", "tags", NULL};
     check_args *a = lua_touserdata(L, 2);
     ah_scenario *sc = a->sc;
     const int idx = 1;
@@ -1074,6 +1075,9 @@ static int scenario_protected(lua_State *L)
     read_name(L, idx, sc);
     read_sections(L, idx, &sc->config);
     read_time_and_cycle(L, idx, a);
+    /* a scenario about a car that cannot follow its trace (a test of the limits) says so:
+     * no warning, and `airhybrid test` does not fail it for the misses */
+    get_bool(L, idx, "", "expect_trace_misses", &sc->config.expect_trace_misses);
     read_strategy(L, idx, sc);
     lua_pushvalue(L, idx);
     sc->table_ref = luaL_ref(L, LUA_REGISTRYINDEX);

@@ -770,7 +770,24 @@ ah_status ah_script_test_run(ah_script *S, const char *path, int index, const js
             lua_settop(L, top);
             return st;
         }
-        json_object_set_new(o, "results", results_json(L, lua_gettop(L)));
+        json_t *results = results_json(L, lua_gettop(L));
+        /* a run that did not follow its trace is no result for any expectation: a failure of
+         * its own, unless the scenario says it means it (expect_trace_misses = true) */
+        char w[512];
+        if (!sum.trace_followed && !sum.trace_misses_expected && results &&
+            ah_sim_warning(&sum, 0, w, sizeof w)) {
+            json_t *r = json_object();
+            char text[640];
+            snprintf(text, sizeof text,
+                     "trace_followed = false: %s (a scenario that means it sets "
+                     "expect_trace_misses = true)",
+                     w);
+            json_object_set_new(r, "name", json_string("trace_followed"));
+            json_object_set_new(r, "status", json_string("fail"));
+            json_object_set_new(r, "text", json_string(text));
+            json_array_append_new(results, r);
+        }
+        json_object_set_new(o, "results", results);
     }
     json_object_set_new(o, "summary", sj);
     ah_scenario_free(S, &sc);

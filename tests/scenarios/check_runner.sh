@@ -27,8 +27,10 @@ lacks() { if grep -qF -- "$3" "$2"; then bad "$1: '$3' should not appear"; else 
 # ---- the passing fixtures ---------------------------------------------------------------
 "$AH" test runner --filter pass_ -j 1 --verbose >"$TMP/p1" 2>"$TMP/p1.err"; rc=$?
 expect_rc "pass -j 1" 0 $rc
-has "pass" "$TMP/p1" "17 passed, 0 failed"
-has "pass" "$TMP/p1" "6 scenarios, 2 skipped"
+has "pass" "$TMP/p1" "19 passed, 0 failed"
+has "pass" "$TMP/p1" "7 scenarios, 2 skipped"
+has "pass: misses declared" "$TMP/p1" "PASS trace_misses_expected: trace_followed = false (expected false)"
+lacks "pass: misses declared" "$TMP/p1" "FAIL trace_misses_expected"
 has "pass" "$TMP/p1" "PASS all_forms: distance_m = 1014.58 (expected 1014.58 ± 1)"
 has "pass" "$TMP/p1" "PASS all_forms: fuel_energy_J = 2.14941e+06 (expected <= 1 x other = 2.74563e+06; ratio 0.782849)"
 has "pass" "$TMP/p1" "PASS all_forms: never supercharges (holds at all 1950 steps)"
@@ -51,7 +53,13 @@ then ok "junit: a testsuite per scenario"; else bad "junit: no testsuite for all
 # ---- the failing fixtures: each message exactly, and the runner goes on ------------------
 "$AH" test runner --filter fail_ -j 2 --timeout 0.5 --junit "$TMP/f.xml" >"$TMP/f" 2>&1; rc=$?
 expect_rc "fail" 1 $rc
-has "fail" "$TMP/f" "1 passed, 10 failed"
+has "fail" "$TMP/f" "2 passed, 11 failed"
+# a run off its trace fails on its own (issue 13 item 1): the car at rest in cut-off misses
+# 50 km/h (the ECE-15's top speed) and every step whose target at its end is above zero: the
+# 135 s of the cycle's three trips at 0.1 s, less the last step of each deceleration to rest
+# (1350 - 3 = 1347 steps)
+has "fail: trace not followed" "$TMP/f" "PASS trace_missed: distance_m = 0 (expected 0 ± 1e-09)"
+has "fail: trace not followed" "$TMP/f" "FAIL trace_missed: trace_followed = false: the car did not follow its trace: largest speed error 50.0 km/h (the regulation allows 2 km/h), 1347 steps (134.7 s) short of the driver's demand (a scenario that means it sets expect_trace_misses = true)"
 # a scenario without expectations that does not load is a FAIL with file:line, not a SKIP
 if grep -qE "^FAIL no_expect_misspelt: .*runner/fail_no_expect_misspelt.lua:5: unknown field 'vehicel' \(did you mean 'vehicle'\?\)$" "$TMP/f"
 then ok "fail: no expect table, does not load"; else bad "fail: no expect table, does not load"; fi

@@ -182,6 +182,8 @@ function CycleView:grade_at(t) end
 ---@field cycle airhybrid.Cycle|airhybrid.CycleFn|string a table, a shipped name or a cycle file
 ---@field strategy airhybrid.Strategy|airhybrid.StepFn
 ---@field dt? number s (default 0.1)
+---@field allow_coarse_dt? boolean a dt larger than the cycle's sample spacing
+---@field expect_trace_misses? boolean the car is meant not to follow its trace: no warning, no test failure
 ---@field expect? table expectations for `airhybrid test` (docs/scenarios.md)
 
 ---@class airhybrid.OperatingPoint
