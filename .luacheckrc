@@ -1,5 +1,5 @@
 -- luacheck configuration for every shipped Lua file (lua/, scenarios/, tests/, docs/):
---   luacheck lua scenarios tests/lua tests/lua_trusted tests/lookahead tests/scenarios tests/bench tests/formats docs
+--   luacheck lua scenarios tests/lua tests/lua_trusted tests/toolkit tests/scenarios tests/bench tests/formats docs
 -- CI runs it and fails on any warning (docs/scripting.md, "Lint and editor support").
 
 -- Scenarios, strategies and cycle scripts run in the sandbox (docs/security.md): Lua 5.4's

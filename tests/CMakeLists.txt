@@ -93,10 +93,13 @@ add_test(NAME scenario_suite COMMAND airhybrid test ${CMAKE_SOURCE_DIR}/scenario
 # the same in one process: the workers' code under a leak checker (the forked workers _exit)
 add_test(NAME scenario_suite_no_fork COMMAND airhybrid test ${CMAKE_SOURCE_DIR}/scenarios
   --cycles ${AH_CYCLES_DIR} --no-fork)
-# issue 13's look-ahead case: a strategy reading the resolved cycle under `airhybrid test`
-# (forked workers) with cycle = "wltc_class3b" (skipped, by name, without the data directory)
-add_test(NAME lookahead_wltc COMMAND airhybrid test ${CMAKE_CURRENT_SOURCE_DIR}/lookahead
+# the strategy author's toolkit under `airhybrid test` (forked workers): issue 13's look-ahead
+# case, a strategy reading the resolved cycle with cycle = "wltc_class3b" (skipped, by name,
+# without the data directory), and logged signals in the series the predicates see
+add_test(NAME strategy_toolkit COMMAND airhybrid test ${CMAKE_CURRENT_SOURCE_DIR}/toolkit
   --cycles ${AH_CYCLES_DIR})
+add_test(NAME signals_csv COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/toolkit/check_csv.sh
+  $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/toolkit)
 add_test(NAME scenario_runner COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_runner.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
 add_test(NAME command_line COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_cli.sh

@@ -115,7 +115,9 @@ static ah_status run_one(const char *path, const run_opts *ro, double tank_p, FI
         FILE *out[2] = {csv, report_csv};
         for (int k = 0; k < 2 && !rc; k++)
             if (out[k]) {
-                rc = ah_timeseries_begin(&w[k], out[k], err, errsz);
+                /* the header comes with the first row: a strategy names its logged signals
+                 * (extra columns) at its first step */
+                ah_timeseries_begin_lazy(&w[k], out[k]);
                 tee.fn[k] = ah_timeseries_row;
                 tee.ud[k] = &w[k];
             }
@@ -135,6 +137,12 @@ static ah_status run_one(const char *path, const run_opts *ro, double tank_p, FI
             rud = &thin;
         }
         if (!rc) rc = ah_script_simulate(S, &sc, row, rud, sum, err, errsz);
+        for (int k = 0; k < 2; k++) /* the header of a run that wrote no row */
+            if (out[k]) {
+                char why[256]; /* a failed run keeps its own message */
+                ah_status e = ah_timeseries_end(&w[k], why, sizeof why);
+                if (e && !rc) rc = ah_errf(e, err, errsz, "%s", why);
+            }
         if (rc && keep && keep->nomem)
             snprintf(err, errsz, "out of memory keeping the time series for the report");
         ah_scenario_free(S, &sc);

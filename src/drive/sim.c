@@ -688,6 +688,7 @@ static ah_status stage_row(const run_ctx *rc, const step_state *s, ah_row_fn row
                             : NAN;
     r.charging_close = op->controls.charging_close;
     r.peak_pressure = op->peak_pressure;
+    r.signals = NULL;
     ah_status st = row(rud, &r);
     if (st) return fail_at(st, r.t, err, errsz, "the time series could not be written");
     return AH_OK;

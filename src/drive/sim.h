@@ -81,6 +81,16 @@ typedef struct {
 typedef ah_status (*ah_strategy_fn)(void *ud, const ah_sim_input *in, ah_decision *d,
                                     char *err, size_t errsz);
 
+/* The signals a strategy logs (docs/scripting.md, "Logged signals"): extra time-series
+ * columns after the built-in ones, named by the strategy at its first step. */
+#define AH_SIM_MAX_SIGNALS 16
+#define AH_SIM_SIGNAL_NAME 33 /* 32 characters and the NUL */
+typedef struct {
+    int n;
+    char name[AH_SIM_MAX_SIGNALS][AH_SIM_SIGNAL_NAME];
+    double value[AH_SIM_MAX_SIGNALS]; /* this step's; NAN where the step logged none */
+} ah_sim_signals;
+
 /* One row of the time series, at the end of each step. */
 typedef struct {
     int step;
@@ -110,6 +120,10 @@ typedef struct {
     double intake_pressure; /* Pa, the throttle (NAN when not a combustion mode) */
     double charging_close;  /* m^3, NAN when not used */
     double peak_pressure;   /* Pa */
+    /* the strategy's logged signals for this step, valid during the row call only (a
+     * consumer that keeps rows copies the values); NULL: none.  The simulation sets NULL; the
+     * Lua boundary passes each row on with its strategy's signals. */
+    const ah_sim_signals *signals;
 } ah_sim_row;
 
 /* Returns AH_OK to go on; any other status stops the run with that status (AH_ERR_IO: the

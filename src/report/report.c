@@ -633,18 +633,57 @@ const char *ah_fit_name(ah_load_fit fit)
     return (int)fit >= 0 && (int)fit < FIT_COUNT ? fit_names[fit] : "?";
 }
 
-ah_status ah_timeseries_begin(ah_ts_writer *w, FILE *f, char *err, size_t errsz)
+/* The header line: the built-in columns, then the signals' names (sig may be NULL). */
+static int write_header(ah_ts_writer *w, const ah_sim_signals *sig)
+{
+    w->n_signals = sig ? sig->n : 0;
+    errno = 0;
+    int bad = ferror(w->f) || fputs(ts_header, w->f) == EOF;
+    for (int i = 0; !bad && i < w->n_signals; i++)
+        bad = putc(',', w->f) == EOF || fputs(sig->name[i], w->f) == EOF;
+    if (bad || putc('\n', w->f) == EOF) {
+        w->err_no = errno ? errno : EIO;
+        return -1;
+    }
+    return 0;
+}
+
+ah_status ah_timeseries_begin_signals(ah_ts_writer *w, FILE *f, const ah_sim_signals *sig,
+                                      char *err, size_t errsz)
 {
     w->f = f;
     w->rows = 0;
     w->err_no = 0;
-    errno = 0;
-    if (ferror(f) || fputs(ts_header, f) == EOF || putc('\n', f) == EOF) {
-        w->err_no = errno ? errno : EIO;
+    w->pending = 0;
+    if (write_header(w, sig))
         return ah_errf(AH_ERR_IO, err, errsz, "writing the time-series header failed: %s",
                        strerror(w->err_no));
-    }
     return AH_OK;
+}
+
+ah_status ah_timeseries_begin(ah_ts_writer *w, FILE *f, char *err, size_t errsz)
+{
+    return ah_timeseries_begin_signals(w, f, NULL, err, errsz);
+}
+
+void ah_timeseries_begin_lazy(ah_ts_writer *w, FILE *f)
+{
+    w->f = f;
+    w->rows = 0;
+    w->err_no = 0;
+    w->pending = 1;
+    w->n_signals = 0;
+}
+
+ah_status ah_timeseries_end(ah_ts_writer *w, char *err, size_t errsz)
+{
+    if (w->pending && !w->err_no) {
+        w->pending = 0;
+        if (write_header(w, NULL))
+            return ah_errf(AH_ERR_IO, err, errsz, "writing the time-series header failed: %s",
+                           strerror(w->err_no));
+    }
+    return w->err_no ? AH_ERR_IO : AH_OK;
 }
 
 static char *put_double(char *p, double x)
@@ -682,8 +721,13 @@ ah_status ah_timeseries_row(void *ud, const ah_sim_row *r)
 {
     ah_ts_writer *w = ud;
     if (w->err_no) return AH_ERR_IO;
-    /* 22 numbers of at most 25 characters, 4 names of at most 12, an int, commas */
-    char line[AH_TS_NCOLS * AH_FMT_DOUBLE_SIZE];
+    if (w->pending) {
+        w->pending = 0;
+        if (write_header(w, r->signals)) return AH_ERR_IO;
+    }
+    /* 22 numbers of at most 25 characters, 4 names of at most 12, an int, commas; the
+     * signals */
+    char line[(AH_TS_NCOLS + AH_SIM_MAX_SIGNALS) * AH_FMT_DOUBLE_SIZE];
     char *p = line;
     p = put_double(p, r->t);
     p = put_double(p, r->target_speed);
@@ -711,6 +755,8 @@ ah_status ah_timeseries_row(void *ud, const ah_sim_row *r)
     p = put_double(p, r->intake_pressure);
     p = put_double(p, r->charging_close);
     p = put_double(p, r->peak_pressure);
+    for (int i = 0; i < w->n_signals; i++) /* a row without them: empty fields */
+        p = put_double(p, r->signals && i < r->signals->n ? r->signals->value[i] : NAN);
     p[-1] = '\n';
     size_t n = (size_t)(p - line);
     /* ferror catches a failure inside an earlier buffered flush */

@@ -106,10 +106,20 @@ typedef struct {
     FILE *f;
     long rows;   /* rows written so far */
     int err_no;  /* errno of the first failed write, 0 while all is well */
+    int pending; /* 1: the header is written with the first row (ah_timeseries_begin_lazy) */
+    int n_signals; /* the strategy's logged signals: columns after the built-in ones */
 } ah_ts_writer;
 
-/* Writes the header.  AH_ERR_IO if the stream is already in error or the write fails. */
+/* Writes the header (the built-in columns; a row's signals are not written).  AH_ERR_IO if
+ * the stream is already in error or the write fails. */
 ah_status ah_timeseries_begin(ah_ts_writer *w, FILE *f, char *err, size_t errsz);
+/* The same with the columns of sig's names after the built-in ones (sig NULL: none). */
+ah_status ah_timeseries_begin_signals(ah_ts_writer *w, FILE *f, const ah_sim_signals *sig,
+                                      char *err, size_t errsz);
+/* Writes the header with the first row, whose signals (a strategy names them at its first
+ * step) give the extra columns; ah_timeseries_end writes it when no row came. */
+void ah_timeseries_begin_lazy(ah_ts_writer *w, FILE *f);
+ah_status ah_timeseries_end(ah_ts_writer *w, char *err, size_t errsz);
 /* An ah_row_fn: ud is an ah_ts_writer.  Returns AH_ERR_IO once a write has failed (w->err_no
  * then says why).  Allocates nothing. */
 ah_status ah_timeseries_row(void *ud, const ah_sim_row *r);

@@ -232,7 +232,8 @@ typedef enum {
 /* The fields of the strategy's decision (ORDER DECISION KEYS): the enum and the key strings
  * derive from this list. */
 #define AH_DECISION_KEYS(X)                                                                 \
-    X(MODE, mode) X(GEAR, gear) X(FALLBACK, fallback) X(STRICT, strict) X(CONTROLS, controls)
+    X(MODE, mode) X(GEAR, gear) X(FALLBACK, fallback) X(STRICT, strict) X(CONTROLS, controls) \
+    X(LOG, log)
 #define AH_DK_ENUM_(id, name) AH_DK_##id,
 typedef enum { AH_DECISION_KEYS(AH_DK_ENUM_) AH_DK_COUNT } ah_decision_key;
 
@@ -264,7 +265,30 @@ typedef struct {
     /* s:preview's context (a userdata kept alive by the state table): the step in progress is
      * stored into it for the call and cleared after, so it never points into a dead frame */
     struct ah_lua_preview_ctx *preview_ctx;
+    /* the signals the strategy logs (`log = {name = value}` in its decision): the names are
+     * those of the first step's log, in sorted order; each step's values, NAN where a step
+     * logged none (reset only when there are names: nothing to do for other strategies) */
+    ah_sim_signals sig;
+    int sig_fixed;             /* 1 once the first step was decided: no new names */
+    struct ah_signal_rec *rec; /* airhybrid.run's record of them (NULL: none) */
 } ah_lua_strategy;
+
+/* The logged signals of a run as airhybrid.run returns them: the step ends and the values,
+ * growing, counted against the memory ceiling (script_strategy.c). */
+typedef struct ah_signal_rec {
+    ah_script *S;
+    size_t n, cap;
+    double *t;     /* s, the end of each step (the rows' time_s) */
+    double *v;     /* n x AH_SIM_MAX_SIGNALS */
+    int overflow;  /* the memory ceiling refused a row */
+    ah_sim_signals names; /* the names (copied at the first step; the values unused) */
+} ah_signal_rec;
+void ah_signal_rec_free(ah_signal_rec *r);
+
+/* ah_script_simulate with airhybrid.run's record of the logged signals (rec may be NULL). */
+ah_status ah_script_simulate_rec(ah_script *S, ah_scenario *sc, ah_row_fn row, void *rud,
+                                 ah_signal_rec *rec, ah_sim_summary *sum, char *err,
+                                 size_t errsz);
 
 /* Pushes the message handler and the protected step closure; fills st (s.cycle and s:preview
  * included).  Raises on error. */

@@ -452,8 +452,8 @@ void ah_lua_push_summary(lua_State *L, const ah_sim_summary *s, const char *name
 }
 
 /* One run of the scenario table at 1 with the initial tank pressure p (> 0) or its own. */
-static ah_status run_table(lua_State *L, double p, ah_sim_summary *sum, char *name,
-                           size_t namesz, char *err, size_t errsz)
+static ah_status run_table(lua_State *L, double p, ah_signal_rec *rec, ah_sim_summary *sum,
+                           char *name, size_t namesz, char *err, size_t errsz)
 {
     ah_script *S = ah_script_of(L);
     ah_scenario *sc = lua_newuserdatauv(L, sizeof *sc, 0);
@@ -462,7 +462,7 @@ static ah_status run_table(lua_State *L, double p, ah_sim_summary *sum, char *na
     snprintf(sc->name, sizeof sc->name, "scenario");
     ah_lua_scenario(L, 1, sc);
     if (p > 0) sc->config.tank_pressure = p;
-    ah_status rc = ah_script_simulate(S, sc, NULL, NULL, sum, err, errsz);
+    ah_status rc = ah_script_simulate_rec(S, sc, NULL, NULL, rec, sum, err, errsz);
     if (name) snprintf(name, namesz, "%s", sc->name);
     ah_scenario_free(S, sc);
     lua_pop(L, 1);
@@ -484,7 +484,7 @@ static void correct_fuel(lua_State *L, ah_sim_summary *sum)
     for (int k = 0; k < 2; k++) {
         ah_sim_summary s2;
         char err[1024];
-        if (run_table(L, k ? p0 - d : p0 + d, &s2, NULL, 0, err, sizeof err) == AH_OK) {
+        if (run_table(L, k ? p0 - d : p0 + d, NULL, &s2, NULL, 0, err, sizeof err) == AH_OK) {
             N[n] = s2.tank_energy_change;
             F[n] = s2.fuel_energy;
             n++;
@@ -496,6 +496,35 @@ static void correct_fuel(lua_State *L, ah_sim_summary *sum)
     for (int i = 0; i < n; i++) sxx += (N[i] - mn) * (N[i] - mn), sxy += (N[i] - mn) * (F[i] - mf);
     if (n >= 2 && sxx > 1e-6 * (fabs(mn) + 1.0) * (fabs(mn) + 1.0))
         sum->corrected_fuel_energy = mf - sxy / sxx * mn;
+}
+
+static int signal_rec_gc(lua_State *L)
+{
+    ah_signal_rec_free(lua_touserdata(L, 1));
+    return 0;
+}
+
+/* summary.signals = {time_s = {...}, NAME = {...}, ...}: the strategy's logged signals, one
+ * value per step (NaN where a step logged none), beside the step ends. */
+static void push_signals(lua_State *L, const ah_signal_rec *rec)
+{
+    const ah_sim_signals *sig = &rec->names;
+    lua_createtable(L, 0, sig->n + 1);
+    lua_createtable(L, rec->n < (size_t)INT_MAX ? (int)rec->n : INT_MAX, 0);
+    for (size_t i = 0; i < rec->n; i++) {
+        lua_pushnumber(L, rec->t[i]);
+        lua_rawseti(L, -2, (lua_Integer)i + 1);
+    }
+    lua_setfield(L, -2, "time_s");
+    for (int k = 0; k < sig->n; k++) {
+        lua_createtable(L, rec->n < (size_t)INT_MAX ? (int)rec->n : INT_MAX, 0);
+        for (size_t i = 0; i < rec->n; i++) {
+            lua_pushnumber(L, rec->v[i * AH_SIM_MAX_SIGNALS + (size_t)k]);
+            lua_rawseti(L, -2, (lua_Integer)i + 1);
+        }
+        lua_setfield(L, -2, sig->name[k]);
+    }
+    lua_setfield(L, -2, "signals");
 }
 
 /* run(scenario_table [, {correct = false}]) -> summary table: a whole simulation from Lua,
@@ -513,10 +542,21 @@ static int l_run(lua_State *L)
     lua_settop(L, 1);
     ah_sim_summary sum;
     char err[2048], name[128];
-    ah_status rc = run_table(L, 0.0, &sum, name, sizeof name, err, sizeof err);
+    /* the logged signals' record, in a userdata so that an error cannot leak it */
+    ah_signal_rec *rec = lua_newuserdatauv(L, sizeof *rec, 0);
+    memset(rec, 0, sizeof *rec);
+    rec->S = ah_script_of(L);
+    if (luaL_newmetatable(L, "airhybrid.signal_rec")) {
+        lua_pushcfunction(L, signal_rec_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    /* stack now: scenario, record (run_table reads the scenario at 1) */
+    ah_status rc = run_table(L, 0.0, rec, &sum, name, sizeof name, err, sizeof err);
     if (rc) return luaL_error(L, "%s", err);
     if (want_correct) correct_fuel(L, &sum);
     ah_lua_push_summary(L, &sum, name);
+    if (rec->n && lua_istable(L, -1)) push_signals(L, rec);
     return 1;
 }
 
@@ -560,11 +600,48 @@ typedef struct {
     ah_scenario *sc;
     ah_row_fn row;
     void *rud;
+    ah_signal_rec *rec;
     ah_sim_summary *sum;
     char *err;
     size_t errsz;
     ah_status rc;
 } sim_args;
+
+/* Passes each row on with the strategy's logged signals (the simulation knows nothing of
+ * them); a strategy that logs none costs one call more per row, and only when rows are
+ * asked for (a CSV, a report, a series).  A row that comes before the strategy's first
+ * decision (the initial state at the trace's first time) is held until the first step's row,
+ * whose signals name the columns, and passed on just before it with its signals empty. */
+typedef struct {
+    ah_row_fn row;
+    void *rud;
+    const ah_lua_strategy *st;
+    int held;            /* 1: `first` waits for the first decided row */
+    ah_sim_row first;
+} signal_tee;
+
+static ah_status signal_row(void *ud, const ah_sim_row *r)
+{
+    signal_tee *t = ud;
+    const ah_lua_strategy *st = t->st;
+    if (!st->sig_fixed) { /* no decision yet */
+        t->first = *r;
+        t->held = 1;
+        return AH_OK;
+    }
+    if (t->held) {
+        t->held = 0;
+        ah_sim_signals none = st->sig;
+        for (int i = 0; i < none.n; i++) none.value[i] = NAN;
+        t->first.signals = none.n ? &none : NULL;
+        ah_status rc = t->row(t->rud, &t->first);
+        if (rc) return rc;
+    }
+    if (!st->sig.n) return t->row(t->rud, r);
+    ah_sim_row c = *r;
+    c.signals = &st->sig;
+    return t->row(t->rud, &c);
+}
 
 /* Runs under lua_pcall: init and the state table may raise; the step loop itself never does
  * (each strategy call is its own protected call). */
@@ -587,17 +664,30 @@ static int sim_protected(lua_State *L)
     }
     ah_lua_strategy st;
     ah_lua_strategy_begin(L, sc, &st);
-    a->rc = ah_sim_run(&sc->config, ah_lua_strategy_step, &st, a->row, a->rud, a->sum, a->err,
-                       a->errsz);
+    st.rec = a->rec;
+    signal_tee tee;
+    memset(&tee, 0, sizeof tee);
+    tee.row = a->row;
+    tee.rud = a->rud;
+    tee.st = &st;
+    a->rc = ah_sim_run(&sc->config, ah_lua_strategy_step, &st, a->row ? signal_row : NULL, &tee,
+                       a->sum, a->err, a->errsz);
     return 0;
 }
 
 ah_status ah_script_simulate(ah_script *S, ah_scenario *sc, ah_row_fn row, void *rud,
                              ah_sim_summary *sum, char *err, size_t errsz)
 {
+    return ah_script_simulate_rec(S, sc, row, rud, NULL, sum, err, errsz);
+}
+
+ah_status ah_script_simulate_rec(ah_script *S, ah_scenario *sc, ah_row_fn row, void *rud,
+                                 ah_signal_rec *rec, ah_sim_summary *sum, char *err,
+                                 size_t errsz)
+{
     lua_State *L = S->L;
     int top = lua_gettop(L);
-    sim_args a = {S, sc, row, rud, sum, err, errsz, AH_OK};
+    sim_args a = {S, sc, row, rud, rec, sum, err, errsz, AH_OK};
     memset(sum, 0, sizeof *sum);
     lua_pushcfunction(L, ah_lua_msgh);
     lua_pushcfunction(L, sim_protected);

@@ -26,7 +26,13 @@ typedef struct {
     ah_sim_row *rows;
     size_t n, cap;
     int overflow;  /* 1 when a row could not be stored */
+    /* the strategy's logged signals: names from the first row that has them, values n x
+     * AH_SIM_MAX_SIGNALS beside the rows (a row's own pointer is valid only during its call) */
+    ah_sim_signals names;
+    double *sig;
 } series_box;
+
+#define SERIES_ROW_BYTES (sizeof(ah_sim_row) + AH_SIM_MAX_SIGNALS * sizeof(double))
 
 /* An ah_row_fn: appends the row, doubling the array when full; the bytes count against the
  * state's memory ceiling like the trace arrays do. */
@@ -35,30 +41,39 @@ static ah_status series_append(void *ud, const ah_sim_row *r)
     series_box *b = ud;
     if (b->n == b->cap) {
         size_t cap = b->cap ? 2 * b->cap : 4096;
-        long long more = (long long)((cap - b->cap) * sizeof *b->rows);
+        long long more = (long long)((cap - b->cap) * SERIES_ROW_BYTES);
         if (ah_script_account(b->S, more) != 0) {
             b->overflow = 1;
             return AH_ERR_NOMEM;
         }
         ah_sim_row *p = realloc(b->rows, cap * sizeof *p);
-        if (!p) {
+        if (p) b->rows = p;
+        double *q = p ? realloc(b->sig, cap * AH_SIM_MAX_SIGNALS * sizeof *q) : NULL;
+        if (q) b->sig = q;
+        if (!p || !q) {
             ah_script_account(b->S, -more);
             b->overflow = 1;
             return AH_ERR_NOMEM;
         }
-        b->rows = p;
         b->cap = cap;
     }
-    b->rows[b->n++] = *r;
+    double *v = b->sig + b->n * AH_SIM_MAX_SIGNALS;
+    if (r->signals && !b->names.n) b->names = *r->signals;
+    for (int i = 0; i < b->names.n; i++)
+        v[i] = r->signals && i < r->signals->n ? r->signals->value[i] : NAN;
+    b->rows[b->n] = *r;
+    b->rows[b->n++].signals = NULL;
     return AH_OK;
 }
 
 static int series_gc(lua_State *L)
 {
     series_box *b = luaL_checkudata(L, 1, SERIES_MT);
-    if (b->rows) ah_script_account(b->S, -(long long)(b->cap * sizeof *b->rows));
+    if (b->rows) ah_script_account(b->S, -(long long)(b->cap * SERIES_ROW_BYTES));
     free(b->rows);
+    free(b->sig);
     b->rows = NULL;
+    b->sig = NULL;
     b->n = b->cap = 0;
     return 0;
 }
@@ -118,25 +133,40 @@ static int series_index(lua_State *L)
         return 1;
     }
     int col = ah_timeseries_column_index(k);
-    if (col < 0) {
+    int sg = -1; /* a logged signal */
+    for (int i = 0; col < 0 && i < b->names.n; i++)
+        if (strcmp(k, b->names.name[i]) == 0) sg = i;
+    if (col < 0 && sg < 0) {
         const char *best = NULL;
         size_t bd = 99;
         for (int c = 0; c < AH_TS_NCOLS; c++) {
             size_t d = ah_edit_distance(k, ah_timeseries_column_name(c));
             if (d < bd) bd = d, best = ah_timeseries_column_name(c);
         }
+        for (int i = 0; i < b->names.n; i++) {
+            size_t d = ah_edit_distance(k, b->names.name[i]);
+            if (d < bd) bd = d, best = b->names.name[i];
+        }
         if (best && bd <= 3 && bd < strlen(k))
             return luaL_error(L, "the series has no column '%s' (did you mean '%s'?)", k, best);
+        luaL_Buffer lb; /* the strategy's signals after the CSV's columns */
+        luaL_buffinit(L, &lb);
+        for (int i = 0; i < b->names.n; i++) {
+            luaL_addstring(&lb, i ? ", " : "; the strategy's logged signals: ");
+            luaL_addstring(&lb, b->names.name[i]);
+        }
+        luaL_pushresult(&lb);
         return luaL_error(L, "the series has no column '%s'; the columns are those of the CSV "
-                             "header: %s",
-                          k, ah_timeseries_header());
+                             "header: %s%s",
+                          k, ah_timeseries_header(), lua_tostring(L, -1));
     }
     lua_getiuservalue(L, 1, 1); /* the cache */
     if (lua_getfield(L, -1, k) == LUA_TTABLE) return 1;
     lua_pop(L, 1);
     lua_createtable(L, b->n < (size_t)INT_MAX ? (int)b->n : INT_MAX, 0);
     for (size_t i = 0; i < b->n; i++) {
-        push_cell(L, &b->rows[i], col);
+        if (sg >= 0) lua_pushnumber(L, b->sig[i * AH_SIM_MAX_SIGNALS + (size_t)sg]);
+        else push_cell(L, &b->rows[i], col);
         lua_rawseti(L, -2, (lua_Integer)i + 1);
     }
     lua_pushvalue(L, -1);
@@ -164,6 +194,10 @@ static int series_each(lua_State *L)
         for (int c = 0; c < AH_TS_NCOLS; c++) {
             push_cell(L, r, c);
             lua_setfield(L, 3, ah_timeseries_column_name(c));
+        }
+        for (int k = 0; k < b->names.n; k++) {
+            lua_pushnumber(L, b->sig[i * AH_SIM_MAX_SIGNALS + (size_t)k]);
+            lua_setfield(L, 3, b->names.name[k]);
         }
         lua_pushinteger(L, (lua_Integer)i + 1);
         lua_setfield(L, 3, "step");

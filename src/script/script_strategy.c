@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "report.h"
 #include "script_internal.h"
 #include "text.h"
 
@@ -238,6 +239,131 @@ static int read_controls(ah_lua_strategy *st, const results *r, int idx, ah_deci
     return bad;
 }
 
+/* ---- logged signals ------------------------------------------------------------------ */
+
+/* Names the series and its rows already use besides the CSV's columns. */
+static const char *const reserved_signal[] = {"step", "n", "each"};
+
+/* The names declared so far, "a, b, c", for messages. */
+static const char *signal_list(const ah_sim_signals *sig, char *buf, size_t n)
+{
+    buf[0] = '\0';
+    for (int i = 0; i < sig->n; i++) {
+        size_t k = strlen(buf);
+        snprintf(buf + k, n - k, "%s%s", i ? ", " : "", sig->name[i]);
+    }
+    if (!sig->n) snprintf(buf, n, "none");
+    return buf;
+}
+
+/* One entry of the decision's log: the key at -2, the value at -1 (both stay).  The first
+ * step declares the names; later steps may log any of them.  0, or 1 when refused. */
+static int read_log_entry(ah_lua_strategy *st, const results *r)
+{
+    lua_State *L = st->L;
+    ah_sim_signals *sig = &st->sig;
+    char kd[80], vd[120], list[AH_SIM_MAX_SIGNALS * (AH_SIM_SIGNAL_NAME + 2) + 8];
+    size_t len = 0;
+    const char *k = lua_type(L, -2) == LUA_TSTRING ? lua_tolstring(L, -2, &len) : NULL;
+    if (!k || !is_name(k, len) || len > AH_SIM_SIGNAL_NAME - 1)
+        return refuse(st, r->base, r->nres,
+                      "the decision's log has the name %s, which is not allowed: a signal's name "
+                      "is a letter or _ followed by letters, digits or _, at most %d characters",
+                      ah_lua_describe(L, -2, kd, sizeof kd), AH_SIM_SIGNAL_NAME - 1);
+    int i = 0;
+    while (i < sig->n && strcmp(sig->name[i], k) != 0) i++;
+    if (i == sig->n) {
+        if (st->sig_fixed)
+            return refuse(st, r->base, r->nres,
+                          "the decision's log.%s is a new signal: the signals are the names the "
+                          "first step logs (%s); log every signal from the first step on",
+                          k, signal_list(sig, list, sizeof list));
+        int clash = ah_timeseries_column_index(k) >= 0;
+        for (size_t j = 0; j < sizeof reserved_signal / sizeof *reserved_signal; j++)
+            clash = clash || strcmp(k, reserved_signal[j]) == 0;
+        if (clash)
+            return refuse(st, r->base, r->nres,
+                          "the decision's log.%s is not allowed: the time series has a column "
+                          "of that name (choose another name)",
+                          k);
+        if (sig->n == AH_SIM_MAX_SIGNALS)
+            return refuse(st, r->base, r->nres,
+                          "the decision's log.%s is one signal too many: at most %d signals may "
+                          "be logged (%s)",
+                          k, AH_SIM_MAX_SIGNALS, signal_list(sig, list, sizeof list));
+        memcpy(sig->name[i], k, len + 1);
+        sig->n++;
+    }
+    if (lua_type(L, -1) != LUA_TNUMBER || !isfinite(lua_tonumber(L, -1)))
+        return refuse(st, r->base, r->nres,
+                      "the decision's log.%s = %s is not allowed: a finite number is", k,
+                      ah_lua_describe(L, -1, vd, sizeof vd));
+    sig->value[i] = lua_tonumber(L, -1);
+    return 0;
+}
+
+static int read_log(ah_lua_strategy *st, const results *r, int idx)
+{
+    lua_State *L = st->L;
+    int bad = 0;
+    lua_pushnil(L); /* stack now: ..., key */
+    while (!bad && lua_next(L, idx)) { /* stack now: ..., key, value */
+        bad = read_log_entry(st, r);
+        lua_pop(L, bad ? 2 : 1);
+    }
+    return bad;
+}
+
+/* After the first step: the names in sorted order (lua_next's order is the table's hash
+ * order), so the columns do not depend on how the strategy built its table. */
+static void fix_signals(ah_sim_signals *sig)
+{
+    for (int i = 1; i < sig->n; i++)
+        for (int j = i; j > 0 && strcmp(sig->name[j - 1], sig->name[j]) > 0; j--) {
+            char nm[AH_SIM_SIGNAL_NAME];
+            memcpy(nm, sig->name[j], sizeof nm);
+            memcpy(sig->name[j], sig->name[j - 1], sizeof nm);
+            memcpy(sig->name[j - 1], nm, sizeof nm);
+            double v = sig->value[j];
+            sig->value[j] = sig->value[j - 1];
+            sig->value[j - 1] = v;
+        }
+}
+
+/* Appends this step's values to airhybrid.run's record: 0, or -1 past the memory ceiling. */
+static int record_signals(ah_signal_rec *rec, double t, const ah_sim_signals *sig)
+{
+    if (rec->n == rec->cap) {
+        size_t cap = rec->cap ? 2 * rec->cap : 1024;
+        long long more = (long long)((cap - rec->cap) * sizeof(double) * (1 + AH_SIM_MAX_SIGNALS));
+        if (ah_script_account(rec->S, more) != 0) return rec->overflow = 1, -1;
+        double *t2 = realloc(rec->t, cap * sizeof *t2);
+        if (t2) rec->t = t2;
+        double *v2 = t2 ? realloc(rec->v, cap * AH_SIM_MAX_SIGNALS * sizeof *v2) : NULL;
+        if (v2) rec->v = v2;
+        if (!t2 || !v2) {
+            ah_script_account(rec->S, -more);
+            return rec->overflow = 1, -1;
+        }
+        rec->cap = cap;
+    }
+    if (!rec->n) rec->names = *sig;
+    rec->t[rec->n] = t;
+    memcpy(rec->v + rec->n * AH_SIM_MAX_SIGNALS, sig->value, sizeof sig->value);
+    rec->n++;
+    return 0;
+}
+
+void ah_signal_rec_free(ah_signal_rec *r)
+{
+    if (r->cap)
+        ah_script_account(r->S, -(long long)(r->cap * sizeof(double) * (1 + AH_SIM_MAX_SIGNALS)));
+    free(r->t);
+    free(r->v);
+    r->t = r->v = NULL;
+    r->n = r->cap = 0;
+}
+
 /* One field of a decision table: the key at -2, the value at vi (both stay).  0, or 1 when
  * refused (st->err says why). */
 static int read_option(ah_lua_strategy *st, const results *r, int vi, ah_decision *d,
@@ -282,6 +408,13 @@ static int read_option(ah_lua_strategy *st, const results *r, int vi, ah_decisio
                           "is",
                           ah_lua_describe(L, vi, vd, sizeof vd));
         return read_controls(st, r, vi, d);
+    case AH_DK_LOG:
+        if (!lua_istable(L, vi))
+            return refuse(st, r->base, r->nres,
+                          "the decision's log %s is not allowed: a table {name = number, ...} "
+                          "of the strategy's own signals is",
+                          ah_lua_describe(L, vi, vd, sizeof vd));
+        return read_log(st, r, vi);
     default: {
         list[0] = '\0';
         for (int i = 0; i < AH_DK_COUNT; i++) {
@@ -434,6 +567,7 @@ ah_status ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d,
     st->err = err;
     st->errsz = errsz;
     st->refused = 0;
+    for (int i = 0; i < st->sig.n; i++) st->sig.value[i] = NAN; /* none: no cost */
     ah_lua_preview_set(st->preview_ctx, in);
     lua_pushvalue(L, st->call_idx);
     unsigned hits = S->budget_hits;
@@ -446,6 +580,14 @@ ah_status ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d,
         lua_pop(L, 1);
     } else if (st->refused) {
         why = AH_ERR_SCRIPT;
+    } else if (!st->sig_fixed || st->sig.n) {
+        if (!st->sig_fixed) fix_signals(&st->sig);
+        st->sig_fixed = 1;
+        if (st->rec && st->sig.n && record_signals(st->rec, in->t + in->dt, &st->sig))
+            why = ah_errf(AH_ERR_NOMEM, err, errsz,
+                          "the logged signals of %zu steps do not fit in the memory ceiling of "
+                          "%zu MiB (--memory-limit MIB changes it)",
+                          st->rec->n, S->mem_limit >> 20);
     }
     AH_STACK_CHECK(L, 0);
     /* nothing of the caller's frame stays behind */

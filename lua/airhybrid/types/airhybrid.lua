@@ -95,6 +95,7 @@
 ---@field fallback? airhybrid.Mode the mode to run when the asked one cannot
 ---@field strict? boolean a torque outside the envelope is an error
 ---@field controls? airhybrid.Controls
+---@field log? table<string, number> the strategy's own signals (names fixed by the first step; docs/scripting.md)
 
 ---@class airhybrid.Decision: airhybrid.Options a strategy's answer as one table
 ---@field mode airhybrid.Mode
@@ -266,6 +267,7 @@ function EngineModel:friction(w) end
 function EngineModel:max_tank_pressure() end
 
 ---@class airhybrid.Summary the summary of a run, with the field names of `airhybrid run --json`
+---@field signals? table<string, number[]> airhybrid.run only: time_s (step ends) and each logged signal, one value per step
 ---@field scenario string
 ---@field steps integer
 ---@field duration_s number
