@@ -62,6 +62,18 @@ static stat3 stats(double *v, int n)
 
 static volatile double sink;
 
+/* The figures issue 18 sets targets for, filled by the parts as they run and printed at the
+ * end with each target and whether it is met (NAN: the part did not run). */
+static struct {
+    double lua_ns, trivial_ns, c_ns;    /* ns per step, paper_hybrid over the NEDC, dt 0.1 s */
+    double super_solve_ns;              /* one supercharge load solve */
+    double cycle_max_ns;                /* the slowest mode's full cycle evaluation */
+    const char *cycle_max_mode;
+    double process_ms;                  /* run scenarios/paper_hybrid.lua --json */
+    double mem_ratio;                   /* peak RSS, 100x longer cycle / 1x */
+    double sumo_ratio;                  /* SUMO / airhybrid wall time per simulated second */
+} R = {NAN, NAN, NAN, NAN, NAN, NULL, NAN, NAN, NAN};
+
 /* ---- cycles and load solves -------------------------------------------------------------- */
 
 static void bench_cycles(void)
@@ -107,6 +119,8 @@ static void bench_cycles(void)
             t2[r] = (now() - t0) / n * 1e9;
         }
         stat3 a = stats(t1, 9), b = stats(t2, 9);
+        if (!(a.med <= R.cycle_max_ns)) R.cycle_max_ns = a.med, R.cycle_max_mode = ah_mode_name(m);
+        if (m == AH_MODE_SUPERCHARGE) R.super_solve_ns = b.med;
         printf("| %s | %.0f [%.0f-%.0f] | %.0f [%.0f-%.0f] |\n", ah_mode_name(m), a.med, a.lo,
                a.hi, b.med, b.lo, b.hi);
     }
@@ -217,9 +231,14 @@ static void bench_scenarios(void)
     double dts[] = {1.0, 0.1, 0.01};
     double ns, rate;
     for (int k = 0; k < 3; k++) {
-        run_scenario("scenarios/paper_hybrid.lua", S_LUA, dts[k], &ns, &rate);
-        run_scenario("tests/bench/trivial_strategy.lua", S_TRIVIAL, dts[k], &ns, &rate);
-        run_scenario("scenarios/paper_hybrid.lua", S_C, dts[k], &ns, &rate);
+        int target = dts[k] == 0.1; /* the issue's rows are at dt = 0.1 s */
+        if (run_scenario("scenarios/paper_hybrid.lua", S_LUA, dts[k], &ns, &rate) == 0 && target)
+            R.lua_ns = ns;
+        if (run_scenario("tests/bench/trivial_strategy.lua", S_TRIVIAL, dts[k], &ns, &rate) == 0 &&
+            target)
+            R.trivial_ns = ns;
+        if (run_scenario("scenarios/paper_hybrid.lua", S_C, dts[k], &ns, &rate) == 0 && target)
+            R.c_ns = ns;
     }
 }
 
@@ -259,6 +278,7 @@ static void bench_process(void)
     printf("\n## the whole process: airhybrid run scenarios/paper_hybrid.lua --json (%d runs)\n\n",
            n);
     printf("median %.1f ms [%.1f-%.1f]\n", s.med * 1e3, s.lo * 1e3, s.hi * 1e3);
+    R.process_ms = s.med * 1e3;
     char *argv2[] = {(char *)AH_BENCH_BINARY, (char *)"--version", NULL};
     for (int i = 0; i < n; i++) t[i] = spawn(argv2, NULL, NULL);
     s = stats(t, n);
@@ -296,6 +316,8 @@ static void bench_memory(void)
            WEXITSTATUS(stfine));
     printf("ratio x100 cycle / x1: %.3f; ratio 100x steps / x1: %.3f\n", (double)m100 / (double)m1,
            (double)mfine / (double)m1);
+    if (WIFEXITED(st1) && WEXITSTATUS(st1) == 0 && WIFEXITED(st100) && WEXITSTATUS(st100) == 0)
+        R.mem_ratio = (double)m100 / (double)m1;
 }
 
 static void bench_test_runner(void)
@@ -364,8 +386,44 @@ static void bench_sumo(void)
            "strategy (%.2f us per simulated s)\n",
            s2.med * 1e3, s2.med / 1180 * 1e6);
     printf("ratio of wall time per simulated second, SUMO / airhybrid: %.2f\n", s.med / s2.med);
+    R.sumo_ratio = s.med / s2.med;
     unlink(nedc);
     unlink(out);
+}
+
+/* One row of the targets' table: the figure, the target, met or missed. */
+static void target_row(const char *what, double now, const char *unit, double target, int at_most,
+                       const char *note)
+{
+    int dec = strcmp(unit, "ns") == 0 ? 0 : strcmp(unit, "ms") == 0 ? 1 : 2;
+    char fig[64], tgt[64];
+    if (isnan(now)) snprintf(fig, sizeof fig, "not measured");
+    else snprintf(fig, sizeof fig, "%.*f %s", dec, now, unit);
+    snprintf(tgt, sizeof tgt, "%s %.*f %s", at_most ? "<=" : ">=", dec, target, unit);
+    const char *verdict = isnan(now)                     ? "-"
+                          : (at_most ? now <= target : now >= target) ? "met"
+                                                                      : "missed";
+    printf("| %s | %s | %s | %s%s%s |\n", what, fig, tgt, verdict, note ? " " : "",
+           note ? note : "");
+}
+
+static void print_targets(void)
+{
+    printf("\n## issue 18: each figure against its target (medians of this run)\n\n");
+    printf("| measure | now | target | verdict |\n| --- | ---: | ---: | --- |\n");
+    target_row("paper's hybrid, Lua strategy, dt 0.1 s, per step", R.lua_ns, "ns", 300, 1, NULL);
+    target_row("trivial Lua strategy, dt 0.1 s, per step", R.trivial_ns, "ns", 150, 1, NULL);
+    target_row("C rules (benchmark only), dt 0.1 s, per step", R.c_ns, "ns", 120, 1, NULL);
+    target_row("supercharge load solve", R.super_solve_ns, "ns", 1000, 1, NULL);
+    char note[64] = "";
+    if (R.cycle_max_mode) snprintf(note, sizeof note, "(slowest: %s)", R.cycle_max_mode);
+    target_row("one full cycle evaluation with state points, every mode", R.cycle_max_ns, "ns",
+               150, 1, R.cycle_max_mode ? note : NULL);
+    target_row("whole process `run scenarios/paper_hybrid.lua --json`", R.process_ms, "ms", 6, 1,
+               NULL);
+    target_row("peak memory, a 100x longer cycle against 1x", R.mem_ratio, "x", 1.2, 1, NULL);
+    target_row("SUMO / airhybrid, wall time per simulated second", R.sumo_ratio, "x", 5, 0,
+               isnan(R.sumo_ratio) ? "(SUMO: tests/bench/install_sumo.sh)" : NULL);
 }
 
 int main(int argc, char **argv)
@@ -384,5 +442,6 @@ int main(int argc, char **argv)
     RUN("memory", bench_memory);
     RUN("test", bench_test_runner);
     RUN("sumo", bench_sumo);
+    print_targets();
     return 0;
 }
