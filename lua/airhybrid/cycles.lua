@@ -136,7 +136,27 @@ local function cycle_problem(c, what)
     if n < 2 then return what .. ": needs at least 2 samples, has " .. n end
     if #v ~= n then return what .. ": time has " .. n .. " samples but speed has " .. #v end
     if g and #g ~= n then return what .. ": time has " .. n .. " samples but grade has " .. #g end
+    -- the common case first, in one pass without calls (x - x == 0 is false for inf and nan);
+    -- the first sample it does not pass is described by the checks below
+    local first = n + 1
+    local prev = -huge
     for i = 1, n do
+        local ti, vi = t[i], v[i]
+        if type(ti) ~= "number" or type(vi) ~= "number" or ti - ti ~= 0 or vi - vi ~= 0
+            or vi < 0 or not (ti > prev) then
+            first = i
+            break
+        end
+        if g then
+            local gi = g[i]
+            if type(gi) ~= "number" or gi - gi ~= 0 then
+                first = i
+                break
+            end
+        end
+        prev = ti
+    end
+    for i = first, n do
         local p = number_problem(t[i])
         if p then return what .. ": time[" .. i .. "] " .. p end
         p = number_problem(v[i])
@@ -422,10 +442,12 @@ local function do_concat(parts)
                 grade[#grade] = g and g[1] or 0.0
             end
         end
+        local n = #time
         for k = first, #t do
-            time[#time + 1] = t[k] + shift
-            speed[#speed + 1] = v[k]
-            if grade then grade[#grade + 1] = g and g[k] or 0.0 end
+            n = n + 1
+            time[n] = t[k] + shift
+            speed[n] = v[k]
+            if grade then grade[n] = g and g[k] or 0.0 end
         end
     end
     return { name = table.concat(names, " + "), time = time, speed = speed, grade = grade }

@@ -462,6 +462,26 @@ check_error("validate too short", "needs at least 2 samples",
 check_error("validate grade length", "grade has 1",
     function() return cycles.validate({ time = { 0, 1 }, speed = { 0, 0 }, grade = { 0 } }) end)
 check("validate returns a good cycle unchanged", cycles.validate(nedc) == nedc)
+-- the check's fast pass hands the first sample it does not pass to the described checks: each
+-- kind of bad sample, past the first ones, gets the message of its field and index
+local function long_cycle(edit)
+    local c = { time = {}, speed = {}, grade = {} }
+    for i = 1, 10 do c.time[i], c.speed[i], c.grade[i] = i - 1.0, 1.0, 0.0 end
+    edit(c)
+    return c
+end
+check_error("validate nan time", "cycle: time[5] nan is not finite",
+    function() return cycles.validate(long_cycle(function(c) c.time[5] = 0 / 0 end)) end)
+check_error("validate inf speed", "cycle: speed[7] inf is not finite",
+    function() return cycles.validate(long_cycle(function(c) c.speed[7] = math.huge end)) end)
+check_error("validate negative last speed", "cycle: speed[10] -0.5 is negative",
+    function() return cycles.validate(long_cycle(function(c) c.speed[10] = -0.5 end)) end)
+check_error("validate string grade", "cycle: grade[3] is a string, expected a number",
+    function() return cycles.validate(long_cycle(function(c) c.grade[3] = "x" end)) end)
+check_error("validate time not increasing at the end", "cycle: time[10] 8 is not after time[9] 8",
+    function() return cycles.validate(long_cycle(function(c) c.time[10] = 8.0 end)) end)
+check_error("validate first of two problems", "cycle: speed[4] -1 is negative",
+    function() return cycles.validate(long_cycle(function(c) c.speed[4] = -1; c.time[8] = 0 end)) end)
 
 ---------------------------------------------------------------------------------------------
 print(string.format("%d passed, %d failed, %d skipped", n_ok, n_fail, n_skip))
