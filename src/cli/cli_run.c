@@ -468,6 +468,8 @@ static int write_report(run_job *J)
                                   .tank_max_pressure = in->tank.max_pressure,
                                   .tank_temperature = in->tank_temperature,
                                   .paper_table = J->compare ? 4 + i : 0,
+                                  .signal_names = &J->kept[i].names,
+                                  .signals = J->kept[i].sig,
                                   .timeseries_streamed = 1};
     }
     /* the streamed time series get their names now that every run's name is known */

@@ -91,6 +91,8 @@ static void keep_group(ah_report_rows *rr, size_t a, size_t b, size_t *out)
         if (keep[i - a]) {
             rr->rows[*out] = rr->rows[i];
             rr->ord[*out] = rr->ord[i];
+            memmove(rr->sig + *out * AH_SIM_MAX_SIGNALS, rr->sig + i * AH_SIM_MAX_SIGNALS,
+                    AH_SIM_MAX_SIGNALS * sizeof *rr->sig);
             (*out)++;
         }
 }
@@ -120,7 +122,8 @@ ah_status ah_report_rows_add(void *ud, const ah_sim_row *r)
         rr->rows = malloc(rr->cap * sizeof *rr->rows);
         rr->ord = malloc(rr->cap * sizeof *rr->ord);
         rr->mark = malloc(rr->cap);
-        if (!rr->rows || !rr->ord || !rr->mark) {
+        rr->sig = malloc(rr->cap * AH_SIM_MAX_SIGNALS * sizeof *rr->sig);
+        if (!rr->rows || !rr->ord || !rr->mark || !rr->sig) {
             rr->nomem = 1;
             return AH_ERR_NOMEM;
         }
@@ -130,7 +133,12 @@ ah_status ah_report_rows_add(void *ud, const ah_sim_row *r)
      * compaction always frees room; the guard only keeps a broken invariant from writing
      * past the array */
     if (rr->n == rr->cap) return rr->next ? rr->next(rr->next_ud, r) : AH_OK;
+    if (r->signals && !rr->names.n) rr->names = *r->signals;
+    double *v = rr->sig + rr->n * AH_SIM_MAX_SIGNALS;
+    for (int i = 0; i < rr->names.n; i++)
+        v[i] = r->signals && i < r->signals->n ? r->signals->value[i] : NAN;
     rr->rows[rr->n] = *r;
+    rr->rows[rr->n].signals = NULL; /* the row's pointer is valid only during this call */
     rr->ord[rr->n++] = rr->seen++;
     return rr->next ? rr->next(rr->next_ud, r) : AH_OK;
 }
@@ -140,9 +148,12 @@ void ah_report_rows_free(ah_report_rows *rr)
     free(rr->rows);
     free(rr->ord);
     free(rr->mark);
+    free(rr->sig);
     rr->rows = NULL;
     rr->ord = NULL;
     rr->mark = NULL;
+    rr->sig = NULL;
+    rr->names.n = 0;
     rr->n = rr->cap = rr->seen = rr->group = 0;
 }
 
@@ -637,6 +648,67 @@ static ah_status figure_fuel(const char *dir, const char *stem, const ah_report_
     return rc;
 }
 
+/* ---- the strategy's logged signals -------------------------------------------------------- */
+
+/* One panel per signal against time, the first AH_PLOT_MAX_PANELS of the run's signals (in
+ * their column order); a step that logged none leaves a gap.  SI values as logged: the names
+ * carry their units when the strategy gives them (recoverable_J). */
+static ah_status figure_signals(const char *dir, const char *stem, const ah_report_run *run,
+                                const columns *c, char *err, size_t errsz)
+{
+    figbuf *fb = calloc(1, sizeof *fb);
+    if (!fb) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing signals.");
+    fb_init(fb);
+    const ah_sim_signals *sig = run->signal_names;
+    size_t np = sig && sig->n > 0 ? (size_t)sig->n : 0;
+    if (np > AH_PLOT_MAX_PANELS) np = AH_PLOT_MAX_PANELS;
+    fb->f.title = fb_text(fb, "Signals logged by the strategy of %.100s", run->name);
+    fb->f.n_panels = np;
+    fb->f.share_x = 1;
+    for (size_t p = 0; p < np; p++) {
+        double *x = fb_alloc(fb, c->n * sizeof *x), *y = fb_alloc(fb, c->n * sizeof *y);
+        if (!x || !y) break;
+        /* the finite values, in runs between the steps that logged none */
+        size_t m = 0, runs_n = 0;
+        for (size_t i = 0; i < c->n; i++) {
+            double v = run->signals[i * AH_SIM_MAX_SIGNALS + p];
+            if (!isfinite(v)) continue;
+            if (m == 0 || !isfinite(run->signals[(i - 1) * AH_SIM_MAX_SIGNALS + p])) runs_n++;
+            x[m] = c->t[i];
+            y[m++] = v;
+        }
+        ah_panel *pa = &fb->pa[p];
+        pa->x = time_axis(c, 1);
+        pa->y = (ah_axis){.quantity = sig->name[p], .unit = "", .scale = 1.0};
+        pa->legend = AH_LEGEND_NONE;
+        ah_style st = run_style(p);
+        if (runs_n > AH_PLOT_MAX_SERIES - 1) runs_n = 1; /* too many gaps: one line through all */
+        /* one series per run of consecutive finite rows (a lone value is a marker) */
+        size_t k = 0;
+        for (size_t i = 0; i < c->n && m > 0;) {
+            if (!isfinite(run->signals[i * AH_SIM_MAX_SIGNALS + p])) {
+                i++;
+                continue;
+            }
+            size_t j = i;
+            while (j < c->n && isfinite(run->signals[j * AH_SIM_MAX_SIGNALS + p])) j++;
+            size_t len = runs_n == 1 ? m : j - i;
+            ah_series *s = fb_series(fb, p);
+            if (!s) break;
+            *s = (ah_series){.kind = len >= 2 ? AH_SERIES_LINE : AH_SERIES_POINTS,
+                             .label = k == 0 ? sig->name[p] : NULL, .n = len, .x = x + k,
+                             .y = y + k, .style = st};
+            k += len;
+            if (runs_n == 1) break;
+            i = j;
+        }
+    }
+    ah_status rc = fb_write(fb, dir, stem, err, errsz);
+    fb_free(fb);
+    free(fb);
+    return rc;
+}
+
 /* ---- operating points over the torque envelopes ------------------------------------------- */
 
 #define ENV_GRID 61
@@ -1027,6 +1099,9 @@ ah_status ah_report_draw_figures(const char *dir, const ah_report_run *runs, siz
             break;
         case AH_FIG_POINTS:
             rc = figure_points(dir, f->stem, &runs[f->run], err, errsz);
+            break;
+        case AH_FIG_SIGNALS:
+            rc = figure_signals(dir, f->stem, &runs[f->run], &c[f->run], err, errsz);
             break;
         case AH_FIG_KIND_COUNT:
             break;

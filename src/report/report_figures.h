@@ -44,6 +44,10 @@ typedef struct {
     size_t seen;         /* rows passed so far */
     size_t group;        /* rows per group after the last compaction (0: none yet) */
     int nomem;      /* an allocation failed: the run stops, the report is not written */
+    /* the strategy's logged signals: the names of the first row that has them, each kept
+     * row's values (AH_SIM_MAX_SIGNALS per row, NAN where none) beside it */
+    ah_sim_signals names;
+    double *sig;
     ah_row_fn next; /* every row is passed on (the --csv stream); NULL: none */
     void *next_ud;
 } ah_report_rows;

@@ -312,6 +312,14 @@ static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_repo
                      "steps above the cut-off line cut the fuel in part of the cycles only.",
                      r->name);
         return;
+    case AH_FIG_SIGNALS:
+        snprintf(cap, sz,
+                 "Signals the strategy of %.100s logged (its decision's log field), against the "
+                 "end of each step; the first %d of %d in column order (all are in the time "
+                 "series); gaps are steps that logged none.",
+                 r->name, r->signal_names && r->signal_names->n < 3 ? r->signal_names->n : 3,
+                 r->signal_names ? r->signal_names->n : 0);
+        return;
     case AH_FIG_KIND_COUNT:
         break;
     }

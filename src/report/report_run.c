@@ -79,12 +79,14 @@ static const struct {
     const char *stem;
     int per_run;
     int needs_tank;
+    int needs_signals; /* per run: only the runs whose strategy logged signals */
 } fig_table[] = {
-    {AH_FIG_SPEED, "speed", 0, 0},
-    {AH_FIG_MODES, "modes", 0, 0},
-    {AH_FIG_TANK, "tank", 0, 1},
-    {AH_FIG_FUEL, "fuel", 0, 0},
-    {AH_FIG_POINTS, "operating_points", 1, 0},
+    {AH_FIG_SPEED, "speed", 0, 0, 0},
+    {AH_FIG_MODES, "modes", 0, 0, 0},
+    {AH_FIG_TANK, "tank", 0, 1, 0},
+    {AH_FIG_FUEL, "fuel", 0, 0, 0},
+    {AH_FIG_POINTS, "operating_points", 1, 0, 0},
+    {AH_FIG_SIGNALS, "signals", 1, 0, 1},
 };
 
 size_t ah_report_figures(const ah_report_run *runs, size_t n_runs, ah_report_fig *out)
@@ -95,6 +97,9 @@ size_t ah_report_figures(const ah_report_run *runs, size_t n_runs, ah_report_fig
         if (fig_table[i].needs_tank && !ah_report_any_tank(runs, n_runs)) continue;
         size_t reps = fig_table[i].per_run ? n_runs : 1;
         for (size_t k = 0; k < reps && m < AH_REPORT_MAX_FIGURES; k++) {
+            if (fig_table[i].needs_signals &&
+                !(runs[k].signal_names && runs[k].signal_names->n > 0 && runs[k].signals))
+                continue;
             ah_report_fig *f = &out[m++];
             f->kind = fig_table[i].kind;
             f->run = k;
@@ -311,15 +316,26 @@ static ah_status write_timeseries(const char *path, const ah_report_run *run, ch
     ah_ts_writer w;
     ah_status rc = ah_out_open(&o, path, err, errsz);
     if (rc) return rc;
-    if ((rc = ah_timeseries_begin(&w, o.f, err, errsz))) {
+    const ah_sim_signals *names =
+        run->signal_names && run->signal_names->n > 0 && run->signals ? run->signal_names : NULL;
+    if ((rc = ah_timeseries_begin_signals(&w, o.f, names, err, errsz))) {
         ah_out_abort(&o);
         return rc;
     }
-    for (size_t i = 0; i < run->n_rows; i++)
-        if (ah_timeseries_row(&w, &run->rows[i])) {
+    ah_sim_signals sig;
+    if (names) sig = *names;
+    for (size_t i = 0; i < run->n_rows; i++) {
+        ah_sim_row r = run->rows[i];
+        r.signals = NULL;
+        if (names) { /* the kept values beside the row */
+            memcpy(sig.value, run->signals + i * AH_SIM_MAX_SIGNALS, sizeof sig.value);
+            r.signals = &sig;
+        }
+        if (ah_timeseries_row(&w, &r)) {
             ah_out_abort(&o);
             return ah_errf(AH_ERR_IO, err, errsz, "cannot write %s: %s.", path, strerror(w.err_no));
         }
+    }
     return ah_out_commit(&o, err, errsz);
 }
 

@@ -50,6 +50,10 @@ typedef struct {
     double tank_max_pressure; /* Pa */
     double tank_temperature;  /* K, initial: T_t for the torque envelopes */
     int paper_table;          /* 4 or 5: the paper's Table IV or V is shown beside it; 0: none */
+    /* the strategy's logged signals: their names (NULL or n = 0: none) and each row's values,
+     * AH_SIM_MAX_SIGNALS per row (ah_report_rows keeps them) */
+    const ah_sim_signals *signal_names;
+    const double *signals;
 } ah_report_run;
 
 /* 1 when this build can draw figures (PLplot); the report needs them. */
@@ -64,6 +68,7 @@ typedef enum {
     AH_FIG_TANK,      /* Figure 10: tank pressure (a run with a tank) */
     AH_FIG_FUEL,      /* Figure 11: fuel mass consumed */
     AH_FIG_POINTS,    /* per run: operating points over the torque envelopes */
+    AH_FIG_SIGNALS,   /* per run with logged signals: the strategy's signals against time */
     AH_FIG_KIND_COUNT
 } ah_report_fig_kind;
 

@@ -36,4 +36,14 @@ awk -F, 'NR > 1 && $1 != 0 {
 "$bin" run "$dir/../bad/cases/_base.lua" --csv "$tmp/b.csv" >/dev/null 2>&1
 head -n 1 "$tmp/b.csv" | grep -q ',peak_pressure_Pa$' && ok "no signals: the built-in header" ||
     bad "no-signal header: $(head -n 1 "$tmp/b.csv" | tr ',' '\n' | tail -n 2 | tr '\n' ' ')"
+# the run report: the signals in its timeseries.csv and the figure signals.png (only for a
+# strategy that logs some)
+"$bin" run "$dir/signals_series.lua" --report "$tmp/rep" >/dev/null 2>"$tmp/err" || bad "report: $(cat "$tmp/err")"
+head -n 1 "$tmp/rep/timeseries.csv" | grep -q ',k,sometimes,step_end$' &&
+    ok "the report's timeseries.csv has the signals" || bad "the report's CSV has no signal columns"
+[ -s "$tmp/rep/signals.png" ] && [ -s "$tmp/rep/signals.svg" ] && grep -q 'signals.png' "$tmp/rep/report.html" &&
+    ok "the report has signals.png and shows it" || bad "no signals figure: $(ls "$tmp/rep" | tr '\n' ' ')"
+"$bin" run "$dir/../bad/cases/_base.lua" --report "$tmp/rep2" >/dev/null 2>&1
+[ -e "$tmp/rep2/report.html" ] && [ ! -e "$tmp/rep2/signals.png" ] &&
+    ok "no signals: no signals figure" || bad "a report without signals: $(ls "$tmp/rep2" | tr '\n' ' ')"
 exit $fail
