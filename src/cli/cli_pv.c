@@ -55,6 +55,35 @@ static const char *pv_name(ah_mode m)
     }
 }
 
+/* The legend of setting s in the units the diagram is drawn in: a valve event's volume in
+ * cm^3 as the volume axis (or the crank angle as given), a pressure in MPa as the pressure
+ * axis, a fuel mass in mg: "charging-close 250 cm³".  stdout keeps the SI setting name. */
+static void legend_text(const ah_cycle_opts *co, long s, char *out, size_t sz)
+{
+    long stride = ah_cycle_opts_settings(co);
+    out[0] = '\0';
+    for (int i = 0; i < co->n_given; i++) {
+        int k = co->order[i];
+        const ah_control_arg *a = &co->ctl[k];
+        const ah_control_def *d = &ah_control_defs[k];
+        stride /= a->n;
+        int j = (int)((s / stride) % a->n);
+        size_t used = strlen(out);
+        const char *sep = used ? ", " : "";
+        if (a->given == 2)
+            snprintf(out + used, sz - used, "%s%s %.6g°", sep, d->opt, a->v[j]);
+        else if (d->valve)
+            snprintf(out + used, sz - used, "%s%s %.4g cm³", sep, d->opt, a->x[j] * 1e6);
+        else if (strcmp(d->unit, "Pa") == 0)
+            snprintf(out + used, sz - used, "%s%s %.4g MPa", sep, d->opt, a->x[j] * 1e-6);
+        else if (strcmp(d->unit, "kg") == 0)
+            snprintf(out + used, sz - used, "%s%s %.4g mg", sep, d->opt, a->x[j] * 1e6);
+        else
+            snprintf(out + used, sz - used, "%s%s %.6g %s", sep, d->opt, a->x[j], d->unit);
+    }
+    if (!out[0]) snprintf(out, sz, "default");
+}
+
 static void pv_help(FILE *f)
 {
     char list[128];
@@ -135,10 +164,12 @@ int ah_cmd_pv(int argc, char **argv)
 #ifdef AH_HAVE_PLOT
     ah_cycle_result *res = calloc(AH_REPORT_PV_MAX_CURVES, sizeof *res);
     char(*label)[512] = calloc(AH_REPORT_PV_MAX_CURVES, sizeof *label);
+    char(*legend)[512] = calloc(AH_REPORT_PV_MAX_CURVES, sizeof *legend);
     ah_report_pv_curve curves[AH_REPORT_PV_MAX_CURVES];
-    if (!res || !label) {
+    if (!res || !label || !legend) {
         free(res);
         free(label);
+        free(legend);
         fprintf(stderr, "%s: out of memory\n", co.cmd);
         return 1;
     }
@@ -152,7 +183,7 @@ int ah_cmd_pv(int argc, char **argv)
         st = ah_cycle_eval(&co.eo.engine, AH_MODE_CONVENTIONAL, none, &c, &res[0].cy, err,
                            sizeof err);
         snprintf(label[0], sizeof label[0], "atmospheric (conventional, wide open)");
-        curves[n++] = (ah_report_pv_curve){&res[0].cy, label[0], 1};
+        curves[n++] = (ah_report_pv_curve){&res[0].cy, label[0], NULL, 1};
     }
     for (long s = 0; s < ns && !st; s++) {
         ah_controls c;
@@ -162,13 +193,15 @@ int ah_cmd_pv(int argc, char **argv)
             failed = label[n];
             break;
         }
-        curves[n] = (ah_report_pv_curve){&res[n].cy, label[n], 0};
+        curves[n] = (ah_report_pv_curve){&res[n].cy, label[n], legend[n], 0};
+        legend_text(&co, s, legend[n], sizeof legend[n]);
         n++;
     }
     if (st) {
         fprintf(stderr, "%s: %s (%s): %s\n", co.cmd, ah_mode_name(co.mode), failed, err);
         free(res);
         free(label);
+        free(legend);
         return ah_cli_status_exit(st);
     }
     char title[AH_PLOT_MAX_TEXT + 1];
@@ -191,6 +224,7 @@ int ah_cmd_pv(int argc, char **argv)
     ah_report_pv_free(&pv);
     free(res);
     free(label);
+    free(legend);
     if (st) {
         fprintf(stderr, "%s: %s\n", co.cmd, err);
         return st == AH_ERR_RANGE ? 2 : 1;

@@ -188,6 +188,8 @@ static const char *kind_name(ah_series_kind k)
     case AH_SERIES_POINTS: return "points";
     case AH_SERIES_BAND: return "band";
     case AH_SERIES_ENVELOPE: return "envelope";
+    case AH_SERIES_RECTS: return "rects";
+    case AH_SERIES_SEGMENTS: return "segments";
     }
     return "?";
 }
@@ -268,6 +270,19 @@ static ah_status check_axis(const ah_axis *a, const char *who, char *err, size_t
     if ((rc = check_text(a->unit, what, err, errsz))) return rc;
     if (!isfinite(a->scale))
         return ah_errf(AH_ERR_RANGE, err, errsz, "%s scale %g is not finite.", who, a->scale);
+    if (a->n_ticks > AH_PLOT_MAX_TICKS || (a->n_ticks && (!a->ticks || !a->tick_labels)))
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "%s: %zu extra ticks; an axis takes 0 to %d, with values and labels.", who,
+                       a->n_ticks, AH_PLOT_MAX_TICKS);
+    for (size_t i = 0; i < a->n_ticks; i++) {
+        double d = a->ticks[i] * axis_scale(a);
+        if (!isfinite(d) || fabs(d) > MAX_MAGNITUDE || (a->log && !(d > 0.0)))
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: tick %zu at %g is not finite%s.", who, i, a->ticks[i],
+                           a->log ? " and positive" : "");
+        snprintf(what, sizeof what, "%s tick %zu label", who, i);
+        if ((rc = check_text(a->tick_labels[i], what, err, errsz))) return rc;
+    }
     if (a->min < a->max) {
         if (!isfinite(a->min) || !isfinite(a->max))
             return ah_errf(AH_ERR_RANGE, err, errsz,
@@ -288,12 +303,43 @@ static ah_status check_axis(const ah_axis *a, const char *who, char *err, size_t
     return AH_OK;
 }
 
+/* The categories of a BAND or RECTS series: a table of valid, visible styles and indices
+ * into it. */
+static ah_status check_categories(const ah_series *se, const char *who, char *err, size_t errsz)
+{
+    ah_status rc;
+    char what[400];
+    const char *kind = kind_name(se->kind);
+    if (!se->category) return ah_errf(AH_ERR_RANGE, err, errsz, "%s: category is NULL.", who);
+    if (se->n_categories > AH_PLOT_MAX_CATEGORIES || (se->n_categories && !se->categories))
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "%s: %zu categories; a %s takes 0 to %d, with a table.", who,
+                       se->n_categories, kind, AH_PLOT_MAX_CATEGORIES);
+    for (size_t c = 0; c < se->n_categories; c++) {
+        snprintf(what, sizeof what, "%s: category %zu name", who, c);
+        if ((rc = check_text(se->categories[c].name, what, err, errsz))) return rc;
+        snprintf(what, sizeof what, "%s: category %zu", who, c);
+        if ((rc = check_style(&se->categories[c].style, what, err, errsz))) return rc;
+        if (se->categories[c].style.no_fill && se->categories[c].style.hatch == AH_HATCH_NONE)
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: category %zu has no fill and no hatch, so it would be "
+                           "invisible.",
+                           who, c);
+    }
+    for (size_t i = 0; i < se->n; i++)
+        if (se->category[i] >= 0 && (size_t)se->category[i] >= se->n_categories)
+            return ah_errf(AH_ERR_RANGE, err, errsz,
+                           "%s: category[%zu] = %d but the %s has %zu categories.", who, i,
+                           se->category[i], kind, se->n_categories);
+    return AH_OK;
+}
+
 static ah_status check_series(const ah_series *se, const ah_axis *ax, const ah_axis *ay,
                               const char *who, char *err, size_t errsz)
 {
     ah_status rc;
     size_t min_n = (se->kind == AH_SERIES_LINE || se->kind == AH_SERIES_ENVELOPE) ? 2 : 1;
-    if ((int)se->kind < 0 || se->kind > AH_SERIES_ENVELOPE)
+    if ((int)se->kind < 0 || se->kind > AH_SERIES_SEGMENTS)
         return ah_errf(AH_ERR_RANGE, err, errsz, "%s: unknown series kind %d.", who,
                        (int)se->kind);
     /* a line is decimated to the picture's resolution and a band merges its runs, so their
@@ -303,7 +349,9 @@ static ah_status check_series(const ah_series *se, const ah_axis *ax, const ah_a
     if (se->n < min_n || se->n > max_n)
         return ah_errf(AH_ERR_RANGE, err, errsz, "%s: n = %zu; a %s series needs %zu to %zu %s.",
                        who, se->n, kind_name(se->kind), min_n, max_n,
-                       se->kind == AH_SERIES_BAND ? "segments" : "points");
+                       se->kind == AH_SERIES_BAND || se->kind == AH_SERIES_SEGMENTS ? "segments"
+                       : se->kind == AH_SERIES_RECTS                                 ? "rectangles"
+                                                                                     : "points");
     char what[400];
     snprintf(what, sizeof what, "%s: the label", who);
     if ((rc = check_text(se->label, what, err, errsz))) return rc;
@@ -319,28 +367,7 @@ static ah_status check_series(const ah_series *se, const ah_axis *ax, const ah_a
                                "%s: segment edges must not decrease, but x[%zu] = %g > x[%zu] "
                                "= %g.",
                                who, i, se->x[i], i + 1, se->x[i + 1]);
-        if (!se->category)
-            return ah_errf(AH_ERR_RANGE, err, errsz, "%s: category is NULL.", who);
-        if (se->n_categories > AH_PLOT_MAX_CATEGORIES || (se->n_categories && !se->categories))
-            return ah_errf(AH_ERR_RANGE, err, errsz,
-                           "%s: %zu categories; a band takes 0 to %d, with a table.", who,
-                           se->n_categories, AH_PLOT_MAX_CATEGORIES);
-        for (size_t c = 0; c < se->n_categories; c++) {
-            snprintf(what, sizeof what, "%s: category %zu name", who, c);
-            if ((rc = check_text(se->categories[c].name, what, err, errsz))) return rc;
-            snprintf(what, sizeof what, "%s: category %zu", who, c);
-            if ((rc = check_style(&se->categories[c].style, what, err, errsz))) return rc;
-            if (se->categories[c].style.no_fill && se->categories[c].style.hatch == AH_HATCH_NONE)
-                return ah_errf(AH_ERR_RANGE, err, errsz,
-                               "%s: category %zu has no fill and no hatch, so it would be "
-                               "invisible.",
-                               who, c);
-        }
-        for (size_t i = 0; i < se->n; i++)
-            if (se->category[i] >= 0 && (size_t)se->category[i] >= se->n_categories)
-                return ah_errf(AH_ERR_RANGE, err, errsz,
-                               "%s: category[%zu] = %d but the band has %zu categories.", who,
-                               i, se->category[i], se->n_categories);
+        if ((rc = check_categories(se, who, err, errsz))) return rc;
         if (!(se->row_lo == 0.0 && se->row_hi == 0.0) &&
             !(se->row_lo >= 0.0 && se->row_lo < se->row_hi && se->row_hi <= 1.0))
             return ah_errf(AH_ERR_RANGE, err, errsz,
@@ -353,8 +380,22 @@ static ah_status check_series(const ah_series *se, const ah_axis *ax, const ah_a
     }
 
     if (!se->y) return ah_errf(AH_ERR_RANGE, err, errsz, "%s: y is NULL.", who);
-    if ((rc = check_values(se->x, se->n, ax, who, "x", err, errsz))) return rc;
-    if ((rc = check_values(se->y, se->n, ay, who, "y", err, errsz))) return rc;
+    size_t nv = se->kind == AH_SERIES_SEGMENTS ? 2 * se->n : se->n;
+    if ((rc = check_values(se->x, nv, ax, who, "x", err, errsz))) return rc;
+    if ((rc = check_values(se->y, nv, ay, who, "y", err, errsz))) return rc;
+    if (se->kind == AH_SERIES_RECTS) {
+        if (!se->x_upper || !se->y_upper)
+            return ah_errf(AH_ERR_RANGE, err, errsz, "%s: x_upper or y_upper is NULL.", who);
+        if ((rc = check_values(se->x_upper, se->n, ax, who, "x_upper", err, errsz))) return rc;
+        if ((rc = check_values(se->y_upper, se->n, ay, who, "y_upper", err, errsz))) return rc;
+        for (size_t i = 0; i < se->n; i++)
+            if (se->x_upper[i] < se->x[i] || se->y_upper[i] < se->y[i])
+                return ah_errf(AH_ERR_RANGE, err, errsz,
+                               "%s: rectangle %zu is [%g, %g] x [%g, %g]; its upper edges must "
+                               "not be below its lower ones.",
+                               who, i, se->x[i], se->x_upper[i], se->y[i], se->y_upper[i]);
+        return check_categories(se, who, err, errsz);
+    }
     if (se->kind == AH_SERIES_ENVELOPE) {
         if (!se->y_upper) return ah_errf(AH_ERR_RANGE, err, errsz, "%s: y_upper is NULL.", who);
         if ((rc = check_values(se->y_upper, se->n, ay, who, "y_upper", err, errsz))) return rc;
@@ -418,8 +459,12 @@ static void x_extent(const rctx *rc, size_t p, double *lo, double *hi, int *mark
         if (se->kind == AH_SERIES_POINTS ||
             (se->kind == AH_SERIES_LINE && se->style.marker != AH_MARKER_NONE))
             *marked = 1;
-        size_t n = se->kind == AH_SERIES_BAND ? se->n + 1 : se->n;
+        size_t n = se->kind == AH_SERIES_BAND       ? se->n + 1
+                   : se->kind == AH_SERIES_SEGMENTS ? 2 * se->n
+                                                    : se->n;
         for (size_t i = 0; i < n; i++) widen(lo, hi, to_world(ax, se->x[i]));
+        if (se->kind == AH_SERIES_RECTS)
+            for (size_t i = 0; i < se->n; i++) widen(lo, hi, to_world(ax, se->x_upper[i]));
     }
 }
 
@@ -461,6 +506,8 @@ static void finish_range(const ah_axis *a, double *lo, double *hi, double pad)
 #define LEGEND_FIXED_PX 95.0  /* gap to the frame, sample, padding, box */
 #define TITLE_CHAR_PX 10.0    /* advance of a title character, generous */
 #define M_TOP_TITLE 50.0
+#define M_TOP_TITLE2 72.0     /* a title on two lines */
+#define TITLE_FIT_CHAR_PX 11.5 /* advance of a title character, for deciding to break it */
 #define M_TOP 25.0
 #define M_BOTTOM 60.0
 #define M_GAP_SHARED 14.0
@@ -484,9 +531,10 @@ static double legend_margin(const ah_figure *f, double W)
         if (pa->legend != AH_LEGEND_OUTSIDE_RIGHT) continue;
         for (size_t s = 0; s < pa->n_series; s++) {
             const ah_series *se = &pa->series[s];
-            size_t n = se->kind == AH_SERIES_BAND ? 0 : utf8_chars(se->label);
+            int cats = se->kind == AH_SERIES_BAND || se->kind == AH_SERIES_RECTS;
+            size_t n = cats ? 0 : utf8_chars(se->label);
             if (n > longest) longest = n;
-            if (se->kind != AH_SERIES_BAND) continue;
+            if (!cats) continue;
             for (size_t c = 0; c < se->n_categories; c++) {
                 size_t k = 0;
                 while (k < se->n && se->category[k] != (int)c) k++;
@@ -498,6 +546,26 @@ static double legend_margin(const ah_figure *f, double W)
     if (m < M_RIGHT_LEGEND) m = M_RIGHT_LEGEND;
     if (m > 0.45 * W) m = 0.45 * W;
     return m;
+}
+
+/* A title wider than the page (less a margin) is broken after its last "; " (else ", ")
+ * whose first part fits; returns the length of the first line, or 0 for one line. */
+static size_t title_break(const char *t, double W)
+{
+    if (!t || TITLE_FIT_CHAR_PX * (double)utf8_chars(t) <= W - 60.0) return 0;
+    static const char *const seps[2] = {"; ", ", "};
+    for (int k = 0; k < 2; k++) {
+        size_t best = 0;
+        for (const char *q = strstr(t, seps[k]); q; q = strstr(q + 1, seps[k])) {
+            size_t len = (size_t)(q - t);
+            char head[AH_PLOT_MAX_TEXT + 1];
+            memcpy(head, t, len);
+            head[len] = '\0';
+            if (TITLE_FIT_CHAR_PX * (double)utf8_chars(head) <= W - 60.0) best = len;
+        }
+        if (best) return best;
+    }
+    return 0;
 }
 
 static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
@@ -574,9 +642,10 @@ static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
         for (size_t s = 0; s < pa->n_series; s++) {
             const ah_series *se = &pa->series[s];
             if (se->kind == AH_SERIES_BAND) continue;
-            for (size_t i = 0; i < se->n; i++) {
+            size_t nv = se->kind == AH_SERIES_SEGMENTS ? 2 * se->n : se->n;
+            for (size_t i = 0; i < nv; i++) {
                 widen(&g->ymin, &g->ymax, to_world(&pa->y, se->y[i]));
-                if (se->kind == AH_SERIES_ENVELOPE)
+                if (se->kind == AH_SERIES_ENVELOPE || se->kind == AH_SERIES_RECTS)
                     widen(&g->ymin, &g->ymax, to_world(&pa->y, se->y_upper[i]));
             }
         }
@@ -585,7 +654,8 @@ static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
 
     /* Viewports, top to bottom. */
     double W = rc->width, H = rc->height;
-    double top = (f->title && *f->title) ? M_TOP_TITLE : M_TOP;
+    double top = (f->title && *f->title) ? (title_break(f->title, W) ? M_TOP_TITLE2 : M_TOP_TITLE)
+                                         : M_TOP;
     double gap = f->share_x ? M_GAP_SHARED : M_GAP;
     double avail = H - top - M_BOTTOM - gap * (double)(rc->np - 1);
     double wsum = 0.0;
@@ -616,8 +686,9 @@ static void trace(rctx *rc, ah_draw_kind k, size_t p, size_t s, size_t idx, int 
                   const double *x, const double *y, const char *text)
 {
     if (!rc->f->trace) return;
-    ah_draw d = {k, p, s, idx, cat, n, x, y, text, 0.0};
+    ah_draw d = {k, p, s, idx, cat, n, x, y, text, 0.0, 0.0};
     if (k == AH_DRAW_WINDOW) d.columns = (rc->g[p].vx1 - rc->g[p].vx0) * rc->width;
+    if (k == AH_DRAW_WINDOW) d.rows = (rc->g[p].vy1 - rc->g[p].vy0) * rc->height;
     rc->f->trace(rc->f->trace_ctx, &d);
 }
 
@@ -1091,17 +1162,23 @@ static ah_status place_labels(rctx *rc, size_t p, size_t s, const ah_series *se,
                          rc->labels[k][3]};
                 if (boxes_meet(&b, &o)) cost += 100.0;
             }
-            int crossings = 0;
+            int crossings = 0, nearer = 0;
+            /* the label must read as its own point's: a marker nearer to the label's centre
+             * than its own point is (two points a few pixels apart, 4 and 5 of Figure 2)
+             * makes it ambiguous */
+            double bx = 0.5 * (b.x0 + b.x1), by = 0.5 * (b.y0 + b.y1);
+            double own = hypot(bx - px, by - py);
             for (size_t k = 0; k < nob; k++) {
                 double mx = xy[2 * k], my = xy[2 * k + 1];
                 if (fabs(mx - px) < 0.5 && fabs(my - py) < 0.5) continue; /* its own point */
                 box m = {mx - MARKER_PX, my - MARKER_PX, mx + MARKER_PX, my + MARKER_PX};
                 if (!seg[k] && boxes_meet(&b, &m)) cost += 20.0;
+                if (!seg[k] && !nearer && hypot(bx - mx, by - my) < own) nearer = 1;
                 if (seg[k] && crossings < 20 &&
                     segment_meets(&b, mx, my, xy[2 * k + 2], xy[2 * k + 3]))
                     crossings++;
             }
-            cost += 3.0 * crossings;
+            cost += 3.0 * crossings + 30.0 * nearer;
             if (cost < best_cost) {
                 best_cost = cost;
                 best = c;
@@ -1242,6 +1319,63 @@ static ah_status draw_band(rctx *rc, size_t p, size_t s, const ah_series *se)
     return AH_OK;
 }
 
+/* Each rectangle filled in its category's colour (hatched over in the contrast colour), as
+ * a band's segments are, so a histogram or a stacked bar reads like the mode strip. */
+static ah_status draw_rects(rctx *rc, size_t p, size_t s, const ah_series *se)
+{
+    const ah_axis *ax = x_axis(rc, p), *ay = &rc->f->panels[p].y;
+    const geom *g = &rc->g[p];
+    double px_world = (g->xmax - g->xmin) / ((g->vx1 - g->vx0) * rc->width);
+    for (size_t i = 0; i < se->n; i++) {
+        int c = se->category[i];
+        if (c < 0) continue;
+        double x0 = to_world(ax, se->x[i]), x1 = to_world(ax, se->x_upper[i]);
+        double y0 = to_world(ay, se->y[i]), y1 = to_world(ay, se->y_upper[i]);
+        if (!(x1 > x0) || !(y1 > y0)) continue;
+        const ah_style *cs = &se->categories[c].style;
+        double rx[4] = {x0, x1, x1, x0}, ry[4] = {y0, y0, y1, y1};
+        int fill = -1, hc;
+        ah_status st;
+        if (cs->no_fill) {
+            st = colour(rc, cs->colour, 1.0, &hc);
+        } else {
+            st = colour(rc, cs->colour, 1.0, &fill);
+            if (!st) st = contrast(rc, cs->colour, &hc);
+        }
+        ah_hatch h = (x1 - x0) / px_world >= HATCH_MIN_PX || cs->no_fill ? cs->hatch
+                                                                         : AH_HATCH_NONE;
+        if (!st) st = emit_fill(rc, p, s, i, c, 4, rx, ry, fill, h, hc);
+        if (st) return st;
+    }
+    return AH_OK;
+}
+
+/* Each segment as its own two-point line (contours: marching squares gives them unordered). */
+static ah_status draw_segments(rctx *rc, size_t p, size_t s, const ah_series *se)
+{
+    double *x, *y;
+    int ci;
+    ah_status st = transform(rc, 2 * se->n, se->x, x_axis(rc, p), se->y, &rc->f->panels[p].y,
+                             &x, &y);
+    if (st || (st = colour(rc, se->style.colour, 1.0, &ci))) return st;
+    if (rc->live) {
+        plcol0(ci);
+        set_line(&se->style);
+    }
+    double lim[4];
+    limits(rc, p, lim);
+    for (size_t i = 0; i < se->n; i++) {
+        double x0 = x[2 * i], y0 = y[2 * i], x1 = x[2 * i + 1], y1 = y[2 * i + 1];
+        int c0, c1;
+        if (!clip_segment(lim, &x0, &y0, &x1, &y1, &c0, &c1)) continue;
+        double sx[2] = {x0, x1}, sy[2] = {y0, y1};
+        trace(rc, AH_DRAW_LINE, p, s, i, -1, 2, sx, sy, NULL);
+        if (rc->live) plline(2, sx, sy);
+    }
+    if (rc->live) pllsty(1);
+    return AH_OK;
+}
+
 /* ---- axes, labels, legend ------------------------------------------------------------- */
 
 static void draw_grid(const rctx *rc, size_t p)
@@ -1310,12 +1444,24 @@ static void draw_axes(const rctx *rc, size_t p)
     plmtex("l", g->band_only ? 1.5 : 5.0, 0.5, 0.5, pl_text(buf, sizeof buf, label));
     if (p == 0 && f->title && *f->title) {
         /* over the frame; a title wider than the frame (a legend in the right margin
-         * narrows it) is centred on the page instead, so that it does not run off the left */
+         * narrows it) is centred on the page instead, so that it does not run off the left;
+         * one wider than the page is broken in two (title_break) */
         double frame = (g->vx1 - g->vx0) * rc->width;
         double pos = 0.5;
-        if (TITLE_CHAR_PX * (double)utf8_chars(f->title) > frame - 20.0)
-            pos = (0.5 - g->vx0) / (g->vx1 - g->vx0);
-        plmtex("t", 1.5, pos, 0.5, pl_text(buf, sizeof buf, f->title));
+        size_t cut = title_break(f->title, rc->width);
+        char head[AH_PLOT_MAX_TEXT + 1];
+        const char *line1 = f->title, *line2 = NULL;
+        if (cut) {
+            memcpy(head, f->title, cut);
+            head[cut] = '\0';
+            line1 = head;
+            line2 = f->title + cut + 2;
+        }
+        size_t widest = utf8_chars(line1);
+        if (line2 && utf8_chars(line2) > widest) widest = utf8_chars(line2);
+        if (TITLE_CHAR_PX * (double)widest > frame - 20.0) pos = (0.5 - g->vx0) / (g->vx1 - g->vx0);
+        plmtex("t", line2 ? 2.9 : 1.5, pos, 0.5, pl_text(buf, sizeof buf, line1));
+        if (line2) plmtex("t", 1.3, pos, 0.5, pl_text(buf, sizeof buf, line2));
     }
 }
 
@@ -1382,7 +1528,7 @@ static ah_status legend_build(rctx *rc, size_t p, legend *L)
         const ah_series *se = &pa->series[s];
         const ah_style *ss = &se->style;
         int i, ci;
-        if (se->kind == AH_SERIES_BAND) {
+        if (se->kind == AH_SERIES_BAND || se->kind == AH_SERIES_RECTS) {
             for (size_t c = 0; c < se->n_categories && !st; c++) {
                 const ah_band_category *cat = &se->categories[c];
                 size_t k = 0;
@@ -1421,7 +1567,7 @@ static ah_status legend_build(rctx *rc, size_t p, legend *L)
         L->line_styles[i] = (PLINT)ss->dash + 1;
         L->line_widths[i] = ss->width > 0.0 ? ss->width : 2.0;
         L->symbols[i] = marker_glyph(ss->marker);
-        if (se->kind == AH_SERIES_LINE) {
+        if (se->kind == AH_SERIES_LINE || se->kind == AH_SERIES_SEGMENTS) {
             L->opt[i] = PL_LEGEND_LINE | (ss->marker != AH_MARKER_NONE ? PL_LEGEND_SYMBOL : 0);
             L->symbol_numbers[i] = 2;
         } else if (se->kind == AH_SERIES_POINTS) {
@@ -1511,6 +1657,42 @@ static ah_status draw_legend(rctx *rc, size_t p)
 
 /* ---- the walk ------------------------------------------------------------------------- */
 
+/* The axes' extra labelled ticks (ah_axis.ticks): a tick inside the frame at both edges and
+ * the label beside the numbers.  Traced in the dry run too. */
+static void draw_ticks(rctx *rc, size_t p)
+{
+    const geom *g = &rc->g[p];
+    int bottom = !rc->f->share_x || p == rc->np - 1;
+    for (int k = 0; k < 2; k++) {
+        const ah_axis *a = k == 0 ? x_axis(rc, p) : &rc->f->panels[p].y;
+        if ((k == 0 && !bottom) || (k == 1 && g->band_only)) continue;
+        double lo = k == 0 ? g->xmin : g->ymin, hi = k == 0 ? g->xmax : g->ymax;
+        double olo = k == 0 ? g->ymin : g->xmin, ohi = k == 0 ? g->ymax : g->xmax;
+        for (size_t i = 0; i < a->n_ticks; i++) {
+            double w = to_world(a, a->ticks[i]);
+            if (!(w >= lo && w <= hi)) continue;
+            double at[1] = {w}, other[1] = {olo};
+            trace(rc, AH_DRAW_TICK, p, (size_t)-1, (size_t)k, -1, 1, k == 0 ? at : other,
+                  k == 0 ? other : at, a->tick_labels[i]);
+            if (!rc->live) continue;
+            char buf[TEXT_BUF];
+            double len = 0.025 * (ohi - olo);
+            plcol0(COL_FG);
+            plwidth(1.0);
+            pllsty(1);
+            if (k == 0) {
+                pljoin(w, olo, w, olo + len);
+                pljoin(w, ohi, w, ohi - len);
+                plmtex("b", 1.5, (w - lo) / (hi - lo), 0.5, pl_text(buf, sizeof buf, a->tick_labels[i]));
+            } else {
+                pljoin(olo, w, olo + len, w);
+                pljoin(ohi, w, ohi - len, w);
+                plmtex("lv", 0.7, (w - lo) / (hi - lo), 1.0, pl_text(buf, sizeof buf, a->tick_labels[i]));
+            }
+        }
+    }
+}
+
 static ah_status render(rctx *rc)
 {
     ah_status st = AH_OK;
@@ -1533,8 +1715,11 @@ static ah_status render(rctx *rc)
             case AH_SERIES_POINTS: st = draw_points(rc, p, s, se); break;
             case AH_SERIES_BAND: st = draw_band(rc, p, s, se); break;
             case AH_SERIES_ENVELOPE: st = draw_envelope(rc, p, s, se); break;
+            case AH_SERIES_RECTS: st = draw_rects(rc, p, s, se); break;
+            case AH_SERIES_SEGMENTS: st = draw_segments(rc, p, s, se); break;
             }
         }
+        if (!st) draw_ticks(rc, p);
         if (!st && rc->live) {
             draw_axes(rc, p);
             st = draw_legend(rc, p);

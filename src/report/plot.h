@@ -9,7 +9,9 @@
  *     other labels, markers, lines and the frame;
  *   - BAND: a horizontal strip of coloured segments over x (the operating-mode timeline
  *     under the speed trace of Figures 8-9; overlays such as clutch slip in their own row);
- *   - ENVELOPE: the region between y_lower(x) and y_upper(x) (torque envelope of a mode).
+ *   - ENVELOPE: the region between y_lower(x) and y_upper(x) (torque envelope of a mode);
+ *   - RECTS: filled rectangles, each of a category (histogram cells, stacked bars);
+ *   - SEGMENTS: separate straight segments in one style (contour lines).
  *
  * Every array is checked before PLplot sees it: PLplot reports some errors only on stderr
  * and calls exit() on others, so inputs that could reach those paths (n too small, NaN,
@@ -114,7 +116,9 @@ typedef enum {
     AH_SERIES_LINE = 0,
     AH_SERIES_POINTS,
     AH_SERIES_BAND,
-    AH_SERIES_ENVELOPE
+    AH_SERIES_ENVELOPE,
+    AH_SERIES_RECTS,   /* n rectangles [x, x_upper] x [y, y_upper], filled by category */
+    AH_SERIES_SEGMENTS /* n segments (x[2i], y[2i]) - (x[2i+1], y[2i+1]), one line style */
 } ah_series_kind;
 
 typedef struct {
@@ -123,13 +127,17 @@ typedef struct {
                           Series of equal labels share the first one's entry; a POINTS series
                           adds its marker to the entry of a LINE or ENVELOPE before it */
     ah_style style;    /* LINE, POINTS, ENVELOPE */
-    size_t n;          /* points (LINE >= 2, POINTS >= 1, ENVELOPE >= 2) or BAND segments (>= 1) */
-    const double *x;   /* n values; BAND: n + 1 non-decreasing segment edges */
-    const double *y;   /* LINE, POINTS: n values; ENVELOPE: lower curve */
-    const double *y_upper;       /* ENVELOPE: upper curve, n values */
+    size_t n;          /* points (LINE >= 2, POINTS >= 1, ENVELOPE >= 2), BAND segments (>= 1),
+                          RECTS rectangles (>= 1) or SEGMENTS segments (>= 1) */
+    const double *x;   /* n values; BAND: n + 1 non-decreasing segment edges; RECTS: left
+                          edges; SEGMENTS: 2n values, each segment's two ends */
+    const double *y;   /* LINE, POINTS: n values; ENVELOPE: lower curve; RECTS: bottoms;
+                          SEGMENTS: 2n values */
+    const double *y_upper;       /* ENVELOPE: upper curve, n values; RECTS: tops */
+    const double *x_upper;       /* RECTS: right edges, n values (x_upper >= x) */
     const char *const *text;     /* POINTS: NULL, or n labels ("1", "2'", ...; NULL entries) */
-    const int *category;         /* BAND: n indices into categories; < 0 leaves a gap */
-    const ah_band_category *categories; /* BAND: the legend lists the categories used */
+    const int *category;         /* BAND, RECTS: n indices into categories; < 0 leaves a gap */
+    const ah_band_category *categories; /* BAND, RECTS: the legend lists the categories used */
     size_t n_categories;
     double row_lo, row_hi; /* BAND: vertical extent as fractions of the panel (both 0: all) */
     double min_px;         /* BAND: narrower segments are widened to this many pixels about
@@ -142,7 +150,13 @@ typedef struct {
     double scale;         /* drawn value = data value * scale (0: 1), e.g. 1e-5 for Pa -> bar */
     double min, max;      /* fixed range in drawn units when min < max, else automatic */
     int log;              /* log10 axis; drawn values (data * scale) must all be > 0 */
+    /* Extra labelled ticks (data units), e.g. V_m on a log volume axis that the 1-2-5 numbers
+     * miss; a tick outside the window is not drawn.  At most AH_PLOT_MAX_TICKS. */
+    const double *ticks;
+    const char *const *tick_labels; /* n_ticks texts */
+    size_t n_ticks;
 } ah_axis;
+#define AH_PLOT_MAX_TICKS 8
 
 typedef enum {
     AH_LEGEND_NONE = 0,
@@ -170,15 +184,18 @@ typedef enum {
     AH_DRAW_WINDOW, /* plwind: x = {xmin, xmax}, y = {ymin, ymax}, n = 2 */
     AH_DRAW_LINE,   /* plline: a LINE series, a marker-less outline of an ENVELOPE */
     AH_DRAW_POINTS, /* plstring: POINTS markers, LINE markers */
-    AH_DRAW_FILL,   /* plfill: an ENVELOPE polygon, one BAND segment (run) rectangle */
-    AH_DRAW_TEXT    /* plptex: one point label, its end nearest the point at (x[0], y[0]) */
+    AH_DRAW_FILL,   /* plfill: an ENVELOPE polygon, one BAND segment (run) rectangle, one
+                       RECTS rectangle (index: its input index) */
+    AH_DRAW_TEXT,   /* plptex: one point label, its end nearest the point at (x[0], y[0]) */
+    AH_DRAW_TICK    /* an axis' extra tick: x[0] or y[0] its world position, text its label */
 } ah_draw_kind;
 
 typedef struct {
     ah_draw_kind kind;
     size_t panel;
     size_t series;   /* index in the panel; (size_t)-1 for WINDOW */
-    size_t index;    /* BAND FILL: first input segment of the run; TEXT: point index; else 0 */
+    size_t index;    /* BAND FILL: first input segment of the run; RECTS FILL: the rectangle;
+                        TEXT: point index; SEGMENTS LINE: the segment; TICK: 0 x, 1 y axis */
     int category;    /* BAND FILL: its category; else -1 */
     size_t n;
     const double *x;
@@ -186,13 +203,15 @@ typedef struct {
     const char *text; /* TEXT: the label as given (PLplot receives it with '#' doubled) */
     double columns;   /* WINDOW: the plot area's width in pixels; pixel column c of a panel
                          holds world x in xmin + [c, c + 1) * (xmax - xmin) / columns */
+    double rows;      /* WINDOW: the plot area's height in pixels (y grows upwards) */
 } ah_draw;
 
 /* Called synchronously while the figure is laid out or drawn; it must not call ah_plot_*. */
 typedef void (*ah_plot_trace_fn)(void *ctx, const ah_draw *d);
 
 typedef struct {
-    const char *title;       /* NULL or "": none */
+    const char *title;       /* NULL or "": none.  A title wider than the page is broken
+                                into two lines at its last "; " or ", " that fits */
     int width, height;       /* pixels (PNG) or points (SVG, PDF); 0: 1000 x 600 */
     const ah_panel *panels;  /* top to bottom */
     size_t n_panels;         /* 1..AH_PLOT_MAX_PANELS */

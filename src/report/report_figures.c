@@ -712,6 +712,10 @@ static ah_status figure_signals(const char *dir, const char *stem, const ah_repo
 /* ---- operating points over the torque envelopes ------------------------------------------- */
 
 #define ENV_GRID 61
+/* Tank pressures sampled across a mode's range: each pneumatic envelope edge is monotone in
+ * the tank pressure (the work scales with p_t, eqs 11, 20, 42, 45), so the ends bound it and
+ * the inner samples only guard a curvature we do not expect. */
+#define ENV_PRESSURES 7
 
 static int has_envelope(ah_mode m)
 {
@@ -724,6 +728,13 @@ static int has_envelope(ah_mode m)
 static int pneumatic(ah_mode m)
 {
     return m == AH_MODE_MOTOR || m == AH_MODE_PUMP;
+}
+
+/* The modes whose envelope moves with the tank pressure. */
+static int pneumatic_envelope(ah_mode m)
+{
+    return m == AH_MODE_MOTOR || m == AH_MODE_PUMP || m == AH_MODE_SUPERCHARGE ||
+           m == AH_MODE_UNDERCHARGE;
 }
 
 typedef struct {
@@ -749,7 +760,7 @@ static int index_cmp(const void *a, const void *b)
 static size_t thin_points(const ah_report_run *run, ah_mode m, double wmax, double tlo, double thi,
                           double *x, double *y, cell *scratch)
 {
-    const double res = 200.0; /* cells of ~4 px: half a marker */
+    const double res = 160.0; /* cells of ~5 px: about half a marker */
     size_t k = 0;
     for (size_t i = 0; i < run->n_rows; i++) {
         const ah_sim_row *r = &run->rows[i];
@@ -775,6 +786,45 @@ static size_t thin_points(const ah_report_run *run, ah_mode m, double wmax, doub
     return u;
 }
 
+/* The tank pressures at which mode m ran (Pa); 0 when it never ran. */
+static int mode_pressures(const ah_report_run *run, ah_mode m, double *lo, double *hi)
+{
+    *lo = INFINITY;
+    *hi = -INFINITY;
+    for (size_t i = 0; i < run->n_rows; i++)
+        if (run->rows[i].mode == m && isfinite(run->rows[i].tank_pressure)) {
+            if (run->rows[i].tank_pressure < *lo) *lo = run->rows[i].tank_pressure;
+            if (run->rows[i].tank_pressure > *hi) *hi = run->rows[i].tank_pressure;
+        }
+    return *lo <= *hi;
+}
+
+int ah_report_envelope_band(const ah_report_run *run, ah_mode m, double omega, double *tmin,
+                            double *tmax)
+{
+    ah_engine e = run->engine;
+    char msg[256];
+    if (ah_engine_init(&e, msg, sizeof msg)) return 0;
+    ah_load_model lm;
+    ah_load_model_init(&lm, &e);
+    double plo = e.intake_pressure, phi = e.intake_pressure;
+    if (run->charging_valve && !mode_pressures(run, m, &plo, &phi)) {
+        double pt = ah_report_mean_tank_pressure(run);
+        plo = phi = isfinite(pt) ? pt : e.intake_pressure;
+    }
+    *tmin = INFINITY;
+    *tmax = -INFINITY;
+    for (int j = 0; j < ENV_PRESSURES; j++) {
+        double p = plo + (phi - plo) * j / (ENV_PRESSURES - 1.0);
+        ah_reservoir tank = {p, run->tank_temperature};
+        ah_envelope env;
+        if (ah_load_envelope(&lm, m, omega, tank, &env, msg, sizeof msg)) continue;
+        if (env.torque_min < *tmin) *tmin = env.torque_min;
+        if (env.torque_max > *tmax) *tmax = env.torque_max;
+    }
+    return *tmin <= *tmax;
+}
+
 static ah_status figure_points(const char *dir, const char *stem, const ah_report_run *run,
                                char *err, size_t errsz)
 {
@@ -784,9 +834,6 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
         return ah_errf(AH_ERR_RANGE, err, errsz, "%s: %s", run->name, msg);
     ah_load_model lm;
     ah_load_model_init(&lm, &e);
-    double pt = ah_report_mean_tank_pressure(run);
-    ah_reservoir tank = {isfinite(pt) ? pt : e.intake_pressure, run->tank_temperature};
-
     /* the speed range: the run's, with room, within the engine's */
     double wmax = e.idle_speed * 1.5;
     double tlo = INFINITY, thi = -INFINITY;
@@ -811,12 +858,11 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
         return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
     }
     fb_init(fb);
-    if (isfinite(pt))
-        snprintf(fb->title, sizeof fb->title,
-                 "Operating points of %.40s, envelopes at p_t = %.3g MPa", run->name, pt * 1e-6);
-    else
-        snprintf(fb->title, sizeof fb->title, "Operating points and torque envelopes of %.40s",
-                 run->name);
+    snprintf(fb->title, sizeof fb->title,
+             run->charging_valve
+                 ? "Operating points of %.40s; envelopes over the tank pressures of each mode"
+                 : "Operating points and torque envelopes of %.40s",
+             run->name);
     fb->f.title = fb->title;
     fb->f.n_panels = 1;
     fb->f.height = 640;
@@ -826,6 +872,7 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
     pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
 
     /* envelopes underneath, in the palette's order */
+    const char *env_label[AH_MODE_COUNT] = {0};
     for (int m = 0; m < AH_MODE_COUNT; m++) {
         if (!used[m] || !has_envelope((ah_mode)m)) continue;
         double w0 = pneumatic((ah_mode)m) ? 0.0 : e.idle_speed;
@@ -835,24 +882,33 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
         size_t k = 0;
         for (int g = 0; g < ENV_GRID; g++) {
             double w = w0 + (wmax - w0) * g / (ENV_GRID - 1.0);
-            ah_envelope env;
-            /* a speed where the mode cannot run (an empty tank...) is left out */
-            if (ah_load_envelope(&lm, (ah_mode)m, w, tank, &env, msg, sizeof msg)) continue;
+            /* the band over the tank pressures the mode ran at: the least torque_min and
+             * the greatest torque_max (a speed where the mode cannot run is left out) */
+            if (!ah_report_envelope_band(run, (ah_mode)m, w, &lo[k], &hi[k])) continue;
             x[k] = w;
-            lo[k] = env.torque_min;
-            hi[k] = env.torque_max;
             k++;
         }
         if (k < 2) continue;
         ah_series *s = fb_series(fb, 0);
         if (!s) break;
-        /* tints and dashed outlines only: the hatches of five overlapping envelopes would
-         * bury the points */
+        /* No translucent tints (overlapping tints of five modes mix into mud) and no hatch
+         * (five overlapping hatches bury the points and cost 400 kB of SVG): the outline
+         * alone, solid, in the mode's colour (the palette keeps the colours 0.10 apart in
+         * luma, so the outlines stay apart in greyscale; each mode's points have their own
+         * marker shape too).  Not dashed: PLplot draws each dash as its own SVG path, and
+         * the dashed outlines alone took 120 kB of the 300 kB an SVG may have. */
         ah_style st = ah_plot_mode_style((ah_mode)m);
         st.marker = AH_MARKER_NONE;
+        st.no_fill = 1;
         st.hatch = AH_HATCH_NONE;
-        st.dash = AH_DASH_SOLID; /* a dashed outline is one SVG element per dash */
-        st.width = 1.5;
+        st.width = 2.0;
+        st.dash = AH_DASH_SOLID;
+        double plo, phi;
+        const char *label = ah_mode_name((ah_mode)m);
+        if (run->charging_valve && pneumatic_envelope((ah_mode)m) &&
+            mode_pressures(run, (ah_mode)m, &plo, &phi))
+            label = fb_text(fb, "%s, %.2f-%.2f MPa", ah_mode_name((ah_mode)m), plo * 1e-6,
+                            phi * 1e-6);
         /* cutoff has one torque per speed: a line */
         *s = (ah_series){.kind = m == AH_MODE_CUTOFF ? AH_SERIES_LINE : AH_SERIES_ENVELOPE,
                          .n = k,
@@ -860,16 +916,24 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
                          .y = lo,
                          .y_upper = m == AH_MODE_CUTOFF ? NULL : hi,
                          .style = st,
-                         .label = ah_mode_name((ah_mode)m)};
-        for (size_t i = 0; i < k; i++) {
-            if (lo[i] < tlo) tlo = lo[i];
-            if (hi[i] > thi) thi = hi[i];
-        }
+                         .label = label};
+        /* the points of the mode join this entry (same label) */
+        env_label[m] = label;
+        /* the frame holds the points and the fixed envelopes (conventional, cut-off); a
+         * pneumatic envelope's edges at high tank pressure reach several times the torques
+         * driven and are cut by the frame rather than squeezing the points flat */
+        if (!pneumatic_envelope((ah_mode)m) || !run->charging_valve)
+            for (size_t i = 0; i < k; i++) {
+                if (lo[i] < tlo) tlo = lo[i];
+                if (hi[i] > thi) thi = hi[i];
+            }
     }
     if (!(tlo < thi)) {
         tlo = -1.0;
         thi = 1.0;
     }
+    pa->y.min = tlo - 0.08 * (thi - tlo);
+    pa->y.max = thi + 0.08 * (thi - tlo);
     /* the operating points on top, one series per mode */
     for (int m = 0; m < AH_MODE_COUNT; m++) {
         if (!used[m] || m == AH_MODE_OFF) continue;
@@ -881,13 +945,26 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
         ah_series *s = fb_series(fb, 0);
         if (!s) break;
         ah_style st = ah_plot_mode_style((ah_mode)m);
+        /* An open glyph in a light colour (idle's yellow square) is all but invisible on
+         * white, in the legend too: it is drawn filled, with a dark outline over it. */
+        ah_marker outline = AH_MARKER_NONE;
+        if (ah_plot_luma(st.colour) > 0.75 && st.marker == AH_MARKER_OPEN_SQUARE) {
+            st.marker = AH_MARKER_SQUARE;
+            outline = AH_MARKER_OPEN_SQUARE;
+        }
         /* the same label: the legend shows the envelope and the marker in one entry */
         *s = (ah_series){.kind = AH_SERIES_POINTS,
                          .n = k,
                          .x = x,
                          .y = y,
                          .style = st,
-                         .label = ah_mode_name((ah_mode)m)};
+                         .label = env_label[m] ? env_label[m] : ah_mode_name((ah_mode)m)};
+        if (outline != AH_MARKER_NONE && (s = fb_series(fb, 0))) {
+            ah_style os = st;
+            os.colour = (ah_rgb){0x30, 0x30, 0x30};
+            os.marker = outline;
+            *s = (ah_series){.kind = AH_SERIES_POINTS, .n = k, .x = x, .y = y, .style = os};
+        }
     }
     free(scratch);
     ah_status rc = pa->n_series ? fb_write(fb, dir, stem, err, errsz)
@@ -994,7 +1071,10 @@ ah_status ah_report_pv_build(ah_report_pv *pv, const ah_report_pv_curve *curves,
         ah_series *ln = &pv->series[2 * k], *ps = &pv->series[2 * k + 1];
         ah_style st = pv_style(&curves[k], curves[k].reference ? 0 : k_non_ref++, have_reference);
         snprintf(pv->legend[k], sizeof pv->legend[k], "%.150s: W = %.1f J",
-                 curves[k].label ? curves[k].label : ah_mode_name(cy->mode), cy->work);
+                 curves[k].legend  ? curves[k].legend
+                 : curves[k].label ? curves[k].label
+                                   : ah_mode_name(cy->mode),
+                 cy->work);
         *ln = (ah_series){
             .kind = AH_SERIES_LINE, .label = pv->legend[k], .style = st, .n = m, .x = x, .y = y};
 
@@ -1050,8 +1130,23 @@ ah_status ah_report_pv_build(ah_report_pv *pv, const ah_report_pv_curve *curves,
     } else {
         snprintf(pv->title, sizeof pv->title, "%.180s", title ? title : "P-V diagram");
     }
+    /* V_m, the clearance volume (the least positive volume of the cycles), as a labelled
+     * tick: the paper's diagrams start there, and on a log axis the 1-2-5 numbers miss it */
+    pv->vm = INFINITY;
+    for (size_t k = 0; k < n; k++)
+        for (int i = 0; i < curves[k].cy->n_points; i++)
+            if (curves[k].cy->points[i].V > 0.0 && curves[k].cy->points[i].V < pv->vm)
+                pv->vm = curves[k].cy->points[i].V;
+    snprintf(pv->vm_label, sizeof pv->vm_label, "V_m %.0f", pv->vm * 1e6);
+    pv->vm_text = pv->vm_label;
     pv->panel = (ah_panel){
-        .x = {.quantity = "cylinder volume", .unit = "cm³", .scale = 1e6, .log = log_axes},
+        .x = {.quantity = "cylinder volume",
+              .unit = "cm³",
+              .scale = 1e6,
+              .log = log_axes,
+              .ticks = &pv->vm,
+              .tick_labels = &pv->vm_text,
+              .n_ticks = isfinite(pv->vm) ? 1 : 0},
         .y = {.quantity = "cylinder pressure", .unit = "MPa", .scale = 1e-6, .log = log_axes},
         .legend = AH_LEGEND_UPPER_RIGHT,
         .series = pv->series,

@@ -65,6 +65,14 @@ ah_status ah_report_draw_figures(const char *dir, const ah_report_run *runs, siz
                                  const ah_report_fig *figs, size_t n_figs, char *err,
                                  size_t errsz);
 
+/* The brake-torque band of mode m at engine speed omega (rad/s) that the operating-point
+ * figure draws: the least torque_min and greatest torque_max of ah_load_envelope over the
+ * tank pressures at which the run was in mode m (sampled across their range; a mode that did
+ * not run: the mean tank pressure), at the run's initial tank temperature.  0 when the mode
+ * cannot run at that speed at any of them. */
+int ah_report_envelope_band(const ah_report_run *run, ah_mode m, double omega, double *tmin,
+                            double *tmax);
+
 #ifdef AH_HAVE_PLOT
 
 /* ---- the trace hook --------------------------------------------------------------------- */
@@ -85,7 +93,9 @@ ah_status ah_report_plot(const ah_figure *f, const char *path, char *err, size_t
 
 typedef struct {
     const ah_cycle *cy;
-    const char *label; /* legend text, e.g. "charging-close=0.00025" */
+    const char *label; /* its name, e.g. "charging-close=0.00025" */
+    const char *legend; /* legend text in the axes' units ("charging-close 250 cm³"); NULL:
+                           label */
     int reference;     /* the atmospheric cycle of Figures 5-6: solid, conventional colour */
 } ah_report_pv_curve;
 
@@ -100,6 +110,9 @@ typedef struct {
     char legend[AH_REPORT_PV_MAX_CURVES][AH_PLOT_MAX_TEXT + 1];
     char title[AH_PLOT_MAX_TEXT + 1];
     int dropped_zero; /* log axes: V = 0 points were left out */
+    double vm;          /* m^3, the clearance volume: a labelled tick on the volume axis */
+    char vm_label[32];
+    const char *vm_text;
 } ah_report_pv;
 
 /* Builds the P-V diagram of n cycles (1..AH_REPORT_PV_MAX_CURVES): for curve k, series 2k is the

@@ -273,7 +273,6 @@ static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_repo
                     size_t n_runs)
 {
     const ah_report_run *r = &runs[fg->run];
-    double pt;
     switch (fg->kind) {
     case AH_FIG_SPEED:
         snprintf(cap, sz, "Figure 7: vehicle speed against the target of the driving cycle (the "
@@ -295,19 +294,20 @@ static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_repo
         snprintf(cap, sz, "Figure 11: fuel mass consumed since the start.");
         return;
     case AH_FIG_POINTS:
-        pt = ah_report_mean_tank_pressure(r);
-        if (isfinite(pt))
+        if (r->charging_valve)
             snprintf(cap, sz,
-                     "Engine operating points of %.100s (one marker per four-pixel cell, by mode) "
-                     "over the brake-torque envelopes of the modes it used, computed at the "
-                     "run's mean tank pressure %.3g MPa (time average) and its initial tank "
-                     "temperature %.0f K; at other tank pressures the pneumatic envelopes move, "
-                     "so some points lie outside.  Cut-off steps above the cut-off line cut the "
-                     "fuel in part of the cycles only.",
-                     r->name, pt * 1e-6, r->tank_temperature);
+                     "Engine operating points of %.100s (one marker per five-pixel cell, by mode) "
+                     "over the brake-torque envelopes of the modes it used.  Each pneumatic "
+                     "envelope is the band the mode covers over the tank pressures its points "
+                     "were taken at (the range is in the legend), at the initial tank "
+                     "temperature %.0f K; the frame holds the points and the combustion "
+                     "envelopes, so the far edges of a pneumatic band at high pressure may lie "
+                     "outside it.  Cut-off steps above the cut-off line cut the fuel in part of "
+                     "the cycles only.",
+                     r->name, r->tank_temperature);
         else
             snprintf(cap, sz,
-                     "Engine operating points of %.100s (one marker per four-pixel cell, by mode) "
+                     "Engine operating points of %.100s (one marker per five-pixel cell, by mode) "
                      "over the brake-torque envelopes of the modes it used (no tank).  Cut-off "
                      "steps above the cut-off line cut the fuel in part of the cycles only.",
                      r->name);

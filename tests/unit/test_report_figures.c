@@ -525,6 +525,54 @@ static void test_report_hybrid(void **state)
         }
     }
     assert_true(markers > 50);
+    /* The envelopes span the tank pressures the points were taken at: every step of a
+     * pneumatic mode whose torque was delivered exactly lies inside its mode's drawn band
+     * (the lower and upper LINE of its ENVELOPE series, interpolated at the step's speed;
+     * 1 N m for the chords between the 61 grid speeds).  Broke: the envelopes were drawn at
+     * the run's mean tank pressure (0.74 MPa), under pump steps taken at up to 2.24 MPa
+     * whose braking torque lay above the pump's upper line. */
+    {
+        static const int enveloped[] = {AH_MODE_CUTOFF, AH_MODE_CONVENTIONAL, AH_MODE_MOTOR,
+                                        AH_MODE_PUMP, AH_MODE_SUPERCHARGE, AH_MODE_UNDERCHARGE};
+        int used[AH_MODE_COUNT] = {0};
+        for (size_t j = 0; j < ts.n; j++) used[(int)ts.col[AH_TS_MODE][j]] = 1;
+        size_t series = 0, checked = 0;
+        for (int m = 0; m < AH_MODE_COUNT; m++) {
+            int has = 0;
+            for (size_t q = 0; q < sizeof enveloped / sizeof enveloped[0]; q++) has |= enveloped[q] == m;
+            if (!used[m] || !has) continue;
+            size_t s = series++;
+            if (m != AH_MODE_MOTOR && m != AH_MODE_PUMP && m != AH_MODE_UNDERCHARGE) continue;
+            const rec *lo = NULL, *hi = NULL;
+            for (size_t i = 0; i < C.n; i++) {
+                const rec *r = &C.r[i];
+                if (!ends_with(r->path, "/operating_points.png") || r->d.kind != AH_DRAW_LINE ||
+                    r->d.series != s)
+                    continue;
+                if (!lo) lo = r;
+                else if (!hi) hi = r;
+            }
+            assert_true(lo && hi && lo->d.n == hi->d.n && lo->d.n >= 2);
+            for (size_t j = 0; j < ts.n; j++) {
+                if ((int)ts.col[AH_TS_MODE][j] != m || ts.col[AH_TS_FIT][j] != AH_FIT_EXACT)
+                    continue;
+                double w = ts.col[AH_TS_ENGINE_SPEED][j] / AH_RPM, T = ts.col[AH_TS_ENGINE_TORQUE][j];
+                size_t g = 0;
+                while (g + 2 < lo->d.n && lo->x[g + 1] < w) g++;
+                if (w < lo->x[0] || w > lo->x[lo->d.n - 1]) continue;
+                double f = (w - lo->x[g]) / (lo->x[g + 1] - lo->x[g]);
+                double tl = lo->y[g] + f * (lo->y[g + 1] - lo->y[g]);
+                double th = hi->y[g] + f * (hi->y[g + 1] - hi->y[g]);
+                if (!(T >= tl - 1.0 && T <= th + 1.0))
+                    fail_msg("%s step at t = %g s (%.0f rpm, %.2f N m, %.3g MPa) is outside the "
+                             "drawn band %.2f..%.2f N m",
+                             ah_mode_name((ah_mode)m), ts.col[AH_TS_TIME][j], w, T,
+                             ts.col[AH_TS_TANK_PRESSURE][j] * 1e-6, tl, th);
+                checked++;
+            }
+        }
+        assert_true(checked > 500);
+    }
     ah_timeseries_free(&ts);
     cap_free(&C);
 }
@@ -957,7 +1005,7 @@ static double shoelace(const double *x, const double *y, size_t n)
 static size_t pv_polyline(const ah_cycle *cy, int log_axes, double **x, double **y,
                           ah_report_pv *pv)
 {
-    ah_report_pv_curve cv = {cy, "test", 0};
+    ah_report_pv_curve cv = {cy, "test", NULL, 0};
     if (ah_report_pv_build(pv, &cv, 1, log_axes, "test", err, sizeof err))
         fail_msg("pv build: %s", err);
     pv->fig.trace = pv_trace;
@@ -1078,13 +1126,79 @@ static void test_pv_command(void **state)
         free(x);
         free(y);
     }
+    /* Every point label reads as its own point's: the text's reference (its end nearest the
+     * point) is nearer, in pixels, to the marker it labels than to any other marker.  Broke:
+     * point 4 of the smallest charge (0.09 MPa) was labelled above itself, next to 5 at
+     * 0.11 MPa, 8 pixels higher. */
+    double wx[2] = {0}, wy[2] = {0}, cols = 0.0, rows = 0.0;
+    for (size_t i = 0; i < C.n; i++)
+        if (ends_with(C.r[i].path, "/fig2.png") && C.r[i].d.kind == AH_DRAW_WINDOW) {
+            memcpy(wx, C.r[i].x, sizeof wx);
+            memcpy(wy, C.r[i].y, sizeof wy);
+            cols = C.r[i].d.columns;
+            rows = C.r[i].d.rows;
+        }
+    assert_true(cols > 100.0 && rows > 100.0);
+    double sx = cols / (wx[1] - wx[0]), sy = rows / (wy[1] - wy[0]); /* pixels per unit */
+    size_t labels = 0;
+    for (size_t i = 0; i < C.n; i++) {
+        const rec *t = &C.r[i];
+        if (!ends_with(t->path, "/fig2.png") || t->d.kind != AH_DRAW_TEXT) continue;
+        double tx = t->x[0] * sx, ty = t->y[0] * sy, ox = NAN, oy = NAN, other = INFINITY;
+        for (size_t j = 0; j < C.n; j++) {
+            const rec *m = &C.r[j];
+            if (ends_with(m->path, "/fig2.png") && m->d.kind == AH_DRAW_POINTS &&
+                m->d.series == t->d.series) {
+                ox = m->x[t->d.index] * sx;
+                oy = m->y[t->d.index] * sy;
+            }
+        }
+        assert_true(isfinite(ox) && isfinite(oy));
+        for (size_t j = 0; j < C.n; j++) {
+            const rec *m = &C.r[j];
+            if (!ends_with(m->path, "/fig2.png") || m->d.kind != AH_DRAW_POINTS) continue;
+            for (size_t k = 0; k < m->d.n; k++) {
+                double mx = m->x[k] * sx, my = m->y[k] * sy;
+                /* its own marker, or another cycle's on the very same state */
+                if (hypot(mx - ox, my - oy) < 0.5) continue;
+                double d = hypot(tx - mx, ty - my);
+                if (d < other) other = d;
+            }
+        }
+        double own = hypot(tx - ox, ty - oy);
+        labels++;
+        if (!(own < other))
+            fail_msg("label \"%s\" is %.1f px from its point but %.1f px from another", t->text,
+                     own, other);
+    }
+    assert_true(labels >= 8);
     cap_free(&C);
-    /* Figure 5 on log axes, with the atmospheric cycle */
+    /* Figure 5 on log axes, with the atmospheric cycle; V_m has its own labelled tick (the
+     * 1-2-5 numbers of a log axis from 200 to 2300 cm^3 skip it), at the least volume any
+     * state point is drawn at */
     snprintf(out, sizeof out, "%s/fig5.svg", tmp);
+    ah_report_set_trace(cap_fn, &C);
     PV("supercharge", "--charging-open", "2.8e-4", "--reference", "--log", "--out", out);
+    ah_report_set_trace(NULL, NULL);
     expect_ok();
     check_svg(out);
     assert_non_null(strstr(R.out, "V = 0 points left out"));
+    double vmin = INFINITY;
+    const rec *tick = NULL;
+    for (size_t i = 0; i < C.n; i++) {
+        const rec *r = &C.r[i];
+        if (r->d.kind == AH_DRAW_POINTS)
+            for (size_t k = 0; k < r->d.n; k++)
+                if (r->x[k] < vmin) vmin = r->x[k];
+        if (r->d.kind == AH_DRAW_TICK) tick = r;
+    }
+    assert_non_null(tick);
+    assert_int_equal(tick->d.index, 0); /* on the x axis */
+    assert_true(fabs(tick->x[0] - vmin) < 1e-12);
+    char want[32];
+    snprintf(want, sizeof want, "V_m %.0f", pow(10.0, vmin));
+    assert_string_equal(tick->text, want);
+    cap_free(&C);
     /* errors */
     PV("motor");
     assert_int_equal(R.rc, 2);
