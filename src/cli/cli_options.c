@@ -33,14 +33,18 @@ const ah_option ah_option_table[] = {
     {"report", 0, AH_ARG_PATH, 0, RUN, AH_O_REPORT, "DIR", 0, 0, NULL,
      "write a report of one scenario, or the comparison of two, into\n"
      "DIR (created if missing): summary.json, the time series, the\n"
-     "paper's Figures 7-11 and the operating points as SVG and PNG,\n"
-     "and report.html (default job: DIR is ./" AH_REPORT_DEFAULT_DIR ")"},
+     "paper's Figures 7-11, the operating points, their histogram,\n"
+     "the energy audit and the tank's temperature and exergy as SVG\n"
+     "and PNG, and report.html (default job: DIR is ./" AH_REPORT_DEFAULT_DIR ")"},
     {"no-report", 0, AH_ARG_FLAG, 0, RUN, AH_O_NO_REPORT, NULL, 0, 0, NULL,
      "the default job without its report"},
     {"output-every", 0, AH_ARG_TEXT, 0, RUN, AH_O_OUTPUT_EVERY, "N|Ts", 0, 0, NULL,
      "the time series of --csv and --report every N steps or every T\n"
      "seconds (e.g. 10, 1s; default: every step); the summary still\n"
      "counts every step"},
+    {"window", 0, AH_ARG_TEXT, 0, RUN, AH_O_WINDOW, "T0:T1", 0, 0, NULL,
+     "the report also draws the mode strip over T0 <= t <= T1 (s;\n"
+     "numbers, T0 < T1, within the cycle): modes_window.svg/png"},
     {"dt", 0, AH_ARG_NUMBER, AH_OPTF_MIN_OPEN, RUN | AH_CMD_OPTIMIZE, AH_O_DT, "S", 0, DBL_MAX, "a time step > 0 s",
      "override the scenarios' time step (s)"},
     {"no-correct", 0, AH_ARG_FLAG, 0, RUN, AH_O_NO_CORRECT, NULL, 0, 0, NULL,

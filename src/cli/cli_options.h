@@ -57,6 +57,7 @@ typedef enum {
     AH_O_REPORT,
     AH_O_NO_REPORT,
     AH_O_OUTPUT_EVERY,
+    AH_O_WINDOW,
     AH_O_DT,
     AH_O_NO_CORRECT,
     AH_O_JOBS,

@@ -26,6 +26,8 @@ typedef struct {
     const char *report; /* --report DIR */
     int no_report;
     ah_row_thin thin;   /* --output-every: the rows of --csv and the report */
+    const char *window; /* --window T0:T1 as given */
+    double window_t0, window_t1; /* s */
 } run_opts;
 
 static void help(void)
@@ -47,6 +49,7 @@ typedef struct {
     ah_tank_params tank;
     double tank_pressure;
     double tank_temperature;
+    double ambient_pressure;
     ah_engine engine;
 } run_info;
 
@@ -107,6 +110,7 @@ static ah_status run_one(const char *path, const run_opts *ro, double tank_p, FI
             info->tank = sc.config.tank;
             info->tank_pressure = sc.config.tank_pressure;
             info->tank_temperature = sc.config.tank_temperature;
+            info->ambient_pressure = sc.config.ambient_pressure;
             info->engine = sc.config.engine;
         }
         /* thin -> keep (figures) -> tee (--csv, the report's CSV) */
@@ -216,6 +220,31 @@ typedef struct {
     char **argv;
 } run_job;
 
+/* --window T0:T1: two numbers (s), 0 <= T0 < T1; that they lie within the cycle is checked
+ * once the runs know their duration (check_window). */
+static int parse_window(const char *cmd, const char *v, run_opts *ro)
+{
+    const char *colon = strchr(v, ':');
+    char a[64], b[64];
+    if (!colon || (size_t)(colon - v) >= sizeof a || strlen(colon + 1) >= sizeof b)
+        return ah_usage_error(cmd, "--window '%s' must be T0:T1, two times in seconds "
+                                   "(e.g. --window 200:400)", v);
+    memcpy(a, v, (size_t)(colon - v));
+    a[colon - v] = '\0';
+    snprintf(b, sizeof b, "%s", colon + 1);
+    double t0, t1;
+    if (ah_parse_number(a, &t0) || ah_parse_number(b, &t1))
+        return ah_usage_error(cmd, "--window '%s': T0 and T1 must be numbers (s), e.g. "
+                                   "--window 200:400", v);
+    if (!(t0 >= 0.0) || !(t0 < t1))
+        return ah_usage_error(cmd, "--window '%s': need 0 <= T0 < T1, got T0 = %g s, T1 = %g s",
+                              v, t0, t1);
+    ro->window = v;
+    ro->window_t0 = t0;
+    ro->window_t1 = t1;
+    return 0;
+}
+
 /* The options and the scenario paths: -1 go on, 0 help was printed, 2 a bad command line. */
 static int parse_options(run_job *J, ah_args *a, int argc, char **argv)
 {
@@ -243,6 +272,9 @@ static int parse_options(run_job *J, ah_args *a, int argc, char **argv)
         case AH_O_REPORT: ro->report = a->value; break;
         case AH_O_NO_REPORT: ro->no_report = 1; break;
         case AH_O_NO_CORRECT: ro->no_correct = 1; break;
+        case AH_O_WINDOW:
+            if (parse_window(a->cmd_name, a->value, ro)) return 2;
+            break;
         case AH_O_OUTPUT_EVERY: {
             char e[256];
             if (ah_row_thin_parse(&ro->thin, a->value, e, sizeof e))
@@ -282,6 +314,9 @@ static int resolve_job(run_job *J)
     J->report = ro->report;
     if (!J->report && J->compare && !ro->no_report && ah_report_available())
         J->report = AH_REPORT_DEFAULT_DIR;
+    if (ro->window && !J->report)
+        return ah_usage_error(cmd, "--window draws a figure of the report; give --report DIR "
+                                   "(the default job writes one unless --no-report)");
     return 0;
 }
 
@@ -470,7 +505,20 @@ static int write_report(run_job *J)
                                   .paper_table = J->compare ? 4 + i : 0,
                                   .signal_names = &J->kept[i].names,
                                   .signals = J->kept[i].sig,
+                                  .tank_ambient_temperature = in->tank.ambient_temperature,
+                                  .ambient_pressure = in->ambient_pressure,
+                                  .window_t0 = J->ro.window_t0,
+                                  .window_t1 = J->ro.window_t1,
                                   .timeseries_streamed = 1};
+        /* the window must lie within the cycle, which only the run knows */
+        if (J->ro.window && J->ro.window_t1 > J->sums[i].duration) {
+            fprintf(stderr,
+                    "airhybrid run: --window %s: T1 = %g s is past the end of %s's cycle "
+                    "(%g s); the window must lie within 0..%g s\n",
+                    J->ro.window, J->ro.window_t1, in->name, J->sums[i].duration,
+                    J->sums[i].duration);
+            return 2;
+        }
     }
     /* the streamed time series get their names now that every run's name is known */
     for (int i = 0; i < J->np; i++) {

@@ -1425,7 +1425,8 @@ static void draw_axes(const rctx *rc, size_t p)
     int bottom = !f->share_x || p == rc->np - 1;
     char xo[8], yo[8], label[2 * AH_PLOT_MAX_TEXT + 8], buf[2 * sizeof label + 1];
     /* Log axes get ticks from PLplot ('l') and numbers from log_numbers. */
-    snprintf(xo, sizeof xo, "bcst%s", ax->log ? "l" : bottom ? "n" : "");
+    snprintf(xo, sizeof xo, "bc%s%s", ax->no_numbers ? "" : "st",
+             ax->log ? "l" : bottom && !ax->no_numbers ? "n" : "");
     if (g->band_only)
         snprintf(yo, sizeof yo, "bc");
     else
@@ -1434,7 +1435,7 @@ static void draw_axes(const rctx *rc, size_t p)
     plwidth(1.0);
     pllsty(1);
     plbox(xo, 0.0, 0, yo, 0.0, 0);
-    if (bottom && ax->log) log_numbers("b", g->xmin, g->xmax, 1.5, 0.5);
+    if (bottom && ax->log && !ax->no_numbers) log_numbers("b", g->xmin, g->xmax, 1.5, 0.5);
     if (!g->band_only && ay->log) log_numbers("lv", g->ymin, g->ymax, 0.7, 1.0);
     if (bottom) {
         axis_label(label, sizeof label, ax);
@@ -1657,6 +1658,12 @@ static ah_status draw_legend(rctx *rc, size_t p)
 
 /* ---- the walk ------------------------------------------------------------------------- */
 
+static void tick_mark(double x0, double y0, double x1, double y1)
+{
+    double x[2] = {x0, x1}, y[2] = {y0, y1};
+    plline(2, x, y);
+}
+
 /* The axes' extra labelled ticks (ah_axis.ticks): a tick inside the frame at both edges and
  * the label beside the numbers.  Traced in the dry run too. */
 static void draw_ticks(rctx *rc, size_t p)
@@ -1680,13 +1687,14 @@ static void draw_ticks(rctx *rc, size_t p)
             plcol0(COL_FG);
             plwidth(1.0);
             pllsty(1);
+            /* plline, not pljoin: plot_dl.c loads only the PLplot functions this file calls */
             if (k == 0) {
-                pljoin(w, olo, w, olo + len);
-                pljoin(w, ohi, w, ohi - len);
+                tick_mark(w, olo, w, olo + len);
+                tick_mark(w, ohi, w, ohi - len);
                 plmtex("b", 1.5, (w - lo) / (hi - lo), 0.5, pl_text(buf, sizeof buf, a->tick_labels[i]));
             } else {
-                pljoin(olo, w, olo + len, w);
-                pljoin(ohi, w, ohi - len, w);
+                tick_mark(olo, w, olo + len, w);
+                tick_mark(ohi, w, ohi - len, w);
                 plmtex("lv", 0.7, (w - lo) / (hi - lo), 1.0, pl_text(buf, sizeof buf, a->tick_labels[i]));
             }
         }

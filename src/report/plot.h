@@ -150,6 +150,7 @@ typedef struct {
     double scale;         /* drawn value = data value * scale (0: 1), e.g. 1e-5 for Pa -> bar */
     double min, max;      /* fixed range in drawn units when min < max, else automatic */
     int log;              /* log10 axis; drawn values (data * scale) must all be > 0 */
+    int no_numbers;       /* no numbers along the axis (its ticks label it, e.g. run names) */
     /* Extra labelled ticks (data units), e.g. V_m on a log volume axis that the 1-2-5 numbers
      * miss; a tick outside the window is not drawn.  At most AH_PLOT_MAX_TICKS. */
     const double *ticks;

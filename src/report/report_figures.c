@@ -448,8 +448,11 @@ static const char *speed_label(figbuf *fb, const ah_report_run *runs, size_t n, 
     return fb_text(fb, "run %zu: %.22s", k + 1, runs[k].name);
 }
 
-static ah_status figure_modes(const char *dir, const char *stem, const ah_report_run *runs, const columns *c,
-                              size_t n, char *err, size_t errsz)
+/* The modes of every run under the speed trace; t0 < t1: over that window only (the
+ * columns hold its rows), with the axis fixed to it. */
+static ah_status figure_modes_in(const char *dir, const char *stem, const ah_report_run *runs,
+                                 const columns *c, size_t n, double t0, double t1, char *err,
+                                 size_t errsz)
 {
     figbuf *fb = calloc(1, sizeof *fb);
     if (!fb) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing modes.");
@@ -464,11 +467,19 @@ static ah_status figure_modes(const char *dir, const char *stem, const ah_report
     fb->f.title = conv && hyb ? "Operating modes (paper Figures 8 and 9)"
                   : hyb       ? "Operating modes of the hybrid engine (paper Figure 9)"
                               : "Operating modes of the conventional engine (paper Figure 8)";
+    if (t1 > t0) {
+        snprintf(fb->title, sizeof fb->title, "%.120s, %g-%g s", fb->f.title, t0, t1);
+        fb->f.title = fb->title;
+    }
     fb->f.n_panels = 1 + n;
     fb->f.share_x = 1;
     fb->f.height = n == 1 ? 600 : 720;
     ah_panel *pa = &fb->pa[0];
     pa->x = time_axis(c, n);
+    if (t1 > t0) {
+        pa->x.min = t0;
+        pa->x.max = t1;
+    }
     pa->y = speed_axis;
     pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
     for (size_t j = 0; j < n; j++) {
@@ -523,7 +534,7 @@ static ah_status figure_modes(const char *dir, const char *stem, const ah_report
     }
     for (size_t k = 0; k < n; k++) {
         ah_panel *pb = &fb->pa[1 + k];
-        pb->x = time_axis(c, n);
+        pb->x = pa->x;
         pb->y = (ah_axis){.quantity = band_label(fb, runs, n, k)};
         pb->height = n == 1 ? 0.55 : 0.45;
         /* the modes fill the lower strip; clutch slip and friction braking, which happen
@@ -563,6 +574,12 @@ static ah_status figure_modes(const char *dir, const char *stem, const ah_report
     fb_free(fb);
     free(fb);
     return rc;
+}
+
+static ah_status figure_modes(const char *dir, const char *stem, const ah_report_run *runs,
+                              const columns *c, size_t n, char *err, size_t errsz)
+{
+    return figure_modes_in(dir, stem, runs, c, n, 0.0, 0.0, err, errsz);
 }
 
 /* ---- Figure 10: tank pressure ------------------------------------------------------------ */
@@ -975,6 +992,395 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
     return rc;
 }
 
+/* ---- the tank's temperature and exergy ------------------------------------------------------ */
+
+double ah_report_tank_exergy(const ah_report_run *run, const ah_sim_row *r)
+{
+    /* the closed-system exergy of the tank contents, as tank.c's ah_tank_exergy, from the
+     * row's state: X = m [(u - u0) + p0 (v - v0) - T0 (s - s0)], v = r T / p (ideal gas) */
+    const ah_gas *g = &run->engine.gas;
+    double p0 = run->ambient_pressure > 0.0 ? run->ambient_pressure : run->engine.intake_pressure;
+    double T0 = run->tank_ambient_temperature;
+    double p = r->tank_pressure, T = r->tank_temperature;
+    double du = g->cv * (T - T0);
+    double dv = g->r * (T / p - T0 / p0);
+    double ds = g->cp * log(T / T0) - g->r * log(p / p0);
+    return r->tank_mass * (du + p0 * dv - T0 * ds);
+}
+
+static ah_status figure_tank_state(const char *dir, const char *stem, const ah_report_run *runs,
+                                   const columns *c, size_t n, char *err, size_t errsz)
+{
+    figbuf *fb = calloc(1, sizeof *fb);
+    if (!fb) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
+    fb_init(fb);
+    fb->f.title = "Air tank temperature and exergy";
+    fb->f.n_panels = 2;
+    fb->f.share_x = 1;
+    fb->f.height = 700;
+    fb->pa[0].x = fb->pa[1].x = time_axis(c, n);
+    fb->pa[0].y = (ah_axis){.quantity = "tank temperature", .unit = "K"};
+    fb->pa[1].y = (ah_axis){.quantity = "tank exergy", .unit = "kJ", .scale = 1e-3};
+    fb->pa[0].legend = fb->pa[1].legend = AH_LEGEND_OUTSIDE_RIGHT;
+    size_t drawn = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (!runs[k].sum->has_tank) continue;
+        double *T = fb_alloc(fb, c[k].n * sizeof *T), *X = fb_alloc(fb, c[k].n * sizeof *X);
+        if (!T || !X) break;
+        for (size_t i = 0; i < c[k].n; i++) {
+            T[i] = runs[k].rows[i].tank_temperature;
+            X[i] = ah_report_tank_exergy(&runs[k], &runs[k].rows[i]);
+        }
+        ah_style st = run_style(drawn++);
+        ah_series *s = fb_series(fb, 0);
+        if (s)
+            *s = (ah_series){.kind = AH_SERIES_LINE,
+                             .label = run_label(fb, runs, n, k, "temperature"),
+                             .n = c[k].n,
+                             .x = c[k].t,
+                             .y = T,
+                             .style = st};
+        if ((s = fb_series(fb, 1)))
+            *s = (ah_series){.kind = AH_SERIES_LINE,
+                             .label = run_label(fb, runs, n, k, "exergy"),
+                             .n = c[k].n,
+                             .x = c[k].t,
+                             .y = X,
+                             .style = st};
+    }
+    ah_status rc = fb_write(fb, dir, stem, err, errsz);
+    fb_free(fb);
+    free(fb);
+    return rc;
+}
+
+/* ---- the energy audit ------------------------------------------------------------------------ */
+
+/* The sinks of the run's energy balance (sim.c's stage_summary: fuel = the sum of these, to
+ * the residual), in the order they are stacked: the engine's losses, the tank, the driveline,
+ * the brakes, the road.  A negative term (the tank or the car giving energy back, a descent)
+ * is stacked below zero. */
+static const struct {
+    const char *name;
+    size_t off;
+    ah_style style;
+} energy_kinds[AH_REPORT_ENERGY_KINDS] = {
+    {"combustion loss", offsetof(ah_sim_summary, combustion_loss),
+     {{0x6E, 0x6E, 0x6E}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_NONE, 0}},
+    {"exhaust", offsetof(ah_sim_summary, exhaust_energy),
+     {{0x8C, 0x2D, 0x04}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_UP, 0}},
+    {"engine friction", offsetof(ah_sim_summary, friction_work),
+     {{0xF4, 0xA5, 0x82}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_NONE, 0}},
+    {"tank internal energy", offsetof(ah_sim_summary, tank_energy_change),
+     {{0x1F, 0x77, 0xB4}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_DOWN, 0}},
+    {"tank wall heat", offsetof(ah_sim_summary, tank_wall_heat),
+     {{0xA6, 0xC8, 0xEC}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_NONE, 0}},
+    {"clutch slip", offsetof(ah_sim_summary, clutch_slip_energy),
+     {{0xD6, 0x27, 0x28}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_UP30, 0}},
+    {"driveline", offsetof(ah_sim_summary, driveline_loss),
+     {{0xCF, 0xB8, 0xE0}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_NONE, 0}},
+    {"friction brakes", offsetof(ah_sim_summary, brake_energy),
+     {{0x1A, 0x1A, 0x1A}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_NONE, 0}},
+    {"rolling resistance", offsetof(ah_sim_summary, rolling_energy),
+     {{0x1B, 0x9E, 0x77}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_VERTICAL, 0}},
+    {"aerodynamic drag", offsetof(ah_sim_summary, aero_energy),
+     {{0xA8, 0xDC, 0x90}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_NONE, 0}},
+    {"grade", offsetof(ah_sim_summary, grade_energy),
+     {{0x8C, 0x56, 0x4B}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_HORIZONTAL, 0}},
+    {"kinetic energy change", offsetof(ah_sim_summary, kinetic_energy_change),
+     {{0xDD, 0xDD, 0x77}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE, AH_HATCH_GRID, 0}},
+};
+
+const char *ah_report_energy_kind_name(size_t k)
+{
+    return k < AH_REPORT_ENERGY_KINDS ? energy_kinds[k].name : NULL;
+}
+
+void ah_report_energy_terms(const ah_sim_summary *s, double out[AH_REPORT_ENERGY_KINDS])
+{
+    for (size_t k = 0; k < AH_REPORT_ENERGY_KINDS; k++)
+        out[k] = *(const double *)(const void *)((const char *)s + energy_kinds[k].off);
+}
+
+static ah_status figure_energy(const char *dir, const char *stem, const ah_report_run *runs,
+                               size_t n, char *err, size_t errsz)
+{
+    figbuf *fb = calloc(1, sizeof *fb);
+    if (!fb) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
+    fb_init(fb);
+    fb->f.title = "Energy audit: where the fuel's energy went";
+    fb->f.n_panels = 1;
+    fb->f.height = 640;
+    ah_panel *pa = &fb->pa[0];
+    /* one bar pair per run at x = k: the fuel energy (left, hatched outline) and its sinks
+     * stacked (right); the runs are named by ticks under them */
+    double *ticks = fb_alloc(fb, n * sizeof *ticks);
+    const char **names = fb_alloc(fb, n * sizeof *names);
+    size_t nr = n * (AH_REPORT_ENERGY_KINDS + 1);
+    double *x0 = fb_alloc(fb, nr * sizeof *x0), *x1 = fb_alloc(fb, nr * sizeof *x1),
+           *y0 = fb_alloc(fb, nr * sizeof *y0), *y1 = fb_alloc(fb, nr * sizeof *y1);
+    int *cat = fb_alloc(fb, nr * sizeof *cat);
+    ah_band_category *cats = fb_alloc(fb, (AH_REPORT_ENERGY_KINDS + 1) * sizeof *cats);
+    ah_status rc = AH_OK;
+    if (ticks && names && x0 && x1 && y0 && y1 && cat && cats) {
+        cats[0] = (ah_band_category){"fuel energy",
+                                     {{0x9E, 0x7A, 0x3C}, AH_DASH_SOLID, 0.0, AH_MARKER_NONE,
+                                      AH_HATCH_NONE, 0}};
+        for (size_t j = 0; j < AH_REPORT_ENERGY_KINDS; j++)
+            cats[j + 1] = (ah_band_category){energy_kinds[j].name, energy_kinds[j].style};
+        size_t m = 0;
+        for (size_t k = 0; k < n && k < AH_PLOT_MAX_TICKS; k++) {
+            ticks[k] = (double)k;
+            names[k] = n == 1 ? runs[k].name : fb_text(fb, "%.30s", runs[k].name);
+            x0[m] = k - 0.38;
+            x1[m] = k - 0.02;
+            y0[m] = 0.0;
+            y1[m] = runs[k].sum->fuel_energy;
+            cat[m++] = 0;
+            double terms[AH_REPORT_ENERGY_KINDS], up = 0.0, down = 0.0;
+            ah_report_energy_terms(runs[k].sum, terms);
+            for (size_t j = 0; j < AH_REPORT_ENERGY_KINDS; j++) {
+                x0[m] = k + 0.02;
+                x1[m] = k + 0.38;
+                if (terms[j] >= 0.0) {
+                    y0[m] = up;
+                    y1[m] = up += terms[j];
+                } else {
+                    y1[m] = down;
+                    y0[m] = down += terms[j];
+                }
+                cat[m++] = (int)j + 1;
+            }
+        }
+        pa->x = (ah_axis){.quantity = "fuel energy (left) and its sinks (right), by run",
+                          .min = -0.6,
+                          .max = (double)(n < AH_PLOT_MAX_TICKS ? n : AH_PLOT_MAX_TICKS) - 0.4,
+                          .no_numbers = 1,
+                          .ticks = ticks,
+                          .tick_labels = names,
+                          .n_ticks = n < AH_PLOT_MAX_TICKS ? n : AH_PLOT_MAX_TICKS};
+        pa->y = (ah_axis){.quantity = "energy", .unit = "MJ", .scale = 1e-6};
+        pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
+        ah_series *s = fb_series(fb, 0);
+        *s = (ah_series){.kind = AH_SERIES_RECTS,
+                         .n = m,
+                         .x = x0,
+                         .x_upper = x1,
+                         .y = y0,
+                         .y_upper = y1,
+                         .category = cat,
+                         .categories = cats,
+                         .n_categories = AH_REPORT_ENERGY_KINDS + 1};
+        rc = fb_write(fb, dir, stem, err, errsz);
+    } else {
+        rc = ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
+    }
+    fb_free(fb);
+    free(fb);
+    return rc;
+}
+
+/* ---- the operating-point histogram ------------------------------------------------------------ */
+
+static double step_time(const ah_report_run *run, size_t i)
+{
+    /* each row ends its step; the first one's step is as long as the next */
+    if (i > 0) return run->rows[i].t - run->rows[i - 1].t;
+    return run->n_rows > 1 ? run->rows[1].t - run->rows[0].t : 0.0;
+}
+
+int ah_report_histogram(const ah_report_run *run, ah_report_hist *h)
+{
+    memset(h, 0, sizeof *h);
+    double wlo = INFINITY, whi = -INFINITY, tlo = INFINITY, thi = -INFINITY;
+    for (size_t i = 0; i < run->n_rows; i++) {
+        const ah_sim_row *r = &run->rows[i];
+        if (r->mode == AH_MODE_OFF || !isfinite(r->engine_speed) || !isfinite(r->engine_torque))
+            continue;
+        if (r->engine_speed < wlo) wlo = r->engine_speed;
+        if (r->engine_speed > whi) whi = r->engine_speed;
+        if (r->engine_torque < tlo) tlo = r->engine_torque;
+        if (r->engine_torque > thi) thi = r->engine_torque;
+    }
+    for (size_t i = 0; i < run->n_rows; i++) h->total_time += step_time(run, i);
+    if (!(wlo <= whi)) {
+        h->off_time = h->total_time;
+        return 0;
+    }
+    /* bins of round widths: 250 rpm and a 1-2-5 torque step giving at most AH_REPORT_HIST_NY */
+    double dw = 250.0 * AH_RPM;
+    h->x0 = floor(wlo / dw) * dw;
+    h->nx = (int)ceil((whi - h->x0) / dw + 1e-9);
+    if (h->nx < 1) h->nx = 1;
+    if (h->nx > AH_REPORT_HIST_NX) {
+        dw = (whi - h->x0) / AH_REPORT_HIST_NX * (1.0 + 1e-9);
+        h->nx = AH_REPORT_HIST_NX;
+    }
+    h->dx = dw;
+    double span = thi - tlo, dt = 1.0;
+    static const double steps[] = {1, 2, 5};
+    for (int e = -1; e < 6; e++) {
+        int done = 0;
+        for (int q = 0; q < 3 && !done; q++) {
+            dt = steps[q] * pow(10.0, e);
+            done = span / dt < AH_REPORT_HIST_NY - 1;
+        }
+        if (done) break;
+    }
+    h->dy = dt;
+    h->y0 = floor(tlo / dt) * dt;
+    h->ny = (int)floor((thi - h->y0) / dt) + 1;
+    if (h->ny > AH_REPORT_HIST_NY) h->ny = AH_REPORT_HIST_NY;
+    for (size_t i = 0; i < run->n_rows; i++) {
+        const ah_sim_row *r = &run->rows[i];
+        double w = step_time(run, i);
+        if (r->mode == AH_MODE_OFF || !isfinite(r->engine_speed) || !isfinite(r->engine_torque)) {
+            h->off_time += w;
+            continue;
+        }
+        int a = (int)floor((r->engine_speed - h->x0) / h->dx);
+        int b = (int)floor((r->engine_torque - h->y0) / h->dy);
+        if (a >= h->nx) a = h->nx - 1;
+        if (b >= h->ny) b = h->ny - 1;
+        if (a < 0) a = 0;
+        if (b < 0) b = 0;
+        h->time[a][b] += w;
+    }
+    return 1;
+}
+
+#define HIST_LEVELS 6
+
+static ah_status figure_histogram(const char *dir, const char *stem, const ah_report_run *run,
+                                  char *err, size_t errsz)
+{
+    ah_report_hist *h = malloc(sizeof *h);
+    figbuf *fb = calloc(1, sizeof *fb);
+    if (!h || !fb) {
+        free(h);
+        free(fb);
+        return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
+    }
+    ah_status rc = AH_OK;
+    if (!ah_report_histogram(run, h)) {
+        rc = ah_errf(AH_ERR_RANGE, err, errsz, "%s: the engine never ran, no histogram.",
+                     run->name);
+        free(h);
+        free(fb);
+        return rc;
+    }
+    fb_init(fb);
+    double tmax = 0.0;
+    for (int a = 0; a < h->nx; a++)
+        for (int b = 0; b < h->ny; b++)
+            if (h->time[a][b] > tmax) tmax = h->time[a][b];
+    snprintf(fb->title, sizeof fb->title,
+             "Time at each engine speed and torque, %.40s (engine off %.0f s not shown)",
+             run->name, h->off_time);
+    fb->f.title = fb->title;
+    fb->f.n_panels = 1;
+    fb->f.height = 640;
+    ah_panel *pa = &fb->pa[0];
+    pa->x = (ah_axis){.quantity = "engine speed", .unit = "rpm", .scale = 1.0 / AH_RPM};
+    pa->y = (ah_axis){.quantity = "brake torque", .unit = "N m"};
+    pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
+    size_t nc = (size_t)h->nx * (size_t)h->ny;
+    double *x0 = fb_alloc(fb, nc * sizeof *x0), *x1 = fb_alloc(fb, nc * sizeof *x1),
+           *y0 = fb_alloc(fb, nc * sizeof *y0), *y1 = fb_alloc(fb, nc * sizeof *y1);
+    int *cat = fb_alloc(fb, nc * sizeof *cat);
+    ah_band_category *cats = fb_alloc(fb, HIST_LEVELS * sizeof *cats);
+    if (x0 && x1 && y0 && y1 && cat && cats) {
+        /* levels by halving from the fullest cell: a greyscale ramp, darker is longer */
+        static const ah_rgb grey[HIST_LEVELS] = {{0xE4, 0xE4, 0xE4}, {0xC2, 0xC2, 0xC2},
+                                                 {0x9C, 0x9C, 0x9C}, {0x74, 0x74, 0x74},
+                                                 {0x4A, 0x4A, 0x4A}, {0x1E, 0x1E, 0x1E}};
+        for (int l = 0; l < HIST_LEVELS; l++) {
+            double hi = tmax / pow(2.0, HIST_LEVELS - 1 - l), lo = l ? hi / 2.0 : 0.0;
+            cats[l].name = fb_text(fb, l ? "%.3g-%.3g s" : "up to %.3g s", l ? lo : hi, hi);
+            cats[l].style = (ah_style){grey[l], AH_DASH_SOLID, 0.0, AH_MARKER_NONE,
+                                       AH_HATCH_NONE, 0};
+        }
+        size_t m = 0;
+        for (int a = 0; a < h->nx; a++)
+            for (int b = 0; b < h->ny; b++) {
+                double v = h->time[a][b];
+                if (!(v > 0.0)) continue;
+                int l = HIST_LEVELS - 1;
+                while (l > 0 && v <= tmax / pow(2.0, HIST_LEVELS - l)) l--;
+                x0[m] = h->x0 + a * h->dx;
+                x1[m] = x0[m] + h->dx;
+                y0[m] = h->y0 + b * h->dy;
+                y1[m] = y0[m] + h->dy;
+                cat[m++] = l;
+            }
+        ah_series *s = fb_series(fb, 0);
+        *s = (ah_series){.kind = AH_SERIES_RECTS,
+                         .n = m,
+                         .x = x0,
+                         .x_upper = x1,
+                         .y = y0,
+                         .y_upper = y1,
+                         .category = cat,
+                         .categories = cats,
+                         .n_categories = HIST_LEVELS};
+        rc = fb_write(fb, dir, stem, err, errsz);
+    } else {
+        rc = ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
+    }
+    fb_free(fb);
+    free(fb);
+    free(h);
+    return rc;
+}
+
+/* ---- the mode strip over a time window -------------------------------------------------------- */
+
+int ah_report_window(const ah_report_run *run, size_t *first, size_t *count)
+{
+    *first = 0;
+    *count = 0;
+    if (!(run->window_t1 > run->window_t0)) return 0;
+    size_t i = 0;
+    while (i < run->n_rows && run->rows[i].t < run->window_t0) i++;
+    size_t j = i;
+    while (j < run->n_rows && run->rows[j].t <= run->window_t1) j++;
+    *first = i;
+    *count = j - i;
+    return 1;
+}
+
+static ah_status figure_modes_window(const char *dir, const char *stem, const ah_report_run *runs,
+                                     const columns *c, size_t n, char *err, size_t errsz)
+{
+    /* the rows with t0 <= t <= t1 of every run, as columns of their own */
+    columns w[AH_REPORT_MAX_RUNS];
+    memset(w, 0, sizeof w);
+    ah_status rc = AH_OK;
+    for (size_t k = 0; k < n && !rc; k++) {
+        size_t first, count;
+        ah_report_window(&runs[k], &first, &count);
+        if (count < 2) {
+            rc = ah_errf(AH_ERR_RANGE, err, errsz,
+                         "%s: the window %g..%g s holds %zu rows; it needs at least 2.",
+                         runs[k].name, runs[k].window_t0, runs[k].window_t1, count);
+            break;
+        }
+        w[k].n = count;
+        w[k].t = c[k].t + first;
+        w[k].edges = c[k].edges + first;
+        w[k].v = c[k].v + first;
+        w[k].target = c[k].target + first;
+        w[k].fuel = c[k].fuel + first;
+        w[k].ptank = c[k].ptank + first;
+        w[k].mode = c[k].mode + first;
+        w[k].slip = c[k].slip + first;
+        w[k].brake = c[k].brake + first;
+    }
+    if (!rc) rc = figure_modes_in(dir, stem, runs, w, n, runs[0].window_t0, runs[0].window_t1,
+                                  err, errsz);
+    return rc; /* w points into c: nothing to free */
+}
+
 /* ---- P-V diagrams --------------------------------------------------------------------------- */
 
 static int near(double a, double b, double tol)
@@ -1197,6 +1603,18 @@ ah_status ah_report_draw_figures(const char *dir, const ah_report_run *runs, siz
             break;
         case AH_FIG_SIGNALS:
             rc = figure_signals(dir, f->stem, &runs[f->run], &c[f->run], err, errsz);
+            break;
+        case AH_FIG_HISTOGRAM:
+            rc = figure_histogram(dir, f->stem, &runs[f->run], err, errsz);
+            break;
+        case AH_FIG_TANK_STATE:
+            rc = figure_tank_state(dir, f->stem, runs, c, n_runs, err, errsz);
+            break;
+        case AH_FIG_ENERGY:
+            rc = figure_energy(dir, f->stem, runs, n_runs, err, errsz);
+            break;
+        case AH_FIG_MODES_WINDOW:
+            rc = figure_modes_window(dir, f->stem, runs, c, n_runs, err, errsz);
             break;
         case AH_FIG_KIND_COUNT:
             break;

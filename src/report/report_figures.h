@@ -65,6 +65,38 @@ ah_status ah_report_draw_figures(const char *dir, const ah_report_run *runs, siz
                                  const ah_report_fig *figs, size_t n_figs, char *err,
                                  size_t errsz);
 
+/* ---- data of the figures (for their tests) ------------------------------------------------ */
+
+/* The tank's closed-system exergy (J) at a row's state, dead state (ambient_pressure, or the
+ * engine's intake pressure when 0; tank_ambient_temperature): tank.c's ah_tank_exergy. */
+double ah_report_tank_exergy(const ah_report_run *run, const ah_sim_row *r);
+
+/* The energy audit's segments: the sinks of the run's energy balance (sim.c's stage_summary),
+ * whose sum is the fuel energy to the run's residual, in the order they are stacked. */
+#define AH_REPORT_ENERGY_KINDS 12
+void ah_report_energy_terms(const ah_sim_summary *s, double out[AH_REPORT_ENERGY_KINDS]);
+const char *ah_report_energy_kind_name(size_t k); /* NULL past the last */
+
+/* The time-weighted operating-point histogram: the time (s) of the steps whose engine speed
+ * and brake torque fall in each cell (a step's time is the gap to the row before it; the
+ * first row's is the next gap), over the cells of width dx (rad/s, 250 rpm unless the range
+ * needs more than AH_REPORT_HIST_NX) and dy (N m, a 1-2-5 step) from (x0, y0).  Steps with
+ * the engine off go to off_time, so the cells and off_time sum to total_time.  Returns 0
+ * when the engine never ran. */
+#define AH_REPORT_HIST_NX 24
+#define AH_REPORT_HIST_NY 16
+typedef struct {
+    double x0, dx, y0, dy;
+    int nx, ny;
+    double time[AH_REPORT_HIST_NX][AH_REPORT_HIST_NY];
+    double off_time, total_time;
+} ah_report_hist;
+int ah_report_histogram(const ah_report_run *run, ah_report_hist *h);
+
+/* The rows of the --window figure: the first row with t >= window_t0 and the number of rows
+ * from there with t <= window_t1; returns 0 (and 0 rows) when the run has no window. */
+int ah_report_window(const ah_report_run *run, size_t *first, size_t *count);
+
 /* The brake-torque band of mode m at engine speed omega (rad/s) that the operating-point
  * figure draws: the least torque_min and greatest torque_max of ah_load_envelope over the
  * tank pressures at which the run was in mode m (sampled across their range; a mode that did

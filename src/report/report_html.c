@@ -320,6 +320,37 @@ static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_repo
                  r->name, r->signal_names && r->signal_names->n < 3 ? r->signal_names->n : 3,
                  r->signal_names ? r->signal_names->n : 0);
         return;
+    case AH_FIG_TANK_STATE:
+        snprintf(cap, sz,
+                 "The air tank's temperature and its exergy (the closed-system exergy of its "
+                 "contents against the dead state of the intake pressure and the ambient "
+                 "temperature); the adiabatic tank warms as it fills, so its pressure can rise "
+                 "while its exergy falls.");
+        return;
+    case AH_FIG_ENERGY:
+        snprintf(cap, sz,
+                 "Energy audit of %s: for each run the fuel energy (left bar) and the sinks of "
+                 "the energy balance stacked (right bar): the engine's losses (combustion, "
+                 "exhaust, friction), the tank's internal energy change and wall heat, the "
+                 "clutch, the driveline, the friction brakes and the road loads; a negative "
+                 "term (energy given back) is stacked below zero.  The segments sum to the "
+                 "fuel energy to the run's balance residual.",
+                 n_runs == 1 ? "the run" : "the runs");
+        return;
+    case AH_FIG_HISTOGRAM:
+        snprintf(cap, sz,
+                 "Time spent by %.100s in each cell of engine speed (250 rpm) and brake torque "
+                 "(time-weighted: each step counts its duration), darker is longer; the cells "
+                 "and the time with the engine off sum to the cycle's duration.",
+                 r->name);
+        return;
+    case AH_FIG_MODES_WINDOW:
+        snprintf(cap, sz,
+                 "The operating modes of Figure %s over the window %g-%g s (--window): the "
+                 "rows with %g s <= t <= %g s.",
+                 n_runs == 2 ? "s 8 and 9" : runs[0].charging_valve ? " 9" : " 8", r->window_t0,
+                 r->window_t1, r->window_t0, r->window_t1);
+        return;
     case AH_FIG_KIND_COUNT:
         break;
     }

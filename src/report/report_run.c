@@ -83,10 +83,14 @@ static const struct {
 } fig_table[] = {
     {AH_FIG_SPEED, "speed", 0, 0, 0},
     {AH_FIG_MODES, "modes", 0, 0, 0},
+    {AH_FIG_MODES_WINDOW, "modes_window", 0, 0, 0},
     {AH_FIG_TANK, "tank", 0, 1, 0},
     {AH_FIG_FUEL, "fuel", 0, 0, 0},
     {AH_FIG_POINTS, "operating_points", 1, 0, 0},
     {AH_FIG_SIGNALS, "signals", 1, 0, 1},
+    {AH_FIG_HISTOGRAM, "operating_histogram", 1, 0, 0},
+    {AH_FIG_TANK_STATE, "tank_state", 0, 1, 0},
+    {AH_FIG_ENERGY, "energy_audit", 0, 0, 0},
 };
 
 size_t ah_report_figures(const ah_report_run *runs, size_t n_runs, ah_report_fig *out)
@@ -95,6 +99,9 @@ size_t ah_report_figures(const ah_report_run *runs, size_t n_runs, ah_report_fig
     if (n_runs > AH_REPORT_MAX_RUNS) n_runs = AH_REPORT_MAX_RUNS;
     for (size_t i = 0; i < sizeof fig_table / sizeof fig_table[0]; i++) {
         if (fig_table[i].needs_tank && !ah_report_any_tank(runs, n_runs)) continue;
+        if (fig_table[i].kind == AH_FIG_MODES_WINDOW &&
+            !(n_runs > 0 && runs[0].window_t1 > runs[0].window_t0))
+            continue;
         size_t reps = fig_table[i].per_run ? n_runs : 1;
         for (size_t k = 0; k < reps && m < AH_REPORT_MAX_FIGURES; k++) {
             if (fig_table[i].needs_signals &&

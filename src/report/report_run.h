@@ -54,6 +54,10 @@ typedef struct {
      * AH_SIM_MAX_SIGNALS per row (ah_report_rows keeps them) */
     const ah_sim_signals *signal_names;
     const double *signals;
+    double tank_ambient_temperature; /* K, the dead state of the tank's exergy */
+    double ambient_pressure;  /* Pa, the dead state's pressure; 0: the engine's intake pressure */
+    double window_t0, window_t1; /* s, --window: the mode strip over t0 <= t <= t1 is drawn
+                                    as well when t0 < t1 (the same in every run) */
 } ah_report_run;
 
 /* 1 when this build can draw figures (PLplot); the report needs them. */
@@ -69,6 +73,10 @@ typedef enum {
     AH_FIG_FUEL,      /* Figure 11: fuel mass consumed */
     AH_FIG_POINTS,    /* per run: operating points over the torque envelopes */
     AH_FIG_SIGNALS,   /* per run with logged signals: the strategy's signals against time */
+    AH_FIG_TANK_STATE, /* the tank's temperature and exergy (a run with a tank) */
+    AH_FIG_ENERGY,     /* the energy audit: fuel energy and its sinks, a bar pair per run */
+    AH_FIG_HISTOGRAM,  /* per run: time-weighted operating-point histogram */
+    AH_FIG_MODES_WINDOW, /* the mode strip over --window T0:T1 (runs[0].window_t0 < t1) */
     AH_FIG_KIND_COUNT
 } ah_report_fig_kind;
 

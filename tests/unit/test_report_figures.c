@@ -1344,6 +1344,174 @@ static int teardown(void **state)
     return system(cmd) == 0 ? 0 : -1;
 }
 
+/* ---- the figures of issue 13: histogram, energy audit, tank state, time window ------------------ */
+
+static void test_new_figures(void **state)
+{
+    (void)state;
+    char dir[300], scen[400], path[400];
+    snprintf(dir, sizeof dir, "%s/newfigs", tmp);
+    snprintf(scen, sizeof scen, "%s/scenarios/paper_hybrid.lua", AH_TEST_SOURCE_DIR);
+    ah_report_set_trace(cap_fn, &C);
+    RUN(scen, "--report", dir, "--json", "--window", "200:400");
+    ah_report_set_trace(NULL, NULL);
+    expect_ok();
+    json_error_t je;
+    json_t *js = json_loads(R.out, 0, &je);
+    assert_non_null(js);
+    snprintf(path, sizeof path, "%s/timeseries.csv", dir);
+    ah_timeseries ts = read_csv(path);
+    assert_true(ts.n > 1000);
+    /* the run as the figures see it, rebuilt from the CSV */
+    ah_sim_row *rows = calloc(ts.n, sizeof *rows);
+    assert_non_null(rows);
+    for (size_t i = 0; i < ts.n; i++) {
+        rows[i].t = ts.col[AH_TS_TIME][i];
+        rows[i].mode = (ah_mode)ts.col[AH_TS_MODE][i];
+        rows[i].engine_speed = ts.col[AH_TS_ENGINE_SPEED][i];
+        rows[i].engine_torque = ts.col[AH_TS_ENGINE_TORQUE][i];
+        rows[i].tank_pressure = ts.col[AH_TS_TANK_PRESSURE][i];
+        rows[i].tank_temperature = ts.col[AH_TS_TANK_TEMPERATURE][i];
+        rows[i].tank_mass = ts.col[AH_TS_TANK_MASS][i];
+    }
+    ah_report_run hrun = {.name = "paper_hybrid", .rows = rows, .n_rows = ts.n,
+                         .window_t0 = 200.0, .window_t1 = 400.0,
+                         .tank_ambient_temperature = 300.0};
+    ah_engine_defaults(&hrun.engine);
+    double duration = json_real_value(json_object_get(js, "duration_s"));
+    assert_true(fabs(duration - 1180.0) < 1e-9);
+
+    /* histogram: the cells and the engine-off time sum to the cycle's duration, and each cell
+     * holds the steps the test bins itself from the CSV (each row's step: the gap to the row
+     * before, the first row's the next gap) */
+    ah_report_hist *h = malloc(sizeof *h);
+    assert_non_null(h);
+    assert_int_equal(ah_report_histogram(&hrun, h), 1);
+    double sum = h->off_time;
+    for (int a = 0; a < h->nx; a++)
+        for (int b = 0; b < h->ny; b++) sum += h->time[a][b];
+    assert_true(fabs(sum - duration) < 1e-9 * duration);
+    assert_true(fabs(h->total_time - duration) < 1e-9 * duration);
+    assert_true(fabs(h->off_time - json_real_value(json_object_get(
+                                        json_object_get(js, "time_in_mode_s"), "off"))) < 1e-6);
+    static double mine[AH_REPORT_HIST_NX][AH_REPORT_HIST_NY];
+    memset(mine, 0, sizeof mine);
+    for (size_t i = 0; i < ts.n; i++) {
+        if ((int)ts.col[AH_TS_MODE][i] == AH_MODE_OFF) continue;
+        double dt = i ? ts.col[AH_TS_TIME][i] - ts.col[AH_TS_TIME][i - 1]
+                      : ts.col[AH_TS_TIME][1] - ts.col[AH_TS_TIME][0];
+        int a = (int)floor((ts.col[AH_TS_ENGINE_SPEED][i] - h->x0) / h->dx);
+        int b = (int)floor((ts.col[AH_TS_ENGINE_TORQUE][i] - h->y0) / h->dy);
+        if (a == h->nx) a--; /* the top edge belongs to the last cell */
+        if (b == h->ny) b--;
+        assert_true(a >= 0 && a < h->nx && b >= 0 && b < h->ny);
+        mine[a][b] += dt;
+    }
+    size_t cells = 0;
+    for (int a = 0; a < h->nx; a++)
+        for (int b = 0; b < h->ny; b++) {
+            assert_true(fabs(mine[a][b] - h->time[a][b]) < 1e-9);
+            cells += h->time[a][b] > 0.0;
+        }
+    /* one rectangle drawn per occupied cell, at its edges (rpm, N m as drawn) */
+    size_t rects = 0;
+    for (size_t i = 0; i < C.n; i++) {
+        const rec *r = &C.r[i];
+        if (!ends_with(r->path, "/operating_histogram.png") || r->d.kind != AH_DRAW_FILL) continue;
+        int a = (int)floor((r->x[0] * AH_RPM - h->x0) / h->dx + 0.5);
+        int b = (int)floor((r->y[0] - h->y0) / h->dy + 0.5);
+        assert_true(a >= 0 && a < h->nx && b >= 0 && b < h->ny && h->time[a][b] > 0.0);
+        rects++;
+    }
+    assert_int_equal(rects, cells);
+    free(h);
+
+    /* energy audit: the sinks stacked on the right bar are the balance's terms, read from the
+     * JSON by their own names, and sum to the fuel energy (the left bar) to the residual */
+    static const char *const keys[AH_REPORT_ENERGY_KINDS] = {
+        "combustion_loss_J", "exhaust_energy_J", "friction_work_J", "tank_energy_change_J",
+        "tank_wall_heat_J", "clutch_slip_energy_J", "driveline_loss_J", "brake_energy_J",
+        "rolling_energy_J", "aero_energy_J", "grade_energy_J", "kinetic_energy_change_J"};
+    double fuel = json_real_value(json_object_get(js, "fuel_energy_J")), total = 0.0;
+    assert_true(fuel > 1e7);
+    double drawn[AH_REPORT_ENERGY_KINDS + 1] = {0};
+    size_t nd = 0;
+    for (size_t i = 0; i < C.n; i++) {
+        const rec *r = &C.r[i];
+        if (!ends_with(r->path, "/energy_audit.png") || r->d.kind != AH_DRAW_FILL) continue;
+        assert_true(nd <= AH_REPORT_ENERGY_KINDS);
+        /* y extent in MJ; a negative term is drawn below its bar's running bottom */
+        double lo = r->y[0], hi = r->y[0];
+        for (size_t k = 1; k < r->d.n; k++) {
+            if (r->y[k] < lo) lo = r->y[k];
+            if (r->y[k] > hi) hi = r->y[k];
+        }
+        drawn[r->d.index] = hi - lo;
+        nd++;
+    }
+    assert_true(fabs(drawn[0] - fuel * 1e-6) < 1e-9 * fuel * 1e-6);
+    for (size_t k = 0; k < AH_REPORT_ENERGY_KINDS; k++) {
+        json_t *v = json_object_get(js, keys[k]);
+        if (!v) fail_msg("summary has no %s", keys[k]);
+        double e = json_real_value(v);
+        total += e;
+        /* a zero term (no grade, an adiabatic tank) has no rectangle */
+        if (e != 0.0)
+            assert_true(fabs(drawn[k + 1] - fabs(e) * 1e-6) < 1e-9 * fuel * 1e-6);
+    }
+    assert_true(fabs(total - fuel) < 1e-9 * fuel);
+
+    /* tank state: the exergy of the first row (the car at rest, the tank untouched) and the
+     * last one are the summary's initial and final tank exergy */
+    double x0 = ah_report_tank_exergy(&hrun, &rows[0]),
+           x1 = ah_report_tank_exergy(&hrun, &rows[ts.n - 1]);
+    assert_true(fabs(x0 - json_real_value(json_object_get(js, "tank_initial_exergy_J"))) <
+                1e-6 * x0);
+    assert_true(fabs(x1 - json_real_value(json_object_get(js, "tank_final_exergy_J"))) <
+                1e-6 * x1);
+
+    /* the window keeps exactly the rows with 200 <= t <= 400 */
+    size_t first, count, want_first = 0, want_count = 0;
+    for (size_t i = 0; i < ts.n; i++)
+        if (ts.col[AH_TS_TIME][i] >= 200.0 && ts.col[AH_TS_TIME][i] <= 400.0) {
+            if (!want_count) want_first = i;
+            want_count++;
+        }
+    assert_int_equal(ah_report_window(&hrun, &first, &count), 1);
+    assert_int_equal(first, want_first);
+    assert_int_equal(count, want_count);
+    /* and the window's mode band is drawn from those rows: its runs end at kept rows' times,
+     * the last at the last kept row */
+    double last_end = -1.0;
+    for (size_t i = 0; i < C.n; i++) {
+        const rec *r = &C.r[i];
+        if (!ends_with(r->path, "/modes_window.png") || r->d.kind != AH_DRAW_FILL ||
+            r->d.panel != 1 || r->d.series != 0)
+            continue;
+        assert_true(r->d.index < count);
+        if (r->x[1] > last_end) last_end = r->x[1];
+    }
+    assert_true(fabs(last_end - ts.col[AH_TS_TIME][first + count - 1]) < 1e-9);
+    free(rows);
+    json_decref(js);
+    ah_timeseries_free(&ts);
+    cap_free(&C);
+
+    /* --window errors, each before anything is written */
+    RUN(scen, "--report", dir, "--window", "400:200");
+    assert_int_equal(R.rc, 2);
+    assert_non_null(strstr(R.err, "need 0 <= T0 < T1, got T0 = 400 s, T1 = 200 s"));
+    RUN(scen, "--report", dir, "--window", "abc");
+    assert_int_equal(R.rc, 2);
+    assert_non_null(strstr(R.err, "must be T0:T1"));
+    RUN(scen, "--window", "0:10");
+    assert_int_equal(R.rc, 2);
+    assert_non_null(strstr(R.err, "--window draws a figure of the report"));
+    RUN(scen, "--report", dir, "--window", "100:5000");
+    assert_int_equal(R.rc, 2);
+    assert_non_null(strstr(R.err, "T1 = 5000 s is past the end of paper_hybrid's cycle (1180 s)"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1357,6 +1525,7 @@ int main(void)
         cmocka_unit_test(test_pv_command),
         cmocka_unit_test(test_map_plot),
         cmocka_unit_test(test_plot_nearly_constant),
+        cmocka_unit_test(test_new_figures),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
