@@ -100,6 +100,9 @@ add_test(NAME strategy_toolkit COMMAND airhybrid test ${CMAKE_CURRENT_SOURCE_DIR
   --cycles ${AH_CYCLES_DIR})
 add_test(NAME signals_csv COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/toolkit/check_csv.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/toolkit)
+# it draws a report: Fontconfig's leaks are suppressed as for unit_plot
+set_tests_properties(signals_csv PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 add_test(NAME scenario_runner COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_runner.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
 add_test(NAME command_line COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_cli.sh
