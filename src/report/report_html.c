@@ -346,9 +346,12 @@ static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_repo
         return;
     case AH_FIG_MODES_WINDOW:
         snprintf(cap, sz,
-                 "The operating modes of Figure %s over the window %g-%g s (--window): the "
-                 "rows with %g s <= t <= %g s.",
-                 n_runs == 2 ? "s 8 and 9" : runs[0].charging_valve ? " 9" : " 8", r->window_t0,
+                 "The operating modes of %s over the window %g-%g s (--window): the rows "
+                 "with %g s <= t <= %g s.",
+                 n_runs == 2                ? "Figures 8 and 9"
+                 : runs[0].charging_valve ? "Figure 9"
+                                          : "Figure 8",
+                 r->window_t0,
                  r->window_t1, r->window_t0, r->window_t1);
         return;
     case AH_FIG_KIND_COUNT:

@@ -1492,6 +1492,11 @@ static void test_new_figures(void **state)
         if (r->x[1] > last_end) last_end = r->x[1];
     }
     assert_true(fabs(last_end - ts.col[AH_TS_TIME][first + count - 1]) < 1e-9);
+    /* its caption names the paper's figure (broke: "Figure s 8 and 9") */
+    snprintf(path, sizeof path, "%s/report.html", dir);
+    char *html = read_all(path, NULL);
+    assert_non_null(strstr(html, "The operating modes of Figure 9 over the window 200-400 s"));
+    free(html);
     free(rows);
     json_decref(js);
     ah_timeseries_free(&ts);
