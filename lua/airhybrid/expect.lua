@@ -612,8 +612,9 @@ end
 local function eval_each(c, ctx)
     local n = #ctx.series
     local i, t, msg = ctx.series:each(c.fn)
-    if not i then return true, c.label .. " (holds at all " .. n .. " steps)" end
-    return false, c.label .. " (fails first at t = " .. num(t) .. " s, step " .. i .. " of " .. n
+    -- rows, not steps: the first row is the initial state at t = 0 (sim.h)
+    if not i then return true, c.label .. " (holds at all " .. n .. " rows)" end
+    return false, c.label .. " (fails first at t = " .. num(t) .. " s, row " .. i .. " of " .. n
         .. (msg ~= nil and (": " .. show(msg)) or "") .. ")"
 end
 

@@ -58,6 +58,7 @@ typedef struct {
     ah_load_model lm;
     ah_load_memo memo[AH_MODE_COUNT]; /* per mode: the full-cycle solves' ends at the last tank */
     ah_tank soc_tank;        /* the tank state soc_exergy was last computed at */
+    double soc_x;            /* J, its exergy (the rows' exergy rate starts from it) */
     double soc_exergy;       /* its exergy SOC (the tank changes only when air flows) */
     ah_tank_params tp;       /* the tank's parameters (a nominal tank without a charging valve) */
     ah_tank tank;
@@ -99,6 +100,7 @@ typedef struct {
     double tdm, tdh;         /* kg, J into the tank */
     double exhaust;          /* J, enthalpy to the exhaust net of the intake's */
     double u_before, u_after, qwall; /* J */
+    double x0;               /* J, the tank's exergy at t (for the row's exergy rate) */
 } step_state;
 
 /* Formats the message of a failure at simulation time t: "at t = ... s " and the reason, in
@@ -243,6 +245,9 @@ const ah_sum_field ah_summary_fields[] = {
     F("pump_wheel_energy_J", pump_wheel_energy, AH_SUM_REAL, "J"),
     F("energy_balance_residual", energy_balance_residual, AH_SUM_REAL, ""),
     F("time_in_mode_s", time_in_mode, AH_SUM_MODES, "s"),
+    F("fuel_energy_in_mode_J", fuel_energy_in_mode, AH_SUM_MODES, "J"),
+    F("distance_in_mode_m", distance_in_mode, AH_SUM_MODES, "m"),
+    F("steps_in_mode", steps_in_mode, AH_SUM_MODES_INT, ""),
     F("clutch_slip_time_s", clutch_slip_time, AH_SUM_REAL, "s"),
     F("brake_time_s", brake_time, AH_SUM_REAL, "s"),
     F("brake_events", brake_events, AH_SUM_INT, ""),
@@ -285,7 +290,8 @@ static int finite_summary(const ah_sim_summary *s, const char **bad)
         int ok = 1;
         switch (f->kind) {
         case AH_SUM_INT:
-        case AH_SUM_BOOL: break;
+        case AH_SUM_BOOL:
+        case AH_SUM_MODES_INT: break;
         case AH_SUM_REAL: ok = isfinite(*ah_sum_real(s, f)); break;
         case AH_SUM_RATIO: ok = !isinf(*ah_sum_real(s, f)); break;
         case AH_SUM_MODES:
@@ -403,10 +409,11 @@ static void stage_input(run_ctx *rc, step_state *s)
     if (s->k == 0 || rc->tank.m != rc->soc_tank.m || rc->tank.T != rc->soc_tank.T ||
         rc->tank.p != rc->soc_tank.p) {
         rc->soc_tank = rc->tank;
-        rc->soc_exergy =
-            ah_tank_exergy(&rc->tank, rc->g, rc->p0, rc->tp.ambient_temperature) / rc->x_full;
+        rc->soc_x = ah_tank_exergy(&rc->tank, rc->g, rc->p0, rc->tp.ambient_temperature);
+        rc->soc_exergy = rc->soc_x / rc->x_full;
     }
     in->soc_exergy = rc->soc_exergy;
+    s->x0 = rc->soc_x;
     in->distance = rc->sum->distance;
     in->fuel_mass = rc->sum->fuel_mass;
 }
@@ -597,6 +604,9 @@ static void stage_book(run_ctx *rc, const step_state *s)
         sum->pump_wheel_energy += -s->wheel;
     }
     sum->time_in_mode[s->eo.mode] += h;
+    sum->fuel_energy_in_mode[s->eo.mode] += s->fuel * eng->lhv;
+    sum->distance_in_mode[s->eo.mode] += dx;
+    sum->steps_in_mode[s->eo.mode]++;
     if (s->eo.clutch == AH_CLUTCH_SLIPPING) sum->clutch_slip_time += h;
     int brakes_on = s->fb > 1.0; /* N: below this the brakes are only rounding */
     if (brakes_on) {
@@ -651,22 +661,76 @@ static ah_status stage_check(const run_ctx *rc, const step_state *s, char *err, 
     return AH_OK;
 }
 
+/* The tank's columns of a row: its state and its three states of charge. */
+static void row_tank(const run_ctx *rc, ah_sim_row *r, double x)
+{
+    r->tank_pressure = rc->tank.p;
+    r->tank_temperature = rc->tank.T;
+    r->tank_mass = rc->tank.m;
+    r->soc_mass = ah_tank_soc_mass(&rc->tank, &rc->tp, rc->g);
+    r->soc_pressure = ah_tank_soc_pressure(&rc->tank, &rc->tp);
+    r->soc_exergy = x / rc->x_full;
+}
+
+/* outputs: the row of the initial state, before the first step (sim.h): the trace's first
+ * time and speed, the initial tank, the engine in its initial mode at no demand, and every
+ * force, rate and power zero since no time has passed.  Only when rows are wanted. */
+static ah_status row_initial(run_ctx *rc, ah_row_fn row, void *rud, char *err, size_t errsz)
+{
+    ah_sim_row r;
+    memset(&r, 0, sizeof r);
+    ah_decision d;
+    memset(&d, 0, sizeof d);
+    engine_out eo;
+    char why[256];
+    /* the initial mode (off or idle) at zero force needs no tank and cannot fail; were it to,
+     * the zeros of the memset stand */
+    if (engine_mode(rc, rc->mode, rc->gear, rc->v, 0.0, &d, &eo, why, sizeof why) != AH_OK) {
+        memset(&eo, 0, sizeof eo);
+        eo.mode = rc->mode;
+        eo.clutch = rc->clutch;
+    }
+    r.step = 0;
+    r.t = rc->t0;
+    r.target_speed = rc->v; /* the trace at t0: the car starts on it */
+    r.speed = rc->v;
+    r.engine_speed = eo.omega;
+    r.engine_torque = eo.op.torque;
+    r.friction_torque = eo.op.friction_torque;
+    r.gear = rc->gear;
+    r.mode = r.requested = rc->mode;
+    r.clutch = rc->clutch;
+    r.fit = AH_FIT_EXACT;
+    row_tank(rc, &r, ah_tank_exergy(&rc->tank, rc->g, rc->p0, rc->tp.ambient_temperature));
+    r.intake_pressure = ah_mode_get(eo.mode)->throttled || eo.mode == AH_MODE_IDLE
+                            ? eo.op.controls.intake_pressure
+                            : NAN;
+    r.charging_close = NAN;
+    r.peak_pressure = eo.op.peak_pressure;
+    ah_status st = row(rud, &r);
+    if (st) return fail_at(st, r.t, err, errsz, "the time series could not be written");
+    return AH_OK;
+}
+
 /* outputs: the time-series row at the end of the step (the row callback's status passes
- * through). */
+ * through).  The power flows are the step's booked energies over its length, computed here
+ * and not in the step, so a run without rows pays for none of them. */
 static ah_status stage_row(const run_ctx *rc, const step_state *s, ah_row_fn row, void *rud,
                            char *err, size_t errsz)
 {
     if (!row) return AH_OK;
     const ah_operating_point *op = &s->eo.op;
+    double h = s->h;
     ah_sim_row r;
-    r.step = (int)s->k;
-    r.t = s->t + s->h;
+    r.step = (int)s->k + 1;
+    r.t = s->t + h;
     r.target_speed = s->v1t;
     r.speed = s->v1;
     r.accel = s->acc;
     r.force_demand = s->fdem;
     r.force_engine = s->fe;
     r.force_brake = s->fb;
+    r.torque_demand = ah_driveline_torque(rc->veh, rc->gear, s->fdem);
     r.engine_speed = s->omega_e;
     r.engine_torque = op->torque;
     r.friction_torque = op->friction_torque;
@@ -675,13 +739,22 @@ static ah_status stage_row(const run_ctx *rc, const step_state *s, ah_row_fn row
     r.requested = s->d.mode;
     r.clutch = s->eo.clutch;
     r.fit = op->fit;
-    r.fuel_rate = s->fuel / s->h;
+    r.fuel_rate = s->fuel / h;
     r.fuel_mass = rc->sum->fuel_mass;
-    r.tank_pressure = rc->tank.p;
-    r.tank_temperature = rc->tank.T;
-    r.tank_mass = rc->tank.m;
-    r.tank_flow = s->tdm / s->h;
-    r.soc = ah_tank_soc_mass(&rc->tank, &rc->tp, rc->g);
+    /* each the step's term of one summary energy (stage_book) over h */
+    r.engine_power = s->w_brake / h;
+    r.wheel_power = s->wheel / h;
+    r.brake_power = s->fb * s->dx / h;
+    r.clutch_slip_power = s->slip / h;
+    r.driveline_loss_power = s->loss / h;
+    r.tank_enthalpy_rate = s->tdh / h;
+    /* the tank changes only when air flows or its wall exchanges heat */
+    int same = rc->tank.m == rc->soc_tank.m && rc->tank.T == rc->soc_tank.T &&
+               rc->tank.p == rc->soc_tank.p;
+    double x1 = same ? s->x0 : ah_tank_exergy(&rc->tank, rc->g, rc->p0, rc->tp.ambient_temperature);
+    r.tank_exergy_rate = (x1 - s->x0) / h;
+    row_tank(rc, &r, x1);
+    r.tank_flow = s->tdm / h;
     r.distance = rc->sum->distance;
     r.intake_pressure = ah_mode_get(s->eo.mode)->throttled || s->eo.mode == AH_MODE_IDLE
                             ? op->controls.intake_pressure
@@ -768,6 +841,7 @@ ah_status ah_sim_run(const ah_sim_config *cfg, ah_strategy_fn strategy, void *su
     char why[4096]; /* a strategy's traceback fits */
     run_ctx rc;
     if ((st = run_setup(&rc, cfg, sum, err, errsz))) return st;
+    if (row && (st = row_initial(&rc, row, rud, err, errsz))) return st;
     for (long k = 0; k < rc.nsteps; k++) {
         step_state s;
         s.k = k;

@@ -91,9 +91,15 @@ typedef struct {
     double value[AH_SIM_MAX_SIGNALS]; /* this step's; NAN where the step logged none */
 } ah_sim_signals;
 
-/* One row of the time series, at the end of each step. */
+/* One row of the time series: the state at time t and what happened over the step that
+ * ended there.  The first row (step 0) is the initial state at the trace's first time, before
+ * any step: the trace's speed, the initial tank, gear 1, the mode the strategy first sees as
+ * s.mode, and zero forces, torques, rates and power flows.  Every later row (step k >= 1) ends
+ * the k-th step: its mode ran during (t - dt, t], and its rates and powers are the averages
+ * over that step (the step's energy divided by dt), so that their sum times dt is the
+ * summary's energy to round-off (docs/scripting.md, "time convention"). */
 typedef struct {
-    int step;
+    int step;               /* steps done: 0 for the initial state */
     double t;               /* s, end of the step */
     double target_speed;    /* m/s */
     double speed;           /* m/s */
@@ -101,6 +107,7 @@ typedef struct {
     double force_demand;    /* N */
     double force_engine;    /* N at the wheels from the engine */
     double force_brake;     /* N friction brakes */
+    double torque_demand;   /* N m at the crank the driver's force asks for in the gear (eq 56) */
     double engine_speed;    /* rad/s */
     double engine_torque;   /* N m brake */
     double friction_torque; /* N m */
@@ -111,11 +118,25 @@ typedef struct {
     ah_load_fit fit;
     double fuel_rate;       /* kg/s */
     double fuel_mass;       /* kg so far */
+    /* power flows, W, averages over the step (energy / dt), each the rate of one summary
+     * energy: */
+    double engine_power;        /* brake power at the crank (effective_work_J when > 0,
+                                 * engine_brake_work_J when < 0) */
+    double wheel_power;         /* the engine's force at the wheels times the speed
+                                 * (wheel_positive_energy_J / wheel_negative_energy_J) */
+    double brake_power;         /* friction brakes, >= 0 (brake_energy_J) */
+    double clutch_slip_power;   /* eq 61 (clutch_slip_energy_J) */
+    double driveline_loss_power;/* crank to wheels (driveline_loss_J) */
+    double tank_enthalpy_rate;  /* into the tank (tank_energy_change_J + tank_wall_heat_J) */
+    double tank_exergy_rate;    /* dX/dt of the tank's air (tank_final_exergy_J -
+                                 * tank_initial_exergy_J) */
     double tank_pressure;   /* Pa */
     double tank_temperature;/* K */
     double tank_mass;       /* kg */
     double tank_flow;       /* kg/s into the tank */
-    double soc;             /* mass-based */
+    double soc_mass;        /* stored mass / mass of a full tank at ambient temperature */
+    double soc_pressure;    /* p_t / p_max */
+    double soc_exergy;      /* exergy / exergy of a full tank at ambient temperature */
     double distance;        /* m */
     double intake_pressure; /* Pa, the throttle (NAN when not a combustion mode) */
     double charging_close;  /* m^3, NAN when not used */
@@ -157,6 +178,9 @@ typedef struct {
     double energy_balance_residual;  /* relative to the fuel energy (or the largest term) */
     double efficiency;               /* effective work / fuel energy */
     double time_in_mode[AH_MODE_COUNT]; /* s */
+    double fuel_energy_in_mode[AH_MODE_COUNT]; /* J of fuel burnt in each mode (sums to fuel_energy) */
+    double distance_in_mode[AH_MODE_COUNT];    /* m driven in each mode (sums to distance) */
+    int steps_in_mode[AH_MODE_COUNT];          /* steps run in each mode (sums to steps) */
     double clutch_slip_time, brake_time, trace_miss_time; /* s */
     int brake_events;                /* separate intervals with the friction brakes on */
     /* trace misses: steps where the wheels got less driving force than the driver asked (by
@@ -186,7 +210,8 @@ typedef enum {
     AH_SUM_BOOL,  /* int, 0 or 1 */
     AH_SUM_REAL,  /* double, always finite */
     AH_SUM_RATIO, /* double, NaN when its denominator is zero (JSON null), never infinite */
-    AH_SUM_MODES  /* double[AH_MODE_COUNT], one per mode (a JSON object by mode name) */
+    AH_SUM_MODES, /* double[AH_MODE_COUNT], one per mode (a JSON object by mode name) */
+    AH_SUM_MODES_INT /* int[AH_MODE_COUNT], one per mode (a JSON object by mode name) */
 } ah_sum_kind;
 
 typedef struct {
@@ -208,6 +233,11 @@ static inline const double *ah_sum_real(const ah_sim_summary *s, const ah_sum_fi
 static inline int ah_sum_int(const ah_sim_summary *s, const ah_sum_field *f)
 {
     return *(const int *)(const void *)((const char *)s + f->offset);
+}
+/* The ints of a MODES_INT field, one per mode. */
+static inline const int *ah_sum_ints(const ah_sim_summary *s, const ah_sum_field *f)
+{
+    return (const int *)(const void *)((const char *)s + f->offset);
 }
 
 /* A run whose energy balance leaves more than this fraction of its scale (the fuel energy,

@@ -596,8 +596,10 @@ static const char *const ts_names[AH_TS_NCOLS] = {
     "engine_torque_Nm", "friction_torque_Nm", "gear",               "mode",
     "requested_mode",   "clutch",             "fit",                "fuel_rate_kgps",
     "fuel_mass_kg",     "tank_pressure_Pa",   "tank_temperature_K", "tank_mass_kg",
-    "tank_flow_kgps",   "soc",                "distance_m",         "intake_pressure_Pa",
-    "charging_close_m3", "peak_pressure_Pa",
+    "tank_flow_kgps",   "tank_soc_mass",      "distance_m",         "intake_pressure_Pa",
+    "charging_close_m3", "peak_pressure_Pa",  "tank_soc_pressure",  "tank_soc_exergy",
+    "torque_demand_Nm", "engine_power_W",     "wheel_power_W",      "brake_power_W",
+    "clutch_slip_power_W", "driveline_loss_W", "tank_enthalpy_rate_W", "tank_exergy_rate_W",
 };
 
 /* The same names joined, as one constant for the writer (test_csv_header checks they agree). */
@@ -605,7 +607,10 @@ static const char ts_header[] =
     "time_s,target_speed_mps,speed_mps,accel_mps2,force_demand_N,force_engine_N,force_brake_N,"
     "engine_speed_radps,engine_torque_Nm,friction_torque_Nm,gear,mode,requested_mode,clutch,"
     "fit,fuel_rate_kgps,fuel_mass_kg,tank_pressure_Pa,tank_temperature_K,tank_mass_kg,"
-    "tank_flow_kgps,soc,distance_m,intake_pressure_Pa,charging_close_m3,peak_pressure_Pa";
+    "tank_flow_kgps,tank_soc_mass,distance_m,intake_pressure_Pa,charging_close_m3,"
+    "peak_pressure_Pa,tank_soc_pressure,tank_soc_exergy,torque_demand_Nm,engine_power_W,"
+    "wheel_power_W,brake_power_W,clutch_slip_power_W,driveline_loss_W,tank_enthalpy_rate_W,"
+    "tank_exergy_rate_W";
 
 static const char *const fit_names[] = {"exact", "clamped_max", "clamped_min"};
 #define FIT_COUNT 3
@@ -620,6 +625,8 @@ int ah_timeseries_column_index(const char *name)
 {
     for (int i = 0; i < AH_TS_NCOLS; i++)
         if (strcmp(name, ts_names[i]) == 0) return i;
+    /* the mass-based state of charge was "soc" in 0.1.0: still readable for one release */
+    if (strcmp(name, "soc") == 0) return AH_TS_SOC_MASS;
     return -1;
 }
 
@@ -725,7 +732,7 @@ ah_status ah_timeseries_row(void *ud, const ah_sim_row *r)
         w->pending = 0;
         if (write_header(w, r->signals)) return AH_ERR_IO;
     }
-    /* 22 numbers of at most 25 characters, 4 names of at most 12, an int, commas; the
+    /* 31 numbers of at most 25 characters, 4 names of at most 12, an int, commas; the
      * signals */
     char line[(AH_TS_NCOLS + AH_SIM_MAX_SIGNALS) * AH_FMT_DOUBLE_SIZE];
     char *p = line;
@@ -750,11 +757,21 @@ ah_status ah_timeseries_row(void *ud, const ah_sim_row *r)
     p = put_double(p, r->tank_temperature);
     p = put_double(p, r->tank_mass);
     p = put_double(p, r->tank_flow);
-    p = put_double(p, r->soc);
+    p = put_double(p, r->soc_mass);
     p = put_double(p, r->distance);
     p = put_double(p, r->intake_pressure);
     p = put_double(p, r->charging_close);
     p = put_double(p, r->peak_pressure);
+    p = put_double(p, r->soc_pressure);
+    p = put_double(p, r->soc_exergy);
+    p = put_double(p, r->torque_demand);
+    p = put_double(p, r->engine_power);
+    p = put_double(p, r->wheel_power);
+    p = put_double(p, r->brake_power);
+    p = put_double(p, r->clutch_slip_power);
+    p = put_double(p, r->driveline_loss_power);
+    p = put_double(p, r->tank_enthalpy_rate);
+    p = put_double(p, r->tank_exergy_rate);
     for (int i = 0; i < w->n_signals; i++) /* a row without them: empty fields */
         p = put_double(p, r->signals && i < r->signals->n ? r->signals->value[i] : NAN);
     p[-1] = '\n';
@@ -1028,12 +1045,8 @@ static int put(json_t *o, const char *key, json_t *v)
 
 json_t *ah_summary_json(const ah_sim_summary *s, const char *scenario_name)
 {
-    json_t *o = json_object(), *tm = json_object();
-    if (!o || !tm) {
-        json_decref(o);
-        json_decref(tm);
-        return NULL;
-    }
+    json_t *o = json_object();
+    if (!o) return NULL;
     int bad = 0;
     bad |= put(o, "scenario", jstr(scenario_name));
     /* the fields in the order of the drive layer's table (sim.h): listed once */
@@ -1043,16 +1056,24 @@ json_t *ah_summary_json(const ah_sim_summary *s, const char *scenario_name)
             bad |= put(o, f->key, json_null());
             continue;
         }
+        json_t *tm = NULL;
         switch (f->kind) {
         case AH_SUM_INT: bad |= put(o, f->key, json_integer(ah_sum_int(s, f))); break;
         case AH_SUM_BOOL: bad |= put(o, f->key, json_boolean(ah_sum_int(s, f))); break;
         case AH_SUM_REAL:
         case AH_SUM_RATIO: bad |= put(o, f->key, jnum(*ah_sum_real(s, f))); break;
         case AH_SUM_MODES:
+        case AH_SUM_MODES_INT:
+            /* one object per field, by mode name in the mode table's order */
+            if (!(tm = json_object())) {
+                bad = 1;
+                break;
+            }
             for (int m = 0; m < AH_MODE_COUNT; m++)
-                bad |= put(tm, ah_mode_name((ah_mode)m), jnum(ah_sum_real(s, f)[m]));
+                bad |= put(tm, ah_mode_name((ah_mode)m),
+                           f->kind == AH_SUM_MODES ? jnum(ah_sum_real(s, f)[m])
+                                                   : json_integer(ah_sum_ints(s, f)[m]));
             bad |= put(o, f->key, tm);
-            tm = NULL;
             break;
         }
     }

@@ -83,17 +83,27 @@ typedef enum {
     AH_TS_TANK_TEMPERATURE,
     AH_TS_TANK_MASS,
     AH_TS_TANK_FLOW,
-    AH_TS_SOC,
+    AH_TS_SOC_MASS,       /* "tank_soc_mass"; read as "soc" too (its name in 0.1.0) */
     AH_TS_DISTANCE,
     AH_TS_INTAKE_PRESSURE,
     AH_TS_CHARGING_CLOSE,
     AH_TS_PEAK_PRESSURE,
+    AH_TS_SOC_PRESSURE,
+    AH_TS_SOC_EXERGY,
+    AH_TS_TORQUE_DEMAND,
+    AH_TS_ENGINE_POWER,   /* the power flows (sim.h), W, averages over the step */
+    AH_TS_WHEEL_POWER,
+    AH_TS_BRAKE_POWER,
+    AH_TS_CLUTCH_SLIP_POWER,
+    AH_TS_DRIVELINE_LOSS,
+    AH_TS_TANK_ENTHALPY_RATE,
+    AH_TS_TANK_EXERGY_RATE,
     AH_TS_NCOLS
 } ah_ts_column;
 
 /* "time_s", "target_speed_mps", ...; NULL out of range. */
 const char *ah_timeseries_column_name(int col);
-/* The column with that header name, or -1. */
+/* The column with that header name, or -1.  The old name "soc" gives AH_TS_SOC_MASS. */
 int ah_timeseries_column_index(const char *name);
 /* The full header line, without the newline. */
 const char *ah_timeseries_header(void);
@@ -157,7 +167,8 @@ typedef struct {
 } ah_timeseries;
 
 /* Parses CSV text (need not be NUL-terminated).  Columns are found by header name, so extra
- * columns are ignored and order does not matter, but every known column must be present.
+ * columns are ignored and order does not matter, but every known column must be present
+ * (a file of an older version, without the power flows, is refused with the column's name).
  * Accepts LF or CRLF and a missing final newline.  On error *out is empty and err names the
  * line and column. */
 ah_status ah_timeseries_read(const char *text, size_t len, ah_timeseries *out, char *err,

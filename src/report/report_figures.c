@@ -315,9 +315,10 @@ static int columns_make(columns *c, const ah_report_run *run)
         c->brake[i] = r[i].force_brake > BRAKE_ON ? AH_OVERLAY_FRICTION_BRAKE : -1;
         c->edges[i + 1] = r[i].t;
     }
-    /* each row ends its step: the first step starts one step before the first row */
+    /* each row ends its step: the first step starts one step before the first row, unless
+     * that row is the initial state (step 0, sim.h), an instant that no step ran up to */
     double dt = n >= 2 ? r[1].t - r[0].t : 0.0;
-    c->edges[0] = r[0].t - (dt > 0.0 ? dt : 0.0);
+    c->edges[0] = r[0].step == 0 ? r[0].t : r[0].t - (dt > 0.0 ? dt : 0.0);
     return 0;
 }
 

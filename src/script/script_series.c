@@ -105,11 +105,21 @@ static void push_cell(lua_State *L, const ah_sim_row *r, int col)
     case AH_TS_TANK_TEMPERATURE: x = r->tank_temperature; break;
     case AH_TS_TANK_MASS: x = r->tank_mass; break;
     case AH_TS_TANK_FLOW: x = r->tank_flow; break;
-    case AH_TS_SOC: x = r->soc; break;
+    case AH_TS_SOC_MASS: x = r->soc_mass; break;
     case AH_TS_DISTANCE: x = r->distance; break;
     case AH_TS_INTAKE_PRESSURE: x = r->intake_pressure; break;
     case AH_TS_CHARGING_CLOSE: x = r->charging_close; break;
     case AH_TS_PEAK_PRESSURE: x = r->peak_pressure; break;
+    case AH_TS_SOC_PRESSURE: x = r->soc_pressure; break;
+    case AH_TS_SOC_EXERGY: x = r->soc_exergy; break;
+    case AH_TS_TORQUE_DEMAND: x = r->torque_demand; break;
+    case AH_TS_ENGINE_POWER: x = r->engine_power; break;
+    case AH_TS_WHEEL_POWER: x = r->wheel_power; break;
+    case AH_TS_BRAKE_POWER: x = r->brake_power; break;
+    case AH_TS_CLUTCH_SLIP_POWER: x = r->clutch_slip_power; break;
+    case AH_TS_DRIVELINE_LOSS: x = r->driveline_loss_power; break;
+    case AH_TS_TANK_ENTHALPY_RATE: x = r->tank_enthalpy_rate; break;
+    case AH_TS_TANK_EXERGY_RATE: x = r->tank_exergy_rate; break;
     case AH_TS_NCOLS: break;
     }
     lua_pushnumber(L, x);
@@ -188,13 +198,16 @@ static int series_each(lua_State *L)
     series_box *b = luaL_checkudata(L, 1, SERIES_MT);
     luaL_checktype(L, 2, LUA_TFUNCTION);
     lua_settop(L, 2);
-    lua_createtable(L, 0, AH_TS_NCOLS + 1); /* 3: the row */
+    lua_createtable(L, 0, AH_TS_NCOLS + 2); /* 3: the row */
     for (size_t i = 0; i < b->n; i++) {
         const ah_sim_row *r = &b->rows[i];
         for (int c = 0; c < AH_TS_NCOLS; c++) {
             push_cell(L, r, c);
             lua_setfield(L, 3, ah_timeseries_column_name(c));
         }
+        /* the old name of tank_soc_mass, readable for one release (docs/scripting.md) */
+        push_cell(L, r, AH_TS_SOC_MASS);
+        lua_setfield(L, 3, "soc");
         for (int k = 0; k < b->names.n; k++) {
             lua_pushnumber(L, b->sig[i * AH_SIM_MAX_SIGNALS + (size_t)k]);
             lua_setfield(L, 3, b->names.name[k]);

@@ -33,7 +33,7 @@ has "pass: misses declared" "$TMP/p1" "PASS trace_misses_expected: trace_followe
 lacks "pass: misses declared" "$TMP/p1" "FAIL trace_misses_expected"
 has "pass" "$TMP/p1" "PASS all_forms: distance_m = 1014.58 (expected 1014.58 ± 1)"
 has "pass" "$TMP/p1" "PASS all_forms: fuel_energy_J = 2.14941e+06 (expected <= 1 x other = 2.74563e+06; ratio 0.782849)"
-has "pass" "$TMP/p1" "PASS all_forms: never supercharges (holds at all 1950 steps)"
+has "pass" "$TMP/p1" "PASS all_forms: never supercharges (holds at all 1951 rows)"
 has "pass" "$TMP/p1" "SKIP skipped: nothing to run here (a test of skip)"
 has "pass" "$TMP/p1" "SKIP no_expect: it has no expect table"
 has "pass: list entries" "$TMP/p1" "PASS list_b: time_in_mode_s.off = 60 (expected >= cycle idle_time_s - 0.1 = 59.9; difference 5.7554e-13)"
@@ -71,7 +71,7 @@ has "fail: bad spec" "$TMP/f" "FAIL bad_spec: runner/fail_bad_spec.lua: expect.d
 has "fail: strategy error" "$TMP/f" "FAIL strategy_error: at t = 12.000 s the strategy failed: runner/fail_strategy_error.lua:6: deliberate strategy failure"
 has "fail: does not parse" "$TMP/f" "FAIL fail_syntax_error.lua: runner/fail_syntax_error.lua:2: '}' expected near ']'"
 has "fail: missing compare" "$TMP/f" "FAIL missing_compare: fuel_energy_J = 2.74563e+06 (expected a comparison with no_such_scenario.lua, which did not run: cannot open 'runner/no_such_scenario.lua' (compare, relative to the scenario's directory): No such file or directory)"
-has "fail: predicate" "$TMP/f" "FAIL predicate_fails: never moves (fails first at t = 11.1 s, step 111 of 1950: 0.104167)"
+has "fail: predicate" "$TMP/f" "FAIL predicate_fails: never moves (fails first at t = 11.1 s, row 112 of 1951: 0.104167)"
 if grep -qF "FAIL predicate_fails: a check that raises: the check raised an error: runner/fail_predicate_fails.lua:6: the series has no column 'no_such_column'" "$TMP/f"
 then ok "fail: a check that raises"; else bad "fail: a check that raises"; fi
 has "fail: worker killed" "$TMP/f" "FAIL worker_killed: stopped after 0.5 s of wall time (--timeout)"
@@ -97,7 +97,7 @@ LUA
 "$AH" test "$A/big.lua" >"$TMP/big" 2>&1; expect_rc "caps" 1 $?
 if grep -qE '^    \| \[\.\.\. [0-9]{7} bytes of output cut: the runner keeps the first 256 KiB\]$' "$TMP/big"
 then ok "caps: the output is cut with a marker"; else bad "caps: output marker"; fi
-if grep -qE "^FAIL big: huge \(fails first at t = 0\.1 s, step 1 of 1950: y{7000,8192} \[\.\.\. [0-9]+ bytes cut\]$" "$TMP/big"
+if grep -qE "^FAIL big: huge \(fails first at t = 0 s, row 1 of 1951: y{7000,8192} \[\.\.\. [0-9]+ bytes cut\]$" "$TMP/big"
 then ok "caps: a result text is cut with a marker"; else bad "caps: result text"; fi
 [ "$(wc -c <"$TMP/big")" -lt 400000 ] && ok "caps: the report stays small" || bad "caps: the report is $(wc -c <"$TMP/big") bytes"
 rm "$A/big.lua"
@@ -117,7 +117,7 @@ if command -v xmllint >/dev/null 2>&1; then
     else bad "junit: xmllint rejects it: $(head -3 "$TMP/xmlerr")"; fi
 fi
 has "bytes: the output, sanitised" "$TMP/bytes" "    | surrogate ??? overlong ??? ???? big ???? nonchar ? ? ctl ??[31m ok é"
-has "bytes: the spoof shows" "$TMP/bytes" "FAIL bytes: spoof (fails first at t = 0.1 s, step 1 of 1950: ??[2KPASS spoof)"
+has "bytes: the spoof shows" "$TMP/bytes" "FAIL bytes: spoof (fails first at t = 0 s, row 1 of 1951: ??[2KPASS spoof)"
 if LC_ALL=C grep -q "$(printf '\033')" "$TMP/bytes"; then bad "bytes: an escape reached the terminal"; else ok "bytes: no escape on the terminal"; fi
 rm "$A/bytes.lua"
 

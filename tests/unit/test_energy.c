@@ -11,6 +11,7 @@
  *   - the pump's recovered energy: its indicated work, (T + T_f) w_e dt, and the wheels' share
  *     F_e v_avg dt;
  *   - the fuel: its rate times dt. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -142,7 +143,10 @@ static void run(ah_sim_config *c, int hybrid, rows *rs, ah_sim_summary *s)
     memset(rs, 0, sizeof *rs);
     int h = hybrid;
     assert_int_equal(ah_sim_run(c, rule_strategy, &h, keep_row, rs, s, err, sizeof err), AH_OK);
-    assert_int_equal(rs->n, s->steps);
+    /* one row per step and the initial state's before them (sim.h) */
+    assert_int_equal(rs->n, s->steps + 1);
+    assert_int_equal(rs->r[0].step, 0);
+    assert_true(rs->r[0].t == c->trace->t[0]);
 }
 
 static void check_categories(const ah_sim_summary *s, const expected *x)
@@ -283,6 +287,229 @@ static void test_charge_sustaining_edge(void **state)
     ah_trace_free(&tr);
 }
 
+/* ---- the power-flow columns and the by-mode splits ---------------------------------------- */
+
+/* x within 1e-9 of scale (a round-off bound: each sum adds the same terms the summary adds,
+ * once divided by the step's length and multiplied back by the difference of row times) */
+static void near(const char *what, double got, double want, double scale)
+{
+    double tol = 1e-9 * scale + 1e-12;
+    if (!(fabs(got - want) <= tol))
+        fail_msg("%s: the rows give %.17g, the summary %.17g (tolerance %.3g)", what, got, want,
+                 tol);
+}
+
+/* The rows' power flows (W, each an average over its step) times each step's length add up
+ * to the summary's energies, sign by sign; the by-mode splits add up to the totals and equal
+ * the rows' own sums by mode; the first row is the initial state with every flow zero; the
+ * demanded torque is the driver's force through eq 56 and what an exact, unbraked, engaged
+ * step delivers. */
+static void check_flows(const ah_sim_config *c, const rows *rs, const ah_sim_summary *s)
+{
+    const ah_vehicle *veh = &c->vehicle;
+    const ah_sim_row *r0 = &rs->r[0];
+    assert_int_equal(r0->step, 0);
+    assert_true(r0->t == c->trace->t[0]);
+    assert_true(r0->speed == c->trace->v[0] && r0->target_speed == c->trace->v[0]);
+    assert_int_equal(r0->mode, c->charging_valve ? AH_MODE_OFF : AH_MODE_IDLE);
+    assert_int_equal(r0->gear, 1);
+    assert_true(r0->fuel_mass == 0.0 && r0->distance == 0.0 && r0->fuel_rate == 0.0);
+    const double zero[] = {r0->force_demand,     r0->force_engine,    r0->force_brake,
+                           r0->torque_demand,    r0->engine_power,    r0->wheel_power,
+                           r0->brake_power,      r0->clutch_slip_power, r0->driveline_loss_power,
+                           r0->tank_enthalpy_rate, r0->tank_exergy_rate, r0->tank_flow, r0->accel};
+    for (size_t i = 0; i < sizeof zero / sizeof zero[0]; i++)
+        if (zero[i] != 0.0) fail_msg("the initial row's flow %zu is %g, not 0", i, zero[i]);
+    if (c->charging_valve) {
+        assert_true(r0->tank_pressure == s->tank_initial_pressure);
+        assert_true(r0->tank_temperature == s->tank_initial_temperature);
+    }
+
+    double eng_pos = 0, eng_neg = 0, wh_pos = 0, wh_neg = 0, brake = 0, slip = 0, loss = 0;
+    double enth = 0, enth_gross = 0, exer = 0, exer_gross = 0, fuel = 0;
+    double time_m[AH_MODE_COUNT] = {0}, fuel_m[AH_MODE_COUNT] = {0}, dist_m[AH_MODE_COUNT] = {0};
+    int steps_m[AH_MODE_COUNT] = {0}, n_tdem = 0;
+    double max_tdem_err = 0.0;
+    for (int i = 1; i < rs->n; i++) {
+        const ah_sim_row *r = &rs->r[i], *p = &rs->r[i - 1];
+        assert_int_equal(r->step, i);
+        double h = r->t - p->t, dx = 0.5 * (p->speed + r->speed) * h;
+        double e = r->engine_power * h, w = r->wheel_power * h;
+        if (e > 0.0) eng_pos += e;
+        else eng_neg += -e;
+        if (w > 0.0) wh_pos += w;
+        else wh_neg += -w;
+        assert_true(r->brake_power >= 0.0);
+        brake += r->brake_power * h;
+        slip += r->clutch_slip_power * h;
+        loss += r->driveline_loss_power * h;
+        enth += r->tank_enthalpy_rate * h;
+        enth_gross += fabs(r->tank_enthalpy_rate * h);
+        exer += r->tank_exergy_rate * h;
+        exer_gross += fabs(r->tank_exergy_rate * h);
+        fuel += r->fuel_rate * h;
+        time_m[r->mode] += h;
+        fuel_m[r->mode] += r->fuel_rate * h * c->engine.lhv;
+        dist_m[r->mode] += dx;
+        steps_m[r->mode]++;
+        /* eq 56 inverted for the demand: T = F r_w / (G eta) driving, F r_w eta / G braking */
+        double k = veh->gear_ratios[r->gear - 1] / veh->wheel_radius, F = r->force_demand;
+        double tdem = F >= 0.0 ? F / (k * veh->driveline_efficiency)
+                               : F * veh->driveline_efficiency / k;
+        near("torque_demand_Nm", r->torque_demand, tdem, fabs(tdem));
+        if (r->clutch == AH_CLUTCH_ENGAGED && r->fit == AH_FIT_EXACT && r->force_brake == 0.0) {
+            double d = fabs(r->engine_torque - r->torque_demand);
+            if (d > max_tdem_err) max_tdem_err = d;
+            n_tdem++;
+        }
+    }
+    near("engine_power_W > 0", eng_pos, s->effective_work, s->effective_work);
+    near("engine_power_W < 0", eng_neg, s->engine_brake_work, s->engine_brake_work);
+    near("wheel_power_W > 0", wh_pos, s->wheel_positive_energy, s->wheel_positive_energy);
+    near("wheel_power_W < 0", wh_neg, s->wheel_negative_energy, s->wheel_negative_energy);
+    near("brake_power_W", brake, s->brake_energy, s->brake_energy);
+    near("clutch_slip_power_W", slip, s->clutch_slip_energy, fabs(s->clutch_slip_energy));
+    near("driveline_loss_W", loss, s->driveline_loss, fabs(s->driveline_loss));
+    /* the enthalpy that flowed in is the internal energy gained plus the heat the wall lost */
+    near("tank_enthalpy_rate_W", enth, s->tank_energy_change + s->tank_wall_heat,
+         enth_gross + s->tank_initial_exergy);
+    near("tank_exergy_rate_W", exer, s->tank_final_exergy - s->tank_initial_exergy,
+         exer_gross + s->tank_initial_exergy);
+    near("fuel_rate_kgps", fuel, s->fuel_mass, s->fuel_mass);
+    /* the load solve's tolerance is 1e-10 of the envelope's span (some 100 N m) */
+    assert_true(n_tdem > 50);
+    if (!(max_tdem_err < 1e-6)) fail_msg("engine torque off the demand by %g N m", max_tdem_err);
+
+    double tsum = 0, fsum = 0, dsum = 0;
+    int nsum = 0;
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        near("time_in_mode_s", s->time_in_mode[m], time_m[m], s->duration);
+        near("fuel_energy_in_mode_J", s->fuel_energy_in_mode[m], fuel_m[m], s->fuel_energy);
+        near("distance_in_mode_m", s->distance_in_mode[m], dist_m[m], s->distance);
+        assert_int_equal(s->steps_in_mode[m], steps_m[m]);
+        tsum += s->time_in_mode[m];
+        fsum += s->fuel_energy_in_mode[m];
+        dsum += s->distance_in_mode[m];
+        nsum += s->steps_in_mode[m];
+    }
+    near("the modes' times", tsum, s->duration, s->duration);
+    near("the modes' fuel", fsum, s->fuel_energy, s->fuel_energy);
+    near("the modes' distances", dsum, s->distance, s->distance);
+    assert_int_equal(nsum, s->steps);
+}
+
+static void test_power_flows_conventional(void **state)
+{
+    (void)state;
+    ah_trace tr = city();
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.charging_valve = 0;
+    c.trace = &tr;
+    rows rs;
+    ah_sim_summary s;
+    run(&c, 0, &rs, &s);
+    /* the run has every flow the columns carry: slip, engine braking, brakes */
+    assert_true(s.clutch_slip_energy > 1e3 && s.engine_brake_work > 1e3 && s.brake_energy > 1e4);
+    check_flows(&c, &rs, &s);
+    free(rs.r);
+    ah_trace_free(&tr);
+}
+
+/* A hybrid with a tank that loses heat through its wall, so the enthalpy flow and the
+ * internal energy's change differ by the wall's heat. */
+static void test_power_flows_hybrid(void **state)
+{
+    (void)state;
+    ah_trace tr = city();
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.tank_pressure = 1.2e6;
+    c.tank.wall_conductance = 5.0; /* W/K */
+    c.trace = &tr;
+    rows rs;
+    ah_sim_summary s;
+    run(&c, 1, &rs, &s);
+    assert_true(fabs(s.tank_wall_heat) > 1.0);
+    assert_true(s.time_in_mode[AH_MODE_PUMP] > 1.0 && s.time_in_mode[AH_MODE_MOTOR] > 1.0);
+    check_flows(&c, &rs, &s);
+    free(rs.r);
+    ah_trace_free(&tr);
+}
+
+/* The by-mode split of a tiny case, derived by hand: 1 s at rest at 0.1 s steps, the engine
+ * off for the first four steps and idling for the other six; then 10 s at a steady 10 m/s in
+ * conventional mode. */
+static ah_status off_then_idle(void *ud, const ah_sim_input *in, ah_decision *d, char *e,
+                               size_t n)
+{
+    (void)ud, (void)e, (void)n;
+    d->gear = 1;
+    d->mode = in->step < 4 ? AH_MODE_OFF : AH_MODE_IDLE;
+    return 0;
+}
+
+static ah_status cruise(void *ud, const ah_sim_input *in, ah_decision *d, char *e, size_t n)
+{
+    (void)ud, (void)in, (void)e, (void)n;
+    d->gear = 3;
+    d->mode = AH_MODE_CONVENTIONAL;
+    return 0;
+}
+
+static void test_by_mode_by_hand(void **state)
+{
+    (void)state;
+    ah_trace tr;
+    ah_trace_alloc(&tr, 2, 0, NULL, 0);
+    tr.t[0] = 0.0;
+    tr.t[1] = 1.0;
+    tr.v[0] = tr.v[1] = 0.0;
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.trace = &tr;
+    ah_sim_summary s;
+    rows rs = {0, 0, NULL};
+    assert_int_equal(ah_sim_run(&c, off_then_idle, NULL, keep_row, &rs, &s, err, sizeof err),
+                     AH_OK);
+    assert_int_equal(s.steps, 10);
+    assert_int_equal(rs.n, 11); /* t = 0, 0.1, ..., 1 */
+    assert_int_equal(s.steps_in_mode[AH_MODE_OFF], 4);
+    assert_int_equal(s.steps_in_mode[AH_MODE_IDLE], 6);
+    assert_close(s.time_in_mode[AH_MODE_OFF], 0.4, 1e-12);
+    assert_close(s.time_in_mode[AH_MODE_IDLE], 0.6, 1e-12);
+    /* an engine that is off burns nothing: the idle steps burn all of it */
+    assert_true(s.fuel_energy_in_mode[AH_MODE_OFF] == 0.0);
+    assert_true(s.fuel_energy > 0.0);
+    assert_close(s.fuel_energy_in_mode[AH_MODE_IDLE], s.fuel_energy, 1e-12 * s.fuel_energy);
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        assert_true(s.distance_in_mode[m] == 0.0);
+        if (m != AH_MODE_OFF && m != AH_MODE_IDLE)
+            assert_true(s.time_in_mode[m] == 0.0 && s.steps_in_mode[m] == 0 &&
+                        s.fuel_energy_in_mode[m] == 0.0);
+    }
+    /* the rows: the initial state off, four rows off ending at 0.1 ... 0.4 s, six idle */
+    assert_true(rs.r[0].t == 0.0);
+    assert_int_equal(rs.r[0].mode, AH_MODE_OFF);
+    for (int i = 1; i <= 10; i++) {
+        assert_close(rs.r[i].t, 0.1 * i, 1e-12);
+        assert_int_equal(rs.r[i].mode, i <= 4 ? AH_MODE_OFF : AH_MODE_IDLE);
+    }
+    free(rs.r);
+
+    /* 10 m/s for 10 s: 100 m, 10 s, 100 steps, all the fuel, all in conventional mode */
+    tr.t[1] = 10.0;
+    tr.v[0] = tr.v[1] = 10.0;
+    c.charging_valve = 0;
+    assert_int_equal(ah_sim_run(&c, cruise, NULL, NULL, NULL, &s, err, sizeof err), AH_OK);
+    assert_int_equal(s.steps_in_mode[AH_MODE_CONVENTIONAL], 100);
+    assert_close(s.time_in_mode[AH_MODE_CONVENTIONAL], 10.0, 1e-12);
+    assert_close(s.distance_in_mode[AH_MODE_CONVENTIONAL], 100.0, 1e-6);
+    assert_close(s.fuel_energy_in_mode[AH_MODE_CONVENTIONAL], s.fuel_energy,
+                 1e-12 * s.fuel_energy);
+    ah_trace_free(&tr);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -290,6 +517,9 @@ int main(void)
         cmocka_unit_test(test_hybrid_categories),
         cmocka_unit_test(test_uneven_step),
         cmocka_unit_test(test_charge_sustaining_edge),
+        cmocka_unit_test(test_power_flows_conventional),
+        cmocka_unit_test(test_power_flows_hybrid),
+        cmocka_unit_test(test_by_mode_by_hand),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -28,7 +28,10 @@ static const char spec_header[] =
     "time_s,target_speed_mps,speed_mps,accel_mps2,force_demand_N,force_engine_N,force_brake_N,"
     "engine_speed_radps,engine_torque_Nm,friction_torque_Nm,gear,mode,requested_mode,clutch,"
     "fit,fuel_rate_kgps,fuel_mass_kg,tank_pressure_Pa,tank_temperature_K,tank_mass_kg,"
-    "tank_flow_kgps,soc,distance_m,intake_pressure_Pa,charging_close_m3,peak_pressure_Pa";
+    "tank_flow_kgps,tank_soc_mass,distance_m,intake_pressure_Pa,charging_close_m3,"
+    "peak_pressure_Pa,tank_soc_pressure,tank_soc_exergy,torque_demand_Nm,engine_power_W,"
+    "wheel_power_W,brake_power_W,clutch_slip_power_W,driveline_loss_W,tank_enthalpy_rate_W,"
+    "tank_exergy_rate_W";
 
 /* ---- helpers ------------------------------------------------------------------------------ */
 
@@ -190,11 +193,21 @@ static double row_value(const ah_sim_row *r, int c)
     case AH_TS_TANK_TEMPERATURE: return r->tank_temperature;
     case AH_TS_TANK_MASS: return r->tank_mass;
     case AH_TS_TANK_FLOW: return r->tank_flow;
-    case AH_TS_SOC: return r->soc;
+    case AH_TS_SOC_MASS: return r->soc_mass;
     case AH_TS_DISTANCE: return r->distance;
     case AH_TS_INTAKE_PRESSURE: return r->intake_pressure;
     case AH_TS_CHARGING_CLOSE: return r->charging_close;
     case AH_TS_PEAK_PRESSURE: return r->peak_pressure;
+    case AH_TS_SOC_PRESSURE: return r->soc_pressure;
+    case AH_TS_SOC_EXERGY: return r->soc_exergy;
+    case AH_TS_TORQUE_DEMAND: return r->torque_demand;
+    case AH_TS_ENGINE_POWER: return r->engine_power;
+    case AH_TS_WHEEL_POWER: return r->wheel_power;
+    case AH_TS_BRAKE_POWER: return r->brake_power;
+    case AH_TS_CLUTCH_SLIP_POWER: return r->clutch_slip_power;
+    case AH_TS_DRIVELINE_LOSS: return r->driveline_loss_power;
+    case AH_TS_TANK_ENTHALPY_RATE: return r->tank_enthalpy_rate;
+    case AH_TS_TANK_EXERGY_RATE: return r->tank_exergy_rate;
     case AH_TS_NCOLS: break;
     }
     return NAN;
@@ -228,7 +241,17 @@ static void make_row(ah_sim_row *r, int k, double *t)
     r->tank_temperature = 300.0 + 1.0 / (k + 1.0);
     r->tank_mass = 1.16 + 1e-7 * k;
     r->tank_flow = k % 5 ? 0.0 : -2.5e-3 / (k + 1.0);
-    r->soc = 0.5 + 1e-6 * k;
+    r->soc_mass = 0.5 + 1e-6 * k;
+    r->soc_pressure = 0.8 - 1e-6 * k;
+    r->soc_exergy = k % 17 ? 0.3 : -0.0;
+    r->torque_demand = -12.5 + 0.01 * k;
+    r->engine_power = random_double();
+    r->wheel_power = k % 3 ? -1.5e4 / (k + 1.0) : 2.2e4;
+    r->brake_power = k % 11 ? 0.0 : 1234.5678 * 9.5;
+    r->clutch_slip_power = k % 9 ? 0.0 : 1.0 / 3.0;
+    r->driveline_loss_power = 1e3 * cos(*t);
+    r->tank_enthalpy_rate = k % 5 ? 0.0 : -8.1e4;
+    r->tank_exergy_rate = random_double();
     r->distance = v * *t;
     r->intake_pressure = k % 2 ? NAN : 0.3e5 + k;
     r->charging_close = k % 3 ? NAN : 2.2e-4 + 1e-9 * k;
@@ -263,6 +286,8 @@ static void test_csv_header(void **state)
     assert_int_equal(c, AH_TS_NCOLS);
     assert_null(ah_timeseries_column_name(AH_TS_NCOLS));
     assert_int_equal(ah_timeseries_column_index("speed"), -1);
+    /* the old name of the mass-based state of charge, readable for one release */
+    assert_int_equal(ah_timeseries_column_index("soc"), AH_TS_SOC_MASS);
 }
 
 /* Tolerance: none.  The writer's numbers are the shortest (or nearly) decimals that strtod
@@ -320,7 +345,7 @@ static void test_csv_reader(void **state)
     char good[4096];
     int n = snprintf(good, sizeof good, "extra,%s\r\n", spec_header);
     const char *row = "x,1.5,2,3,4,5,6,7,8,9,10,3,motor,pump,slipping,clamped_min,1,2,3,4,5,6,"
-                      "7,8,,,9";
+                      "7,8,,,9,10,11,12,13,14,15,16,17,18,19";
     n += snprintf(good + n, sizeof good - (size_t)n, "%s\r\n\r\n%s", row, row);
     assert_int_equal(ah_timeseries_read(good, (size_t)n, &ts, err, sizeof err), AH_OK);
     assert_int_equal(ts.n, 2);
@@ -333,6 +358,7 @@ static void test_csv_reader(void **state)
     assert_true(isnan(ts.col[AH_TS_INTAKE_PRESSURE][1]));
     assert_true(isnan(ts.col[AH_TS_CHARGING_CLOSE][1]));
     assert_close(ts.col[AH_TS_PEAK_PRESSURE][1], 9.0, 0.0);
+    assert_close(ts.col[AH_TS_TANK_EXERGY_RATE][1], 19.0, 0.0);
     ah_timeseries_free(&ts);
 
     /* a missing column, named */
@@ -346,8 +372,8 @@ static void test_csv_reader(void **state)
     char text[4096];
     n = snprintf(text, sizeof text, "%s\n", spec_header);
     n += snprintf(text + n, sizeof text - (size_t)n,
-                  "0.1,0,0,0,0,0,0,0,0,0,1,idle,idle,open,exact,0,0,0,0,0,0,0,0,,,0\n"
-                  "0.2,0,0,0,0,0,0,0,0,0,1,idle,idle,open,exact,0,0,0,0,0,0,0,0,,,1.2.3\n");
+                  "0.1,0,0,0,0,0,0,0,0,0,1,idle,idle,open,exact,0,0,0,0,0,0,0,0,,,0,0,0,0,0,0,0,0,0,0,0\n"
+                  "0.2,0,0,0,0,0,0,0,0,0,1,idle,idle,open,exact,0,0,0,0,0,0,0,0,,,1.2.3,0,0,0,0,0,0,0,0,0,0\n");
     assert_int_equal(ah_timeseries_read(text, (size_t)n, &ts, err, sizeof err), AH_ERR_PARSE);
     assert_string_equal(err, "line 3 of the time series: column 'peak_pressure_Pa' has '1.2.3', "
                              "which is not a number");
@@ -355,18 +381,18 @@ static void test_csv_reader(void **state)
     /* an unknown mode, and a short line */
     n = snprintf(text, sizeof text, "%s\n", spec_header);
     n += snprintf(text + n, sizeof text - (size_t)n,
-                  "0.1,0,0,0,0,0,0,0,0,0,1,hover,idle,open,exact,0,0,0,0,0,0,0,0,,,0\n");
+                  "0.1,0,0,0,0,0,0,0,0,0,1,hover,idle,open,exact,0,0,0,0,0,0,0,0,,,0,0,0,0,0,0,0,0,0,0,0\n");
     assert_int_equal(ah_timeseries_read(text, (size_t)n, &ts, err, sizeof err), AH_ERR_PARSE);
     assert_non_null(strstr(err, "'hover'"));
     n = snprintf(text, sizeof text, "%s\n0.1,0,0\n", spec_header);
     assert_int_equal(ah_timeseries_read(text, (size_t)n, &ts, err, sizeof err), AH_ERR_PARSE);
-    assert_string_equal(err, "line 2 of the time series has 3 fields, the header has 26");
+    assert_string_equal(err, "line 2 of the time series has 3 fields, the header has 36");
     n = snprintf(text, sizeof text, "%s\n%s,7\n", spec_header,
-                 "0.1,0,0,0,0,0,0,0,0,0,1,idle,idle,open,exact,0,0,0,0,0,0,0,0,,,0");
+                 "0.1,0,0,0,0,0,0,0,0,0,1,idle,idle,open,exact,0,0,0,0,0,0,0,0,,,0,0,0,0,0,0,0,0,0,0,0");
     assert_int_equal(ah_timeseries_read(text, (size_t)n, &ts, err, sizeof err), AH_ERR_PARSE);
     /* a line with an extra field used to be accepted silently: the field loop stopped at the
      * header's count instead of counting them all */
-    assert_string_equal(err, "line 2 of the time series has 27 fields, the header has 26");
+    assert_string_equal(err, "line 2 of the time series has 37 fields, the header has 36");
     assert_int_equal(ah_timeseries_read("", 0, &ts, err, sizeof err), AH_ERR_PARSE);
 
     /* header only: zero rows, not an error */
@@ -878,7 +904,12 @@ static void fill_summary(ah_sim_summary *s)
     for (size_t i = 0; i < NDOUBLES; i++)
         *dfield(s, i) = i < sizeof special / sizeof special[0] ? special[i] : random_double();
     for (size_t i = 0; i < NINTS; i++) *ifield(s, i) = (int)(i * 1000 + 7);
-    for (int m = 0; m < AH_MODE_COUNT; m++) s->time_in_mode[m] = 0.1 * (m + 1) + 1.0 / 3.0;
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        s->time_in_mode[m] = 0.1 * (m + 1) + 1.0 / 3.0;
+        s->fuel_energy_in_mode[m] = random_double();
+        s->distance_in_mode[m] = 1e3 * (m + 1) / 7.0;
+        s->steps_in_mode[m] = 100 * m + 3;
+    }
     s->charge_sustaining = 1;
     s->has_tank = 1; /* the tank fields are numbers only with a tank (test_json_no_tank) */
 }
@@ -933,8 +964,24 @@ static void test_json_fields(void **state)
         if (!v) fail_msg("time_in_mode_s has no '%s'", ah_mode_name((ah_mode)m));
         assert_true(same_bits(json_real_value(v), s.time_in_mode[m]));
     }
+    /* the by-mode splits: one object each, every mode named, the same numbers */
+    json_t *fm = json_object_get(j, "fuel_energy_in_mode_J");
+    json_t *dm = json_object_get(j, "distance_in_mode_m");
+    json_t *sm = json_object_get(j, "steps_in_mode");
+    assert_true(json_is_object(fm) && json_is_object(dm) && json_is_object(sm));
+    assert_int_equal(json_object_size(fm), AH_MODE_COUNT);
+    assert_int_equal(json_object_size(dm), AH_MODE_COUNT);
+    assert_int_equal(json_object_size(sm), AH_MODE_COUNT);
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        const char *mn = ah_mode_name((ah_mode)m);
+        assert_true(same_bits(json_real_value(json_object_get(fm, mn)), s.fuel_energy_in_mode[m]));
+        assert_true(same_bits(json_real_value(json_object_get(dm, mn)), s.distance_in_mode[m]));
+        json_t *k = json_object_get(sm, mn);
+        assert_true(json_is_integer(k));
+        assert_int_equal(json_integer_value(k), s.steps_in_mode[m]);
+    }
     /* nothing unexpected: every key is one of the above */
-    assert_int_equal(json_object_size(j), NDOUBLES + NINTS + 5);
+    assert_int_equal(json_object_size(j), NDOUBLES + NINTS + 8);
     json_decref(j);
 
     /* an unnamed run, a name that is not UTF-8, and charge_sustaining false */

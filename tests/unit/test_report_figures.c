@@ -893,7 +893,7 @@ static void test_report_atomic(void **state)
     snprintf(path, sizeof path, "%s/timeseries.csv", dir);
     ah_timeseries ts = read_csv(path);
     assert_true(steps == 11800 || steps == 5900);
-    assert_int_equal((long)ts.n, steps);
+    assert_int_equal((long)ts.n, steps + 1); /* the initial state's row and one per step */
     ah_timeseries_free(&ts);
     snap_file last[64];
     size_t m = snapshot(dir, last, 64);

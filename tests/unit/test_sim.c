@@ -427,8 +427,8 @@ static void test_callback_status_passes_through(void **state)
         assert_int_equal(ah_sim_run(&c, failing_strategy, &ok, failing_row, &f, &s, err,
                                     sizeof err),
                          sts[i]);
-        /* the row of step 3 is the end of that step */
-        assert_string_equal(err, "at t = 0.400 s the time series could not be written");
+        /* the row with 3 steps done ends the third step (row 0 is the initial state) */
+        assert_string_equal(err, "at t = 0.300 s the time series could not be written");
     }
     ah_trace_free(&tr);
 }

@@ -26,7 +26,7 @@ s.expect = {
         for _, p in ipairs(series.tank_pressure_Pa) do
             lo, hi = math.min(lo, p), math.max(hi, p)
         end
-        return lo >= 0.1e6 and hi <= 2.6e6 and #series == summary.steps
+        return lo >= 0.1e6 and hi <= 2.6e6 and #series == summary.steps + 1
             and cycle.stops == 3, string.format("[%.3g, %.3g] MPa", lo * 1e-6, hi * 1e-6),
             "within [0.1, 2.6] MPa"
     end },
