@@ -54,14 +54,15 @@ return {
         end },
         { name = "each 10 s preview is the target speed of the 100 steps after it",
           check = function(series)
+            -- row 1 is the initial state at t = 0, so step k (from 0) ends at row k + 2
             local tgt = series.target_speed_mps
             for _, p in ipairs(seen.previews) do
-                local want = math.min(101, #tgt - p.step)
+                local want = math.min(101, #tgt - 1 - p.step)
                 if #p.v ~= want then return false, #p.v .. " points at step " .. p.step, want end
                 for j = 1, #p.v do
-                    if p.v[j] ~= tgt[p.step + j] then
+                    if p.v[j] ~= tgt[p.step + j + 1] then
                         return false, string.format("step %d + %d: %.17g", p.step, j - 1, p.v[j]),
-                            string.format("%.17g", tgt[p.step + j])
+                            string.format("%.17g", tgt[p.step + j + 1])
                     end
                 end
             end
