@@ -15,7 +15,7 @@ ok() { echo "ok    $1"; }
 bad() { echo "FAIL  $1"; fail=1; }
 
 "$bin" run "$dir/signals_series.lua" --csv "$tmp/s.csv" >/dev/null 2>"$tmp/err" || bad "the run failed: $(cat "$tmp/err")"
-head -n 1 "$tmp/s.csv" | grep -q ',peak_pressure_Pa,k,sometimes,step_end$' &&
+head -n 1 "$tmp/s.csv" | grep -q ',tank_exergy_rate_W,k,sometimes,step_end$' &&
     ok "the header ends with the signals, sorted: k,sometimes,step_end" ||
     bad "header: $(head -n 1 "$tmp/s.csv" | tr ',' '\n' | tail -n 4 | tr '\n' ' ')"
 # a row at t = 0 (the initial state, before any decision) has its signal fields empty
@@ -34,7 +34,7 @@ awk -F, 'NR > 1 && $1 != 0 {
     bad "$(cat "$tmp/awk")"
 # a strategy without signals: the header of before (no extra column)
 "$bin" run "$dir/../bad/cases/_base.lua" --csv "$tmp/b.csv" >/dev/null 2>&1
-head -n 1 "$tmp/b.csv" | grep -q ',peak_pressure_Pa$' && ok "no signals: the built-in header" ||
+head -n 1 "$tmp/b.csv" | grep -q ',tank_exergy_rate_W$' && ok "no signals: the built-in header" ||
     bad "no-signal header: $(head -n 1 "$tmp/b.csv" | tr ',' '\n' | tail -n 2 | tr '\n' ' ')"
 # the run report: the signals in its timeseries.csv and the figure signals.png (only for a
 # strategy that logs some)
