@@ -1185,8 +1185,10 @@ static ah_status figure_energy(const char *dir, const char *stem, const ah_repor
 
 static double step_time(const ah_report_run *run, size_t i)
 {
-    /* each row ends its step; the first one's step is as long as the next */
+    /* each row ends its step; the first one's step is as long as the next, unless it is the
+     * initial state (step 0, sim.h), an instant */
     if (i > 0) return run->rows[i].t - run->rows[i - 1].t;
+    if (run->rows[0].step == 0) return 0.0;
     return run->n_rows > 1 ? run->rows[1].t - run->rows[0].t : 0.0;
 }
 

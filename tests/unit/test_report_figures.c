@@ -1398,8 +1398,8 @@ static void test_new_figures(void **state)
     memset(mine, 0, sizeof mine);
     for (size_t i = 0; i < ts.n; i++) {
         if ((int)ts.col[AH_TS_MODE][i] == AH_MODE_OFF) continue;
-        double dt = i ? ts.col[AH_TS_TIME][i] - ts.col[AH_TS_TIME][i - 1]
-                      : ts.col[AH_TS_TIME][1] - ts.col[AH_TS_TIME][0];
+        /* the first row is the initial state at t = 0: no time */
+        double dt = i ? ts.col[AH_TS_TIME][i] - ts.col[AH_TS_TIME][i - 1] : 0.0;
         int a = (int)floor((ts.col[AH_TS_ENGINE_SPEED][i] - h->x0) / h->dx);
         int b = (int)floor((ts.col[AH_TS_ENGINE_TORQUE][i] - h->y0) / h->dy);
         if (a == h->nx) a--; /* the top edge belongs to the last cell */
