@@ -38,8 +38,10 @@ static void help(void)
            "against scenarios/paper_hybrid.lua over the NEDC, side by side with the fuel saving.\n"
            "A hybrid run that is not charge-sustaining (SAE J1711: tank energy change beyond 1 %%\n"
            "of the fuel energy) is repeated at two other initial tank pressures and its fuel is\n"
-           "corrected by regression to zero net tank energy change.  A file holding a list of\n"
-           "scenarios is for `airhybrid test`.\n\n");
+           "corrected by regression to zero net tank energy change.  A file that returns a list of\n"
+           "scenarios (a generator) runs each of them, one table per scenario, and with --json\n"
+           "gives an array of their summaries in file order; --csv and --report write one\n"
+           "scenario's output and refuse such a file (docs/scenarios.md, \"Generators\").\n\n");
     ah_args_help(stdout, AH_CMD_RUN);
 }
 
@@ -92,15 +94,16 @@ static const char *ah_utc_now(char *out, size_t sz)
 /* keep: the rows are kept for the report's figures, report_csv its time series, csv the
  * --csv stream (each NULL: none); the output interval thins what the CSVs and the figures
  * get, never what the summary counts. */
-static ah_status run_one(const char *path, const run_opts *ro, double tank_p, FILE *csv,
-                         FILE *report_csv, ah_report_rows *keep, ah_sim_summary *sum,
+static ah_status run_one(const char *path, int index, const run_opts *ro, double tank_p,
+                         FILE *csv, FILE *report_csv, ah_report_rows *keep, ah_sim_summary *sum,
                          run_info *info, char *err, size_t errsz)
 {
     ah_script *S;
     ah_status rc = ah_script_new(&S, &ro->so, err, errsz);
     if (rc) return rc;
+    ah_script_test_module(S); /* a generator reads its data directory as under `test` */
     ah_scenario sc;
-    rc = ah_script_load_scenario(S, path, &sc, err, errsz);
+    rc = ah_script_load_scenario_at(S, path, index, &sc, err, errsz);
     if (!rc) {
         if (ro->dt > 0) sc.config.dt = ro->dt;
         if (tank_p > 0) sc.config.tank_pressure = tank_p;
@@ -157,7 +160,7 @@ static ah_status run_one(const char *path, const run_opts *ro, double tank_p, FI
 
 /* SAE J1711-style correction: fuel energy regressed on the tank's net energy change over
  * runs from three initial pressures, read at zero change. */
-static void correct(const char *path, const run_opts *ro, const run_info *info,
+static void correct(const char *path, int index, const run_opts *ro, const run_info *info,
                     ah_sim_summary *sum)
 {
     if (!info->charging_valve || sum->charge_sustaining || ro->no_correct) {
@@ -175,7 +178,7 @@ static void correct(const char *path, const run_opts *ro, const run_info *info,
         if (p <= info->tank.min_pressure) p = 0.5 * (p0 + info->tank.min_pressure);
         ah_sim_summary s2;
         char err[1024];
-        if (run_one(path, ro, p, NULL, NULL, NULL, &s2, NULL, err, sizeof err) == AH_OK) {
+        if (run_one(path, index, ro, p, NULL, NULL, NULL, &s2, NULL, err, sizeof err) == AH_OK) {
             N[n] = s2.tank_energy_change;
             F[n] = s2.fuel_energy;
             n++;
@@ -202,12 +205,18 @@ static int find_default(const char *name, char *out, size_t n)
 
 /* ---- the stages of `airhybrid run` ------------------------------------------------------ */
 
-#define MAX_SCENARIOS 64
+#define MAX_ARGS 64       /* scenario files on the command line */
+#define MAX_SCENARIOS 256 /* runs, once the lists are expanded */
 
 typedef struct {
     run_opts ro;
-    const char *paths[MAX_SCENARIOS];
+    const char *args[MAX_ARGS]; /* the files as given */
+    int nargs;
+    const char *paths[MAX_SCENARIOS]; /* a file for each run, a list's once per entry */
+    int index[MAX_SCENARIOS];         /* the entry of the file's list, -1: a single scenario */
     int np;
+    int count[MAX_SCENARIOS];         /* the length of that list */
+    const char *list;  /* the first file that holds a list of scenarios, or NULL */
     int compare; /* the default job: the paper's two scenarios side by side */
     const char *report; /* the report's directory, or NULL */
     ah_out csv_out;
@@ -255,10 +264,10 @@ static int parse_options(run_job *J, ah_args *a, int argc, char **argv)
     while ((r = ah_args_next(a)) != AH_ARGS_END) {
         if (r == AH_ARGS_ERROR) return 2;
         if (r == AH_ARGS_WORD) {
-            if (J->np >= MAX_SCENARIOS)
-                return ah_usage_error(a->cmd_name, "at most %d scenarios at a time",
-                                      MAX_SCENARIOS);
-            J->paths[J->np++] = a->value;
+            if (J->nargs >= MAX_ARGS)
+                return ah_usage_error(a->cmd_name, "at most %d scenario files at a time",
+                                      MAX_ARGS);
+            J->args[J->nargs++] = a->value;
             continue;
         }
         int s = ah_args_script(a, &ro->so);
@@ -291,6 +300,10 @@ static int parse_options(run_job *J, ah_args *a, int argc, char **argv)
 static int resolve_job(run_job *J)
 {
     const char *cmd = "airhybrid run";
+    for (int i = 0; i < J->nargs; i++) { /* each a scenario, until it proves a list */
+        J->paths[J->np] = J->args[i];
+        J->index[J->np++] = -1;
+    }
     if (J->np == 0) {
         if (find_default("paper_conventional.lua", J->dflt[0], sizeof J->dflt[0]) ||
             find_default("paper_hybrid.lua", J->dflt[1], sizeof J->dflt[1]))
@@ -298,6 +311,7 @@ static int resolve_job(run_job *J)
                                        "library (scenarios/paper_*.lua)");
         J->paths[0] = J->dflt[0];
         J->paths[1] = J->dflt[1];
+        J->index[0] = J->index[1] = -1;
         J->np = 2;
         J->compare = 1;
     }
@@ -343,9 +357,8 @@ static int open_outputs(run_job *J)
     return 0;
 }
 
-/* A scenario that does not load because the file holds a list of them: say so, and that
- * `airhybrid test` runs such a file (the loader's message would be about the list's
- * fields). */
+/* A scenario that does not load because the file holds something else than a scenario or
+ * a list of them (the loader's message would be about the missing fields): say what. */
 static void explain_list(const char *path, const run_opts *ro, char *err, size_t errsz)
 {
     ah_script *S;
@@ -358,15 +371,10 @@ static void explain_list(const char *path, const run_opts *ro, char *err, size_t
         const json_t *skip = json_object_get(json_array_get(json_object_get(probe, "entries"), 0),
                                              "skip");
         int scenarios = json_is_string(kind) && strcmp(json_string_value(kind), "scenarios") == 0;
-        if (scenarios && n != 1)
+        if (scenarios && n == 1 && json_is_string(skip))
             snprintf(err, errsz,
-                     "the file holds a list of %zu scenarios, not one scenario: `airhybrid test "
-                     "%s` runs them all and checks their expectations",
-                     n, path);
-        else if (scenarios && json_is_string(skip))
-            snprintf(err, errsz,
-                     "the file is a test that holds no scenario to run here (%.300s); "
-                     "`airhybrid test %s` runs it",
+                     "the file is a test that holds no scenario to run (%.300s); `airhybrid "
+                     "test %s` checks it",
                      json_string_value(skip), path);
     }
     json_decref(probe);
@@ -379,6 +387,52 @@ static void explain_list(const char *path, const run_opts *ro, char *err, size_t
 static void stream_path(const run_job *J, int i, char *out, size_t sz)
 {
     snprintf(out, sz, "%s/timeseries.run%d.csv", J->dest.tmp, i);
+}
+
+/* Run i did not load: when its file returns a list of scenarios (a generator such as
+ * scenarios/reference_cycles.lua) it becomes one run per entry, in file order, and -1 says
+ * to run i again.  0: not a list (the load error stands); 2: a list the options refuse.
+ * Only a file that failed to load as one scenario is probed: a plain run loads once. */
+static int expand_list(run_job *J, int i)
+{
+    const char *cmd = "airhybrid run", *path = J->paths[i];
+    ah_script *S;
+    char err[1024];
+    int n = 0;
+    if (ah_script_new(&S, &J->ro.so, err, sizeof err)) return 0;
+    ah_script_test_module(S);
+    ah_script_count_scenarios(S, path, &n);
+    ah_script_free(S);
+    if (n <= 0) return 0;
+    const run_opts *ro = &J->ro;
+    /* one output file for many runs would mix them: a scenario of a list gets its own by a
+     * file of its own (docs/scenarios.md, "Generators") */
+    if (ro->csv || ro->report) {
+        const char *base = strrchr(path, '/');
+        return ah_usage_error(cmd,
+                              "%s writes the output of one scenario, and %s holds a list of %d; "
+                              "give the scenario you want a file of its own beside the list, "
+                              "holding `return dofile(\"%s\")[K]` for the K-th, and run that, or "
+                              "run the list without %s",
+                              ro->csv ? "--csv" : "--report", path, n, base ? base + 1 : path,
+                              ro->csv ? "--csv" : "--report");
+    }
+    if (J->np - 1 + n > MAX_SCENARIOS)
+        return ah_usage_error(cmd, "at most %d scenarios at a time (%s holds %d)",
+                              MAX_SCENARIOS, path, n);
+    for (int j = J->np - 1; j > i; j--) { /* the runs after i move up by n - 1 */
+        J->paths[j + n - 1] = J->paths[j];
+        J->index[j + n - 1] = J->index[j];
+        J->count[j + n - 1] = J->count[j];
+    }
+    for (int k = 0; k < n; k++) {
+        J->paths[i + k] = path;
+        J->index[i + k] = k;
+        J->count[i + k] = n;
+    }
+    J->np += n - 1;
+    if (!J->list) J->list = path;
+    return -1;
 }
 
 /* Every scenario, each corrected for its charge balance; 1 when one failed. */
@@ -398,7 +452,8 @@ static int run_all(run_job *J)
                 continue;
             }
         }
-        ah_status rc = run_one(J->paths[i], &J->ro, 0.0, J->ro.csv ? J->csv_out.f : NULL,
+        ah_status rc = run_one(J->paths[i], J->index[i], &J->ro, 0.0,
+                               J->ro.csv ? J->csv_out.f : NULL,
                                streaming ? rcsv.f : NULL, J->kept ? &J->kept[i] : NULL,
                                &J->sums[i], &J->infos[i], err, sizeof err);
         if (streaming) {
@@ -412,16 +467,33 @@ static int run_all(run_job *J)
                 ah_out_register_temp(spath, 0); /* a signal removes it with the directory */
             }
         }
+        if (rc && J->index[i] < 0) {
+            int x = expand_list(J, i);
+            if (x == -1) {
+                i--; /* its first entry now */
+                continue;
+            }
+            if (x == 2) {
+                if (J->ro.csv) ah_out_abort(&J->csv_out);
+                return 2;
+            }
+        }
+        char which[4200]; /* the file, and which of its list */
+        if (J->index[i] >= 0)
+            snprintf(which, sizeof which, "%s, scenario %d of %d", J->paths[i], J->index[i] + 1,
+                     J->count[i]);
+        else
+            snprintf(which, sizeof which, "%s", J->paths[i]);
         if (rc) {
-            explain_list(J->paths[i], &J->ro, err, sizeof err);
-            fprintf(stderr, "airhybrid run: %s: %s\n", J->paths[i], err);
+            if (J->index[i] < 0) explain_list(J->paths[i], &J->ro, err, sizeof err);
+            fprintf(stderr, "airhybrid run: %s: %s\n", which, err);
             failed = 1;
             continue;
         }
-        correct(J->paths[i], &J->ro, &J->infos[i], &J->sums[i]);
+        correct(J->paths[i], J->index[i], &J->ro, &J->infos[i], &J->sums[i]);
         char warn[512];
         for (int k = 0; ah_sim_warning(&J->sums[i], k, warn, sizeof warn); k++)
-            fprintf(stderr, "airhybrid run: warning: %s: %s\n", J->paths[i], warn);
+            fprintf(stderr, "airhybrid run: warning: %s: %s\n", which, warn);
     }
     if (J->ro.csv) {
         if (failed) ah_out_abort(&J->csv_out);
@@ -435,6 +507,12 @@ static int run_all(run_job *J)
 
 static json_t *results_json(const run_job *J)
 {
+    if (J->list) { /* a list of scenarios: a list of summaries, in file order */
+        json_t *arr = json_array();
+        for (int i = 0; i < J->np; i++)
+            json_array_append_new(arr, ah_summary_json(&J->sums[i], J->infos[i].name));
+        return arr;
+    }
     if (J->np == 1) return ah_summary_json(&J->sums[0], J->infos[0].name);
     json_t *j = json_object(), *arr = json_array();
     for (int i = 0; i < J->np; i++)

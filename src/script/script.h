@@ -68,6 +68,15 @@ typedef struct {
 /* Loads and validates a scenario file.  Messages name the file, line and field. */
 ah_status ah_script_load_scenario(ah_script *S, const char *path, ah_scenario *sc, char *err,
                                   size_t errsz);
+/* The same for entry `index` (0-based) of a file that returns a list of scenarios (a
+ * generator: docs/scenarios.md); its name is the entry's `name`, else FILE#k.  index < 0 is
+ * ah_script_load_scenario. */
+ah_status ah_script_load_scenario_at(ah_script *S, const char *path, int index, ah_scenario *sc,
+                                     char *err, size_t errsz);
+/* How many scenarios the file's list holds (*n), or *n = 0 when it returns anything else (one
+ * scenario, or something ah_script_load_scenario will explain).  A file that does not load
+ * is *n = 0 too: the load itself reports it. */
+void ah_script_count_scenarios(ah_script *S, const char *path, int *n);
 /* Validates a scenario table on the top of the Lua stack (used by airhybrid.run from Lua). */
 void ah_scenario_free(ah_script *S, ah_scenario *sc);
 

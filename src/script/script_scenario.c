@@ -1094,7 +1094,34 @@ void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc)
 typedef struct {
     const char *path;
     ah_scenario *sc;
+    int index; /* < 0: the file is one scenario; else the entry of its list */
+    int count; /* ah_script_count_scenarios: the list's length, 0 for anything else */
 } load_args;
+
+/* The list entry a->index of the value at the top, replaced by the entry's table, with its
+ * name in a->sc: the entries as `airhybrid test` sees them (expect.entries), so both
+ * commands agree on names and on what counts as a list. */
+static void pick_entry(lua_State *L, load_args *a)
+{
+    int v = lua_gettop(L);
+    ah_lua_push_require(L);
+    lua_pushstring(L, "airhybrid.expect");
+    lua_call(L, 1, 1);
+    lua_getfield(L, -1, "entries");
+    lua_pushvalue(L, v);
+    lua_pushstring(L, a->path);
+    lua_call(L, 2, 2);
+    if (!lua_istable(L, -2))
+        luaL_error(L, "%s: %s", a->path, lua_tostring(L, -1) ? lua_tostring(L, -1) : "?");
+    if (lua_rawgeti(L, -2, a->index + 1) != LUA_TTABLE)
+        luaL_error(L, "%s: it holds no scenario number %d", a->path, a->index + 1);
+    lua_getfield(L, -1, "name");
+    snprintf(a->sc->name, sizeof a->sc->name, "%s", lua_tostring(L, -1) ? lua_tostring(L, -1) : "?");
+    lua_pop(L, 1);
+    lua_getfield(L, -1, "table");
+    lua_replace(L, v);
+    lua_settop(L, v);
+}
 
 static int load_protected(lua_State *L)
 {
@@ -1102,13 +1129,57 @@ static int load_protected(lua_State *L)
     ah_script *S = ah_script_of(L);
     if (ah_script_loadfile(S, a->path) != LUA_OK) return lua_error(L);
     lua_call(L, 0, 1);
+    if (a->index >= 0) pick_entry(L, a);
     ah_lua_apply_overrides(L, -1);
     ah_lua_scenario(L, -1, a->sc);
     return 0;
 }
 
+/* A list: a table whose first element is a table and which is no scenario itself (none of
+ * the fields a scenario has), as expect.entries decides. */
+static int count_protected(lua_State *L)
+{
+    load_args *a = lua_touserdata(L, 1);
+    ah_script *S = ah_script_of(L);
+    if (ah_script_loadfile(S, a->path) != LUA_OK) return lua_error(L);
+    lua_call(L, 0, 1);
+    if (!lua_istable(L, -1) || lua_rawgeti(L, -1, 1) != LUA_TTABLE) return 0;
+    static const char *const own[] = {"engine", "vehicle", "cycle", "strategy", "expect"};
+    for (size_t i = 0; i < COUNT(own); i++) {
+        lua_pushstring(L, own[i]);
+        if (lua_rawget(L, 2) != LUA_TNIL) return 0;
+        lua_pop(L, 1);
+    }
+    a->count = (int)luaL_len(L, 2);
+    return 0;
+}
+
+void ah_script_count_scenarios(ah_script *S, const char *path, int *n)
+{
+    lua_State *L = S->L;
+    *n = 0;
+    char dir[PATH_MAX];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (slash) *slash = '\0';
+    else snprintf(dir, sizeof dir, ".");
+    ah_script_add_root(S, dir);
+    int top = lua_gettop(L);
+    load_args a = {path, NULL, -1, 0};
+    lua_pushcfunction(L, count_protected);
+    lua_pushlightuserdata(L, &a);
+    if (lua_pcall(L, 1, 0, 0) == LUA_OK) *n = a.count;
+    lua_settop(L, top);
+}
+
 ah_status ah_script_load_scenario(ah_script *S, const char *path, ah_scenario *sc, char *err,
                                   size_t errsz)
+{
+    return ah_script_load_scenario_at(S, path, -1, sc, err, errsz);
+}
+
+ah_status ah_script_load_scenario_at(ah_script *S, const char *path, int index, ah_scenario *sc,
+                                     char *err, size_t errsz)
 {
     lua_State *L = S->L;
     memset(sc, 0, sizeof *sc);
@@ -1129,7 +1200,7 @@ ah_status ah_script_load_scenario(ah_script *S, const char *path, ah_scenario *s
     int top = lua_gettop(L);
     lua_pushcfunction(L, ah_lua_msgh);
     lua_pushcfunction(L, load_protected);
-    load_args a = {path, sc};
+    load_args a = {path, sc, index, 0};
     lua_pushlightuserdata(L, &a);
     unsigned hits = S->budget_hits;
     int rc = lua_pcall(L, 1, 0, top + 1);

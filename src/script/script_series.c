@@ -364,13 +364,18 @@ static int open_testing_module(lua_State *L)
     return 1;
 }
 
-/* package.preload["airhybrid.testing"]; only the states `airhybrid test` makes have it. */
+/* package.preload["airhybrid.testing"]; only the states `airhybrid test` and `run` make have it. */
 static void open_testing(lua_State *L)
 {
     luaL_getsubtable(L, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE);
     lua_pushcfunction(L, open_testing_module);
     lua_setfield(L, -2, "airhybrid.testing");
     lua_pop(L, 1);
+}
+
+void ah_script_test_module(ah_script *S)
+{
+    open_testing(S->L);
 }
 
 /* ---- JSON <-> Lua ------------------------------------------------------------------------ */

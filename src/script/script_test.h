@@ -31,6 +31,11 @@ ah_status ah_script_test_probe(ah_script *S, const char *path, json_t **out, cha
 ah_status ah_script_test_run(ah_script *S, const char *path, int index, const json_t *others,
                              int evaluate, json_t **out, char *err, size_t errsz);
 
+/* Gives S's scripts `require "airhybrid.testing"` (the data directory's cycle names, as
+ * generators such as scenarios/reference_cycles.lua read them), as `airhybrid test` does;
+ * `airhybrid run` gives it too, so that it runs such a file's scenarios. */
+void ah_script_test_module(ah_script *S);
+
 /* A driving cycle by itself (script_cycle.c): a shipped name (nedc, ece15, eudc), NAME of
  * NAME.csv in a declared data directory, or a Lua file returning a cycle table (or a scenario
  * table, whose cycle is taken).  The samples are copied into out (free with ah_trace_free);

@@ -64,9 +64,38 @@ LUA
 has "test --cycles data" "$TMP/t" "1 passed, 0 failed"
 (cd "$TMP/work" && AH_CYCLES_DIR=data "$AH" test s >"$TMP/t2" 2>&1); expect_rc "test, AH_CYCLES_DIR=data" 0 $?
 
-# ---- run of a file of many scenarios says what it holds (issue: "engine is missing")
-"$AH" run "$SRC/tests/scenarios/runner/pass_list.lua" >"$TMP/l" 2>&1; expect_rc "run a list" 1 $?
-has "run a list" "$TMP/l" "the file holds a list of 2 scenarios, not one scenario: \`airhybrid test $SRC/tests/scenarios/runner/pass_list.lua\` runs them all"
+# ---- run of a file of many scenarios runs each (it said "engine is missing", then only what
+# the file holds): one table per scenario in file order, --json an array of the summaries,
+# and each summary that of the same scenario run from a file of its own
+L=$TMP/list
+mkdir -p "$L"
+cp "$SRC/tests/scenarios/runner/pass_list.lua" "$SRC/tests/scenarios/runner/_short.lua" "$L/"
+"$AH" run "$L/pass_list.lua" >"$TMP/l" 2>&1; expect_rc "run a list" 0 $?
+if [ "$(grep '^Energy balance: ' "$TMP/l" | tr '\n' ' ')" = "Energy balance: list_a Energy balance: list_b " ]
+then ok "run a list: one table per scenario, in file order"; else bad "run a list: the tables"; sed 's/^/      /' "$TMP/l" | head; fi
+"$AH" run "$L/pass_list.lua" --json >"$TMP/lj" 2>"$TMP/lj.err"; expect_rc "run a list --json" 0 $?
+printf 'return dofile("pass_list.lua")[2]\n' >"$L/second.lua"
+"$AH" run "$L/second.lua" --json >"$TMP/l2" 2>&1; expect_rc "run one of a list" 0 $?
+if python3 - "$TMP/lj" "$TMP/l2" <<'PY'
+import json, sys
+a = json.load(open(sys.argv[1]))
+one = json.load(open(sys.argv[2]))
+assert isinstance(a, list) and [s["scenario"] for s in a] == ["list_a", "list_b"], a
+assert a[0]["has_tank"] is False and a[1]["has_tank"] is True
+assert a[1] == one, "entry 2 differs from the same scenario in a file of its own"
+PY
+then ok "run a list --json: an array in file order, entry 2 = the scenario from its own file"
+else bad "run a list --json"; fi
+"$AH" run "$L/pass_list.lua" --csv "$TMP/l.csv" >"$TMP/lc" 2>&1; expect_rc "run a list --csv" 2 $?
+has "run a list --csv" "$TMP/lc" "airhybrid run: --csv writes the output of one scenario, and $L/pass_list.lua holds a list of 2; give the scenario you want a file of its own beside the list, holding \`return dofile(\"pass_list.lua\")[K]\` for the K-th, and run that, or run the list without --csv"
+[ -e "$TMP/l.csv" ] && bad "run a list --csv: a file was written" || ok "run a list --csv: nothing written"
+"$AH" run "$L/pass_list.lua" --report "$TMP/lr" >"$TMP/lrep" 2>&1; expect_rc "run a list --report" 2 $?
+has "run a list --report" "$TMP/lrep" "--report writes the output of one scenario"
+# a failing entry is named by its place in the list; the others still run
+printf 'local l = dofile("pass_list.lua")\nl[2].dt = -1\nreturn l\n' >"$L/bad_second.lua"
+"$AH" run "$L/bad_second.lua" >"$TMP/lb" 2>&1; expect_rc "run a list, one bad" 1 $?
+has "run a list, one bad" "$TMP/lb" "airhybrid run: $L/bad_second.lua, scenario 2 of 2: "
+has "run a list, one bad" "$TMP/lb" "dt = -1 s is not allowed"
 
 # ---- pv: --help lists only what pv takes (it listed --json, which pv refuses); --reference
 # beside a cycle that takes no tank air drew one curve twice
