@@ -742,6 +742,7 @@ static int l_dofile(lua_State *L)
     if (loadfile_kind(ah_script_of(L), L, path, AH_ENTRY_LOAD) != LUA_OK)
         return luaL_error(L, "%s", lua_tostring(L, -1)); /* with the caller's file:line */
     lua_call(L, 0, LUA_MULTRET);
+    if (lua_gettop(L) >= 2) ah_lua_anchor_cycle(L, 2, path); /* cycle = "x.csv" of a base */
     return lua_gettop(L) - 1;
 }
 

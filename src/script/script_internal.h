@@ -181,6 +181,11 @@ void ah_lua_trace(lua_State *L, int idx, const char *path, double dt, ah_trace *
 
 /* Scenario table at idx -> scenario (script_scenario.c); raises Lua errors. */
 void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc);
+/* A table (or a list of tables) that dofile(file) returned: a relative file name in its
+ * `cycle` field becomes the absolute path from file's directory, so that a cycle file is
+ * relative to the file that names it also when a scenario is built on a base file of another
+ * directory (a cycle the caller sets afterwards stays relative to the caller). */
+void ah_lua_anchor_cycle(lua_State *L, int idx, const char *file);
 
 /* Applies S's PATH=VALUE overrides to the scenario table at idx, before it is validated
  * (script_override.c); raises Lua errors naming the override. */

@@ -772,6 +772,39 @@ static void scenario_dir(lua_State *L, const ah_scenario *sc, char *out)
     if (!realpath(dir, out)) out[0] = '\0';
 }
 
+/* t.cycle, when it is a relative file name, as dir/name (dir absolute). */
+static void anchor_one(lua_State *L, int t, const char *dir)
+{
+    lua_pushliteral(L, "cycle");
+    if (lua_rawget(L, t) == LUA_TSTRING) {
+        const char *s = lua_tostring(L, -1);
+        if (s[0] != '/' && ah_trace_is_file_name(s)) {
+            lua_pushliteral(L, "cycle");
+            lua_pushfstring(L, "%s/%s", dir, s);
+            lua_rawset(L, t);
+        }
+    }
+    lua_pop(L, 1);
+}
+
+void ah_lua_anchor_cycle(lua_State *L, int idx, const char *file)
+{
+    idx = lua_absindex(L, idx);
+    if (!lua_istable(L, idx)) return;
+    char dir[PATH_MAX], real[PATH_MAX];
+    snprintf(dir, sizeof dir, "%s", file);
+    char *slash = strrchr(dir, '/');
+    if (slash) *slash = '\0';
+    else snprintf(dir, sizeof dir, ".");
+    if (!realpath(dir, real)) return; /* the file was just read from there: cannot happen */
+    anchor_one(L, idx, real);
+    lua_Unsigned n = lua_rawlen(L, idx); /* a list of scenarios: each entry */
+    for (lua_Unsigned i = 1; i <= n && i <= 100000; i++) {
+        if (lua_rawgeti(L, idx, (lua_Integer)i) == LUA_TTABLE) anchor_one(L, lua_gettop(L), real);
+        lua_pop(L, 1);
+    }
+}
+
 /* Arguments: the cycle value, the check_args (light userdata). */
 static int trace_protected(lua_State *L)
 {

@@ -97,6 +97,37 @@ printf 'local l = dofile("pass_list.lua")\nl[2].dt = -1\nreturn l\n' >"$L/bad_se
 has "run a list, one bad" "$TMP/lb" "airhybrid run: $L/bad_second.lua, scenario 2 of 2: "
 has "run a list, one bad" "$TMP/lb" "dt = -1 s is not allowed"
 
+# ---- a cycle file is relative to the file that names it (it was relative to the working
+# directory, then to the top scenario): a base in a subdirectory, loaded with dofile, names
+# trip.csv beside itself; three trip.csv of different lengths tell which one was read
+R=$TMP/rel
+mkdir -p "$R/top/sub" "$R/cwd"
+printf 'time_s,speed_kmh\n0,0\n10,20\n20,0\n' >"$R/top/sub/trip.csv"   # 20 s: the base's
+printf 'time_s,speed_kmh\n0,0\n15,20\n30,0\n' >"$R/top/trip.csv"       # 30 s: the top's
+printf 'time_s,speed_kmh\n0,0\n20,20\n40,0\n' >"$R/cwd/trip.csv"       # 40 s: the cwd's
+cat >"$R/top/sub/base.lua" <<'LUA'
+local airhybrid = require "airhybrid"
+local P = airhybrid.presets
+return { name = "rel", engine = P.conventional_engine(), vehicle = P.vehicle(), cycle = "trip.csv",
+         strategy = airhybrid.strategies.paper_conventional(), dt = 0.1 }
+LUA
+printf 'return dofile("sub/base.lua")\n' >"$R/top/via_base.lua"
+printf 'local s = dofile("sub/base.lua")\ns.cycle = "trip.csv"\nreturn s\n' >"$R/top/own.lua"
+cat >"$R/top/sub/base_csv.lua" <<'LUA'
+local s = dofile("base.lua")
+s.cycle = require("airhybrid").cycles.csv("trip.csv")
+return s
+LUA
+printf 'return dofile("sub/base_csv.lua")\n' >"$R/top/via_csv.lua"
+printf 'return { dofile("sub/base.lua") }\n' >"$R/top/list.lua"
+for c in via_base:20 own:30 via_csv:20 list:20; do
+    f=${c%%:*} want=${c##*:}
+    got=$(cd "$R/cwd" && "$AH" run "../top/$f.lua" --json 2>"$TMP/rel.err" |
+          python3 -c 'import json,sys; j=json.load(sys.stdin); j=j[0] if isinstance(j,list) else j; print(round(j["duration_s"]))' 2>/dev/null)
+    if [ "$got" = "$want" ]; then ok "cycle path: $f.lua reads the $want s trip.csv"
+    else bad "cycle path: $f.lua read a cycle of '$got' s, not the $want s one: $(head -c 300 "$TMP/rel.err")"; fi
+done
+
 # ---- pv: --help lists only what pv takes (it listed --json, which pv refuses); --reference
 # beside a cycle that takes no tank air drew one curve twice
 "$AH" pv --help >"$TMP/pvh" 2>&1
