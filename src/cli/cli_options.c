@@ -171,6 +171,9 @@ const ah_option ah_option_table[] = {
      "#SBATCH --time of each array task"},
     {"quiet", 0, AH_ARG_FLAG, 0, AH_CMD_SWEEP, AH_O_QUIET, NULL, 0, 0, NULL,
      "no progress line and no final line on stderr"},
+    {"quiet", 0, AH_ARG_FLAG, 0, RUN, AH_O_QUIET, NULL, 0, 0, NULL,
+     "no progress line on stderr (shown only on a terminal, for\n"
+     "runs longer than about a second)"},
     {"help", 'h', AH_ARG_FLAG, 0, AH_CMDS_ALL, AH_O_HELP, NULL, 0, 0, NULL,
      "this text"},
 };

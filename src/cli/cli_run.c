@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "cli_options.h"
@@ -28,6 +29,8 @@ typedef struct {
     ah_row_thin thin;   /* --output-every: the rows of --csv and the report */
     const char *window; /* --window T0:T1 as given */
     double window_t0, window_t1; /* s */
+    int quiet;          /* --quiet: no progress line */
+    int progress;       /* a progress line on stderr: a terminal there and no --quiet */
 } run_opts;
 
 static void help(void)
@@ -91,6 +94,63 @@ static const char *ah_utc_now(char *out, size_t sz)
     return out;
 }
 
+/* ---- the progress line ------------------------------------------------------------------ */
+
+/* A run that takes longer than about a second shows, on a terminal's stderr, how far it is:
+ * "  NAME  42 %  495.0 of 1180.0 s simulated  about 3 s left", redrawn in place at most ten
+ * times a second and cleared when the run ends, so the table that follows starts on a clean
+ * line.  Never on anything but a terminal (a pipe, a file, CI), never with --quiet. */
+typedef struct {
+    ah_row_fn next; /* the outputs' chain, or NULL */
+    void *next_ud;
+    const char *name;
+    double t0, t1;          /* s: the cycle's start and end */
+    double wall0, last;     /* s: when the run began, the last drawing */
+    unsigned long rows;
+    int shown;              /* a line is on the terminal */
+} run_progress;
+
+static double wall_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static ah_status progress_row(void *ud, const ah_sim_row *r)
+{
+    run_progress *p = ud;
+    /* the clock every 256 rows: a few ns a step, nothing the run's numbers depend on */
+    if ((++p->rows & 255u) == 0) {
+        double now = wall_seconds(), span = p->t1 - p->t0;
+        if (now - p->wall0 >= 1.0 && now - p->last >= 0.1 && span > 0.0) {
+            double frac = (r->t - p->t0) / span;
+            if (frac < 0.0) frac = 0.0;
+            if (frac > 1.0) frac = 1.0;
+            char eta[48] = "";
+            if (frac > 0.0)
+                snprintf(eta, sizeof eta, "  about %.0f s left",
+                         ceil((now - p->wall0) * (1.0 - frac) / frac));
+            /* \033[K clears what a longer line left */
+            fprintf(stderr, "\r  %.60s  %3.0f %%  %.1f of %.1f s simulated%s\033[K", p->name,
+                    100.0 * frac, r->t - p->t0, span, eta);
+            fflush(stderr);
+            p->last = now;
+            p->shown = 1;
+        }
+    }
+    return p->next ? p->next(p->next_ud, r) : AH_OK;
+}
+
+static void progress_clear(run_progress *p)
+{
+    if (p->shown) {
+        fputs("\r\033[K", stderr);
+        fflush(stderr);
+        p->shown = 0;
+    }
+}
+
 /* keep: the rows are kept for the report's figures, report_csv its time series, csv the
  * --csv stream (each NULL: none); the output interval thins what the CSVs and the figures
  * get, never what the summary counts. */
@@ -143,7 +203,16 @@ static ah_status run_one(const char *path, int index, const run_opts *ro, double
             row = ah_row_thin_row;
             rud = &thin;
         }
+        run_progress prog = {row, rud, sc.name, 0.0, 0.0, 0.0, 0.0, 0, 0};
+        if (ro->progress && sc.trace.n > 0) { /* first in the chain: it sees every step */
+            prog.t0 = sc.trace.t[0];
+            prog.t1 = sc.trace.t[sc.trace.n - 1];
+            prog.wall0 = wall_seconds();
+            row = progress_row;
+            rud = &prog;
+        }
         if (!rc) rc = ah_script_simulate(S, &sc, row, rud, sum, err, errsz);
+        progress_clear(&prog);
         for (int k = 0; k < 2; k++) /* the header of a run that wrote no row */
             if (out[k]) {
                 char why[256]; /* a failed run keeps its own message */
@@ -284,6 +353,7 @@ static int parse_options(run_job *J, ah_args *a, int argc, char **argv)
         case AH_O_WINDOW:
             if (parse_window(a->cmd_name, a->value, ro)) return 2;
             break;
+        case AH_O_QUIET: ro->quiet = 1; break;
         case AH_O_OUTPUT_EVERY: {
             char e[256];
             if (ah_row_thin_parse(&ro->thin, a->value, e, sizeof e))
@@ -293,6 +363,7 @@ static int parse_options(run_job *J, ah_args *a, int argc, char **argv)
         default: return ah_usage_error(a->cmd_name, "--%s is not handled", a->opt->name);
         }
     }
+    ro->progress = !ro->quiet && isatty(STDERR_FILENO);
     return -1;
 }
 

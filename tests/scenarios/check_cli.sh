@@ -128,6 +128,40 @@ for c in via_base:20 own:30 via_csv:20 list:20; do
     else bad "cycle path: $f.lua read a cycle of '$got' s, not the $want s one: $(head -c 300 "$TMP/rel.err")"; fi
 done
 
+# ---- the progress line: on a terminal's stderr for a run longer than about a second (it ran
+# 90 s in silence), never elsewhere, not with --quiet.  The run's length is CPU time, which
+# a loaded machine only stretches: each of its 2000 steps spins until os.clock has moved by
+# 1 ms, so the run takes at least 2 s of wall time whatever the load.
+P=$TMP/prog
+mkdir -p "$P"
+cat >"$P/slow.lua" <<'LUA'
+local airhybrid = require "airhybrid"
+local P = airhybrid.presets
+return { name = "slow", engine = P.conventional_engine(), vehicle = P.vehicle(), dt = 0.1,
+         cycle = { time = { 0, 100, 200 }, speed = { 0, 10, 0 } },
+         strategy = function(s)
+             local t = os.clock()
+             while os.clock() < t + 1e-3 do end
+             if s.speed < 0.01 and s.target_speed < 0.01 then return "idle", 1 end
+             return "conventional", 2
+         end }
+LUA
+if command -v script >/dev/null 2>&1; then
+    script -qec "'$AH' run '$P/slow.lua'" /dev/null >"$P/tty" 2>&1; expect_rc "progress on a tty" 0 $?
+    if grep -qE $'\r  slow +[0-9]+ %  [0-9.]+ of 200\.0 s simulated  about [0-9]+ s left' "$P/tty"
+    then ok "progress on a tty: percent, simulated time, time left"; else bad "progress on a tty: no line in:"; head -c 600 "$P/tty" | cat -v | sed 's/^/      /'; fi
+    if grep -qF $'\r\033[KEnergy balance: slow' "$P/tty"
+    then ok "progress on a tty: cleared before the table"; else bad "progress on a tty: not cleared before the table"; fi
+    script -qec "'$AH' run '$P/slow.lua' --quiet" /dev/null >"$P/ttyq" 2>&1; expect_rc "progress --quiet" 0 $?
+    lacks "progress --quiet" "$P/ttyq" "s simulated"
+    has "progress --quiet" "$P/ttyq" "Energy balance: slow"
+else
+    bad "progress: no 'script' (util-linux/bsdutils) to make a terminal"
+fi
+"$AH" run "$P/slow.lua" >"$P/out" 2>"$P/err"; expect_rc "progress, not a tty" 0 $?
+lacks "progress, not a tty: stderr" "$P/err" "simulated"
+lacks "progress, not a tty: stdout" "$P/out" "simulated"
+
 # ---- pv: --help lists only what pv takes (it listed --json, which pv refuses); --reference
 # beside a cycle that takes no tank air drew one curve twice
 "$AH" pv --help >"$TMP/pvh" 2>&1
