@@ -143,3 +143,8 @@ endif()
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/check_sweep.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR})
 set_tests_properties(sweep PROPERTIES TIMEOUT 600)
+# runs = "both": the DP optimum beside the rules on each point, at most their fuel within the
+# grid's error, its end constraint met, the same as `airhybrid optimize`, -j and shards alike.
+add_test(NAME sweep_optimum COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/check_optimum.sh
+  $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR})
+set_tests_properties(sweep_optimum PROPERTIES TIMEOUT 600)

@@ -253,12 +253,8 @@ static void correct(const char *path, int index, const run_opts *ro, const run_i
             n++;
         }
     }
-    double mn = 0, mf = 0;
-    for (int i = 0; i < n; i++) mn += N[i] / n, mf += F[i] / n;
-    double sxx = 0, sxy = 0;
-    for (int i = 0; i < n; i++) sxx += (N[i] - mn) * (N[i] - mn), sxy += (N[i] - mn) * (F[i] - mf);
-    if (n >= 2 && sxx > 1e-6 * (fabs(mn) + 1.0) * (fabs(mn) + 1.0))
-        sum->corrected_fuel_energy = mf - sxy / sxx * mn;
+    double c = ah_j1711_fit(N, F, n);
+    if (isfinite(c)) sum->corrected_fuel_energy = c;
 }
 
 static int find_default(const char *name, char *out, size_t n)

@@ -1185,6 +1185,16 @@ double ah_summary_corrected_fuel(const ah_sim_summary *s)
     return NAN;
 }
 
+double ah_j1711_fit(const double *N, const double *F, int n)
+{
+    double mn = 0, mf = 0;
+    for (int i = 0; i < n; i++) mn += N[i] / n, mf += F[i] / n;
+    double sxx = 0, sxy = 0;
+    for (int i = 0; i < n; i++) sxx += (N[i] - mn) * (N[i] - mn), sxy += (N[i] - mn) * (F[i] - mf);
+    if (n >= 2 && sxx > 1e-6 * (fabs(mn) + 1.0) * (fabs(mn) + 1.0)) return mf - sxy / sxx * mn;
+    return NAN;
+}
+
 void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
 {
     char v[WIDE], w[WIDE], note[96];

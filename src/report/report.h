@@ -207,4 +207,9 @@ void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name
  * energy when the tank did not change (a conventional engine), NAN otherwise. */
 double ah_summary_corrected_fuel(const ah_sim_summary *s);
 
+/* SAE J1711-style correction: the fuel energies F[i] of n runs of one scenario from different
+ * initial tank pressures regressed on their tanks' net energy changes N[i], read at zero
+ * change (least squares).  NAN with fewer than two runs or changes too alike to fit. */
+double ah_j1711_fit(const double *N, const double *F, int n);
+
 #endif

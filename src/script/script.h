@@ -13,6 +13,7 @@
 #ifndef AH_SCRIPT_H
 #define AH_SCRIPT_H
 
+#include "dp.h"
 #include "sim.h"
 
 /* A budget of this value (or any negative one) means no budget at all. */
@@ -84,4 +85,24 @@ void ah_scenario_free(ah_script *S, ah_scenario *sc);
 ah_status ah_script_simulate(ah_script *S, ah_scenario *sc, ah_row_fn row, void *rud,
                              ah_sim_summary *sum, char *err, size_t errsz);
 
+/* ---- the optimum (script_optimize.c) ------------------------------------------------------ */
+
+/* Refuses, for an untrusted S, a dynamic programme of more than 2e8 stage evaluations (it runs
+ * in C, out of reach of the script budgets): AH_ERR_BUDGET with the stages and nodes. */
+ah_status ah_script_dp_allowed(const ah_script *S, const ah_sim_config *cfg,
+                               const ah_dp_options *o, char *err, size_t errsz);
+
+/* What the programme itself says besides the replay's summary. */
+typedef struct {
+    double predicted_fuel_energy; /* J: J(0, x0), the Bellman cost-to-go at the start */
+    int guarded_steps;            /* replay steps whose mode the schedule's guard changed */
+    int levels;                   /* tank pressure levels used */
+    ah_dp_state state;
+} ah_dp_outcome;
+
+/* The DP optimum of cfg (ah_dp_optimize with o, after ah_script_dp_allowed) replayed through
+ * the forward simulation: sum is the replay's summary, the figures a strategy run gives.  out
+ * may be NULL. */
+ah_status ah_script_optimum(const ah_script *S, const ah_sim_config *cfg, const ah_dp_options *o,
+                            ah_sim_summary *sum, ah_dp_outcome *out, char *err, size_t errsz);
 #endif

@@ -206,6 +206,9 @@ void ah_lua_script_relative(lua_State *L, const char *name, char *path, size_t n
 
 /* airhybrid.optimize(scenario, options) and core.schedule_csv(path) (script_optimize.c). */
 int ah_lua_optimize(lua_State *L);
+/* The DP options table at idx (nil: the defaults) into o; errors (luaL_error) name the table
+ * as who ("airhybrid.optimize: options", a study's "FILE: optimum"), the key and the range. */
+void ah_lua_dp_options(lua_State *L, int idx, ah_dp_options *o, const char *who);
 int ah_lua_schedule_csv(lua_State *L);
 
 /* Summary -> Lua table with the JSON field names (script_module.c). */

@@ -490,12 +490,8 @@ static void correct_fuel(lua_State *L, ah_sim_summary *sum)
             n++;
         }
     }
-    double mn = 0, mf = 0;
-    for (int i = 0; i < n; i++) mn += N[i] / n, mf += F[i] / n;
-    double sxx = 0, sxy = 0;
-    for (int i = 0; i < n; i++) sxx += (N[i] - mn) * (N[i] - mn), sxy += (N[i] - mn) * (F[i] - mf);
-    if (n >= 2 && sxx > 1e-6 * (fabs(mn) + 1.0) * (fabs(mn) + 1.0))
-        sum->corrected_fuel_energy = mf - sxy / sxx * mn;
+    double c = ah_j1711_fit(N, F, n);
+    if (isfinite(c)) sum->corrected_fuel_energy = c;
 }
 
 static int signal_rec_gc(lua_State *L)

@@ -9,8 +9,10 @@
 #include "dp.h"
 #include "script_internal.h"
 
-/* A field of the options table: a whole number in [lo, hi], or the default. */
-static int opt_int(lua_State *L, int idx, const char *key, int dflt, int lo, int hi)
+/* A field of the options table: a whole number in [lo, hi], or the default.  who names the
+ * table in messages ("airhybrid.optimize: options", or a study file's "optimum"). */
+static int opt_int(lua_State *L, int idx, const char *who, const char *key, int dflt, int lo,
+                   int hi)
 {
     lua_getfield(L, idx, key);
     if (lua_isnil(L, -1)) {
@@ -20,17 +22,17 @@ static int opt_int(lua_State *L, int idx, const char *key, int dflt, int lo, int
     int isnum;
     lua_Integer v = lua_tointegerx(L, -1, &isnum);
     if (!isnum || v < lo || v > hi)
-        luaL_error(L, "airhybrid.optimize: options.%s = %s is not allowed: a whole number from %d "
-                      "to %d",
-                   key, luaL_tolstring(L, -1, NULL), lo, hi);
+        luaL_error(L, "%s.%s = %s is not allowed: a whole number from %d to %d", who, key,
+                   luaL_tolstring(L, -1, NULL), lo, hi);
     lua_pop(L, 1);
     return (int)v;
 }
 
-static void read_options(lua_State *L, int idx, ah_dp_options *o)
+void ah_lua_dp_options(lua_State *L, int idx, ah_dp_options *o, const char *who)
 {
     ah_dp_options_defaults(o);
     if (lua_isnoneornil(L, idx)) return;
+    idx = lua_absindex(L, idx);
     luaL_checktype(L, idx, LUA_TTABLE);
     static const char *const known[] = {"grid", "temperature_grid", "stage", "end", "modes",
                                         "state", "threads", NULL};
@@ -40,20 +42,21 @@ static void read_options(lua_State *L, int idx, ah_dp_options *o)
         if (lua_type(L, -2) == LUA_TSTRING)
             for (int i = 0; known[i]; i++) ok |= strcmp(lua_tostring(L, -2), known[i]) == 0;
         if (!ok)
-            luaL_error(L, "airhybrid.optimize: options.%s is not an option (grid, "
-                          "temperature_grid, stage, end, modes, state, threads)",
-                       luaL_tolstring(L, -2, NULL));
+            luaL_error(L, "%s.%s is not an option (grid, temperature_grid, stage, end, modes, "
+                          "state, threads)",
+                       who, luaL_tolstring(L, -2, NULL));
         lua_pop(L, 1);
     }
-    o->levels = opt_int(L, idx, "grid", o->levels, 2, AH_DP_LEVELS_MAX);
+    o->levels = opt_int(L, idx, who, "grid", o->levels, 2, AH_DP_LEVELS_MAX);
     o->temperature_levels =
-        opt_int(L, idx, "temperature_grid", o->temperature_levels, 2, AH_DP_TLEVELS_MAX);
-    o->threads = opt_int(L, idx, "threads", 1, 1, AH_DP_THREADS_MAX);
+        opt_int(L, idx, who, "temperature_grid", o->temperature_levels, 2, AH_DP_TLEVELS_MAX);
+    o->threads = opt_int(L, idx, who, "threads", 1, 1, AH_DP_THREADS_MAX);
     lua_getfield(L, idx, "stage");
     if (!lua_isnil(L, -1)) {
         if (!lua_isnumber(L, -1) || !(lua_tonumber(L, -1) > 0))
-            luaL_error(L, "airhybrid.optimize: options.stage must be a positive number of "
-                          "seconds (a multiple of dt dividing the cycle)");
+            luaL_error(L, "%s.stage must be a positive number of seconds (a multiple of dt "
+                          "dividing the cycle)",
+                       who);
         o->stage = lua_tonumber(L, -1);
     }
     lua_pop(L, 1);
@@ -61,9 +64,9 @@ static void read_options(lua_State *L, int idx, ah_dp_options *o)
     if (!lua_isnil(L, -1)) {
         const char *e = lua_tostring(L, -1);
         if (!e || ah_dp_end_parse(e, &o->end))
-            luaL_error(L, "airhybrid.optimize: options[\"end\"] = %s is not allowed: "
-                          "\"charge-sustaining\", \"free\" or \"fixed\"",
-                       luaL_tolstring(L, -1, NULL));
+            luaL_error(L, "%s[\"end\"] = %s is not allowed: \"charge-sustaining\", \"free\" or "
+                          "\"fixed\"",
+                       who, luaL_tolstring(L, -1, NULL));
     }
     lua_pop(L, 1);
     lua_getfield(L, idx, "state");
@@ -73,8 +76,7 @@ static void read_options(lua_State *L, int idx, ah_dp_options *o)
         else if (e && strcmp(e, "pressure") == 0) o->state = AH_DP_STATE_PRESSURE;
         else if (e && strcmp(e, "full") == 0) o->state = AH_DP_STATE_FULL;
         else
-            luaL_error(L, "airhybrid.optimize: options.state = %s is not allowed: \"auto\", "
-                          "\"pressure\" or \"full\"",
+            luaL_error(L, "%s.state = %s is not allowed: \"auto\", \"pressure\" or \"full\"", who,
                        luaL_tolstring(L, -1, NULL));
     }
     lua_pop(L, 1);
@@ -87,12 +89,12 @@ static void read_options(lua_State *L, int idx, ah_dp_options *o)
             ah_mode m = AH_MODE_OFF; /* luaL_error below does not return */
             const char *name = lua_tostring(L, -1);
             if (!name || ah_mode_parse(name, &m))
-                luaL_error(L, "airhybrid.optimize: options.modes[%d] = %s is not a mode",
-                           (int)i, luaL_tolstring(L, -1, NULL));
+                luaL_error(L, "%s.modes[%d] = %s is not a mode", who, (int)i,
+                           luaL_tolstring(L, -1, NULL));
             o->modes |= 1u << m;
             lua_pop(L, 1);
         }
-        if (!o->modes) luaL_error(L, "airhybrid.optimize: options.modes is empty");
+        if (!o->modes) luaL_error(L, "%s.modes is empty", who);
     }
     lua_pop(L, 1);
 }
@@ -148,35 +150,75 @@ static void push_result(lua_State *L, const ah_dp_result *r, const ah_sim_summar
     lua_setfield(L, -2, "replay");
 }
 
+ah_status ah_script_dp_allowed(const ah_script *S, const ah_sim_config *cfg,
+                               const ah_dp_options *o, char *err, size_t errsz)
+{
+    /* The programme is C, out of reach of the script budgets' hook: an untrusted script may
+     * not ask for more than about a minute of it (stages x nodes x controls). */
+    if (S->opts.trusted) return AH_OK;
+    double dur = cfg->trace->t[cfg->trace->n - 1] - cfg->trace->t[0];
+    double stages = dur / (o->stage > 0 ? o->stage : cfg->dt);
+    double nodes = (double)o->levels * (o->state == AH_DP_STATE_FULL ? o->temperature_levels : 1);
+    if (stages * nodes * (2 + 6 * cfg->vehicle.n_gears) > 2e8)
+        return ah_errf(AH_ERR_BUDGET, err, errsz,
+                       "%.0f stages x %.0f grid nodes is more work than an untrusted script may "
+                       "ask for (2e8 stage evaluations; a coarser grid or longer stages, or "
+                       "--trust)",
+                       stages, nodes);
+    return AH_OK;
+}
+
+ah_status ah_script_optimum(const ah_script *S, const ah_sim_config *cfg, const ah_dp_options *o,
+                            ah_sim_summary *sum, ah_dp_outcome *out, char *err, size_t errsz)
+{
+    ah_status rc = ah_script_dp_allowed(S, cfg, o, err, errsz);
+    if (rc) return rc;
+    ah_dp_result r;
+    rc = ah_dp_optimize(cfg, o, &r, err, errsz);
+    if (rc) return rc;
+    ah_schedule sch;
+    rc = ah_schedule_from_result(&r, &sch, err, errsz);
+    if (!rc) {
+        ah_schedule_player pl = {&sch, &cfg->tank, 0, 0};
+        rc = ah_sim_run(cfg, ah_schedule_strategy, &pl, NULL, NULL, sum, err, errsz);
+        ah_schedule_free(&sch);
+        if (rc) {
+            /* the message says it was the replay that failed, not the programme */
+            char m[1024];
+            snprintf(m, sizeof m, "%s", err);
+            ah_errf(rc, err, errsz, "the replay of the optimum: %s", m);
+        }
+        if (out) {
+            out->predicted_fuel_energy = r.predicted_fuel_energy;
+            out->guarded_steps = pl.guarded;
+            out->levels = r.levels;
+            out->state = r.state;
+        }
+    }
+    ah_dp_result_free(&r);
+    return rc;
+}
+
 /* optimize(scenario_table[, options]) -> result table (see docs/scripting.md). */
 int ah_lua_optimize(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TTABLE);
     ah_dp_options o;
-    read_options(L, 2, &o);
+    ah_lua_dp_options(L, 2, &o, "airhybrid.optimize: options");
     ah_script *S = ah_script_of(L);
     ah_scenario *sc = lua_newuserdatauv(L, sizeof *sc, 0);
     memset(sc, 0, sizeof *sc);
     sc->table_ref = sc->strategy_ref = sc->strategy_obj = LUA_NOREF;
     snprintf(sc->name, sizeof sc->name, "scenario");
     ah_lua_scenario(L, 1, sc);
-    /* The programme is C, out of reach of the script budgets' hook: an untrusted script may
-     * not ask for more than about a minute of it (stages x nodes x controls). */
-    if (!S->opts.trusted) {
-        double dur = sc->config.trace->t[sc->config.trace->n - 1] - sc->config.trace->t[0];
-        double stages = dur / (o.stage > 0 ? o.stage : sc->config.dt);
-        double nodes = (double)o.levels * (o.state == AH_DP_STATE_FULL ? o.temperature_levels : 1);
-        if (stages * nodes * (2 + 6 * sc->config.vehicle.n_gears) > 2e8) {
-            ah_scenario_free(S, sc);
-            return luaL_error(L, "airhybrid.optimize: %.0f stages x %.0f grid nodes is more work "
-                                 "than an untrusted script may ask for (2e8 stage evaluations; "
-                                 "a coarser grid or longer stages, or --trust)",
-                              stages, nodes);
-        }
-    }
     ah_dp_result r;
     char err[2048];
-    ah_status rc = ah_dp_optimize(&sc->config, &o, &r, err, sizeof err);
+    ah_status rc = ah_script_dp_allowed(S, &sc->config, &o, err, sizeof err);
+    if (rc) {
+        ah_scenario_free(S, sc);
+        return luaL_error(L, "airhybrid.optimize: %s", err);
+    }
+    rc = ah_dp_optimize(&sc->config, &o, &r, err, sizeof err);
     if (rc) {
         ah_scenario_free(S, sc);
         return luaL_error(L, "airhybrid.optimize: %s", err);

@@ -467,6 +467,30 @@ static const char *closest_field(const json_t *j, const char *prefix, const char
     return best;
 }
 
+json_t *ah_study_summary_json(const ah_study *st, const ah_sim_summary *sum,
+                              const ah_dp_outcome *dp, const char *name)
+{
+    json_t *j = ah_summary_json(sum, name);
+    if (!j || !(st->runs & AH_RUN_OPTIMUM)) return j;
+    json_t *o = json_object();
+    if (!o) {
+        json_decref(j);
+        return NULL;
+    }
+    double pred = dp ? dp->predicted_fuel_energy : NAN;
+    json_object_set_new(o, "predicted_fuel_energy_J", dp ? json_real(pred) : json_null());
+    /* (replay - prediction) / prediction: the interpolation error of the grid (docs/model.md
+     * section 9 quotes 0.01-0.3 %) */
+    json_object_set_new(o, "replay_difference",
+                        dp && pred > 0 ? json_real((sum->fuel_energy - pred) / pred)
+                                       : json_null());
+    json_object_set_new(o, "replay_guarded_steps", dp ? json_integer(dp->guarded_steps)
+                                                      : json_null());
+    json_object_set_new(o, "grid_levels", dp ? json_integer(dp->levels) : json_null());
+    json_object_set_new(j, "optimum", o);
+    return j;
+}
+
 static void load_outputs(lua_State *L, ah_study *st, int t)
 {
     static const char *const known[] = {"name", "field", "value", NULL};
@@ -480,7 +504,9 @@ static void load_outputs(lua_State *L, ah_study *st, int t)
     if (n == 0) study_error(L, st, "outputs", "is empty: name at least one output");
     ah_sim_summary empty;
     memset(&empty, 0, sizeof empty);
-    json_t *sj = ah_summary_json(&empty, "x");
+    ah_dp_outcome none;
+    memset(&none, 0, sizeof none);
+    json_t *sj = ah_study_summary_json(st, &empty, &none, "x");
     for (size_t i = 0; i < n; i++) {
         ah_study_output *out = &st->outputs[i];
         out->fn_ref = LUA_NOREF;
@@ -610,10 +636,40 @@ static void load_report(lua_State *L, ah_study *st, int t)
     lua_settop(L, r - 1);
 }
 
+/* runs, and the options of the optimum's dynamic programme (those of airhybrid.optimize). */
+static void load_runs(lua_State *L, ah_study *st, int t)
+{
+    lua_getfield(L, t, "runs");
+    st->runs = AH_RUN_STRATEGY;
+    if (!lua_isnil(L, -1)) {
+        const char *r = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : "";
+        if (strcmp(r, "strategy") == 0) st->runs = AH_RUN_STRATEGY;
+        else if (strcmp(r, "optimum") == 0) st->runs = AH_RUN_OPTIMUM;
+        else if (strcmp(r, "both") == 0) st->runs = AH_RUN_STRATEGY | AH_RUN_OPTIMUM;
+        else
+            study_error(L, st, "runs", "must be \"strategy\" (the scenario's own), \"optimum\" "
+                                       "(the DP optimum) or \"both\"");
+    }
+    lua_pop(L, 1);
+    lua_getfield(L, t, "optimum");
+    if (!lua_isnil(L, -1)) {
+        if (!lua_istable(L, -1))
+            study_error(L, st, "optimum", "must be a table of the optimiser's options {grid = "
+                                          "101, stage = 1, ...}");
+        if (!(st->runs & AH_RUN_OPTIMUM))
+            study_error(L, st, "optimum", "is for runs = \"optimum\" or \"both\" (runs is "
+                                          "\"strategy\")");
+    }
+    char who[4200];
+    snprintf(who, sizeof who, "%s: optimum", st->path);
+    ah_lua_dp_options(L, lua_gettop(L), &st->optimum, who);
+    lua_pop(L, 1);
+}
+
 static int study_protected(lua_State *L)
 {
     static const char *const known[] = {"name", "description", "scenarios", "factors", "design",
-                                        "outputs", "runs", "set", "report", NULL};
+                                        "outputs", "runs", "optimum", "set", "report", NULL};
     ah_study *st = lua_touserdata(L, 1);
     ah_script *S = ah_script_of(L);
     if (ah_script_loadfile(S, st->path) != LUA_OK) return lua_error(L);
@@ -644,20 +700,9 @@ static int study_protected(lua_State *L)
     }
     lua_pop(L, 1);
     load_design(L, st, t);
+    load_runs(L, st, t);
     load_outputs(L, st, t);
 
-    lua_getfield(L, t, "runs");
-    st->runs = AH_RUN_STRATEGY;
-    if (!lua_isnil(L, -1)) {
-        const char *r = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : "";
-        if (strcmp(r, "strategy") == 0) st->runs = AH_RUN_STRATEGY;
-        else if (strcmp(r, "optimum") == 0) st->runs = AH_RUN_OPTIMUM;
-        else if (strcmp(r, "both") == 0) st->runs = AH_RUN_STRATEGY | AH_RUN_OPTIMUM;
-        else
-            study_error(L, st, "runs", "must be \"strategy\" (the scenario's own), \"optimum\" "
-                                       "(the DP optimum) or \"both\"");
-    }
-    lua_pop(L, 1);
 
     lua_getfield(L, t, "set");
     if (!lua_isnil(L, -1)) {

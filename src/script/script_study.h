@@ -73,6 +73,7 @@ typedef struct {
     size_t n_outputs;
     ah_study_output outputs[AH_STUDY_MAX_OUTPUTS];
     int runs;           /* AH_RUN_* bits */
+    ah_dp_options optimum; /* the programme of the optimum points (study key `optimum`) */
     size_t n_sets;      /* fixed overrides of every point */
     char **sets;
     /* report: the heat map's two factors and output, the Pareto front's two columns */
@@ -90,6 +91,12 @@ void ah_study_free(ah_script *S, ah_study *st);
  * factors before it).  `scenario` is the base scenario's name. */
 ah_status ah_study_derive(ah_script *S, const ah_study *st, const char *scenario, char **values,
                           char *err, size_t errsz);
+
+/* The summary a point's outputs read: ah_summary_json of sum and, when the study has optimum
+ * runs, an object "optimum" (predicted_fuel_energy_J, replay_difference,
+ * replay_guarded_steps, grid_levels) from dp, or nulls when dp is NULL (a strategy run). */
+json_t *ah_study_summary_json(const ah_study *st, const ah_sim_summary *sum,
+                              const ah_dp_outcome *dp, const char *name);
 
 /* Output k of a point: a summary field or the output's function of (summary, point), as text
  * (numbers in shortest exact form, "" for nil). */

@@ -55,11 +55,6 @@ int ah_shard_has(const ah_shard *s, size_t id);
 
 /* ---- running ----------------------------------------------------------------------------- */
 
-/* The per-point runner of "optimum" points: the DP optimum of the loaded scenario, with the
- * summary of its replayed run.  NULL: those points fail with a message saying so. */
-typedef ah_status (*ah_study_optimum_fn)(void *ud, ah_script *S, ah_scenario *sc,
-                                         ah_sim_summary *sum, char *err, size_t errsz);
-
 typedef struct {
     const char *study_path;
     ah_script_opts so;         /* the workers' script options (sandbox, --cycles, budgets) */
@@ -72,8 +67,6 @@ typedef struct {
     int resume;
     int quiet;
     ah_shard shard;
-    ah_study_optimum_fn optimum;
-    void *optimum_ud;
     size_t recycle;            /* points per Lua state before a worker starts a fresh one */
 } ah_sweep_opts;
 

@@ -120,6 +120,42 @@ static void first_line(char *s)
     if (nl) *nl = '\0';
 }
 
+/* The corrected fuel energy of a strategy run, as `airhybrid run` gives it (cli_run.c): a
+ * charge-sustaining run (or one without a tank) is its own; otherwise the scenario is run again
+ * from 0.1 MPa above and below its initial tank pressure (kept inside the tank's limits) and
+ * the fuel regressed on the tank's net energy change is read at zero change (ah_j1711_fit).
+ * The optimum's is its fuel when it ends charge-sustaining (its default end constraint). */
+static void correct_fuel(worker *w, const char *path, const ah_sim_config *cfg, int strategy,
+                         ah_sim_summary *sum)
+{
+    if (!sum->has_tank || sum->charge_sustaining) {
+        sum->corrected_fuel_energy = sum->fuel_energy;
+        return;
+    }
+    if (!strategy) return;
+    double p0 = cfg->tank_pressure, d = 0.1e6;
+    double N[3] = {sum->tank_energy_change}, F[3] = {sum->fuel_energy};
+    int n = 1;
+    for (int k = 0; k < 2; k++) {
+        double p = k ? p0 - d : p0 + d;
+        if (p >= cfg->tank.max_pressure) p = 0.5 * (p0 + cfg->tank.max_pressure);
+        if (p <= cfg->tank.min_pressure) p = 0.5 * (p0 + cfg->tank.min_pressure);
+        ah_scenario sc;
+        ah_sim_summary s2;
+        char err[1024];
+        if (ah_script_load_scenario(w->S, path, &sc, err, sizeof err)) continue;
+        sc.config.tank_pressure = p;
+        if (ah_script_simulate(w->S, &sc, NULL, NULL, &s2, err, sizeof err) == AH_OK) {
+            N[n] = s2.tank_energy_change;
+            F[n] = s2.fuel_energy;
+            n++;
+        }
+        ah_scenario_free(w->S, &sc);
+    }
+    double c = ah_j1711_fit(N, F, n);
+    if (isfinite(c)) sum->corrected_fuel_energy = c;
+}
+
 /* Runs point id and formats its row into row; returns 1 if the point ran ok. */
 static int eval_point(worker *w, size_t id, char *row, size_t rowsz)
 {
@@ -152,6 +188,8 @@ static int eval_point(worker *w, size_t id, char *row, size_t rowsz)
     }
     if (!rc) rc = ah_script_set_overrides(w->S, ov, nov, err, sizeof err);
     ah_sim_summary sum;
+    ah_dp_outcome dp;
+    memset(&dp, 0, sizeof dp);
     if (!rc) {
         ah_scenario sc;
         w->used++;
@@ -165,16 +203,19 @@ static int eval_point(worker *w, size_t id, char *row, size_t rowsz)
         if (!rc) {
             if (p.run == AH_RUN_STRATEGY)
                 rc = ah_script_simulate(w->S, &sc, NULL, NULL, &sum, err, sizeof err);
-            else if (w->o->optimum)
-                rc = w->o->optimum(w->o->optimum_ud, w->S, &sc, &sum, err, sizeof err);
             else
-                rc = ah_errf(AH_ERR_RANGE, err, sizeof err,
-                             "runs = \"optimum\": this build has no DP optimiser to run");
+                rc = ah_script_optimum(w->S, &sc.config, &w->st.optimum, &sum, &dp, err,
+                                       sizeof err);
+            ah_sim_config cfg = sc.config;
             ah_scenario_free(w->S, &sc);
+            if (!rc)
+                correct_fuel(w, st->scenario_path[p.scenario], &cfg, p.run == AH_RUN_STRATEGY,
+                             &sum);
         }
     }
     if (!rc) {
-        json_t *sj = ah_summary_json(&sum, sname);
+        json_t *sj = ah_study_summary_json(&w->st, &sum, p.run == AH_RUN_OPTIMUM ? &dp : NULL,
+                                           sname);
         if (!sj) rc = ah_errf(AH_ERR_NOMEM, err, sizeof err, "out of memory");
         for (size_t k = 0; !rc && k < st->n_outputs; k++)
             rc = ah_study_output_value(w->S, &w->st, k, sj, sname, vals, outs[k],
