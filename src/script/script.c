@@ -458,6 +458,10 @@ ah_status ah_script_error(lua_State *L, int status, unsigned hits, char *err, si
     }
     ah_errf(AH_ERR_SCRIPT, err, errsz, "%s", m ? m : "(an error without a message)");
     if (S->budget_hits != hits && m && strstr(m, "exceeded its time budget")) return AH_ERR_BUDGET;
+    if (S->tag_msg[0] && m && strstr(m, S->tag_msg)) {
+        S->tag_msg[0] = '\0';
+        return S->tag_rc;
+    }
     return S->mem_exceeded ? AH_ERR_NOMEM : AH_ERR_SCRIPT;
 }
 
@@ -647,6 +651,7 @@ static int loadfile_kind(ah_script *S, lua_State *L, const char *path, ah_entry_
     size_t len;
     if (ah_script_read(S, path, &buf, &len, resolved, err, sizeof err)) {
         lua_pushstring(L, err);
+        ah_script_tag_error(S, err, AH_ERR_IO);
         return LUA_ERRFILE;
     }
     if (len > 0 && buf[0] == LUA_SIGNATURE[0]) {
@@ -704,6 +709,26 @@ static void resolve_relative(lua_State *L, const char *name, char *out, size_t n
     char dir[PATH_MAX];
     caller_dir(L, dir, sizeof dir);
     snprintf(out, n, "%s/%s", dir, name);
+}
+
+void ah_script_tag_error(ah_script *S, const char *msg, ah_status rc)
+{
+    snprintf(S->tag_msg, sizeof S->tag_msg, "%s", msg);
+    S->tag_rc = rc;
+}
+
+int ah_lua_error_as(lua_State *L, ah_status rc, const char *fmt, ...)
+{
+    char msg[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    luaL_where(L, 1);
+    lua_pushstring(L, msg);
+    lua_concat(L, 2);
+    ah_script_tag_error(ah_script_of(L), lua_tostring(L, -1), rc);
+    return lua_error(L);
 }
 
 int ah_lua_plain_error(lua_State *L, const char *fmt, ...)

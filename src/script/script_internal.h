@@ -61,6 +61,9 @@ struct ah_script {
     volatile int closing;            /* lua_close is running: the signal arms no hook */
     char data_dir[4][PATH_MAX];      /* opts.data_dirs made absolute (the cwd's, not lua/'s) */
     char plain_msg[512];             /* an input error raised without a traceback (one line) */
+    char tag_msg[512];               /* the last error raised with a status of its own (its */
+    ah_status tag_rc;                /* text, which ah_script_error finds in what the pcall
+                                        caught, whatever was prefixed or appended) */
 
     /* budgets, in CPU microseconds (<= 0: none), by entry kind */
     long budget_us[AH_ENTRY_KINDS];
@@ -140,6 +143,16 @@ const char *ah_lua_describe(lua_State *L, int idx, char *buf, size_t n);
 /* Raises "file:line: message" as an input error: the message handler gives it no traceback
  * (a missing cycle file is one line, not a Lua stack). */
 int ah_lua_plain_error(lua_State *L, const char *fmt, ...);
+/* luaL_error that also gives the error a status of its own (AH_ERR_NAME: a name that does not
+ * exist), which ah_script_error returns for it instead of AH_ERR_SCRIPT: callers decide by
+ * the code, not by the wording. */
+int ah_lua_error_as(lua_State *L, ah_status rc, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+/* Gives the error text msg the status rc (for an error pushed, not raised, here). */
+void ah_script_tag_error(ah_script *S, const char *msg, ah_status rc);
 
 /* The string at idx as a file or module name; raises when it holds a NUL byte (the C side
  * would read a shorter name than the script gave).  what names the function. */

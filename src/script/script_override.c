@@ -190,7 +190,8 @@ static void retune(lua_State *L, int t, const char *spec, const parsed *p)
     lua_pushvalue(L, st);
     lua_call(L, 1, 2); /* name, list of parameter names (or nil, why) */
     if (lua_isnil(L, -2))
-        luaL_error(L, "--set %s: %s", spec, lua_tostring(L, -1) ? lua_tostring(L, -1) : "?");
+        ah_lua_error_as(L, AH_ERR_NAME, "--set %s: %s", spec,
+                        lua_tostring(L, -1) ? lua_tostring(L, -1) : "?");
     const char *sname = lua_tostring(L, -2) ? lua_tostring(L, -2) : "the strategy";
     int names = lua_gettop(L);
     int known = 0;
@@ -212,10 +213,12 @@ static void retune(lua_State *L, int t, const char *spec, const parsed *p)
     luaL_pushresult(&list);
     if (!known) {
         if (best && bd <= 3 && bd < strlen(key))
-            luaL_error(L, "--set %s: %s has no parameter '%s' (did you mean '%s'?)", spec,
-                       sname, key, best);
-        luaL_error(L, "--set %s: %s has no parameter '%s'; its parameters are: %s", spec, sname,
-                   key, lua_tostring(L, -1));
+            ah_lua_error_as(L, AH_ERR_NAME, "--set %s: %s has no parameter '%s' (did you mean "
+                                            "'%s'?)",
+                            spec, sname, key, best);
+        ah_lua_error_as(L, AH_ERR_NAME, "--set %s: %s has no parameter '%s'; its parameters are: "
+                                        "%s",
+                        spec, sname, key, lua_tostring(L, -1));
     }
     push_module_fn(L, "_retune");
     lua_pushvalue(L, st);
@@ -276,8 +279,8 @@ static void apply_one(lua_State *L, int t, const char *spec)
             lua_setfield(L, -3, g->name);
         } else if (!lua_istable(L, -1)) {
             char d[120];
-            luaL_error(L, "--set %s: %s is %s, not a table with fields", spec, sofar,
-                       ah_lua_describe(L, -1, d, sizeof d));
+            ah_lua_error_as(L, AH_ERR_NAME, "--set %s: %s is %s, not a table with fields", spec,
+                            sofar, ah_lua_describe(L, -1, d, sizeof d));
         }
         lua_remove(L, -2);
         if (g->index) {
@@ -295,8 +298,8 @@ static void apply_one(lua_State *L, int t, const char *spec)
             lua_rawgeti(L, -1, g->index);
             if (!lua_istable(L, -1)) {
                 char d[120];
-                luaL_error(L, "--set %s: %s is %s, not a table with fields", spec, sofar,
-                           ah_lua_describe(L, -1, d, sizeof d));
+                ah_lua_error_as(L, AH_ERR_NAME, "--set %s: %s is %s, not a table with fields",
+                                spec, sofar, ah_lua_describe(L, -1, d, sizeof d));
             }
             lua_remove(L, -2);
         }

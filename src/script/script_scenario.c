@@ -123,6 +123,18 @@ static int field_error(lua_State *L, const char *path, const char *fmt, ...)
     return luaL_error(L, "%s: %s", loc, msg);
 }
 
+/* field_error for a field that does not exist: AH_ERR_NAME (ah_lua_error_as). */
+static int unknown_field_error(lua_State *L, const char *path, const char *fmt, ...)
+{
+    char loc[PATH_MAX + 32], msg[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    locate(ah_script_of(L), path, loc, sizeof loc);
+    return ah_lua_error_as(L, AH_ERR_NAME, "%s: %s", loc, msg);
+}
+
 /* A range error from the physics modules already names the field first ("engine.x = ..."). */
 static int physics_error(lua_State *L, const char *msg)
 {
@@ -193,8 +205,8 @@ static void check_known(lua_State *L, int t, const char *path, const char *const
     char p[200];
     snprintf(p, sizeof p, "%s%s%s", path, path[0] ? "." : "", first);
     if (best && bd <= 3 && bd < strlen(first))
-        field_error(L, p, "unknown field '%s' (did you mean '%s'?)", p, best);
-    field_error(L, p, "unknown field '%s'; the fields of %s are: %s", p,
+        unknown_field_error(L, p, "unknown field '%s' (did you mean '%s'?)", p, best);
+    unknown_field_error(L, p, "unknown field '%s'; the fields of %s are: %s", p,
                 path[0] ? path : "a scenario", list);
 }
 

@@ -93,6 +93,7 @@ typedef struct {
     size_t used;
     int load_only; /* the preflight: load and validate the point's scenario, no run */
     char err[4096];  /* load_only: the message */
+    ah_status load_rc; /* load_only: its status */
 } worker;
 
 static ah_status worker_state(worker *w, char *err, size_t errsz)
@@ -196,6 +197,7 @@ static int eval_point(worker *w, size_t id, char *row, size_t rowsz)
         rc = ah_script_load_scenario(w->S, st->scenario_path[p.scenario], &sc, err, sizeof err);
         if (w->load_only) {
             snprintf(w->err, sizeof w->err, "%s", rc ? err : "");
+            w->load_rc = rc;
             if (!rc) ah_scenario_free(w->S, &sc);
             for (size_t f = 0; f < st->n_factors; f++) free(vals[f]), free(made[f]);
             return rc == AH_OK;
@@ -602,9 +604,8 @@ int ah_sweep_run(const ah_sweep_opts *o, const char *cmd)
         pre.load_only = 1;
         size_t id = 1 + s * d.n_design * d.n_runs;
         if (eval_point(&pre, id, err, sizeof err) || !pre.err[0]) continue;
-        if (strstr(pre.err, "unknown field '") || strstr(pre.err, "has no parameter '") ||
-            strstr(pre.err, "not a table with fields") || strstr(pre.err, "not built by a tunable") ||
-            strstr(pre.err, "no such file") || strstr(pre.err, "cannot open")) {
+        /* by the status, never the wording: a name that does not exist, a file not read */
+        if (pre.load_rc == AH_ERR_NAME || pre.load_rc == AH_ERR_IO) {
             fprintf(stderr, "%s: %s: %s\n", cmd, st.scenario_name[s], pre.err);
             ah_design_free(&d);
             ah_study_free(S, &st);
