@@ -651,7 +651,6 @@ static int loadfile_kind(ah_script *S, lua_State *L, const char *path, ah_entry_
     size_t len;
     if (ah_script_read(S, path, &buf, &len, resolved, err, sizeof err)) {
         lua_pushstring(L, err);
-        ah_script_tag_error(S, err, AH_ERR_IO);
         return LUA_ERRFILE;
     }
     if (len > 0 && buf[0] == LUA_SIGNATURE[0]) {

@@ -174,6 +174,19 @@ static void load_scenarios(lua_State *L, ah_study *st, int t)
         if (p[0] == '/') snprintf(st->scenario_path[i], sizeof st->scenario_path[i], "%s", p);
         else
             snprintf(st->scenario_path[i], sizeof st->scenario_path[i], "%s%s", dir, p);
+        /* a base scenario that cannot be read fails every point alike: said here, once, read
+         * as a point reads it (its directory readable, as ah_script_load_scenario makes it) */
+        char sdir[4096], *buf, resolved[PATH_MAX], rerr[PATH_MAX + 512];
+        size_t len;
+        snprintf(sdir, sizeof sdir, "%s", st->scenario_path[i]);
+        char *cut = strrchr(sdir, '/');
+        if (cut) *cut = '\0';
+        else snprintf(sdir, sizeof sdir, ".");
+        ah_script_add_root(ah_script_of(L), sdir);
+        if (ah_script_read(ah_script_of(L), st->scenario_path[i], &buf, &len, resolved, rerr,
+                           sizeof rerr))
+            study_error(L, st, where, "%s", rerr);
+        free(buf);
         name_from(st->scenario_name[i], p);
         for (size_t j = 0; j < i; j++)
             if (strcmp(st->scenario_name[j], st->scenario_name[i]) == 0)
@@ -184,6 +197,20 @@ static void load_scenarios(lua_State *L, ah_study *st, int t)
     }
     st->n_scenarios = n;
     lua_pop(L, 1);
+}
+
+/* A column name (factor or output) that is already taken: the error names the other. */
+static void check_name_free(lua_State *L, const ah_study *st, const char *where, const char *name,
+                            size_t n_factors, size_t n_outputs, const char *hint)
+{
+    for (size_t j = 0; j < n_factors; j++)
+        if (strcmp(st->factors[j].name, name) == 0)
+            study_error(L, st, where, "the name '%s' is taken by factors[%zu]%s", name, j + 1,
+                        hint);
+    for (size_t j = 0; j < n_outputs; j++)
+        if (strcmp(st->outputs[j].name, name) == 0)
+            study_error(L, st, where, "the name '%s' is taken by outputs[%zu]%s", name, j + 1,
+                        hint);
 }
 
 static void load_factor(lua_State *L, ah_study *st, int t, size_t i)
@@ -283,10 +310,7 @@ static void load_factor(lua_State *L, ah_study *st, int t, size_t i)
         if (!f->base) study_error(L, st, where, "base must be a number, a string or a boolean");
     }
     lua_pop(L, 1);
-    for (size_t j = 0; j < i; j++)
-        if (strcmp(st->factors[j].name, f->name) == 0)
-            study_error(L, st, where, "the name '%s' is taken by factors[%zu] (give name = ...)",
-                        f->name, j + 1);
+    check_name_free(L, st, where, f->name, i, 0, " (give name = ...)");
 }
 
 static void load_design(lua_State *L, ah_study *st, int t)
@@ -411,22 +435,30 @@ static void load_design(lua_State *L, ah_study *st, int t)
     lua_settop(L, d - 1);
 }
 
-/* Whether field (dotted) names a value of the summary JSON j. */
-static int summary_has(const json_t *j, const char *field)
+/* The value of the summary JSON j at field (dotted: "time_in_mode_s.motor"), or NULL. */
+static const json_t *summary_get(const json_t *j, const char *field)
 {
     char buf[128];
     snprintf(buf, sizeof buf, "%s", field);
-    const json_t *o = j;
-    for (char *s = buf, *dot; o; s = dot + 1) {
+    for (char *s = buf, *dot; j; s = dot + 1) {
         dot = strchr(s, '.');
         if (dot) *dot = '\0';
-        o = json_is_object(o) ? json_object_get(o, s) : NULL;
+        j = json_is_object(j) ? json_object_get(j, s) : NULL;
         if (!dot) break;
     }
-    return o != NULL;
+    return j;
 }
 
-static void summary_fields(const json_t *j, const char *prefix, char *list, size_t n)
+/* Every leaf of the summary by its dotted name, in order: the list of the fields and the
+ * closest to a misspelt one, from one walk. */
+typedef struct {
+    const char *want; /* the name looked for */
+    size_t best_d;
+    char best[128];
+    char list[4096];
+} field_walk;
+
+static void walk_fields(const json_t *j, const char *prefix, field_walk *w)
 {
     const char *k;
     json_t *v;
@@ -436,36 +468,19 @@ static void summary_fields(const json_t *j, const char *prefix, char *list, size
         if (json_is_object(v)) {
             char p[160];
             snprintf(p, sizeof p, "%s.", full);
-            summary_fields(v, p, list, n);
+            walk_fields(v, p, w);
             continue;
         }
-        if (list[0]) strncat(list, ", ", n - strlen(list) - 1);
-        strncat(list, full, n - strlen(list) - 1);
+        if (w->list[0]) strncat(w->list, ", ", sizeof w->list - strlen(w->list) - 1);
+        strncat(w->list, full, sizeof w->list - strlen(w->list) - 1);
+        size_t d = ah_edit_distance(w->want, full);
+        if (d < w->best_d) {
+            w->best_d = d;
+            snprintf(w->best, sizeof w->best, "%s", full);
+        }
     }
 }
 
-static const char *closest_field(const json_t *j, const char *prefix, const char *want,
-                                 size_t *bd, char *best, size_t bn)
-{
-    const char *k;
-    json_t *v;
-    json_object_foreach((json_t *)j, k, v) {
-        char full[128];
-        snprintf(full, sizeof full, "%s%s", prefix, k);
-        if (json_is_object(v)) {
-            char p[160];
-            snprintf(p, sizeof p, "%s.", full);
-            closest_field(v, p, want, bd, best, bn);
-            continue;
-        }
-        size_t d = ah_edit_distance(want, full);
-        if (d < *bd) {
-            *bd = d;
-            snprintf(best, bn, "%s", full);
-        }
-    }
-    return best;
-}
 
 json_t *ah_study_summary_json(const ah_study *st, const ah_sim_summary *sum,
                               const ah_dp_outcome *dp, const char *name)
@@ -539,31 +554,22 @@ static void load_outputs(lua_State *L, ah_study *st, int t)
                                       "function(summary, point)}");
         }
         lua_pop(L, 1);
-        if (out->field[0] && sj && !summary_has(sj, out->field)) {
-            size_t bd = SIZE_MAX;
-            char best[128] = "";
-            closest_field(sj, "", out->field, &bd, best, sizeof best);
-            if (bd <= 3 && bd < strlen(out->field)) {
-                json_decref(sj);
-                study_error(L, st, where, "'%s' is not a summary field (did you mean '%s'?)",
-                            out->field, best);
-            }
-            char list[4096] = "";
-            summary_fields(sj, "", list, sizeof list);
+        if (out->field[0] && sj && !summary_get(sj, out->field)) {
+            field_walk w;
+            memset(&w, 0, sizeof w);
+            w.want = out->field;
+            w.best_d = SIZE_MAX;
+            walk_fields(sj, "", &w);
             json_decref(sj);
+            if (w.best_d <= 3 && w.best_d < strlen(out->field))
+                study_error(L, st, where, "'%s' is not a summary field (did you mean '%s'?)",
+                            out->field, w.best);
             study_error(L, st, where, "'%s' is not a summary field; the fields are: %s",
-                        out->field, list);
+                        out->field, w.list);
         }
         if (strlen(out->name) >= AH_STUDY_NAME_MAX - 1 || strpbrk(out->name, ",\"\n\r"))
             study_error(L, st, where, "the name '%s' cannot be a CSV column", out->name);
-        for (size_t j = 0; j < i; j++)
-            if (strcmp(st->outputs[j].name, out->name) == 0)
-                study_error(L, st, where, "the name '%s' is taken by outputs[%zu]", out->name,
-                            j + 1);
-        for (size_t j = 0; j < st->n_factors; j++)
-            if (strcmp(st->factors[j].name, out->name) == 0)
-                study_error(L, st, where, "the name '%s' is taken by factors[%zu]", out->name,
-                            j + 1);
+        check_name_free(L, st, where, out->name, st->n_factors, i, "");
     }
     json_decref(sj);
     st->n_outputs = n;
@@ -729,6 +735,25 @@ static int study_protected(lua_State *L)
     return 0;
 }
 
+/* f(ud) protected, under the budget of kind: the study's load and each point's functions. */
+static ah_status study_pcall(ah_script *S, lua_CFunction f, void *ud, ah_entry_kind kind,
+                             char *err, size_t errsz)
+{
+    lua_State *L = S->L;
+    int top = lua_gettop(L);
+    lua_pushcfunction(L, ah_lua_msgh);
+    lua_pushcfunction(L, f);
+    lua_pushlightuserdata(L, ud);
+    unsigned hits = S->budget_hits;
+    int level = ah_budget_enter(S, kind);
+    int rc = lua_pcall(L, 1, 0, top + 1);
+    ah_budget_leave(S, level);
+    ah_status st = AH_OK;
+    if (rc != LUA_OK) st = ah_script_error(L, rc, hits, err, errsz);
+    lua_settop(L, top);
+    return st;
+}
+
 ah_status ah_study_load(ah_script *S, const char *path, ah_study *st, char *err, size_t errsz)
 {
     memset(st, 0, sizeof *st);
@@ -742,23 +767,9 @@ ah_status ah_study_load(ah_script *S, const char *path, ah_study *st, char *err,
     else snprintf(dir, sizeof dir, ".");
     ah_script_add_root(S, dir);
     S->print_stderr = 1;
-    lua_State *L = S->L;
-    int top = lua_gettop(L);
-    lua_pushcfunction(L, ah_lua_msgh);
-    lua_pushcfunction(L, study_protected);
-    lua_pushlightuserdata(L, st);
-    unsigned hits = S->budget_hits;
-    int level = ah_budget_enter(S, AH_ENTRY_LOAD);
-    int rc = lua_pcall(L, 1, 0, top + 1);
-    ah_budget_leave(S, level);
-    if (rc != LUA_OK) {
-        ah_status r = ah_script_error(L, rc, hits, err, errsz);
-        lua_settop(L, top);
-        ah_study_free(S, st);
-        return r;
-    }
-    lua_settop(L, top);
-    return AH_OK;
+    ah_status rc = study_pcall(S, study_protected, st, AH_ENTRY_LOAD, err, errsz);
+    if (rc) ah_study_free(S, st);
+    return rc;
 }
 
 void ah_study_free(ah_script *S, ah_study *st)
@@ -852,24 +863,6 @@ static int output_protected(lua_State *L)
     return 0;
 }
 
-static ah_status call_point(ah_script *S, lua_CFunction f, point_args *a, char *err,
-                            size_t errsz)
-{
-    lua_State *L = S->L;
-    int top = lua_gettop(L);
-    lua_pushcfunction(L, ah_lua_msgh);
-    lua_pushcfunction(L, f);
-    lua_pushlightuserdata(L, a);
-    unsigned hits = S->budget_hits;
-    int level = ah_budget_enter(S, AH_ENTRY_INIT);
-    int rc = lua_pcall(L, 1, 0, top + 1);
-    ah_budget_leave(S, level);
-    ah_status st = AH_OK;
-    if (rc != LUA_OK) st = ah_script_error(L, rc, hits, err, errsz);
-    lua_settop(L, top);
-    return st;
-}
-
 ah_status ah_study_derive(ah_script *S, const ah_study *st, const char *scenario, char **values,
                           char *err, size_t errsz)
 {
@@ -878,7 +871,7 @@ ah_status ah_study_derive(ah_script *S, const ah_study *st, const char *scenario
         free(values[i]);
         values[i] = NULL;
         point_args a = {st, scenario, values, i, NULL, NULL, 0};
-        ah_status rc = call_point(S, derive_protected, &a, err, errsz);
+        ah_status rc = study_pcall(S, derive_protected, &a, AH_ENTRY_INIT, err, errsz);
         if (rc) return rc;
     }
     return AH_OK;
@@ -891,20 +884,12 @@ ah_status ah_study_output_value(ah_script *S, const ah_study *st, size_t k, cons
     const ah_study_output *o = &st->outputs[k];
     out[0] = '\0';
     if (o->field[0]) {
-        char buf[128];
-        snprintf(buf, sizeof buf, "%s", o->field);
-        const json_t *j = summary;
-        for (char *s = buf, *dot; j; s = dot + 1) {
-            dot = strchr(s, '.');
-            if (dot) *dot = '\0';
-            j = json_is_object(j) ? json_object_get(j, s) : NULL;
-            if (!dot) break;
-        }
+        const json_t *j = summary_get(summary, o->field);
         if (json_is_number(j)) ah_format_number(json_number_value(j), out, n);
         else if (json_is_string(j)) snprintf(out, n, "%s", json_string_value(j));
         else if (json_is_boolean(j)) snprintf(out, n, "%s", json_is_true(j) ? "true" : "false");
         return AH_OK;
     }
     point_args a = {st, scenario, (char **)values, k, summary, out, n};
-    return call_point(S, output_protected, &a, err, errsz);
+    return study_pcall(S, output_protected, &a, AH_ENTRY_INIT, err, errsz);
 }
