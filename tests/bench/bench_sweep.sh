@@ -11,21 +11,30 @@ T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 wall() { local t0 t1; t0=$(date +%s.%N); "$@" >/dev/null 2>&1 || true; t1=$(date +%s.%N); echo "$t1 - $t0" | bc -l; }
 n=1000
+# verdict VALUE OP TARGET: "met" or "MISSED" (bc: 1 when the comparison holds)
+verdict() { if [ "$(echo "$1 $2 $3" | bc -l)" = 1 ]; then echo "met"; else echo "MISSED"; fi; }
 t=$(wall "$AH" sweep "$D/overhead.lua" -j 1 --out "$T/o1.csv" --quiet)
-printf "per point, one-step scenario, -j 1:   %.3f ms (%d points in %.2f s)\n" \
-    "$(echo "$t * 1000 / $n" | bc -l)" $n "$t"
+ms=$(echo "$t * 1000 / $n" | bc -l)
+printf "per point, one-step scenario, -j 1, wall:  %.3f ms (%d points in %.2f s; target <= 1 ms: %s)\n" \
+    "$ms" $n "$t" "$(verdict "$ms" "<=" 1)"
 # CPU time (user + sys of the sweep and its workers): what a loaded machine does not stretch
 TIMEFORMAT='%U %S'
 cpu=$( { time "$AH" sweep "$D/overhead.lua" -j 1 --out - --quiet >/dev/null 2>&1; } 2>&1 )
-printf "per point, one-step scenario, -j 1:   %.3f ms of CPU\n" \
-    "$(echo "(${cpu% *} + ${cpu#* }) * 1000 / $n" | bc -l)"
+cms=$(echo "(${cpu% *} + ${cpu#* }) * 1000 / $n" | bc -l)
+printf "per point, one-step scenario, -j 1, CPU:   %.3f ms (target <= 1 ms: %s)\n" "$cms" \
+    "$(verdict "$cms" "<=" 1)"
 r=$(wall "$AH" run "$D/tiny_scenario.lua" --no-correct)
-printf "the same scenario as a process (run): %.3f ms\n" "$(echo "$r * 1000" | bc -l)"
+printf "the same scenario as a process (run):      %.3f ms (what a shell loop pays per point)\n" \
+    "$(echo "$r * 1000" | bc -l)"
+np=40 # the points of sweep/nedc.lua
 for dt in 1 0.1; do
     set_dt=(--set dt=$dt --set allow_coarse_dt=true)
     t1=$(wall "$AH" sweep "$D/nedc.lua" "${set_dt[@]}" -j 1 --out "$T/n1_$dt.csv" --quiet)
     t2=$(wall "$AH" sweep "$D/nedc.lua" "${set_dt[@]}" -j 2 --out "$T/n2_$dt.csv" --quiet)
     cmp -s "$T/n1_$dt.csv" "$T/n2_$dt.csv" || echo "the -j 1 and -j 2 files differ!"
-    printf "NEDC dt %-4s s: -j 1 %6.1f points/s, -j 2 %6.1f points/s, ratio %.2f\n" "$dt" \
-        "$(echo "40 / $t1" | bc -l)" "$(echo "40 / $t2" | bc -l)" "$(echo "$t1 / $t2" | bc -l)"
+    ratio=$(echo "$t1 / $t2" | bc -l)
+    printf "NEDC dt %-4s s: -j 1 %6.1f points/s, -j 2 %6.1f points/s, ratio %.2f (target >= 1.8 on 2 idle cores: %s)\n" \
+        "$dt" "$(echo "$np / $t1" | bc -l)" "$(echo "$np / $t2" | bc -l)" "$ratio" \
+        "$(verdict "$ratio" ">=" 1.8)"
 done
+echo "(wall times: on a loaded machine the -j 2 ratio and the wall overhead are not meaningful)"
