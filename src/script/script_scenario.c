@@ -572,11 +572,17 @@ static size_t trace_bytes(const ah_trace *tr)
     return tr->n * sizeof(double) * (tr->grade ? 3 : 2);
 }
 
+/* Frees a trace box's arrays and gives their bytes back to the ceiling; the box stays, empty
+ * (its __gc then has nothing left to do). */
+static void trace_release(ah_script *S, ah_trace *tr)
+{
+    ah_script_account(S, -(long long)trace_bytes(tr));
+    ah_trace_free(tr);
+}
+
 static int trace_gc(lua_State *L)
 {
-    ah_trace *tr = lua_touserdata(L, 1);
-    ah_script_account(ah_script_of(L), -(long long)trace_bytes(tr));
-    ah_trace_free(tr);
+    trace_release(ah_script_of(L), lua_touserdata(L, 1));
     return 0;
 }
 
@@ -857,8 +863,9 @@ static int trace_protected(lua_State *L)
     return 0;
 }
 
-/* Runs f(value at idx, a) protected, as a budget level of its own, and raises its error. */
-static void run_checked(lua_State *L, lua_CFunction f, int idx, check_args *a)
+/* Runs f(value at idx, a) protected, as a budget level of its own; returns the pcall's code
+ * with the error on the top of the stack (nothing pushed on success). */
+static int run_checked_rc(lua_State *L, lua_CFunction f, int idx, check_args *a)
 {
     ah_script *S = ah_script_of(L);
     idx = lua_absindex(L, idx);
@@ -875,8 +882,14 @@ static void run_checked(lua_State *L, lua_CFunction f, int idx, check_args *a)
         lua_pushstring(L, m);
     }
     ah_budget_leave(S, level);
-    if (rc != LUA_OK) lua_error(L);
-    lua_pop(L, 1);
+    lua_remove(L, msgh);
+    return rc;
+}
+
+/* The same, raising its error. */
+static void run_checked(lua_State *L, lua_CFunction f, int idx, check_args *a)
+{
+    if (run_checked_rc(L, f, idx, a) != LUA_OK) lua_error(L);
 }
 
 void ah_lua_trace(lua_State *L, int idx, const char *path, double dt, ah_trace *out)
@@ -1133,7 +1146,12 @@ void ah_lua_scenario(lua_State *L, int idx, ah_scenario *sc)
 {
     check_args a = {"", 0.0, NULL, sc, "", NULL};
     scenario_dir(L, sc, a.base_dir);
-    run_checked(L, scenario_protected, idx, &a);
+    if (run_checked_rc(L, scenario_protected, idx, &a) != LUA_OK) {
+        /* what the stages took before the failing one (the cycle's arrays, the strategy) is
+         * released now, not when the state closes: a script may loop over failing runs */
+        ah_scenario_free(ah_script_of(L), sc);
+        lua_error(L);
+    }
 }
 
 typedef struct {
@@ -1265,7 +1283,15 @@ void ah_scenario_free(ah_script *S, ah_scenario *sc)
     luaL_unref(S->L, LUA_REGISTRYINDEX, sc->table_ref);
     luaL_unref(S->L, LUA_REGISTRYINDEX, sc->strategy_ref);
     luaL_unref(S->L, LUA_REGISTRYINDEX, sc->strategy_obj);
-    if (sc->trace_ref > 0) luaL_unref(S->L, LUA_REGISTRYINDEX, sc->trace_ref);
+    if (sc->trace_ref > 0) {
+        /* the arrays go now, not when the collector finds the box: they live outside Lua's
+         * heap, so a loop of runs would not make it collect (issue 12 item 1) */
+        lua_rawgeti(S->L, LUA_REGISTRYINDEX, sc->trace_ref);
+        ah_trace *tr = luaL_testudata(S->L, -1, "airhybrid.trace");
+        if (tr) trace_release(S, tr);
+        lua_pop(S->L, 1);
+        luaL_unref(S->L, LUA_REGISTRYINDEX, sc->trace_ref);
+    }
     sc->table_ref = sc->strategy_ref = sc->strategy_obj = sc->trace_ref = LUA_NOREF;
-    memset(&sc->trace, 0, sizeof sc->trace); /* the arrays are the box's, collected later */
+    memset(&sc->trace, 0, sizeof sc->trace); /* the arrays were the box's */
 }
