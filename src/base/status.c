@@ -28,7 +28,7 @@ const char *ah_status_name(ah_status rc)
     case AH_ERR_SCRIPT: return "script error";
     case AH_ERR_NOMEM: return "out of memory";
     case AH_ERR_BUDGET: return "budget exceeded";
-    case AH_ERR_NAME: return "unknown name";
+    case AH_ERR_UNKNOWN_FIELD: return "unknown field";
     }
     return "unknown error";
 }

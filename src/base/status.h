@@ -20,8 +20,8 @@ typedef enum {
     AH_ERR_SCRIPT,      /* a Lua script failed */
     AH_ERR_NOMEM,       /* allocation failed or the memory ceiling was hit */
     AH_ERR_BUDGET,      /* a script exceeded its time or instruction budget */
-    AH_ERR_NAME         /* a name that does not exist: a scenario field, a strategy
-                           parameter, a path through a value that is not a table */
+    AH_ERR_UNKNOWN_FIELD /* a field or parameter name (a scenario's, a --set path's) names
+                          * nothing: the same for every value, unlike AH_ERR_RANGE */
 } ah_status;
 
 /* Formats into err (if err != NULL and errsz > 0) and returns rc, so that a caller can write

@@ -306,6 +306,7 @@ static void budget_hook(lua_State *L, lua_Debug *ar)
         S->budget_hits++;
     }
     lua_pushstring(L, S->hit_msg);
+    ah_lua_tag_error(L, AH_ERR_BUDGET);
     lua_error(L);
 }
 
@@ -445,11 +446,43 @@ int ah_budget_enter(ah_script *S, ah_entry_kind kind)
 
 /* ---- error messages ---------------------------------------------------------------------- */
 
+/* A registry key: the last tagged error object, kept alive while it is the tagged one. */
+static const char tag_anchor = 0;
+
+void ah_lua_tag_error(lua_State *L, ah_status st)
+{
+    ah_script *S = ah_script_of(L);
+    S->tag_obj = lua_topointer(L, -1);
+    S->tag_status = st;
+    lua_pushvalue(L, -1);
+    lua_rawsetp(L, LUA_REGISTRYINDEX, &tag_anchor);
+}
+
+ah_status ah_lua_error_status(lua_State *L, int idx)
+{
+    ah_script *S = ah_script_of(L);
+    const void *p = lua_topointer(L, idx);
+    if (p && p == S->tag_obj) return S->tag_status;
+    /* Lua's own memory error is one preallocated string, whatever the allocation was */
+    if (p && p == S->memerr_obj && S->mem_exceeded) return AH_ERR_NOMEM;
+    return AH_ERR_SCRIPT;
+}
+
+int ah_lua_status_error(lua_State *L, ah_status st, const char *msg)
+{
+    luaL_where(L, 1); /* as luaL_error: the caller's position */
+    lua_pushstring(L, msg);
+    lua_concat(L, 2);
+    ah_lua_tag_error(L, st);
+    return lua_error(L);
+}
+
 ah_status ah_script_error(lua_State *L, int status, unsigned hits, char *err, size_t errsz)
 {
     ah_script *S = ah_script_of(L);
     const char *m = lua_tostring(L, -1);
-    if (status == LUA_ERRMEM || (S->mem_exceeded && m && strcmp(m, "not enough memory") == 0)) {
+    ah_status tag = ah_lua_error_status(L, -1);
+    if (status == LUA_ERRMEM || (tag == AH_ERR_NOMEM && lua_topointer(L, -1) == S->memerr_obj)) {
         return ah_errf(AH_ERR_NOMEM, err, errsz,
                        "%s%sthe script reached its memory ceiling of %g MiB (--memory-limit MIB "
                        "changes it)",
@@ -457,12 +490,31 @@ ah_status ah_script_error(lua_State *L, int status, unsigned hits, char *err, si
                        (double)S->mem_limit / 1048576.0);
     }
     ah_errf(AH_ERR_SCRIPT, err, errsz, "%s", m ? m : "(an error without a message)");
-    if (S->budget_hits != hits && m && strstr(m, "exceeded its time budget")) return AH_ERR_BUDGET;
-    if (S->tag_msg[0] && m && strstr(m, S->tag_msg)) {
-        S->tag_msg[0] = '\0';
-        return S->tag_rc;
-    }
+    if (tag == AH_ERR_BUDGET) return S->budget_hits != hits ? AH_ERR_BUDGET : AH_ERR_SCRIPT;
+    if (tag != AH_ERR_SCRIPT) return tag;
     return S->mem_exceeded ? AH_ERR_NOMEM : AH_ERR_SCRIPT;
+}
+
+ah_status ah_script_pcall(ah_script *S, int nargs, int nres, ah_entry_kind kind, char *err,
+                          size_t errsz)
+{
+    lua_State *L = S->L;
+    const int fn = lua_gettop(L) - nargs;
+    lua_pushcfunction(L, ah_lua_msgh);
+    lua_insert(L, fn);
+    unsigned hits = S->budget_hits;
+    int level = kind < AH_ENTRY_KINDS ? ah_budget_enter(S, kind) : -1;
+    int rc = ah_lua_pcall(L, nargs, nres, fn);
+    ah_status st = AH_OK;
+    if (rc != LUA_OK) {
+        st = ah_script_error(L, rc, hits, err, errsz);
+        lua_settop(L, fn - 1);
+    } else {
+        lua_remove(L, fn);
+    }
+    if (level >= 0) ah_budget_leave(S, level);
+    assert(lua_gettop(L) == fn - 1 + (st ? 0 : nres));
+    return st;
 }
 
 /* Error texts longer than MSG_MAX are cut to their first MSG_CUT bytes (a script can raise a
@@ -470,18 +522,19 @@ ah_status ah_script_error(lua_State *L, int status, unsigned hits, char *err, si
 #define MSG_MAX 2000
 #define MSG_CUT 200
 
-int ah_lua_msgh(lua_State *L)
+/* The message handler proper; ah_lua_msgh marks its result with the status the error object
+ * carried. */
+static int msgh_text(lua_State *L, ah_script *S, ah_status kind)
 {
     size_t len = 0;
     const char *msg = NULL;
-    ah_script *S = ah_script_of(L);
     if (lua_type(L, 1) == LUA_TSTRING || lua_type(L, 1) == LUA_TNUMBER) {
         msg = lua_tolstring(L, 1, &len);
     } else if (!budget_firing(S) && luaL_getmetafield(L, 1, "__tostring") == LUA_TFUNCTION) {
         /* run it protected: an error object whose __tostring fails again must not turn the
          * report into "error in error handling" */
         lua_pushvalue(L, 1);
-        if (lua_pcall(L, 1, 1, 0) == LUA_OK && lua_type(L, -1) == LUA_TSTRING)
+        if (ah_lua_pcall(L, 1, 1, 0) == LUA_OK && lua_type(L, -1) == LUA_TSTRING)
             msg = lua_tolstring(L, -1, &len);
     }
     if (msg == NULL) {
@@ -503,7 +556,7 @@ int ah_lua_msgh(lua_State *L)
     }
     buf[k] = '\0';
     if (len > MSG_MAX) snprintf(buf + k, sizeof buf - k, "... (%zu bytes in all)", len);
-    if (S && S->mem_exceeded && !strstr(buf, "memory ceiling")) {
+    if (S && S->mem_exceeded && kind != AH_ERR_NOMEM) {
         size_t b = strlen(buf);
         snprintf(buf + b, sizeof buf - b, " (memory ceiling of %g MiB reached)",
                  (double)S->mem_limit / 1048576.0);
@@ -529,6 +582,15 @@ int ah_lua_msgh(lua_State *L)
         p = e;
     }
     luaL_pushresult(&out);
+    return 1;
+}
+
+int ah_lua_msgh(lua_State *L)
+{
+    ah_script *S = ah_script_of(L);
+    ah_status kind = ah_lua_error_status(L, 1);
+    msgh_text(L, S, kind);
+    if (kind != AH_ERR_SCRIPT) ah_lua_tag_error(L, kind);
     return 1;
 }
 
@@ -629,13 +691,14 @@ static int budgeted_chunk(lua_State *L)
     lua_pushvalue(L, lua_upvalueindex(1));
     lua_insert(L, 2); /* msgh, chunk, args... */
     int level = ah_budget_enter(S, (ah_entry_kind)lua_tointeger(L, lua_upvalueindex(2)));
-    int rc = lua_pcall(L, nargs, LUA_MULTRET, 1);
+    int rc = ah_lua_pcall(L, nargs, LUA_MULTRET, 1);
     if (rc == LUA_ERRMEM) {
         char m[512];
         ah_script_error(L, rc, S->budget_hits, m, sizeof m);
         ah_budget_leave(S, level);
-        lua_pushstring(L, m);
         S->mem_exceeded = 1; /* still true for the caller's classification */
+        lua_pushstring(L, m);
+        ah_lua_tag_error(L, AH_ERR_NOMEM);
         return lua_error(L);
     }
     ah_budget_leave(S, level);
@@ -710,12 +773,6 @@ static void resolve_relative(lua_State *L, const char *name, char *out, size_t n
     snprintf(out, n, "%s/%s", dir, name);
 }
 
-void ah_script_tag_error(ah_script *S, const char *msg, ah_status rc)
-{
-    snprintf(S->tag_msg, sizeof S->tag_msg, "%s", msg);
-    S->tag_rc = rc;
-}
-
 int ah_lua_error_as(lua_State *L, ah_status rc, const char *fmt, ...)
 {
     char msg[1024];
@@ -723,11 +780,7 @@ int ah_lua_error_as(lua_State *L, ah_status rc, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    luaL_where(L, 1);
-    lua_pushstring(L, msg);
-    lua_concat(L, 2);
-    ah_script_tag_error(ah_script_of(L), lua_tostring(L, -1), rc);
-    return lua_error(L);
+    return ah_lua_status_error(L, rc, msg);
 }
 
 int ah_lua_plain_error(lua_State *L, const char *fmt, ...)
@@ -1055,7 +1108,7 @@ static int l_coclose(lua_State *L)
     lua_pushvalue(L, lua_upvalueindex(1));
     lua_pushvalue(L, 1);
     if (co_push(S, co)) return luaL_error(L, "coroutines nested too deeply");
-    int rc = lua_pcall(L, 1, LUA_MULTRET, 0);
+    int rc = ah_lua_pcall(L, 1, LUA_MULTRET, 0);
     co_pop(S);
     if (rc != LUA_OK) return lua_error(L);
     return lua_gettop(L) - 1;
@@ -1341,6 +1394,9 @@ ah_status ah_script_new(ah_script **out, const ah_script_opts *o, char *err, siz
         return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory creating the Lua state");
     }
     *(ah_script **)lua_getextraspace(S->L) = S;
+    lua_pushliteral(S->L, "not enough memory"); /* interned: the same object as Lua's own */
+    S->memerr_obj = lua_topointer(S->L, -1);
+    lua_pop(S->L, 1);
     const char *ld = ah_script_lua_dir();
     if (!ld) {
         ah_script_free(S);
@@ -1365,7 +1421,7 @@ ah_status ah_script_new(ah_script **out, const ah_script_opts *o, char *err, siz
         ah_script_add_root(S, S->data_dir[i]);
     }
     lua_pushcfunction(S->L, open_protected);
-    if (lua_pcall(S->L, 0, 0, 0) != LUA_OK) {
+    if (ah_lua_pcall(S->L, 0, 0, 0) != LUA_OK) {
         ah_script_free(S);
         return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory opening the Lua libraries");
     }
@@ -1453,15 +1509,8 @@ ah_status ah_script_run_file(ah_script *S, const char *path, int argc, char **ar
 {
     lua_State *L = S->L;
     add_dir_of(S, path);
-    int base = lua_gettop(L);
     run_args a = {path, argc, argv};
-    lua_pushcfunction(L, ah_lua_msgh);
     lua_pushcfunction(L, run_protected);
     lua_pushlightuserdata(L, &a);
-    unsigned hits = S->budget_hits;
-    int rc = lua_pcall(L, 1, 0, base + 1);
-    ah_status st = AH_OK;
-    if (rc != LUA_OK) st = ah_script_error(L, rc, hits, err, errsz);
-    lua_settop(L, base);
-    return st;
+    return ah_script_pcall(S, 1, 0, AH_ENTRY_NONE, err, errsz);
 }

@@ -73,21 +73,11 @@ ah_status ah_script_load_cycle(ah_script *S, const char *spec, ah_trace *out, ch
     cycle_args a;
     memset(&a, 0, sizeof a);
     a.spec = spec;
-    int top = lua_gettop(L);
-    lua_pushcfunction(L, ah_lua_msgh);
     lua_pushcfunction(L, cycle_protected);
     lua_pushlightuserdata(L, &a);
-    unsigned hits = S->budget_hits;
-    int level = ah_budget_enter(S, AH_ENTRY_LOAD);
-    int rc = lua_pcall(L, 1, 0, top + 1);
-    ah_budget_leave(S, level);
-    if (rc != LUA_OK) {
-        ah_status st = ah_script_error(S->L, rc, hits, err, errsz);
-        lua_settop(L, top);
-        return st;
-    }
-    lua_settop(L, top);
-    ah_status st = ah_trace_alloc(out, a.tr.n, a.tr.grade != NULL, err, errsz);
+    ah_status st = ah_script_pcall(S, 1, 0, AH_ENTRY_LOAD, err, errsz);
+    if (st) return st;
+    st = ah_trace_alloc(out, a.tr.n, a.tr.grade != NULL, err, errsz);
     if (st) return st;
     memcpy(out->t, a.tr.t, a.tr.n * sizeof *out->t);
     memcpy(out->v, a.tr.v, a.tr.n * sizeof *out->v);

@@ -4,6 +4,7 @@
 #ifndef AH_SCRIPT_INTERNAL_H
 #define AH_SCRIPT_INTERNAL_H
 
+#include <assert.h>
 #include <limits.h>
 #include <pthread.h>
 #include <stdatomic.h>
@@ -44,6 +45,9 @@ typedef enum {
     AH_ENTRY_KINDS
 } ah_entry_kind;
 
+/* For ah_script_pcall: a call that is no budget level of its own. */
+#define AH_ENTRY_NONE AH_ENTRY_KINDS
+
 /* An id carries its kind in the low bits. */
 #define AH_ENTRY_BITS 3
 
@@ -61,9 +65,6 @@ struct ah_script {
     volatile int closing;            /* lua_close is running: the signal arms no hook */
     char data_dir[4][PATH_MAX];      /* opts.data_dirs made absolute (the cwd's, not lua/'s) */
     char plain_msg[512];             /* an input error raised without a traceback (one line) */
-    char tag_msg[512];               /* the last error raised with a status of its own (its */
-    ah_status tag_rc;                /* text, which ah_script_error finds in what the pcall
-                                        caught, whatever was prefixed or appended) */
 
     /* budgets, in CPU microseconds (<= 0: none), by entry kind */
     long budget_us[AH_ENTRY_KINDS];
@@ -76,6 +77,11 @@ struct ah_script {
     unsigned long hit_id;                    /* Lua thread: the id whose budget error was raised */
     unsigned budget_hits;                    /* Lua thread: budget errors raised so far */
     char hit_msg[512];
+    /* the last error object raised with a status of its own (ah_lua_tag_error): found again
+     * by identity, so that no code decides a status by reading message text */
+    const void *tag_obj;
+    ah_status tag_status;
+    const void *memerr_obj;                  /* Lua's preallocated "not enough memory" */
     /* the watchdog */
     pthread_t owner;
     clockid_t owner_cpu;
@@ -129,9 +135,47 @@ static inline void ah_budget_leave(ah_script *S, int level)
 }
 
 /* The status and message of a failed protected call whose error object is on the top of the
- * stack: AH_ERR_BUDGET (a budget error was raised since S->budget_hits was `hits`), AH_ERR_NOMEM
- * (naming the ceiling and where it was reached) or AH_ERR_SCRIPT. */
+ * stack: the status the object was raised with (ah_lua_tag_error: AH_ERR_BUDGET when a budget
+ * error was raised since S->budget_hits was `hits`, AH_ERR_NOMEM, AH_ERR_UNKNOWN_FIELD, ...),
+ * AH_ERR_NOMEM for Lua's own memory error (naming the ceiling and where it was reached), else
+ * AH_ERR_SCRIPT. */
 ah_status ah_script_error(lua_State *L, int status, unsigned hits, char *err, size_t errsz);
+
+/* Marks the value on the top of the stack (an error about to be raised) as carrying status st,
+ * which ah_script_error and the message handler pass on; the value is kept alive until the
+ * next one is marked, so its identity cannot be reused. */
+void ah_lua_tag_error(lua_State *L, ah_status st);
+
+/* The status the value at idx was raised with (AH_ERR_SCRIPT when it carries none). */
+ah_status ah_lua_error_status(lua_State *L, int idx);
+
+/* Raises msg as an error that carries st (a failed C call under a Lua function), with the
+ * caller's position in front as luaL_error gives it. */
+int ah_lua_status_error(lua_State *L, ah_status st, const char *msg);
+
+/* lua_pcall with, in debug builds, the stack height checked: nargs arguments and the function
+ * are replaced by nres results (any number for LUA_MULTRET) or by the error object. */
+static inline int ah_lua_pcall(lua_State *L, int nargs, int nres, int msgh)
+{
+#ifndef NDEBUG
+    const int below = lua_gettop(L) - nargs - 1;
+#endif
+    int rc = lua_pcall(L, nargs, nres, msgh);
+#ifndef NDEBUG
+    if (rc != LUA_OK) assert(lua_gettop(L) == below + 1);
+    else if (nres != LUA_MULTRET) assert(lua_gettop(L) == below + nres);
+    else assert(lua_gettop(L) >= below);
+#endif
+    return rc;
+}
+
+/* The protected call most entries into Lua make: the function and its nargs arguments are on
+ * the top of the stack; the message handler is put below them and, when kind < AH_ENTRY_KINDS,
+ * the call is a budget level of that kind.  On success the nres results (not LUA_MULTRET) are
+ * left where the function was; on failure nothing is left and err holds the message.  Debug
+ * builds check the height on both paths. */
+ah_status ah_script_pcall(ah_script *S, int nargs, int nres, ah_entry_kind kind, char *err,
+                          size_t errsz);
 
 /* Message handler for lua_pcall: appends a traceback (once), cleans and shortens the text. */
 int ah_lua_msgh(lua_State *L);
@@ -143,16 +187,14 @@ const char *ah_lua_describe(lua_State *L, int idx, char *buf, size_t n);
 /* Raises "file:line: message" as an input error: the message handler gives it no traceback
  * (a missing cycle file is one line, not a Lua stack). */
 int ah_lua_plain_error(lua_State *L, const char *fmt, ...);
-/* luaL_error that also gives the error a status of its own (AH_ERR_NAME: a name that does not
- * exist), which ah_script_error returns for it instead of AH_ERR_SCRIPT: callers decide by
- * the code, not by the wording. */
+/* ah_lua_status_error with a format: luaL_error whose error object carries its own status
+ * (AH_ERR_UNKNOWN_FIELD: a name that does not exist), which ah_script_error returns instead of
+ * AH_ERR_SCRIPT, so callers decide by the code, not by the wording. */
 int ah_lua_error_as(lua_State *L, ah_status rc, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
 #endif
     ;
-/* Gives the error text msg the status rc (for an error pushed, not raised, here). */
-void ah_script_tag_error(ah_script *S, const char *msg, ah_status rc);
 
 /* The string at idx as a file or module name; raises when it holds a NUL byte (the C side
  * would read a shorter name than the script gave).  what names the function. */
@@ -332,7 +374,6 @@ void ah_lua_preview_set(struct ah_lua_preview_ctx *c, const ah_sim_input *in);
  * what it returns): AH_STACK_MARK(L) at the start, AH_STACK_CHECK(L, n) where the stack must
  * hold n more values than at the mark. */
 #ifndef NDEBUG
-#include <assert.h>
 #define AH_STACK_MARK(L) const int ah_stack_mark_ = lua_gettop(L)
 #define AH_STACK_CHECK(L, n) assert(lua_gettop(L) == ah_stack_mark_ + (n))
 #else

@@ -549,7 +549,7 @@ static int l_run(lua_State *L)
     lua_setmetatable(L, -2);
     /* stack now: scenario, record (run_table reads the scenario at 1) */
     ah_status rc = run_table(L, 0.0, rec, &sum, name, sizeof name, err, sizeof err);
-    if (rc) return luaL_error(L, "%s", err);
+    if (rc) return ah_lua_status_error(L, rc, err);
     if (want_correct) correct_fuel(L, &sum);
     ah_lua_push_summary(L, &sum, name);
     if (rec->n && lua_istable(L, -1)) push_signals(L, rec);
@@ -682,22 +682,12 @@ ah_status ah_script_simulate_rec(ah_script *S, ah_scenario *sc, ah_row_fn row, v
                                  size_t errsz)
 {
     lua_State *L = S->L;
-    int top = lua_gettop(L);
     sim_args a = {S, sc, row, rud, rec, sum, err, errsz, AH_OK};
     memset(sum, 0, sizeof *sum);
-    lua_pushcfunction(L, ah_lua_msgh);
     lua_pushcfunction(L, sim_protected);
     lua_pushlightuserdata(L, &a);
     /* the whole run is a budget level of its own (untrusted scripts: each strategy call is
      * bounded, and so is their sum; the hook raises in the next call after it runs out) */
-    int level = ah_budget_enter(S, AH_ENTRY_RUN);
-    int rc = lua_pcall(L, 1, 0, top + 1);
-    ah_budget_leave(S, level);
-    if (rc != LUA_OK) {
-        ah_errf(AH_ERR_SCRIPT, err, errsz, "%s", lua_tostring(L, -1));
-        lua_settop(L, top);
-        return S->mem_exceeded ? AH_ERR_NOMEM : AH_ERR_SCRIPT;
-    }
-    lua_settop(L, top);
-    return a.rc;
+    ah_status st = ah_script_pcall(S, 1, 0, AH_ENTRY_RUN, err, errsz);
+    return st ? st : a.rc;
 }

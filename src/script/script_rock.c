@@ -136,13 +136,13 @@ static int inner_call(lua_State *L, ah_script *S, int fn, int first, int last)
     copy_in_args a = {L, first, last, NULL};
     lua_pushcfunction(I, copy_in_protected);
     lua_pushlightuserdata(I, &a);
-    if (lua_pcall(I, 1, last - first + 1, 0) != LUA_OK || a.bad) {
+    if (ah_lua_pcall(I, 1, last - first + 1, 0) != LUA_OK || a.bad) {
         char msg[512];
         snprintf(msg, sizeof msg, "%s", a.bad ? a.bad : lua_tostring(I, -1));
         lua_settop(I, 0);
         return luaL_error(L, "airhybrid: an argument cannot be passed: %s", msg);
     }
-    if (lua_pcall(I, last - first + 1, LUA_MULTRET, fn) != LUA_OK) {
+    if (ah_lua_pcall(I, last - first + 1, LUA_MULTRET, fn) != LUA_OK) {
         char msg[2048];
         snprintf(msg, sizeof msg, "%s", lua_tostring(I, -1) ? lua_tostring(I, -1) : "error");
         lua_settop(I, 0);
@@ -232,13 +232,13 @@ static int model_method(lua_State *L)
     copy_in_args a = {L, 2, nargs, NULL};
     lua_pushcfunction(I, copy_in_protected);
     lua_pushlightuserdata(I, &a);
-    if (lua_pcall(I, 1, nargs - 1, 0) != LUA_OK || a.bad) {
+    if (ah_lua_pcall(I, 1, nargs - 1, 0) != LUA_OK || a.bad) {
         char msg[512];
         snprintf(msg, sizeof msg, "%s", a.bad ? a.bad : lua_tostring(I, -1));
         lua_settop(I, 0);
         return luaL_error(L, "airhybrid: an argument cannot be passed: %s", msg);
     }
-    if (lua_pcall(I, nargs, LUA_MULTRET, 1) != LUA_OK) {
+    if (ah_lua_pcall(I, nargs, LUA_MULTRET, 1) != LUA_OK) {
         char msg[2048];
         snprintf(msg, sizeof msg, "%s", lua_tostring(I, -1) ? lua_tostring(I, -1) : "error");
         lua_settop(I, 0);
@@ -400,7 +400,7 @@ static void set_library_dir(lua_State *L)
     lua_getfield(L, -1, "searchpath");
     lua_pushliteral(L, "airhybrid");
     lua_getfield(L, -3, "path");
-    if (lua_isfunction(L, -3) && lua_isstring(L, -1) && lua_pcall(L, 2, 1, 0) == LUA_OK &&
+    if (lua_isfunction(L, -3) && lua_isstring(L, -1) && ah_lua_pcall(L, 2, 1, 0) == LUA_OK &&
         lua_isstring(L, -1)) {
         char dir[PATH_MAX];
         snprintf(dir, sizeof dir, "%s", lua_tostring(L, -1)); /* DIR/airhybrid/init.lua */

@@ -111,28 +111,47 @@ static void locate(ah_script *S, const char *path, char *out, size_t n)
     }
 }
 
-/* Raises "file:line: path ..." */
-static int field_error(lua_State *L, const char *path, const char *fmt, ...)
+/* Raises "file:line: path msg", carrying status st (AH_ERR_SCRIPT: none of its own). */
+static int raise_field(lua_State *L, ah_status st, const char *path, const char *msg)
 {
-    char loc[PATH_MAX + 32], msg[1024];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
+    char loc[PATH_MAX + 32];
     locate(ah_script_of(L), path, loc, sizeof loc);
-    return luaL_error(L, "%s: %s", loc, msg);
+    luaL_where(L, 1);
+    lua_pushfstring(L, "%s: %s", loc, msg);
+    lua_concat(L, 2);
+    if (st != AH_ERR_SCRIPT) ah_lua_tag_error(L, st);
+    return lua_error(L);
 }
 
-/* field_error for a field that does not exist: AH_ERR_NAME (ah_lua_error_as). */
-static int unknown_field_error(lua_State *L, const char *path, const char *fmt, ...)
+#if defined(__GNUC__)
+#define AH_PRINTF(f, a) __attribute__((format(printf, f, a)))
+#else
+#define AH_PRINTF(f, a)
+#endif
+
+/* Raises "file:line: path ..." */
+static int field_error(lua_State *L, const char *path, const char *fmt, ...) AH_PRINTF(3, 4);
+static int field_error(lua_State *L, const char *path, const char *fmt, ...)
 {
-    char loc[PATH_MAX + 32], msg[1024];
+    char msg[1024];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    locate(ah_script_of(L), path, loc, sizeof loc);
-    return ah_lua_error_as(L, AH_ERR_NAME, "%s: %s", loc, msg);
+    return raise_field(L, AH_ERR_SCRIPT, path, msg);
+}
+
+/* The same for an error that is not about the value: a name that names nothing, a ceiling. */
+static int field_error_st(lua_State *L, ah_status st, const char *path, const char *fmt, ...)
+    AH_PRINTF(4, 5);
+static int field_error_st(lua_State *L, ah_status st, const char *path, const char *fmt, ...)
+{
+    char msg[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    return raise_field(L, st, path, msg);
 }
 
 /* A range error from the physics modules already names the field first ("engine.x = ..."). */
@@ -205,8 +224,9 @@ static void check_known(lua_State *L, int t, const char *path, const char *const
     char p[200];
     snprintf(p, sizeof p, "%s%s%s", path, path[0] ? "." : "", first);
     if (best && bd <= 3 && bd < strlen(first))
-        unknown_field_error(L, p, "unknown field '%s' (did you mean '%s'?)", p, best);
-    unknown_field_error(L, p, "unknown field '%s'; the fields of %s are: %s", p,
+        field_error_st(L, AH_ERR_UNKNOWN_FIELD, p, "unknown field '%s' (did you mean '%s'?)", p,
+                       best);
+    field_error_st(L, AH_ERR_UNKNOWN_FIELD, p, "unknown field '%s'; the fields of %s are: %s", p,
                 path[0] ? path : "a scenario", list);
 }
 
@@ -602,7 +622,7 @@ static ah_trace *new_trace_box(lua_State *L, size_t n, int grade, const char *pa
     ah_script *S = ah_script_of(L);
     long long bytes = (long long)n * (long long)sizeof(double) * (grade ? 3 : 2);
     if (ah_script_account(S, bytes))
-        field_error(L, path, "%s: %zu samples (%.0f MiB) do not fit in the memory ceiling of %g "
+        field_error_st(L, AH_ERR_NOMEM, path, "%s: %zu samples (%.0f MiB) do not fit in the memory ceiling of %g "
                              "MiB (--memory-limit)",
                     path, n, (double)bytes / 1048576.0, (double)S->mem_limit / 1048576.0);
     char msg[256];
@@ -875,11 +895,12 @@ static int run_checked_rc(lua_State *L, lua_CFunction f, int idx, check_args *a)
     lua_pushvalue(L, idx);
     lua_pushlightuserdata(L, a);
     int level = ah_budget_enter(S, AH_ENTRY_LOAD);
-    int rc = lua_pcall(L, 2, 0, msgh);
+    int rc = ah_lua_pcall(L, 2, 0, msgh);
     if (rc == LUA_ERRMEM) {
         char m[512];
         ah_script_error(L, rc, S->budget_hits, m, sizeof m);
         lua_pushstring(L, m);
+        ah_lua_tag_error(L, AH_ERR_NOMEM);
     }
     ah_budget_leave(S, level);
     lua_remove(L, msgh);
@@ -914,11 +935,12 @@ static int budgeted_init(lua_State *L)
     lua_pushvalue(L, 2);
     lua_pushvalue(L, 3);
     int level = ah_budget_enter(S, AH_ENTRY_INIT);
-    int rc = lua_pcall(L, 3, 0, 4);
+    int rc = ah_lua_pcall(L, 3, 0, 4);
     if (rc == LUA_ERRMEM) {
         char m[512];
         ah_script_error(L, rc, S->budget_hits, m, sizeof m);
         lua_pushstring(L, m);
+        ah_lua_tag_error(L, AH_ERR_NOMEM);
     }
     ah_budget_leave(S, level);
     if (rc != LUA_OK) return lua_error(L);
@@ -1260,21 +1282,12 @@ ah_status ah_script_load_scenario_at(ah_script *S, const char *path, int index, 
     ah_script_add_root(S, dir);
     S->print_stderr = 1; /* stdout carries the run's JSON or CSV */
 
-    int top = lua_gettop(L);
-    lua_pushcfunction(L, ah_lua_msgh);
     lua_pushcfunction(L, load_protected);
     load_args a = {path, sc, index, 0};
     lua_pushlightuserdata(L, &a);
-    unsigned hits = S->budget_hits;
-    int rc = lua_pcall(L, 1, 0, top + 1);
-    if (rc != LUA_OK) {
-        ah_status st = ah_script_error(L, rc, hits, err, errsz);
-        lua_settop(L, top);
-        ah_scenario_free(S, sc);
-        return st;
-    }
-    lua_settop(L, top);
-    return AH_OK;
+    ah_status st = ah_script_pcall(S, 1, 0, AH_ENTRY_NONE, err, errsz);
+    if (st) ah_scenario_free(S, sc);
+    return st;
 }
 
 void ah_scenario_free(ah_script *S, ah_scenario *sc)

@@ -216,7 +216,7 @@ static int series_each(lua_State *L)
         lua_setfield(L, 3, "step");
         lua_pushvalue(L, 2);
         lua_pushvalue(L, 3);
-        if (lua_pcall(L, 1, 2, 0) != LUA_OK) /* 4: the message */
+        if (ah_lua_pcall(L, 1, 2, 0) != LUA_OK) /* 4: the message */
             return luaL_error(L, "at t = %f s (step %d) the function raised an error: %s", r->t,
                               (int)i + 1, lua_tostring(L, -1));
         if (!lua_toboolean(L, 4)) {
@@ -468,7 +468,7 @@ static ah_status protected_call(ah_script *S, int nargs, int nres, int msgh, cha
 {
     unsigned hits = S->budget_hits;
     int level = ah_budget_enter(S, AH_ENTRY_LOAD);
-    int rc = lua_pcall(S->L, nargs, nres, msgh);
+    int rc = ah_lua_pcall(S->L, nargs, nres, msgh);
     ah_status st = AH_OK;
     if (rc != LUA_OK) st = ah_script_error(S->L, rc, hits, err, errsz);
     ah_budget_leave(S, level);

@@ -606,7 +606,7 @@ int ah_sweep_run(const ah_sweep_opts *o, const char *cmd)
         if (eval_point(&pre, id, err, sizeof err) || !pre.err[0]) continue;
         /* by the status, never the wording: a name that does not exist (a base scenario that
          * cannot be read is refused with the study, script_study.c) */
-        if (pre.load_rc == AH_ERR_NAME) {
+        if (pre.load_rc == AH_ERR_UNKNOWN_FIELD) {
             fprintf(stderr, "%s: %s: %s\n", cmd, st.scenario_name[s], pre.err);
             ah_design_free(&d);
             ah_study_free(S, &st);

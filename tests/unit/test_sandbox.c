@@ -444,7 +444,7 @@ static void test_budget_scenario(void **state)
                                     "s.strategy = { step = s.strategy,\n"
                                     "  init = function() while true do end end }\nreturn s\n",
                                     &o, NULL),
-                     AH_ERR_SCRIPT); /* ah_script_simulate reports init's errors as script errors */
+                     AH_ERR_BUDGET); /* init's budget error keeps its status too */
     assert_contains(err, "s.lua:3: the strategy's init exceeded its time budget of 0.2 s");
     assert_int_equal(run_scenario_o("local s = dofile('base.lua')\n"
                                     "s.cycle = { fn = function(t) while true do end end, "
@@ -561,6 +561,33 @@ static void test_recursion(void **state)
                      AH_ERR_SCRIPT);
     /* each level adds "at t = 0 s the strategy failed: "; the cause is past the message's end */
     assert_contains(err, "t.lua:4: at t = 0.000 s the strategy failed: ");
+}
+
+/* A failure's status travels with its error object, not with its text: a budget error that
+ * reaches the top through airhybrid.run stays AH_ERR_BUDGET; the script's own error that only
+ * quotes one is a script error; a name that names nothing is AH_ERR_UNKNOWN_FIELD. */
+static void test_status_by_identity(void **state)
+{
+    (void)state;
+    ah_script_opts o = opts(20, 0.2, 0);
+    write_text("base.lua", base_scenario);
+    static const char loop[] = "local airhybrid = require 'airhybrid'\n"
+                               "local s = dofile('base.lua')\n"
+                               "s.strategy = function() while true do end end\n";
+    char text[1024];
+    snprintf(text, sizeof text, "%sairhybrid.run(s)\n", loop);
+    assert_int_equal(run_lua_o(text, &o), AH_ERR_BUDGET);
+    assert_contains(err, "the strategy call exceeded its time budget of 0.2 s");
+    snprintf(text, sizeof text,
+             "%slocal ok, e = pcall(airhybrid.run, s)\nerror('gave up: ' .. e)\n", loop);
+    assert_int_equal(run_lua_o(text, &o), AH_ERR_SCRIPT);
+    assert_contains(err, "gave up: ");
+    assert_contains(err, "exceeded its time budget");
+    assert_int_equal(run_scenario("local s = dofile('base.lua')\ns.vehicle.mas = 1\nreturn s\n"),
+                     AH_ERR_UNKNOWN_FIELD);
+    assert_contains(err, "unknown field 'vehicle.mas' (did you mean 'mass'?)");
+    assert_int_equal(run_scenario("local s = dofile('base.lua')\ns.vehicle.mass = -1\nreturn s\n"),
+                     AH_ERR_SCRIPT);
 }
 
 /* ---- strategy decisions ------------------------------------------------------------------ */
@@ -846,6 +873,7 @@ int main(int argc, char **argv)
         cmocka_unit_test_setup_teardown(test_budget_after_fork, setup, teardown),
         cmocka_unit_test_setup_teardown(test_messages, setup, teardown),
         cmocka_unit_test_setup_teardown(test_recursion, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_status_by_identity, setup, teardown),
         cmocka_unit_test_setup_teardown(test_decisions, setup, teardown),
         cmocka_unit_test_setup_teardown(test_state_raw, setup, teardown),
         cmocka_unit_test_setup_teardown(test_coarse_dt, setup, teardown),
