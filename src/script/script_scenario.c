@@ -592,17 +592,11 @@ static size_t trace_bytes(const ah_trace *tr)
     return tr->n * sizeof(double) * (tr->grade ? 3 : 2);
 }
 
-/* Frees a trace box's arrays and gives their bytes back to the ceiling; the box stays, empty
- * (its __gc then has nothing left to do). */
-static void trace_release(ah_script *S, ah_trace *tr)
-{
-    ah_script_account(S, -(long long)trace_bytes(tr));
-    ah_trace_free(tr);
-}
-
 static int trace_gc(lua_State *L)
 {
-    trace_release(ah_script_of(L), lua_touserdata(L, 1));
+    ah_trace *tr = lua_touserdata(L, 1);
+    ah_script_account(ah_script_of(L), -(long long)trace_bytes(tr));
+    ah_trace_free(tr);
     return 0;
 }
 
@@ -621,7 +615,8 @@ static ah_trace *new_trace_box(lua_State *L, size_t n, int grade, const char *pa
     lua_setmetatable(L, -2);
     ah_script *S = ah_script_of(L);
     long long bytes = (long long)n * (long long)sizeof(double) * (grade ? 3 : 2);
-    if (ah_script_account(S, bytes))
+    /* boxes nothing holds any more give their arrays back first */
+    if (ah_script_account(S, bytes) && (lua_gc(L, LUA_GCCOLLECT), ah_script_account(S, bytes)))
         field_error_st(L, AH_ERR_NOMEM, path, "%s: %zu samples (%.0f MiB) do not fit in the memory ceiling of %g "
                              "MiB (--memory-limit)",
                     path, n, (double)bytes / 1048576.0, (double)S->mem_limit / 1048576.0);
@@ -1297,13 +1292,17 @@ void ah_scenario_free(ah_script *S, ah_scenario *sc)
     luaL_unref(S->L, LUA_REGISTRYINDEX, sc->strategy_ref);
     luaL_unref(S->L, LUA_REGISTRYINDEX, sc->strategy_obj);
     if (sc->trace_ref > 0) {
-        /* the arrays go now, not when the collector finds the box: they live outside Lua's
-         * heap, so a loop of runs would not make it collect (issue 12 item 1) */
+        /* The box may outlive the run (a strategy can keep s.cycle, whose views hold it), so
+         * the collector frees it; but its arrays live outside Lua's heap, where the collector
+         * does not see them, and a loop of runs would not make it collect (issue 12 item 1):
+         * the step below counts them as if they were allocated, so that the collector keeps
+         * pace with the runs. */
         lua_rawgeti(S->L, LUA_REGISTRYINDEX, sc->trace_ref);
         ah_trace *tr = luaL_testudata(S->L, -1, "airhybrid.trace");
-        if (tr) trace_release(S, tr);
+        size_t kib = tr ? trace_bytes(tr) / 1024 : 0;
         lua_pop(S->L, 1);
         luaL_unref(S->L, LUA_REGISTRYINDEX, sc->trace_ref);
+        if (kib > 0) lua_gc(S->L, LUA_GCSTEP, kib > INT_MAX ? INT_MAX : (int)kib);
     }
     sc->table_ref = sc->strategy_ref = sc->strategy_obj = sc->trace_ref = LUA_NOREF;
     memset(&sc->trace, 0, sizeof sc->trace); /* the arrays were the box's */
