@@ -28,6 +28,7 @@ max_line_length = 120
 -- Files run with --trust (the full standard library: they write or read files directly).
 files["tests/lua_trusted"] = { std = "lua54" }
 files["docs/validation.lua"] = { std = "lua54" }
+files["tests/bench/run_loop_memory.lua"] = { std = "lua54" }
 files["tests/bench/nedc_sumo.lua"] = { std = "lua54" }
 files["tests/formats/make_samples.lua"] = { std = "lua54" }
 -- test_cycles.lua reads CSVs with io where it exists (a stock Lua) and asks first.

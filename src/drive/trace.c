@@ -130,28 +130,26 @@ static const struct {
     "column may also be \"time [s]\", the speed column \"speed [km/h]\", \"speed [m/s]\", "        \
     "\"speed_mph\" or \"v\" (m/s); ',' or ';' separates the columns"
 
-/* Error messages quote at most this many bytes of the input. */
-#define SNIP_MAX 40
-#define SNIP_BUF (SNIP_MAX + 4)
+/* ---- the CSV scanner (trace.h), shared with trace_formats.c ----------------------------- */
 
-static int is_blank(char c)
+int ah_scan_is_blank(char c)
 {
     return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
 }
 
-static void trim(const char **s, const char **e)
+void ah_scan_trim(const char **s, const char **e)
 {
-    while (*s < *e && is_blank(**s))
+    while (*s < *e && ah_scan_is_blank(**s))
         (*s)++;
-    while (*e > *s && is_blank((*e)[-1]))
+    while (*e > *s && ah_scan_is_blank((*e)[-1]))
         (*e)--;
 }
 
 /* Quotes input in a message: control and non-ASCII bytes become '?' so that a fuzzed or binary
  * file cannot put terminal escapes or broken UTF-8 into the error text. */
-static const char *snip(const char *s, const char *e, char buf[SNIP_BUF])
+const char *ah_scan_snip(const char *s, const char *e, char buf[AH_SCAN_SNIP_BUF])
 {
-    size_t n = (size_t)(e - s), k = n > SNIP_MAX ? SNIP_MAX : n;
+    size_t n = (size_t)(e - s), k = n > AH_SCAN_SNIP_MAX ? AH_SCAN_SNIP_MAX : n;
     for (size_t i = 0; i < k; i++) {
         unsigned char c = (unsigned char)s[i];
         buf[i] = (c < 0x20 || c >= 0x7f) ? '?' : (char)c;
@@ -164,14 +162,7 @@ static const char *snip(const char *s, const char *e, char buf[SNIP_BUF])
     return buf;
 }
 
-typedef struct {
-    const char *p, *end;
-    size_t lineno;
-} line_reader;
-
-/* Next line with blanks (and a CR of CRLF) trimmed; 0 at the end of the text.  A last line
- * without a newline is a line; a final newline does not start an empty one. */
-static int next_line(line_reader *r, const char **ls, const char **le)
+int ah_scan_next_line(ah_scan_lines *r, const char **ls, const char **le)
 {
     if (r->p >= r->end) return 0;
     const char *nl = memchr(r->p, '\n', (size_t)(r->end - r->p));
@@ -179,11 +170,11 @@ static int next_line(line_reader *r, const char **ls, const char **le)
     *le = nl ? nl : r->end;
     r->p = nl ? nl + 1 : r->end;
     r->lineno++;
-    trim(ls, le);
+    ah_scan_trim(ls, le);
     return 1;
 }
 
-static int is_content(const char *ls, const char *le)
+int ah_scan_is_content(const char *ls, const char *le)
 {
     return ls < le && *ls != '#';
 }
@@ -195,10 +186,8 @@ static ah_num_result parse_number(const char *s, const char *e, double *x)
     return ah_parse_decimal(s, (size_t)(e - s), x);
 }
 
-/* Splits [s, e) at sep into at most max trimmed fields; returns the total field count (which
- * may exceed max: the extra fields are counted, not stored). */
-static size_t split(const char *s, const char *e, char sep, const char **fs, const char **fe,
-                    size_t max)
+size_t ah_scan_split(const char *s, const char *e, char sep, const char **fs, const char **fe,
+                     size_t max)
 {
     size_t count = 0;
     for (;;) {
@@ -207,7 +196,7 @@ static size_t split(const char *s, const char *e, char sep, const char **fs, con
         if (count < max) {
             fs[count] = s;
             fe[count] = end;
-            trim(&fs[count], &fe[count]);
+            ah_scan_trim(&fs[count], &fe[count]);
         }
         count++;
         if (!q) break;
@@ -222,7 +211,7 @@ static int normalise_name(const char *s, const char *e, char *out, size_t outsz)
     size_t k = 0;
     for (; s < e; s++) {
         char c = *s;
-        if (is_blank(c)) continue;
+        if (ah_scan_is_blank(c)) continue;
         if (c >= 'A' && c <= 'Z') c = (char)(c - 'A' + 'a');
         if (c == '(') c = '[';
         if (c == ')') c = ']';
@@ -236,16 +225,16 @@ static int normalise_name(const char *s, const char *e, char *out, size_t outsz)
 static ah_status parse_header(const char *ls, const char *le, const char *src, size_t lineno,
                               csv_layout *lay, char *err, size_t errsz)
 {
-    char sn[SNIP_BUF];
+    char sn[AH_SCAN_SNIP_BUF];
     lay->sep = memchr(ls, ';', (size_t)(le - ls)) ? ';' : ',';
     const char *fs[3], *fe[3];
-    size_t nf = split(ls, le, lay->sep, fs, fe, 3);
+    size_t nf = ah_scan_split(ls, le, lay->sep, fs, fe, 3);
     double dummy;
     if (nf >= 1 && parse_number(fs[0], fe[0], &dummy) == AH_NUM_OK)
         return ah_errf(AH_ERR_PARSE, err, errsz,
                        "%s:%zu: no header: \"%s\" is data, but the first line must name the "
                        "columns; " ACCEPTED_LAYOUTS,
-                       src, lineno, snip(ls, le, sn));
+                       src, lineno, ah_scan_snip(ls, le, sn));
     char name[3][32];
     int ok = nf == 2 || nf == 3;
     for (size_t i = 0; ok && i < nf; i++)
@@ -268,7 +257,7 @@ static ah_status parse_header(const char *ls, const char *le, const char *src, s
     if (!ok || !found_time || !found_speed || (nf == 3 && lay->grade == GRADE_NONE))
         return ah_errf(AH_ERR_PARSE, err, errsz,
                        "%s:%zu: header \"%s\" is not recognised; " ACCEPTED_LAYOUTS, src, lineno,
-                       snip(ls, le, sn));
+                       ah_scan_snip(ls, le, sn));
     lay->ncols = (int)nf;
     return AH_OK;
 }
@@ -278,14 +267,14 @@ static const char *const field_label[3] = {"time", "speed", "grade"};
 static ah_status parse_row(const char *ls, const char *le, const csv_layout *lay, const char *src,
                            size_t lineno, double row[3], char *err, size_t errsz)
 {
-    char sl[SNIP_BUF], sf[SNIP_BUF];
+    char sl[AH_SCAN_SNIP_BUF], sf[AH_SCAN_SNIP_BUF];
     const char *fs[3], *fe[3];
-    size_t nf = split(ls, le, lay->sep, fs, fe, 3);
+    size_t nf = ah_scan_split(ls, le, lay->sep, fs, fe, 3);
     if (nf != (size_t)lay->ncols)
         return ah_errf(AH_ERR_PARSE, err, errsz,
                        "%s:%zu: \"%s\" has %zu field%s where %d are expected (%s) separated by "
                        "'%c'%s",
-                       src, lineno, snip(ls, le, sl), nf, nf == 1 ? "" : "s", lay->ncols,
+                       src, lineno, ah_scan_snip(ls, le, sl), nf, nf == 1 ? "" : "s", lay->ncols,
                        lay->ncols == 3 ? "time, speed, grade" : "time, speed", lay->sep,
                        lay->sep == ',' && nf > (size_t)lay->ncols
                            ? "; if ',' is meant as a decimal point, use '.'"
@@ -298,32 +287,34 @@ static ah_status parse_row(const char *ls, const char *le, const csv_layout *lay
         case AH_NUM_EMPTY:
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: the %s field of \"%s\" is empty: expected a number", src,
-                           lineno, what, snip(ls, le, sl));
+                           lineno, what, ah_scan_snip(ls, le, sl));
         case AH_NUM_BAD:
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: %s \"%s\" in \"%s\" is not a number: expected a decimal "
                            "such as 12.5 or 1e-3, with '.' as the decimal point",
-                           src, lineno, what, snip(fs[i], fe[i], sf), snip(ls, le, sl));
+                           src, lineno, what, ah_scan_snip(fs[i], fe[i], sf),
+                           ah_scan_snip(ls, le, sl));
         case AH_NUM_NONFINITE:
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: %s \"%s\" in \"%s\" is not finite: NaN and infinity are not "
                            "allowed",
-                           src, lineno, what, snip(fs[i], fe[i], sf), snip(ls, le, sl));
+                           src, lineno, what, ah_scan_snip(fs[i], fe[i], sf),
+                           ah_scan_snip(ls, le, sl));
         case AH_NUM_LONG:
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: %s \"%s\" is longer than %d characters: expected a number", src,
-                           lineno, what, snip(fs[i], fe[i], sf), AH_NUM_MAX_LEN);
+                           lineno, what, ah_scan_snip(fs[i], fe[i], sf), AH_NUM_MAX_LEN);
         case AH_NUM_LOCALE:
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: %s \"%s\" could not be converted: the numeric locale does "
                            "not use '.' as the decimal point; run under the \"C\" locale",
-                           src, lineno, what, snip(fs[i], fe[i], sf));
+                           src, lineno, what, ah_scan_snip(fs[i], fe[i], sf));
         }
     }
     if (row[1] < 0.0)
         return ah_errf(AH_ERR_PARSE, err, errsz,
                        "%s:%zu: speed %s in \"%s\" is negative: speed must be >= 0", src, lineno,
-                       snip(fs[1], fe[1], sf), snip(ls, le, sl));
+                       ah_scan_snip(fs[1], fe[1], sf), ah_scan_snip(ls, le, sl));
     return AH_OK;
 }
 
@@ -353,15 +344,15 @@ ah_status ah_trace_parse_csv(const char *text, size_t len, const char *source, a
         return ah_errf(AH_ERR_RANGE, err, errsz, "%s: no text (NULL) but length %zu", src, len);
     if (!text) text = "";
 
-    line_reader r = {text, text + len, 0};
+    ah_scan_lines r = {text, text + len, 0};
     /* A UTF-8 byte-order mark, as spreadsheet exports write it. */
     if (len >= 3 && memcmp(text, "\xEF\xBB\xBF", 3) == 0) r.p += 3;
 
     const char *ls = NULL, *le = NULL;
     int have;
     do
-        have = next_line(&r, &ls, &le);
-    while (have && !is_content(ls, le));
+        have = ah_scan_next_line(&r, &ls, &le);
+    while (have && !ah_scan_is_content(ls, le));
     if (!have)
         return ah_errf(AH_ERR_PARSE, err, errsz,
                        "%s: no header line (the text is empty or holds only blank and comment "
@@ -372,10 +363,10 @@ ah_status ah_trace_parse_csv(const char *text, size_t len, const char *source, a
     if (rc != AH_OK) return rc;
 
     /* First pass: count the data lines so that the arrays are allocated once, exactly. */
-    line_reader body = r;
+    ah_scan_lines body = r;
     size_t n = 0;
-    while (next_line(&r, &ls, &le))
-        if (is_content(ls, le)) n++;
+    while (ah_scan_next_line(&r, &ls, &le))
+        if (ah_scan_is_content(ls, le)) n++;
     if (n < 2)
         return ah_errf(AH_ERR_PARSE, err, errsz,
                        "%s: %zu data line%s after the header: a trace needs at least two samples",
@@ -384,8 +375,8 @@ ah_status ah_trace_parse_csv(const char *text, size_t len, const char *source, a
     if (rc != AH_OK) return rc;
 
     size_t k = 0, prev_line = 0;
-    while (next_line(&body, &ls, &le)) {
-        if (!is_content(ls, le)) continue;
+    while (ah_scan_next_line(&body, &ls, &le)) {
+        if (!ah_scan_is_content(ls, le)) continue;
         double row[3] = {0.0, 0.0, 0.0};
         rc = parse_row(ls, le, &lay, src, body.lineno, row, err, errsz);
         if (rc != AH_OK) goto fail;

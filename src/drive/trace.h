@@ -64,4 +64,31 @@ typedef struct {
 /* vehicle may be NULL (traction energy is then NAN). */
 void ah_trace_stats_compute(const ah_trace *tr, const ah_vehicle *vehicle, ah_trace_stats *st);
 
+/* ---- the CSV scanner of trace.c, shared with trace_formats.c -------------------------- */
+
+/* Error messages quote at most this many bytes of the input. */
+#define AH_SCAN_SNIP_MAX 40
+#define AH_SCAN_SNIP_BUF (AH_SCAN_SNIP_MAX + 4)
+
+typedef struct {
+    const char *p, *end;
+    size_t lineno;
+} ah_scan_lines;
+
+int ah_scan_is_blank(char c);
+/* Drops blanks at both ends of [*s, *e). */
+void ah_scan_trim(const char **s, const char **e);
+/* Input quoted in a message: control and non-ASCII bytes as '?', at most AH_SCAN_SNIP_MAX bytes
+ * and "..." after a cut.  Returns buf. */
+const char *ah_scan_snip(const char *s, const char *e, char buf[AH_SCAN_SNIP_BUF]);
+/* Next line with blanks (and a CR of CRLF) trimmed; 0 at the end of the text.  A last line
+ * without a newline is a line; a final newline does not start an empty one. */
+int ah_scan_next_line(ah_scan_lines *r, const char **ls, const char **le);
+/* 1 for a line that is neither empty nor a '#' comment. */
+int ah_scan_is_content(const char *ls, const char *le);
+/* Splits [s, e) at sep into at most max trimmed fields; returns the total field count (which
+ * may exceed max: the extra fields are counted, not stored). */
+size_t ah_scan_split(const char *s, const char *e, char sep, const char **fs, const char **fe,
+                    size_t max);
+
 #endif

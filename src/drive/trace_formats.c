@@ -2,6 +2,7 @@
  * writing of text in memory (see trace_formats.h; the formats are described in
  * docs/scenarios.md, "Cycles from other tools").  The airhybrid layouts stay in trace.c. */
 #include "trace_formats.h"
+#include "text.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -50,126 +51,30 @@ int ah_trace_is_file_name(const char *s)
 
 /* ---- reading lines and fields ------------------------------------------------------------ */
 
-#define SNIP_MAX 40
-#define SNIP_BUF (SNIP_MAX + 4)
-#define NUM_MAX 63
 #define MAX_COLS 8
 #define PI 3.14159265358979323846
 
-static int is_blank(char c)
-{
-    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-static void trim(const char **s, const char **e)
-{
-    while (*s < *e && is_blank(**s))
-        (*s)++;
-    while (*e > *s && is_blank((*e)[-1]))
-        (*e)--;
-}
-
-/* Input quoted in a message: control and non-ASCII bytes as '?', at most SNIP_MAX bytes. */
-static const char *snip(const char *s, const char *e, char buf[SNIP_BUF])
-{
-    size_t n = (size_t)(e - s), k = n > SNIP_MAX ? SNIP_MAX : n;
-    for (size_t i = 0; i < k; i++) {
-        unsigned char c = (unsigned char)s[i];
-        buf[i] = (c < 0x20 || c >= 0x7f) ? '?' : (char)c;
-    }
-    if (n > k) {
-        memcpy(buf + k, "...", 3);
-        k += 3;
-    }
-    buf[k] = '\0';
-    return buf;
-}
-
-typedef struct {
-    const char *p, *end;
-    size_t lineno;
-} lines;
-
-static int next_line(lines *r, const char **ls, const char **le)
-{
-    if (r->p >= r->end) return 0;
-    const char *nl = memchr(r->p, '\n', (size_t)(r->end - r->p));
-    *ls = r->p;
-    *le = nl ? nl : r->end;
-    r->p = nl ? nl + 1 : r->end;
-    r->lineno++;
-    trim(ls, le);
-    return 1;
-}
-
-static int is_content(const char *ls, const char *le)
-{
-    return ls < le && *ls != '#';
-}
-
 /* The next line that is not blank or a comment; 0 at the end. */
-static int next_content(lines *r, const char **ls, const char **le)
+static int next_content(ah_scan_lines *r, const char **ls, const char **le)
 {
-    while (next_line(r, ls, le))
-        if (is_content(*ls, *le)) return 1;
+    while (ah_scan_next_line(r, ls, le))
+        if (ah_scan_is_content(*ls, *le)) return 1;
     return 0;
 }
 
-static size_t split(const char *s, const char *e, char sep, const char **fs, const char **fe,
-                    size_t max)
+/* The grammar of text.h (ah_parse_decimal), with this file's messages kept: "nan" or "inf"
+ * (no digit) is not a number here, only a decimal beyond the range of a double (1e999) is
+ * not finite; a locale whose decimal point is not '.' (AH_NUM_LOCALE) reads as a bad number. */
+static ah_num_result parse_number(const char *s, const char *e, double *x)
 {
-    size_t count = 0;
-    for (;;) {
-        const char *q = memchr(s, sep, (size_t)(e - s));
-        const char *end = q ? q : e;
-        if (count < max) {
-            fs[count] = s;
-            fe[count] = end;
-            trim(&fs[count], &fe[count]);
-        }
-        count++;
-        if (!q) break;
-        s = q + 1;
+    ah_num_result r = ah_parse_decimal(s, (size_t)(e - s), x);
+    if (r == AH_NUM_NONFINITE) {
+        const char *p = s;
+        while (p < e && !(*p >= '0' && *p <= '9'))
+            p++;
+        if (p == e) return AH_NUM_BAD;
     }
-    return count;
-}
-
-enum num_result { NUM_OK, NUM_EMPTY, NUM_BAD, NUM_NONFINITE, NUM_LONG };
-
-/* A plain decimal ([+-]digits[.digits][e[+-]digits]), '.' as the decimal point: the grammar is
- * checked here so that strtod's extras (hex, inf, nan) are refused. */
-static enum num_result parse_number(const char *s, const char *e, double *x)
-{
-    if (s == e) return NUM_EMPTY;
-    const char *p = s;
-    if (*p == '+' || *p == '-') p++;
-    size_t digits = 0;
-    for (; p < e && *p >= '0' && *p <= '9'; p++)
-        digits++;
-    if (p < e && *p == '.')
-        for (p++; p < e && *p >= '0' && *p <= '9'; p++)
-            digits++;
-    if (digits == 0) return NUM_BAD;
-    if (p < e && (*p == 'e' || *p == 'E')) {
-        p++;
-        if (p < e && (*p == '+' || *p == '-')) p++;
-        size_t ed = 0;
-        for (; p < e && *p >= '0' && *p <= '9'; p++)
-            ed++;
-        if (ed == 0) return NUM_BAD;
-    }
-    if (p != e) return NUM_BAD;
-    size_t n = (size_t)(e - s);
-    if (n > NUM_MAX) return NUM_LONG;
-    char buf[NUM_MAX + 1];
-    memcpy(buf, s, n);
-    buf[n] = '\0';
-    char *stop;
-    double v = strtod(buf, &stop);
-    if (stop != buf + n) return NUM_BAD; /* a locale whose decimal point is not '.' */
-    if (!isfinite(v)) return NUM_NONFINITE;
-    *x = v;
-    return NUM_OK;
+    return r;
 }
 
 /* Lower case, blanks dropped, and a trailing unit in brackets dropped ("<v> [km/h]" -> "<v>"):
@@ -178,7 +83,7 @@ static int column_name(const char *s, const char *e, char *out, size_t outsz)
 {
     size_t k = 0;
     for (; s < e; s++) {
-        if (is_blank(*s)) continue;
+        if (ah_scan_is_blank(*s)) continue;
         if (k + 1 >= outsz) return 0;
         out[k++] = lower(*s);
     }
@@ -229,14 +134,15 @@ static ah_status map_header(const char *ls, const char *le, const column *cols, 
                             layout *lay, const char *src, size_t lineno, char *err,
                             size_t errsz)
 {
-    char sn[SNIP_BUF];
+    char sn[AH_SCAN_SNIP_BUF];
     const char *fs[MAX_COLS], *fe[MAX_COLS];
-    size_t nf = split(ls, le, lay->sep, fs, fe, MAX_COLS);
+    size_t nf = ah_scan_split(ls, le, lay->sep, fs, fe, MAX_COLS);
     if (nf > MAX_COLS)
-        return ah_errf(AH_ERR_PARSE, err, errsz,
-                       "%s:%zu: %s header \"%s\" has %zu columns, more than the %d a cycle can have (%s)", src,
-                       lineno, ah_trace_format_name(lay->fmt), snip(ls, le, sn), nf, MAX_COLS,
-                       lay->layout);
+        return ah_errf(
+            AH_ERR_PARSE, err, errsz,
+            "%s:%zu: %s header \"%s\" has %zu columns, more than the %d a cycle can have (%s)", src,
+            lineno, ah_trace_format_name(lay->fmt), ah_scan_snip(ls, le, sn), nf, MAX_COLS,
+            lay->layout);
     int seen[4] = {0, 0, 0, 0};
     for (size_t i = 0; i < nf; i++) {
         char name[40];
@@ -252,8 +158,8 @@ static ah_status map_header(const char *ls, const char *le, const column *cols, 
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: %s column \"%s\" is not one airhybrid reads: the columns are "
                            "%s%s",
-                           src, lineno, ah_trace_format_name(lay->fmt), snip(fs[i], fe[i], sn),
-                           lay->layout,
+                           src, lineno, ah_trace_format_name(lay->fmt),
+                           ah_scan_snip(fs[i], fe[i], sn), lay->layout,
                            lay->fmt == AH_TRACE_FMT_VECTO
                                ? " (the model has no input for auxiliary power, air speed or "
                                  "gear columns: remove them)"
@@ -267,7 +173,7 @@ static ah_status map_header(const char *ls, const char *le, const column *cols, 
     if (!seen[COL_TIME] || !seen[COL_SPEED])
         return ah_errf(AH_ERR_PARSE, err, errsz,
                        "%s:%zu: %s header \"%s\" has no %s column: the columns are %s", src,
-                       lineno, ah_trace_format_name(lay->fmt), snip(ls, le, sn),
+                       lineno, ah_trace_format_name(lay->fmt), ah_scan_snip(ls, le, sn),
                        seen[COL_TIME] ? "speed" : "time", lay->layout);
     lay->ncols = (int)nf;
     lay->has_grade = seen[COL_GRADE] > 0;
@@ -285,7 +191,7 @@ static ah_trace_format detect(const char *ls, const char *le)
     if (strstr(low, "<t>") || strstr(low, "<s>") || strstr(low, "<v>")) return AH_TRACE_FMT_VECTO;
     if (strstr(low, "cycsecs")) return AH_TRACE_FMT_FASTSIM_LEGACY;
     const char *fs[MAX_COLS], *fe[MAX_COLS];
-    size_t nf = split(ls, le, ',', fs, fe, MAX_COLS);
+    size_t nf = ah_scan_split(ls, le, ',', fs, fe, MAX_COLS);
     int time_s = 0, mps = 0;
     for (size_t i = 0; i < nf && i < MAX_COLS; i++) {
         char name[40];
@@ -295,9 +201,9 @@ static ah_trace_format detect(const char *ls, const char *le)
     }
     if (time_s && mps) return AH_TRACE_FMT_FASTSIM;
     if (memchr(ls, ';', n)) {
-        nf = split(ls, le, ';', fs, fe, MAX_COLS);
+        nf = ah_scan_split(ls, le, ';', fs, fe, MAX_COLS);
         double x;
-        if (nf >= 1 && parse_number(fs[0], fe[0], &x) == NUM_OK) return AH_TRACE_FMT_SUMO;
+        if (nf >= 1 && parse_number(fs[0], fe[0], &x) == AH_NUM_OK) return AH_TRACE_FMT_SUMO;
     }
     return AH_TRACE_FMT_AIRHYBRID;
 }
@@ -307,20 +213,20 @@ static const char *const role_label[] = {"time", "speed", "grade", "ignored"};
 static ah_status parse_row(const char *ls, const char *le, const layout *lay, const char *src,
                            size_t lineno, double row[3], char *err, size_t errsz)
 {
-    char sl[SNIP_BUF], sf[SNIP_BUF];
+    char sl[AH_SCAN_SNIP_BUF], sf[AH_SCAN_SNIP_BUF];
     const char *fs[MAX_COLS], *fe[MAX_COLS];
-    size_t nf = split(ls, le, lay->sep, fs, fe, MAX_COLS);
+    size_t nf = ah_scan_split(ls, le, lay->sep, fs, fe, MAX_COLS);
     int ok_count = lay->fmt == AH_TRACE_FMT_SUMO ? nf >= 2 && nf <= 4 : nf == (size_t)lay->ncols;
     if (!ok_count)
         return ah_errf(AH_ERR_PARSE, err, errsz,
                        "%s:%zu: \"%s\" has %zu field%s where %s expects %s", src, lineno,
-                       snip(ls, le, sl), nf, nf == 1 ? "" : "s", ah_trace_format_name(lay->fmt),
-                       lay->layout);
+                       ah_scan_snip(ls, le, sl), nf, nf == 1 ? "" : "s",
+                       ah_trace_format_name(lay->fmt), lay->layout);
     if (lay->fmt == AH_TRACE_FMT_SUMO && nf != (size_t)lay->ncols)
         return ah_errf(AH_ERR_PARSE, err, errsz,
                        "%s:%zu: \"%s\" has %zu fields but the first line has %d: every line of "
                        "a SUMO cycle has the same columns",
-                       src, lineno, snip(ls, le, sl), nf, lay->ncols);
+                       src, lineno, ah_scan_snip(ls, le, sl), nf, lay->ncols);
     row[2] = 0.0;
     for (size_t i = 0; i < nf; i++) {
         enum role r = lay->role[i];
@@ -328,36 +234,39 @@ static ah_status parse_row(const char *ls, const char *le, const layout *lay, co
         const char *what = lay->fmt == AH_TRACE_FMT_SUMO && i == 2 ? "acceleration"
                                                                    : role_label[r];
         switch (parse_number(fs[i], fe[i], &x)) {
-        case NUM_OK: break;
-        case NUM_EMPTY:
+        case AH_NUM_OK: break;
+        case AH_NUM_EMPTY:
             if (r == COL_IGNORED && lay->fmt != AH_TRACE_FMT_SUMO) continue; /* road type */
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: the %s field of \"%s\" is empty: expected a number", src,
-                           lineno, what, snip(ls, le, sl));
-        case NUM_BAD:
+                           lineno, what, ah_scan_snip(ls, le, sl));
+        case AH_NUM_BAD:
+        case AH_NUM_LOCALE: /* parse_number reads it as AH_NUM_BAD */
             if (r == COL_IGNORED && lay->fmt != AH_TRACE_FMT_SUMO) continue;
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: %s \"%s\" in \"%s\" is not a number: expected a decimal such "
                            "as 12.5 or 1e-3, with '.' as the decimal point",
-                           src, lineno, what, snip(fs[i], fe[i], sf), snip(ls, le, sl));
-        case NUM_NONFINITE:
+                           src, lineno, what, ah_scan_snip(fs[i], fe[i], sf),
+                           ah_scan_snip(ls, le, sl));
+        case AH_NUM_NONFINITE:
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: %s \"%s\" in \"%s\" is not finite: NaN and infinity are not "
                            "allowed",
-                           src, lineno, what, snip(fs[i], fe[i], sf), snip(ls, le, sl));
-        case NUM_LONG:
+                           src, lineno, what, ah_scan_snip(fs[i], fe[i], sf),
+                           ah_scan_snip(ls, le, sl));
+        case AH_NUM_LONG:
             return ah_errf(AH_ERR_PARSE, err, errsz,
-                           "%s:%zu: %s \"%s\" is longer than %d characters: expected a number",
-                           src, lineno, what, snip(fs[i], fe[i], sf), NUM_MAX);
+                           "%s:%zu: %s \"%s\" is longer than %d characters: expected a number", src,
+                           lineno, what, ah_scan_snip(fs[i], fe[i], sf), AH_NUM_MAX_LEN);
         }
         if (r == COL_SPEED && x < 0.0)
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: speed %s in \"%s\" is negative: speed must be >= 0", src,
-                           lineno, snip(fs[i], fe[i], sf), snip(ls, le, sl));
+                           lineno, ah_scan_snip(fs[i], fe[i], sf), ah_scan_snip(ls, le, sl));
         if (r == COL_GRADE && lay->grade == GRADE_DEGREES && !(fabs(x) < 90.0))
             return ah_errf(AH_ERR_PARSE, err, errsz,
                            "%s:%zu: slope %s in \"%s\" is not between -90 and 90 degrees", src,
-                           lineno, snip(fs[i], fe[i], sf), snip(ls, le, sl));
+                           lineno, ah_scan_snip(fs[i], fe[i], sf), ah_scan_snip(ls, le, sl));
         if (r != COL_IGNORED) row[r] = x;
     }
     /* to SI: km/h / 3.6 exactly as trace.c does; grade as rise over run */
@@ -375,17 +284,17 @@ ah_status ah_trace_parse(const char *text, size_t len, const char *source, ah_tr
     out->n = 0;
     out->t = out->v = out->grade = NULL;
     if (!text) return ah_trace_parse_csv(text, len, source, out, err, errsz);
-    lines r = {text, text + len, 0};
+    ah_scan_lines r = {text, text + len, 0};
     if (len >= 3 && memcmp(text, "\xEF\xBB\xBF", 3) == 0) r.p += 3; /* a UTF-8 byte-order mark */
     const char *ls, *le;
-    lines first = r;
+    ah_scan_lines first = r;
     ah_trace_format f = next_content(&first, &ls, &le) ? detect(ls, le) : AH_TRACE_FMT_AIRHYBRID;
     if (detected) *detected = f;
     if (f == AH_TRACE_FMT_AIRHYBRID) return ah_trace_parse_csv(text, len, source, out, err, errsz);
 
     layout lay = {f, ',', 0, {COL_TIME}, 0, GRADE_RATIO, 0, ""};
     ah_status rc;
-    lines body = r;
+    ah_scan_lines body = r;
     switch (f) {
     case AH_TRACE_FMT_FASTSIM:
         lay.layout = "time_s, mps and optionally grade (rise over run) and road_type (ignored)";
@@ -411,7 +320,7 @@ ah_status ah_trace_parse(const char *text, size_t len, const char *source, ah_tr
         lay.sep = ';';
         lay.grade = GRADE_DEGREES;
         const char *fs[MAX_COLS], *fe[MAX_COLS];
-        size_t nf = split(ls, le, ';', fs, fe, MAX_COLS);
+        size_t nf = ah_scan_split(ls, le, ';', fs, fe, MAX_COLS);
         lay.ncols = nf >= 2 && nf <= 4 ? (int)nf : 2;
         enum role sumo_roles[4] = {COL_TIME, COL_SPEED, COL_IGNORED, COL_GRADE};
         memcpy(lay.role, sumo_roles, sizeof sumo_roles);
@@ -422,7 +331,7 @@ ah_status ah_trace_parse(const char *text, size_t len, const char *source, ah_tr
     }
     if (rc != AH_OK) return rc;
 
-    lines count = body;
+    ah_scan_lines count = body;
     size_t n = 0;
     while (next_content(&count, &ls, &le))
         n++;
