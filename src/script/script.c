@@ -775,7 +775,7 @@ static void resolve_relative(lua_State *L, const char *name, char *out, size_t n
 
 int ah_lua_error_as(lua_State *L, ah_status rc, const char *fmt, ...)
 {
-    char msg[1024];
+    char msg[4096]; /* a --set error lists a strategy's parameters */
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);

@@ -163,23 +163,6 @@ void ah_lua_push_override_value(lua_State *L, const ah_override_value *v)
     else lua_pushlstring(L, v->text, v->len);
 }
 
-/* Raises an error for a path that names nothing (AH_ERR_UNKNOWN_FIELD, which a sweep tells
- * from a bad value without reading the text), with the caller's position as luaL_error. */
-static int unknown_error(lua_State *L, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-static int unknown_error(lua_State *L, const char *fmt, ...)
-{
-    char msg[4096];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    return ah_lua_status_error(L, AH_ERR_UNKNOWN_FIELD, msg);
-}
-
 static void push_value(lua_State *L, const parsed *p)
 {
     ah_lua_push_override_value(L, &p->value);
@@ -231,10 +214,12 @@ static void retune(lua_State *L, int t, const char *spec, const parsed *p)
     luaL_pushresult(&list);
     if (!known) {
         if (best && bd <= 3 && bd < strlen(key))
-            unknown_error(L, "--set %s: %s has no parameter '%s' (did you mean '%s'?)", spec,
-                          sname, key, best);
-        unknown_error(L, "--set %s: %s has no parameter '%s'; its parameters are: %s", spec,
-                      sname, key, lua_tostring(L, -1));
+            ah_lua_error_as(L, AH_ERR_UNKNOWN_FIELD,
+                            "--set %s: %s has no parameter '%s' (did you mean '%s'?)", spec, sname,
+                            key, best);
+        ah_lua_error_as(L, AH_ERR_UNKNOWN_FIELD,
+                        "--set %s: %s has no parameter '%s'; its parameters are: %s", spec, sname,
+                        key, lua_tostring(L, -1));
     }
     push_module_fn(L, "_retune");
     lua_pushvalue(L, st);
@@ -295,8 +280,8 @@ static void apply_one(lua_State *L, int t, const char *spec)
             lua_setfield(L, -3, g->name);
         } else if (!lua_istable(L, -1)) {
             char d[120];
-            unknown_error(L, "--set %s: %s is %s, not a table with fields", spec, sofar,
-                          ah_lua_describe(L, -1, d, sizeof d));
+            ah_lua_error_as(L, AH_ERR_UNKNOWN_FIELD, "--set %s: %s is %s, not a table with fields",
+                            spec, sofar, ah_lua_describe(L, -1, d, sizeof d));
         }
         lua_remove(L, -2);
         if (g->index) {
@@ -314,8 +299,9 @@ static void apply_one(lua_State *L, int t, const char *spec)
             lua_rawgeti(L, -1, g->index);
             if (!lua_istable(L, -1)) {
                 char d[120];
-                unknown_error(L, "--set %s: %s is %s, not a table with fields", spec, sofar,
-                              ah_lua_describe(L, -1, d, sizeof d));
+                ah_lua_error_as(L, AH_ERR_UNKNOWN_FIELD,
+                                "--set %s: %s is %s, not a table with fields", spec, sofar,
+                                ah_lua_describe(L, -1, d, sizeof d));
             }
             lua_remove(L, -2);
         }
