@@ -1,11 +1,11 @@
 /* study_run.c — `airhybrid sweep`: the points of a shard run by -j forked workers, each keeping
  * one Lua state (a fresh one every `recycle` points, so that what a run leaves in the state
  * stays bounded), so a point costs no process start and no library load.  Each finished row is
- * appended to the output and fsync'd at once, in whatever order the workers finish; at the end
- * the file is rewritten in point order.  A kill -9 therefore loses only the points that were
- * running, and --resume skips every point already in the file.  A point that fails (a bad
- * value, a strategy error, a crashed worker) gets its message in the status column; the
- * others go on. */
+ * appended to the output at once (fsync'd at most once a second: sync_due), in whatever order
+ * the workers finish; at the end the file is rewritten in point order.  A kill -9 therefore
+ * loses only the points that were running, and --resume skips every point already in the
+ * file.  A point that fails (a bad value, a strategy error, a crashed worker) gets its message
+ * in the status column; the others go on. */
 #define _XOPEN_SOURCE 700
 #include <errno.h>
 #include <fcntl.h>
@@ -451,6 +451,19 @@ static int write_json(const ah_sweep_opts *o, const ah_design *d, const char *he
     return rc;
 }
 
+/* A row is in the kernel's cache as soon as write() returns, which is all a kill -9 of the
+ * sweep needs; fsync guards only against the machine stopping.  It costs milliseconds on a
+ * virtual disk (3 ms here against the 2.5 ms of a NEDC point at dt 1 s), and the parent's
+ * fsync after every row made it the bottleneck of -j 2, so it runs at most once a second:
+ * a power cut loses at most the last second's rows, which --resume runs again. */
+static int sync_due(int fd, double *synced)
+{
+    double t = now_s();
+    if (t - *synced < 1.0) return 0;
+    *synced = t;
+    return fsync(fd);
+}
+
 /* The parent's loop: hands out ids, books rows, restarts workers that die. */
 static size_t run_points(const ah_sweep_opts *o, worker *w, const size_t *todo, size_t ntodo,
                          int fd, char **rows, size_t *done, size_t *failed, size_t total,
@@ -460,7 +473,7 @@ static size_t run_points(const ah_sweep_opts *o, worker *w, const size_t *todo, 
     slot *sl = calloc((size_t)(nw > 0 ? nw : 1), sizeof *sl);
     size_t next = 0, ran = 0, live = 0;
     int tty = !o->quiet && isatty(2);
-    double t0 = now_s();
+    double t0 = now_s(), synced = t0;
     static char row[ROW_MAX];
     for (int i = 0; i < nw; i++) {
         if (spawn(&sl[i], w, sl, nw)) {
@@ -535,15 +548,8 @@ static size_t run_points(const ah_sweep_opts *o, worker *w, const size_t *todo, 
                 r.ok = 0;
                 if (next < ntodo && spawn(s, w, sl, nw) == 0) live++;
             }
-            size_t l = strlen(row);
-            row[l] = '\n';
-            if (fd >= 0 && (write_full(fd, row, l + 1) || fsync(fd)))
-                fprintf(stderr, "%s: writing %s: %s\n", cmd, o->out, strerror(errno));
-            row[l] = '\0';
-            rows[id - 1] = strcpy(malloc(l + 1), row);
-            (*done)++;
-            ran++;
-            if (!r.ok) (*failed)++;
+            /* the worker gets its next id before this row is booked, so that it computes
+             * while the parent writes */
             s->busy = 0;
             if (s->pid > 0) {
                 if (next < ntodo) {
@@ -556,6 +562,15 @@ static size_t run_points(const ah_sweep_opts *o, worker *w, const size_t *todo, 
                     live--;
                 }
             }
+            size_t l = strlen(row);
+            row[l] = '\n';
+            if (fd >= 0 && (write_full(fd, row, l + 1) || sync_due(fd, &synced)))
+                fprintf(stderr, "%s: writing %s: %s\n", cmd, o->out, strerror(errno));
+            row[l] = '\0';
+            rows[id - 1] = strcpy(malloc(l + 1), row);
+            (*done)++;
+            ran++;
+            if (!r.ok) (*failed)++;
             progress(tty, *done, total, *failed, t0, ran);
         }
     }
@@ -564,6 +579,7 @@ static size_t run_points(const ah_sweep_opts *o, worker *w, const size_t *todo, 
             int status;
             retire(&sl[i], &status);
         }
+    if (fd >= 0 && fsync(fd)) fprintf(stderr, "%s: writing %s: %s\n", cmd, o->out, strerror(errno));
     if (tty) fprintf(stderr, "\n");
     free(pf);
     free(sl);

@@ -26,15 +26,17 @@ printf "per point, one-step scenario, -j 1, CPU:   %.3f ms (target <= 1 ms: %s)\
 r=$(wall "$AH" run "$D/tiny_scenario.lua" --no-correct)
 printf "the same scenario as a process (run):      %.3f ms (what a shell loop pays per point)\n" \
     "$(echo "$r * 1000" | bc -l)"
-np=40 # the points of sweep/nedc.lua
+# the points: 400 at dt 1 s (sweep/nedc_many.lua), 40 at dt 0.1 s (sweep/nedc.lua), so that each
+# sweep lasts about half a second of CPU against a fixed start of about 25 ms
 for dt in 1 0.1; do
+    if [ "$dt" = 1 ]; then study=nedc_many.lua np=400; else study=nedc.lua np=40; fi
     set_dt=(--set dt=$dt --set allow_coarse_dt=true)
-    t1=$(wall "$AH" sweep "$D/nedc.lua" "${set_dt[@]}" -j 1 --out "$T/n1_$dt.csv" --quiet)
-    t2=$(wall "$AH" sweep "$D/nedc.lua" "${set_dt[@]}" -j 2 --out "$T/n2_$dt.csv" --quiet)
+    t1=$(wall "$AH" sweep "$D/$study" "${set_dt[@]}" -j 1 --out "$T/n1_$dt.csv" --quiet)
+    t2=$(wall "$AH" sweep "$D/$study" "${set_dt[@]}" -j 2 --out "$T/n2_$dt.csv" --quiet)
     cmp -s "$T/n1_$dt.csv" "$T/n2_$dt.csv" || echo "the -j 1 and -j 2 files differ!"
     ratio=$(echo "$t1 / $t2" | bc -l)
-    printf "NEDC dt %-4s s: -j 1 %6.1f points/s, -j 2 %6.1f points/s, ratio %.2f (target >= 1.8 on 2 idle cores: %s)\n" \
-        "$dt" "$(echo "$np / $t1" | bc -l)" "$(echo "$np / $t2" | bc -l)" "$ratio" \
+    printf "NEDC dt %-4s s, %3d points: -j 1 %6.1f points/s, -j 2 %6.1f points/s, ratio %.2f (target >= 1.8 on 2 idle cores: %s)\n" \
+        "$dt" "$np" "$(echo "$np / $t1" | bc -l)" "$(echo "$np / $t2" | bc -l)" "$ratio" \
         "$(verdict "$ratio" ">=" 1.8)"
 done
 echo "(wall times: on a loaded machine the -j 2 ratio and the wall overhead are not meaningful)"
