@@ -159,6 +159,29 @@ static void print_result(const ah_dp_result *r, const ah_sim_summary *rep, const
 }
 
 /* The scenario's run with its own strategy, rows kept, for the report's comparison. */
+/* A rerun of the compared scenario's correction (ah_j1711_correct): from another initial
+ * tank pressure, at the same step. */
+typedef struct {
+    ah_script *S;
+    const char *path;
+    double dt;
+} rerun_ctx;
+
+static ah_status rerun(void *ud, double p, ah_sim_summary *out)
+{
+    const rerun_ctx *c = ud;
+    ah_scenario sc;
+    char err[1024];
+    ah_status rc = ah_script_load_scenario(c->S, c->path, &sc, err, sizeof err);
+    if (rc) return rc;
+    if (c->dt > 0) sc.config.dt = c->dt;
+    sc.config.tank_pressure = p;
+    rc = ah_script_simulate(c->S, &sc, NULL, NULL, out, err, sizeof err);
+    ah_scenario_free(c->S, &sc);
+    return rc;
+}
+
+/* The strategy's run the optimum is compared with, its fuel corrected as `run` corrects it. */
 static ah_status run_compare(const char *path, const opt_opts *oo, ah_report_rows *keep,
                              ah_sim_summary *sum, char *name, size_t namesz, ah_sim_config *cfg,
                              char *err, size_t errsz)
@@ -175,6 +198,10 @@ static ah_status run_compare(const char *path, const opt_opts *oo, ah_report_row
         rc = ah_script_simulate(S, &sc, ah_report_rows_add, keep, sum, err, errsz);
         ah_scenario_free(S, &sc);
     }
+    rerun_ctx c = {S, path, oo->dt};
+    if (!rc)
+        ah_j1711_correct(sum, cfg->tank_pressure, cfg->tank.min_pressure, cfg->tank.max_pressure,
+                         rerun, &c);
     ah_script_free(S);
     return rc;
 }
@@ -313,6 +340,10 @@ int ah_cmd_optimize(int argc, char **argv)
         rc = fail("the replay", err);
         goto done;
     }
+    /* the replay's own fuel when it ends charge-sustaining (the DP's default end); an optimum
+     * with a free end is not rerun from other pressures: each would be another optimum */
+    ah_j1711_correct(&rep, sc.config.tank_pressure, sc.config.tank.min_pressure,
+                     sc.config.tank.max_pressure, NULL, NULL);
     if (oo.compare && run_compare(oo.compare, &oo, &kept_cmp, &cmp, cmp_name, sizeof cmp_name,
                                   &cmp_cfg, err, sizeof err)) {
         rc = fail(oo.compare, err);

@@ -227,34 +227,27 @@ static ah_status run_one(const char *path, int index, const run_opts *ro, double
     return rc;
 }
 
-/* SAE J1711-style correction: fuel energy regressed on the tank's net energy change over
- * runs from three initial pressures, read at zero change. */
+/* The reruns of the correction (ah_j1711_correct): the same file and entry from another
+ * initial tank pressure. */
+typedef struct {
+    const char *path;
+    int index;
+    const run_opts *ro;
+} rerun_ctx;
+
+static ah_status rerun(void *ud, double p, ah_sim_summary *out)
+{
+    const rerun_ctx *c = ud;
+    char err[1024];
+    return run_one(c->path, c->index, c->ro, p, NULL, NULL, NULL, out, NULL, err, sizeof err);
+}
+
 static void correct(const char *path, int index, const run_opts *ro, const run_info *info,
                     ah_sim_summary *sum)
 {
-    if (!info->charging_valve || sum->charge_sustaining || ro->no_correct) {
-        if (!info->charging_valve || sum->charge_sustaining)
-            sum->corrected_fuel_energy = sum->fuel_energy;
-        return;
-    }
-    double p0 = info->tank_pressure, d = 0.1e6;
-    double ps[2] = {p0 + d, p0 - d};
-    double N[3] = {sum->tank_energy_change}, F[3] = {sum->fuel_energy};
-    int n = 1;
-    for (int k = 0; k < 2; k++) {
-        double p = ps[k];
-        if (p >= info->tank.max_pressure) p = 0.5 * (p0 + info->tank.max_pressure);
-        if (p <= info->tank.min_pressure) p = 0.5 * (p0 + info->tank.min_pressure);
-        ah_sim_summary s2;
-        char err[1024];
-        if (run_one(path, index, ro, p, NULL, NULL, NULL, &s2, NULL, err, sizeof err) == AH_OK) {
-            N[n] = s2.tank_energy_change;
-            F[n] = s2.fuel_energy;
-            n++;
-        }
-    }
-    double c = ah_j1711_fit(N, F, n);
-    if (isfinite(c)) sum->corrected_fuel_energy = c;
+    rerun_ctx c = {path, index, ro};
+    ah_j1711_correct(sum, info->tank_pressure, info->tank.min_pressure, info->tank.max_pressure,
+                     ro->no_correct ? NULL : rerun, &c);
 }
 
 static int find_default(const char *name, char *out, size_t n)

@@ -1195,6 +1195,32 @@ double ah_j1711_fit(const double *N, const double *F, int n)
     return NAN;
 }
 
+void ah_j1711_correct(ah_sim_summary *sum, double p0, double p_min, double p_max,
+                      ah_rerun_fn rerun, void *ud)
+{
+    if (!sum->has_tank || sum->charge_sustaining) {
+        sum->corrected_fuel_energy = sum->fuel_energy;
+        return;
+    }
+    if (!rerun) return;
+    double d = 0.1e6;
+    double N[3] = {sum->tank_energy_change}, F[3] = {sum->fuel_energy};
+    int n = 1;
+    for (int k = 0; k < 2; k++) {
+        double p = k ? p0 - d : p0 + d;
+        if (p >= p_max) p = 0.5 * (p0 + p_max);
+        if (p <= p_min) p = 0.5 * (p0 + p_min);
+        ah_sim_summary s2;
+        if (rerun(ud, p, &s2) == AH_OK) {
+            N[n] = s2.tank_energy_change;
+            F[n] = s2.fuel_energy;
+            n++;
+        }
+    }
+    double c = ah_j1711_fit(N, F, n);
+    if (isfinite(c)) sum->corrected_fuel_energy = c;
+}
+
 void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
 {
     char v[WIDE], w[WIDE], note[96];

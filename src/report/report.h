@@ -212,4 +212,15 @@ double ah_summary_corrected_fuel(const ah_sim_summary *s);
  * change (least squares).  NAN with fewer than two runs or changes too alike to fit. */
 double ah_j1711_fit(const double *N, const double *F, int n);
 
+/* One more run of the scenario being corrected, from the initial tank pressure p (Pa). */
+typedef ah_status (*ah_rerun_fn)(void *ud, double p, ah_sim_summary *out);
+
+/* Sets sum's corrected fuel energy the one way `run`, `airhybrid.run`, `optimize` and `sweep`
+ * give it: a run without a tank, or a charge-sustaining one, is its own; otherwise, when rerun
+ * is given, the scenario runs again from 0.1 MPa above and below p0 (halfway to a tank limit
+ * nearer than that: [p_min, p_max] are the tank's) and ah_j1711_fit reads the three runs at
+ * zero change.  It stays as it was (NAN) when there is no rerun or no fit. */
+void ah_j1711_correct(ah_sim_summary *sum, double p0, double p_min, double p_max,
+                      ah_rerun_fn rerun, void *ud);
+
 #endif

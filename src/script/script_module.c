@@ -453,7 +453,8 @@ void ah_lua_push_summary(lua_State *L, const ah_sim_summary *s, const char *name
 
 /* One run of the scenario table at 1 with the initial tank pressure p (> 0) or its own. */
 static ah_status run_table(lua_State *L, double p, ah_signal_rec *rec, ah_sim_summary *sum,
-                           char *name, size_t namesz, char *err, size_t errsz)
+                           char *name, size_t namesz, ah_tank_params *tank, char *err,
+                           size_t errsz)
 {
     ah_script *S = ah_script_of(L);
     ah_scenario *sc = lua_newuserdatauv(L, sizeof *sc, 0);
@@ -462,6 +463,7 @@ static ah_status run_table(lua_State *L, double p, ah_signal_rec *rec, ah_sim_su
     snprintf(sc->name, sizeof sc->name, "scenario");
     ah_lua_scenario(L, 1, sc);
     if (p > 0) sc->config.tank_pressure = p;
+    if (tank) *tank = sc->config.tank;
     ah_status rc = ah_script_simulate_rec(S, sc, NULL, NULL, rec, sum, err, errsz);
     if (name) snprintf(name, namesz, "%s", sc->name);
     ah_scenario_free(S, sc);
@@ -469,29 +471,12 @@ static ah_status run_table(lua_State *L, double p, ah_signal_rec *rec, ah_sim_su
     return rc;
 }
 
-/* The SAE J1711-style correction of `airhybrid run` (cli_run.c): a hybrid run that is not
- * charge-sustaining is run again from 0.1 MPa above and below its initial tank pressure, and
- * the fuel energy regressed on the tank's net energy change is read at zero change. */
-static void correct_fuel(lua_State *L, ah_sim_summary *sum)
+/* A rerun of the correction (ah_j1711_correct): the scenario table at 1 from another initial
+ * tank pressure. */
+static ah_status rerun(void *ud, double p, ah_sim_summary *out)
 {
-    if (!sum->has_tank || sum->charge_sustaining) {
-        sum->corrected_fuel_energy = sum->fuel_energy;
-        return;
-    }
-    double p0 = sum->tank_initial_pressure, d = 0.1e6;
-    double N[3] = {sum->tank_energy_change}, F[3] = {sum->fuel_energy};
-    int n = 1;
-    for (int k = 0; k < 2; k++) {
-        ah_sim_summary s2;
-        char err[1024];
-        if (run_table(L, k ? p0 - d : p0 + d, NULL, &s2, NULL, 0, err, sizeof err) == AH_OK) {
-            N[n] = s2.tank_energy_change;
-            F[n] = s2.fuel_energy;
-            n++;
-        }
-    }
-    double c = ah_j1711_fit(N, F, n);
-    if (isfinite(c)) sum->corrected_fuel_energy = c;
+    char err[1024];
+    return run_table(ud, p, NULL, out, NULL, 0, NULL, err, sizeof err);
 }
 
 static int signal_rec_gc(lua_State *L)
@@ -548,9 +533,12 @@ static int l_run(lua_State *L)
     }
     lua_setmetatable(L, -2);
     /* stack now: scenario, record (run_table reads the scenario at 1) */
-    ah_status rc = run_table(L, 0.0, rec, &sum, name, sizeof name, err, sizeof err);
+    ah_tank_params tank;
+    ah_status rc = run_table(L, 0.0, rec, &sum, name, sizeof name, &tank, err, sizeof err);
     if (rc) return ah_lua_status_error(L, rc, err);
-    if (want_correct) correct_fuel(L, &sum);
+    /* the correction of `airhybrid run` (cli_run.c), with the same reruns */
+    ah_j1711_correct(&sum, sum.tank_initial_pressure, tank.min_pressure, tank.max_pressure,
+                     want_correct ? rerun : NULL, L);
     ah_lua_push_summary(L, &sum, name);
     if (rec->n && lua_istable(L, -1)) push_signals(L, rec);
     return 1;

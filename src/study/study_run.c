@@ -121,40 +121,34 @@ static void first_line(char *s)
     if (nl) *nl = '\0';
 }
 
-/* The corrected fuel energy of a strategy run, as `airhybrid run` gives it (cli_run.c): a
- * charge-sustaining run (or one without a tank) is its own; otherwise the scenario is run again
- * from 0.1 MPa above and below its initial tank pressure (kept inside the tank's limits) and
- * the fuel regressed on the tank's net energy change is read at zero change (ah_j1711_fit).
- * The optimum's is its fuel when it ends charge-sustaining (its default end constraint). */
+/* The reruns of a strategy point's correction (ah_j1711_correct): its scenario, with the
+ * point's overrides still set, from another initial tank pressure. */
+typedef struct {
+    worker *w;
+    const char *path;
+} rerun_ctx;
+
+static ah_status rerun(void *ud, double p, ah_sim_summary *out)
+{
+    const rerun_ctx *c = ud;
+    ah_scenario sc;
+    char err[1024];
+    ah_status rc = ah_script_load_scenario(c->w->S, c->path, &sc, err, sizeof err);
+    if (rc) return rc;
+    sc.config.tank_pressure = p;
+    rc = ah_script_simulate(c->w->S, &sc, NULL, NULL, out, err, sizeof err);
+    ah_scenario_free(c->w->S, &sc);
+    return rc;
+}
+
+/* The corrected fuel energy as `airhybrid run` gives it; the optimum's is its fuel when it ends
+ * charge-sustaining (its default end constraint), and it is not rerun otherwise. */
 static void correct_fuel(worker *w, const char *path, const ah_sim_config *cfg, int strategy,
                          ah_sim_summary *sum)
 {
-    if (!sum->has_tank || sum->charge_sustaining) {
-        sum->corrected_fuel_energy = sum->fuel_energy;
-        return;
-    }
-    if (!strategy) return;
-    double p0 = cfg->tank_pressure, d = 0.1e6;
-    double N[3] = {sum->tank_energy_change}, F[3] = {sum->fuel_energy};
-    int n = 1;
-    for (int k = 0; k < 2; k++) {
-        double p = k ? p0 - d : p0 + d;
-        if (p >= cfg->tank.max_pressure) p = 0.5 * (p0 + cfg->tank.max_pressure);
-        if (p <= cfg->tank.min_pressure) p = 0.5 * (p0 + cfg->tank.min_pressure);
-        ah_scenario sc;
-        ah_sim_summary s2;
-        char err[1024];
-        if (ah_script_load_scenario(w->S, path, &sc, err, sizeof err)) continue;
-        sc.config.tank_pressure = p;
-        if (ah_script_simulate(w->S, &sc, NULL, NULL, &s2, err, sizeof err) == AH_OK) {
-            N[n] = s2.tank_energy_change;
-            F[n] = s2.fuel_energy;
-            n++;
-        }
-        ah_scenario_free(w->S, &sc);
-    }
-    double c = ah_j1711_fit(N, F, n);
-    if (isfinite(c)) sum->corrected_fuel_energy = c;
+    rerun_ctx c = {w, path};
+    ah_j1711_correct(sum, cfg->tank_pressure, cfg->tank.min_pressure, cfg->tank.max_pressure,
+                     strategy ? rerun : NULL, &c);
 }
 
 /* Runs point id and formats its row into row; returns 1 if the point ran ok. */

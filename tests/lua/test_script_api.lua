@@ -47,4 +47,35 @@ local sum = airhybrid.run {
     strategy = function() return "conventional", 1 end,
 }
 assert(type(sum.corrected_fuel_energy_J) == "number" and sum.corrected_fuel_energy_J > 0)
+
+-- ... by the same procedure as the CLI (docs/model.md, "Corrected fuel"): a run that is not
+-- charge-sustaining is rerun from 0.1 MPa above and below its initial pressure, halfway to a
+-- tank limit nearer than that, and the fuel is fitted by least squares on the tank's energy
+-- change and read at zero.  At 0.25 MPa with the preset's 0.2 MPa floor the lower rerun starts
+-- at 0.225 MPa, not 0.15 (the floor the Lua path once ignored: its fit then differed).
+local function hybrid(p)
+    local tank = P.tank()
+    tank.pressure = p
+    return {
+        engine = P.engine(), tank = tank, vehicle = P.vehicle(),
+        cycle = airhybrid.cycles.nedc(),
+        strategy = airhybrid.strategies.paper_hybrid { braking = "decel" },
+    }
+end
+local low = airhybrid.run(hybrid(0.25e6))
+assert(low.charge_sustaining == false, "the case needs a run that is not charge-sustaining")
+local N, F = {}, {}
+for _, p in ipairs { 0.25e6, 0.35e6, 0.225e6 } do
+    local r = airhybrid.run(hybrid(p), { correct = false })
+    N[#N + 1], F[#F + 1] = r.tank_energy_change_J, r.fuel_energy_J
+end
+local mn, mf = (N[1] + N[2] + N[3]) / 3, (F[1] + F[2] + F[3]) / 3
+local sxx, sxy = 0, 0
+for i = 1, 3 do sxx, sxy = sxx + (N[i] - mn) ^ 2, sxy + (N[i] - mn) * (F[i] - mf) end
+local want_c = mf - sxy / sxx * mn
+assert(math.abs(low.corrected_fuel_energy_J - want_c) <= 1e-9 * want_c,
+    ("corrected %.9g, the hand fit %.9g"):format(low.corrected_fuel_energy_J, want_c))
+-- a charge-sustaining run is its own corrected fuel, with or without the reruns
+local own = airhybrid.run(hybrid(2e6), { correct = false })
+assert(own.charge_sustaining and own.corrected_fuel_energy_J == own.fuel_energy_J)
 print("ok")

@@ -49,12 +49,16 @@ awk -F, 'NR > 2 && $5 == "optimum" {
 awk -F, 'NR > 2 && $9 >= -0.01 && $9 <= 0.01 && $7 != $6 { exit 1 }' one.csv &&
     ok "corrected fuel = fuel when charge-sustaining" || bad "corrected fuel of a charge-sustaining run"
 # the sixth point (0.1 m^3, 2 MPa) as `airhybrid optimize` computes it: the same replayed fuel
-fuel=$("$AH" optimize "$SRC/scenarios/paper_hybrid.lua" --set dt=1 --set allow_coarse_dt=true \
-    --set tank.volume=0.1 --set tank.max_pressure=2000000 --grid 101 --json |
-    sed -n 's/^ *"replay_fuel_energy_J": *\([^,]*\),*$/\1/p')
+"$AH" optimize "$SRC/scenarios/paper_hybrid.lua" --set dt=1 --set allow_coarse_dt=true \
+    --set tank.volume=0.1 --set tank.max_pressure=2000000 --grid 101 --json > opt.json
+fuel=$(sed -n 's/^ *"replay_fuel_energy_J": *\([^,]*\),*$/\1/p' opt.json)
 row=$(awk -F, '$1 == 6 { print $6 }' one.csv)
 awk -v a="$fuel" -v b="$row" 'BEGIN { exit !(a != "" && a == b + 0) }' &&
     ok "point 6 = airhybrid optimize with the same overrides ($row J)" || bad "point 6: $row J, optimize: $fuel J"
+# the replay ends charge-sustaining, so its corrected fuel is its fuel (it was null in optimize)
+cor=$(sed -n 's/^ *"corrected_fuel_energy_J": *\([^,]*\),*$/\1/p' opt.json)
+awk -v a="$cor" -v b="$row" 'BEGIN { exit !(a != "null" && a != "" && a == b + 0) }' &&
+    ok "optimize --json: the replay's corrected fuel = its fuel" || bad "optimize --json: corrected $cor, fuel $row"
 
 "$AH" sweep "$STUDY" -j 2 --out two.csv --quiet
 same "-j 2 = -j 1" one.csv two.csv
