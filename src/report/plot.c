@@ -1417,6 +1417,51 @@ static void log_numbers(const char *side, double lo, double hi, double disp, dou
         }
 }
 
+/* The axis of a quantity whose values reach m in size, drawn in a power of 10^3 that keeps its
+ * numbers short, the power written in the axis label ("fuel_energy_J (MJ)", "x (×10⁻³)"):
+ * PLplot's own exponent, placed at the axis' top end, lands on the panel above it. */
+void ah_plot_engineering_axis(ah_axis *a, const char *name, double m, char *unit, size_t n)
+{
+    if (!(m > 0) || !isfinite(m) || (m < 1e4 && m >= 1e-2)) return;
+    int e = (int)floor(log10(m) / 3.0) * 3;
+    a->scale = pow(10.0, -e);
+    size_t len = strlen(name);
+    if (e == 6 && len > 2 && strcmp(name + len - 2, "_J") == 0) snprintf(unit, n, "MJ");
+    else if (e == 6 && len > 3 && strcmp(name + len - 3, "_Pa") == 0) snprintf(unit, n, "MPa");
+    else {
+        static const char *const sup[10] = {"⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"};
+        int k = snprintf(unit, n, "×10%s", e < 0 ? "⁻" : "");
+        char digits[16];
+        snprintf(digits, sizeof digits, "%d", e < 0 ? -e : e);
+        for (const char *d = digits; *d && k > 0 && (size_t)k < n; d++)
+            k += snprintf(unit + k, n - (size_t)k, "%s", sup[*d - '0']);
+    }
+    a->unit = unit;
+}
+
+/* The y label's distance from the frame (character heights): clear of the widest number
+ * PLplot writes along a linear axis ("21.25" needs more room than the 5.0 that suits "2.4").
+ * The numbers are PLplot's: its automatic tick step (pldtik's rule, from the decimal mantissa
+ * of the range: 2, 1, 5 or 2 times a power of ten) with as many decimals as the step has. */
+static double y_label_disp(const geom *g, const ah_axis *ay)
+{
+    double range = g->ymax - g->ymin;
+    if (ay->log || ay->no_numbers || !(range > 0) || !isfinite(range)) return 5.0;
+    double t1 = log10(range), np = floor(t1), t2;
+    t1 -= np;
+    if (t1 > 0.7781512503) t2 = 2.0;
+    else if (t1 > 0.4771212549) t2 = 1.0;
+    else if (t1 > 0.1760912591) t2 = 5.0, np -= 1;
+    else t2 = 2.0, np -= 1;
+    double step = t2 * pow(10.0, np);
+    int dec = step >= 1.0 ? 0 : (int)ceil(-log10(step) - 1e-9);
+    char a[64], b[64];
+    int n = snprintf(a, sizeof a, "%.*f", dec, g->ymin);
+    int m = snprintf(b, sizeof b, "%.*f", dec, g->ymax);
+    int chars = n > m ? n : m;
+    return fmin(fmax(5.0, 1.6 + 0.8 * chars), 6.0);
+}
+
 static void draw_axes(const rctx *rc, size_t p)
 {
     const ah_figure *f = rc->f;
@@ -1442,7 +1487,8 @@ static void draw_axes(const rctx *rc, size_t p)
         plmtex("b", 3.0, 0.5, 0.5, pl_text(buf, sizeof buf, label));
     }
     axis_label(label, sizeof label, ay);
-    plmtex("l", g->band_only ? 1.5 : 5.0, 0.5, 0.5, pl_text(buf, sizeof buf, label));
+    plmtex("l", g->band_only ? 1.5 : y_label_disp(g, ay), 0.5, 0.5,
+           pl_text(buf, sizeof buf, label));
     if (p == 0 && f->title && *f->title) {
         /* over the frame; a title wider than the frame (a legend in the right margin
          * narrows it) is centred on the page instead, so that it does not run off the left;

@@ -231,6 +231,13 @@ ah_status ah_plot_write(const ah_figure *f, const char *path, char *err, size_t 
  * without touching PLplot or the file system. */
 ah_status ah_plot_layout(const ah_figure *f, char *err, size_t errsz);
 
+/* Sets a's scale and unit for a quantity called name whose values reach m in size (m >= 1e4
+ * or < 1e-2): a power of 10^3 that keeps the numbers short, written into the label as "MJ"
+ * or "MPa" for a name ending in _J or _Pa at 10^6, else as "×10ⁿ" (unit: a buffer of n bytes
+ * that must outlive a).  PLplot's own exponent would be drawn at the axis' top end, over the
+ * panel above.  Leaves a alone in between. */
+void ah_plot_engineering_axis(ah_axis *a, const char *name, double m, char *unit, size_t n);
+
 /* The fixed palette: one style per operating mode, the same in every figure.  Colours step
  * down in luma from off (lightest) to undercharge (darkest), and each mode also has its own
  * dash, hatch and marker so that series stay distinguishable without colour. */

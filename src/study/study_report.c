@@ -162,6 +162,15 @@ static size_t distinct(const table *t, int c, int numeric, char **vals, double *
 
 #define MAXV 256
 
+/* The largest |v| of n values. */
+static double largest(const double *v, size_t n)
+{
+    double m = 0;
+    for (size_t i = 0; i < n; i++)
+        if (isfinite(v[i])) m = fmax(m, fabs(v[i]));
+    return m;
+}
+
 static int main_effects(const table *t, const ah_study *st, const char *dir, FILE *html,
                         const char *cmd)
 {
@@ -186,6 +195,7 @@ static int main_effects(const table *t, const ah_study *st, const char *dir, FIL
         static size_t gn[3][MAXG];
         ah_series ser[3][MAXG + 1];
         ah_panel pan[3];
+        char yunit[3][32], xunit[32];
         memset(ser, 0, sizeof ser);
         memset(pan, 0, sizeof pan);
         for (int p = 0; p < no; p++) {
@@ -231,13 +241,19 @@ static int main_effects(const table *t, const ah_study *st, const char *dir, FIL
             }
             pan[p].x.quantity = numeric ? st->factors[f].name : "level";
             pan[p].y.quantity = t->cols[outs[p]];
+            double ym = 0;
+            for (size_t g = 0; g < t->ngroups; g++) ym = fmax(ym, largest(ys[p][g], gn[p][g]));
+            ah_plot_engineering_axis(&pan[p].y, t->cols[outs[p]], ym, yunit[p], sizeof yunit[p]);
+            if (numeric) /* every panel: they share the x axis */
+                ah_plot_engineering_axis(&pan[p].x, st->factors[f].name, largest(xs, nv), xunit,
+                                 sizeof xunit);
             pan[p].legend = p == 0 ? AH_LEGEND_OUTSIDE_RIGHT : AH_LEGEND_NONE;
             pan[p].series = ser[p];
             pan[p].n_series = ns;
         }
         char title[256], base[200], cap[512], safe[AH_STUDY_NAME_MAX];
         snprintf(title, sizeof title, "Main effect of %s", st->factors[f].name);
-        ah_figure fig = {title, 1000, 300 + 200 * no, pan, (size_t)no, 1, NULL, NULL};
+        ah_figure fig = {title, 1000, 300 + 260 * no, pan, (size_t)no, 1, NULL, NULL};
         safe_name(safe, sizeof safe, st->factors[f].name);
         snprintf(base, sizeof base, "main_effect_%s", safe);
         snprintf(cap, sizeof cap, "Main effect of %s", st->factors[f].name);
@@ -297,8 +313,11 @@ static int heat_map(const table *t, const ah_study *st, const char *dir, FILE *h
                                   {53, 183, 121}, {144, 215, 67}, {220, 227, 25}};
     /* labels in units of a power of 1000 named in the title */
     double big = fmax(fabs(lo), fabs(hi));
-    int e3 = big > 0 ? (int)floor(log10(big) / 3.0) * 3 : 0;
-    double sc = pow(10.0, -e3);
+    ah_axis za; /* the values' scale and unit, as an axis of them would have */
+    char zunit[32];
+    memset(&za, 0, sizeof za);
+    ah_plot_engineering_axis(&za, t->cols[cz], big, zunit, sizeof zunit);
+    double sc = za.scale > 0 ? za.scale : 1.0;
     static double bx[7][4096], by[7][4096];
     static const char *bt[7][4096];
     static char labels[7][96];
@@ -331,12 +350,15 @@ static int heat_map(const table *t, const ah_study *st, const char *dir, FILE *h
     memset(&pan, 0, sizeof pan);
     pan.x.quantity = t->cols[cx];
     pan.y.quantity = t->cols[cy];
+    char xunit[32], yunit[32];
+    ah_plot_engineering_axis(&pan.x, t->cols[cx], largest(xs, nx), xunit, sizeof xunit);
+    ah_plot_engineering_axis(&pan.y, t->cols[cy], largest(yv, ny), yunit, sizeof yunit);
     pan.legend = AH_LEGEND_OUTSIDE_RIGHT;
     pan.series = ser;
     pan.n_series = ns;
     char title[300], cap[400];
-    if (e3)
-        snprintf(title, sizeof title, "%s (x 1e%d) over %s and %s (%s)", t->cols[cz], e3,
+    if (za.unit)
+        snprintf(title, sizeof title, "%s (%s) over %s and %s (%s)", t->cols[cz], za.unit,
                  t->cols[cx], t->cols[cy], t->groups[0]);
     else
         snprintf(title, sizeof title, "%s over %s and %s (%s)", t->cols[cz], t->cols[cx],
@@ -407,6 +429,9 @@ static int pareto(const table *t, const ah_study *st, const char *dir, FILE *htm
     memset(&pan, 0, sizeof pan);
     pan.x.quantity = t->cols[cx];
     pan.y.quantity = t->cols[cy];
+    char xunit[32], yunit[32];
+    ah_plot_engineering_axis(&pan.x, t->cols[cx], largest(x, n), xunit, sizeof xunit);
+    ah_plot_engineering_axis(&pan.y, t->cols[cy], largest(y, n), yunit, sizeof yunit);
     pan.legend = AH_LEGEND_UPPER_RIGHT;
     pan.series = ser;
     pan.n_series = 2;

@@ -833,6 +833,44 @@ static int group_teardown(void **state)
     return 0;
 }
 
+
+/* Study outputs in joules and pascals are drawn in MJ and MPa, others in a power of 10^3 named
+ * in the label, so PLplot never writes its own "(x10^7)" over the panel above (a study report
+ * defect); values between 1e-2 and 1e4 are left as they are. */
+static void test_engineering_axis(void **state)
+{
+    (void)state;
+    char u[32];
+    ah_axis a;
+    memset(&a, 0, sizeof a);
+    ah_plot_engineering_axis(&a, "fuel_energy_J", 2.745e7, u, sizeof u);
+    assert_true(a.scale == 1e-6);
+    assert_string_equal(a.unit, "MJ");
+    memset(&a, 0, sizeof a);
+    ah_plot_engineering_axis(&a, "tank_final_pressure_Pa", 1.8e6, u, sizeof u);
+    assert_true(a.scale == 1e-6);
+    assert_string_equal(a.unit, "MPa");
+    memset(&a, 0, sizeof a);
+    ah_plot_engineering_axis(&a, "tank.max_pressure", 2.5e6, u, sizeof u); /* no unit in the name */
+    assert_true(a.scale == 1e-6);
+    assert_string_equal(a.unit, "\u00d710\u2076");
+    memset(&a, 0, sizeof a);
+    ah_plot_engineering_axis(&a, "charge_balance", 4.09e-3, u, sizeof u);
+    assert_true(fabs(a.scale - 1e3) < 1e-9);
+    assert_string_equal(a.unit, "\u00d710\u207b\u00b3");
+    memset(&a, 0, sizeof a);
+    ah_plot_engineering_axis(&a, "recovered_braking_energy_J", 3.2e5, u, sizeof u); /* kJ range */
+    assert_true(fabs(a.scale - 1e-3) < 1e-18);
+    assert_string_equal(a.unit, "\u00d710\u00b3");
+    memset(&a, 0, sizeof a);
+    ah_plot_engineering_axis(&a, "tank.volume", 0.15, u, sizeof u); /* already short */
+    assert_true(a.scale == 0 && a.unit == NULL);
+    ah_plot_engineering_axis(&a, "x", 5000.0, u, sizeof u);
+    assert_true(a.scale == 0 && a.unit == NULL);
+    ah_plot_engineering_axis(&a, "x", 0.0, u, sizeof u); /* nothing to scale */
+    assert_true(a.scale == 0 && a.unit == NULL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -854,6 +892,7 @@ int main(void)
         cmocka_unit_test(test_nan_names_series),
         cmocka_unit_test(test_invalid_figures),
         cmocka_unit_test(test_palette_greyscale),
+        cmocka_unit_test(test_engineering_axis),
     };
     return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }
