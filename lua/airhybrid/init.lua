@@ -107,6 +107,65 @@ function M._retune(st, key, value)
     return new
 end
 
+-- In a host's Lua (a stock lua5.4 with the rock: airhybrid.host), run(scenario_table [,
+-- opts]) copies the table's plain data into a Lua state of the program's, sandboxed unless
+-- opts.trust (docs/install.md, "From a stock Lua"), and builds a shipped strategy there
+-- again from its name and parameters: a function of the host's state (a strategy of its
+-- own, cycles.fn) cannot move into that state and is refused.  `expect` is left out
+-- (`airhybrid test` reads it, run does not).  A path runs the file in that state.
+if core.host then
+    local run_file, run_table = core.run, core._run_table
+    M._run_table = nil
+
+    -- nil, or where the value holds something that is not plain data
+    local function not_plain(v, where, seen)
+        local ty = type(v)
+        if ty == "table" then
+            if seen[v] then return nil end
+            seen[v] = true
+            for k, x in pairs(v) do
+                local at = type(k) == "string" and k:match("^[%a_][%w_]*$") and where .. "." .. k
+                    or ("%s[%s]"):format(where, type(k) == "string" and ("%q"):format(k)
+                        or tostring(k))
+                local bad = not_plain(k, at .. " (a key)", seen) or not_plain(x, at, seen)
+                if bad then return bad end
+            end
+            return nil
+        end
+        if ty == "function" or ty == "userdata" or ty == "thread" then
+            return ("%s is a %s of this Lua state"):format(where, ty)
+        end
+        return nil
+    end
+
+    function M.run(sc, opts)
+        if type(sc) ~= "table" then return run_file(sc, opts) end
+        local st, name, params = sc.strategy, nil, nil
+        if type(st) == "table" or type(st) == "function" then
+            local o = origins[st]
+            if not (o and package.loaded["airhybrid.strategies." .. o.name] == o.factory) then
+                error("airhybrid.run: scenario.strategy is not built by a shipped strategy "
+                    .. "(airhybrid.strategies.NAME { ... }): a strategy of the host's own is "
+                    .. "a function of this Lua state and cannot move into the scenario's "
+                    .. "state; put the scenario in a file and run its path", 2)
+            end
+            name, params = o.name, o.params
+        end
+        local t = {}
+        for k, v in pairs(sc) do
+            if k ~= "expect" and (k ~= "strategy" or name == nil) then t[k] = v end
+        end
+        local bad = not_plain(t, "scenario", {})
+            or not_plain(params, "scenario.strategy's parameters", {})
+        if bad then
+            error("airhybrid.run: " .. bad .. ", which cannot move into the scenario's own "
+                .. "state: give plain data (numbers, strings, booleans, tables), or put the "
+                .. "scenario in a file and run its path", 2)
+        end
+        return run_table(t, name, params, opts)
+    end
+end
+
 -- The shipped strategies, loaded on first use; pairs(airhybrid.strategies) lists every one
 -- (name, factory) in name order, loading those not loaded yet.
 M.strategies = setmetatable({}, {

@@ -259,12 +259,19 @@ void ah_lua_push_json(lua_State *L, const struct json_t *j);
 /* A path named by a script, relative to the directory of the calling Lua file (script_module.c). */
 void ah_lua_script_relative(lua_State *L, const char *name, char *path, size_t n);
 
+/* core.edit_distance(a, b) and core.shipped_strategies() (script_module.c): the program's
+ * module and the host module (script_rock.c) offer both. */
+int ah_lua_edit_distance(lua_State *L);
+int ah_lua_shipped_strategies(lua_State *L);
+
 /* airhybrid.optimize(scenario, options) and core.schedule_csv(path) (script_optimize.c). */
 int ah_lua_optimize(lua_State *L);
 /* The DP options table at idx (nil: the defaults) into o; errors (luaL_error) name the table
  * as who ("airhybrid.optimize: options", a study's "FILE: optimum"), the key and the range. */
 void ah_lua_dp_options(lua_State *L, int idx, ah_dp_options *o, const char *who);
 int ah_lua_schedule_csv(lua_State *L);
+/* Pushes a schedule's columns as schedule_csv returns them (the host module's reader too). */
+void ah_lua_push_schedule(lua_State *L, const ah_schedule *s);
 
 /* Summary -> Lua table with the JSON field names (script_module.c). */
 void ah_lua_push_summary(lua_State *L, const ah_sim_summary *s, const char *name);

@@ -278,14 +278,21 @@ static int l_max_tank(lua_State *L)
     return 1;
 }
 
-/* A path as a script names it: relative to the directory of the Lua file that calls. */
+/* A path as a script names it: relative to the directory of the Lua file that calls, the
+ * shipped library's own files (lua/airhybrid/, such as strategies/replay.lua passing on the
+ * name its caller gave) passed over: the user's script is the one that named the file. */
 void ah_lua_script_relative(lua_State *L, const char *name, char *path, size_t n)
 {
     snprintf(path, n, "%s", name);
     if (name[0] == '/') return;
+    const char *ld = ah_script_lua_dir();
+    char lib[PATH_MAX + 16] = "";
+    if (ld) snprintf(lib, sizeof lib, "@%s/airhybrid/", ld);
+    size_t nlib = strlen(lib);
     lua_Debug ar;
     for (int level = 1; lua_getstack(L, level, &ar); level++) {
         lua_getinfo(L, "S", &ar);
+        if (nlib && strncmp(ar.source, lib, nlib) == 0) continue;
         if (ar.source[0] == '@') {
             char dir[PATH_MAX];
             snprintf(dir, sizeof dir, "%s", ar.source + 1);
@@ -343,7 +350,7 @@ static int l_cycle_csv(lua_State *L)
 /* edit_distance(a, b) -> the "did you mean" distance of the C side (text.h: optimal string
  * alignment, ASCII case ignored; math.huge for names of 64 bytes or more), so that Lua and C
  * suggest the same names. */
-static int l_edit_distance(lua_State *L)
+int ah_lua_edit_distance(lua_State *L)
 {
     size_t d = ah_edit_distance(luaL_checkstring(L, 1), luaL_checkstring(L, 2));
     if (d == SIZE_MAX) lua_pushnumber(L, HUGE_VAL);
@@ -358,7 +365,7 @@ static int cmp_cstr(const void *a, const void *b)
 
 /* shipped_strategies() -> the sorted names of lua/airhybrid/strategies/NAME.lua, so that
  * pairs(airhybrid.strategies) lists them before any is loaded. */
-static int l_shipped_strategies(lua_State *L)
+int ah_lua_shipped_strategies(lua_State *L)
 {
     const char *ld = ah_script_lua_dir();
     char dir[PATH_MAX + 64];
@@ -564,8 +571,8 @@ int ah_luaopen_core(lua_State *L)
         {"engine_model", l_engine_model},
         {"cycle_csv", l_cycle_csv},
         {"find_data", l_find_data},
-        {"edit_distance", l_edit_distance},
-        {"shipped_strategies", l_shipped_strategies},
+        {"edit_distance", ah_lua_edit_distance},
+        {"shipped_strategies", ah_lua_shipped_strategies},
         {"run", l_run},
         {"optimize", ah_lua_optimize},
         {"schedule_csv", ah_lua_schedule_csv},

@@ -242,6 +242,27 @@ int ah_lua_optimize(lua_State *L)
     return 1;
 }
 
+/* Pushes {time_s = {...}, mode = {...}, gear = {...}}: the schedule's columns (mode names as
+ * strategies return them). */
+void ah_lua_push_schedule(lua_State *L, const ah_schedule *s)
+{
+    lua_createtable(L, 0, 3);
+    lua_createtable(L, (int)s->n, 0);
+    lua_createtable(L, (int)s->n, 0);
+    lua_createtable(L, (int)s->n, 0); /* stack: result, time, mode, gear */
+    for (size_t i = 0; i < s->n; i++) {
+        lua_pushnumber(L, s->t[i]);
+        lua_rawseti(L, -4, (lua_Integer)i + 1);
+        lua_pushstring(L, ah_mode_name(s->mode[i]));
+        lua_rawseti(L, -3, (lua_Integer)i + 1);
+        lua_pushinteger(L, s->gear[i]);
+        lua_rawseti(L, -2, (lua_Integer)i + 1);
+    }
+    lua_setfield(L, -4, "gear");
+    lua_setfield(L, -3, "mode");
+    lua_setfield(L, -2, "time_s");
+}
+
 /* schedule_csv(path) -> {time_s = {...}, mode = {...}, gear = {...}}, read through the
  * sandbox's path rules, relative to the calling script. */
 int ah_lua_schedule_csv(lua_State *L)
@@ -258,21 +279,7 @@ int ah_lua_schedule_csv(lua_State *L)
     ah_status rc = ah_schedule_parse_csv(buf, len, name, &s, err, sizeof err);
     free(buf);
     if (rc) return luaL_error(L, "%s", err);
-    lua_createtable(L, 0, 3);
-    lua_createtable(L, (int)s.n, 0);
-    lua_createtable(L, (int)s.n, 0);
-    lua_createtable(L, (int)s.n, 0); /* stack: result, time, mode, gear */
-    for (size_t i = 0; i < s.n; i++) {
-        lua_pushnumber(L, s.t[i]);
-        lua_rawseti(L, -4, (lua_Integer)i + 1);
-        lua_pushstring(L, ah_mode_name(s.mode[i]));
-        lua_rawseti(L, -3, (lua_Integer)i + 1);
-        lua_pushinteger(L, s.gear[i]);
-        lua_rawseti(L, -2, (lua_Integer)i + 1);
-    }
-    lua_setfield(L, -4, "gear");
-    lua_setfield(L, -3, "mode");
-    lua_setfield(L, -2, "time_s");
+    ah_lua_push_schedule(L, &s);
     ah_schedule_free(&s);
     return 1;
 }

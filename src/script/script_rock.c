@@ -261,52 +261,55 @@ static double opt_number(lua_State *L, int t, const char *k, double dflt)
     return v;
 }
 
+/* The host's opts table at idx (none or nil: the defaults) into o, as the CLI's options:
+ * trust, memory_limit (MiB), time_budget (s per load and per strategy call, 0 for none),
+ * cycles (a data directory or a list of up to three, kept in dirs). */
+static void run_opts(lua_State *L, int idx, ah_script_opts *o, char dirs[4][PATH_MAX])
+{
+    ah_script_opts_defaults(o);
+    if (lua_isnoneornil(L, idx)) return;
+    luaL_checktype(L, idx, LUA_TTABLE);
+    lua_getfield(L, idx, "trust");
+    o->trusted = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    double mib = opt_number(L, idx, "memory_limit", 256);
+    if (!(mib >= 1 && mib <= 1e6))
+        luaL_error(L, "run: opts.memory_limit %g is out of range (1 to 1e6 MiB)", mib);
+    o->memory_limit = (size_t)(mib * 1048576.0);
+    double tb = opt_number(L, idx, "time_budget", -2);
+    if (tb != -2) o->time_budget = o->call_budget = tb > 0 ? tb : AH_SCRIPT_NO_BUDGET;
+    lua_getfield(L, idx, "cycles");
+    int nd = 0;
+    if (lua_type(L, -1) == LUA_TSTRING) {
+        snprintf(dirs[nd], PATH_MAX, "%s", lua_tostring(L, -1));
+        o->data_dirs[nd] = dirs[nd];
+        nd++;
+    } else if (lua_istable(L, -1)) {
+        for (int i = 1; i <= 3; i++) {
+            lua_rawgeti(L, -1, i);
+            if (lua_type(L, -1) == LUA_TSTRING) {
+                snprintf(dirs[nd], PATH_MAX, "%s", lua_tostring(L, -1));
+                o->data_dirs[nd] = dirs[nd];
+                nd++;
+            }
+            lua_pop(L, 1);
+        }
+    } else if (!lua_isnil(L, -1)) {
+        luaL_error(L, "run: opts.cycles must be a directory or a list of them");
+    }
+    lua_pop(L, 1);
+}
+
 /* run(path [, opts]) -> summary, with the field names of `airhybrid run --json` */
 static int h_run(lua_State *L)
 {
     if (lua_type(L, 1) != LUA_TSTRING)
-        return luaL_error(L, "run: give the path of a scenario file (got %s): from a stock Lua "
-                             "the scenario runs in a state of its own, sandboxed unless "
-                             "opts.trust is true (docs/install.md), so a table built in this "
-                             "state, whose strategy is a function of it, cannot be run",
-                          luaL_typename(L, 1));
+        return luaL_error(L, "run: give a scenario table or the path of a scenario file (got "
+                             "%s)", luaL_typename(L, 1));
     const char *path = lua_tostring(L, 1);
     ah_script_opts o;
-    ah_script_opts_defaults(&o);
     char dirs[4][PATH_MAX];
-    if (!lua_isnoneornil(L, 2)) {
-        luaL_checktype(L, 2, LUA_TTABLE);
-        lua_getfield(L, 2, "trust");
-        o.trusted = lua_toboolean(L, -1);
-        lua_pop(L, 1);
-        double mib = opt_number(L, 2, "memory_limit", 256);
-        if (!(mib >= 1 && mib <= 1e6))
-            return luaL_error(L, "run: opts.memory_limit %g is out of range (1 to 1e6 MiB)", mib);
-        o.memory_limit = (size_t)(mib * 1048576.0);
-        /* as --time-budget: S of CPU per load and per strategy call, 0 for none */
-        double tb = opt_number(L, 2, "time_budget", -2);
-        if (tb != -2) o.time_budget = o.call_budget = tb > 0 ? tb : AH_SCRIPT_NO_BUDGET;
-        lua_getfield(L, 2, "cycles");
-        int nd = 0;
-        if (lua_type(L, -1) == LUA_TSTRING) {
-            snprintf(dirs[nd], sizeof dirs[nd], "%s", lua_tostring(L, -1));
-            o.data_dirs[nd] = dirs[nd];
-            nd++;
-        } else if (lua_istable(L, -1)) {
-            for (int i = 1; i <= 3; i++) {
-                lua_rawgeti(L, -1, i);
-                if (lua_type(L, -1) == LUA_TSTRING) {
-                    snprintf(dirs[nd], sizeof dirs[nd], "%s", lua_tostring(L, -1));
-                    o.data_dirs[nd] = dirs[nd];
-                    nd++;
-                }
-                lua_pop(L, 1);
-            }
-        } else if (!lua_isnil(L, -1)) {
-            return luaL_error(L, "run: opts.cycles must be a directory or a list of them");
-        }
-        lua_pop(L, 1);
-    }
+    run_opts(L, 2, &o, dirs);
     char err[4096];
     ah_script *S;
     ah_status rc = ah_script_new(&S, &o, err, sizeof err);
@@ -324,39 +327,95 @@ static int h_run(lua_State *L)
     return 1;
 }
 
-/* ---- cycle files ------------------------------------------------------------------------- */
+/* In the scenario's state: (scenario, strategy name or nil, its parameters or nil) ->
+ * airhybrid.run(scenario) with scenario.strategy = airhybrid.strategies[name](parameters),
+ * the shipped factory run in this state (sandboxed unless trusted). */
+static int inner_run_table(lua_State *L)
+{
+    lua_settop(L, 3);
+    lua_getglobal(L, "require");
+    lua_pushliteral(L, "airhybrid");
+    lua_call(L, 1, 1);                          /* scenario, name, params, airhybrid */
+    if (lua_type(L, 2) == LUA_TSTRING) {
+        lua_getfield(L, 4, "strategies");
+        lua_getfield(L, -1, lua_tostring(L, 2));
+        lua_pushvalue(L, 3);
+        lua_call(L, 1, 1);                      /* ..., strategies, strategy */
+        lua_setfield(L, 1, "strategy");
+        lua_pop(L, 1);
+    }
+    lua_getfield(L, 4, "run");
+    lua_pushvalue(L, 1);
+    lua_call(L, 1, 1);                          /* ..., summary */
+    return 1;
+}
+
+/* _run_table(scenario, strategy name or nil, its parameters or nil [, opts]) -> summary: the
+ * scenario's plain data (init.lua's airhybrid.run has checked that it is plain and named the
+ * shipped strategy) copied into a fresh state of the program's, run there as the program's
+ * airhybrid.run(table) runs it (with the corrected fuel energy of `airhybrid run`). */
+static int h_run_table(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    ah_script_opts o;
+    char dirs[4][PATH_MAX];
+    run_opts(L, 4, &o, dirs);
+    lua_settop(L, 3);
+    char err[4096];
+    ah_script *S;
+    if (ah_script_new(&S, &o, err, sizeof err)) return luaL_error(L, "%s", err);
+    lua_State *I = S->L;
+    lua_settop(I, 0);
+    lua_pushcfunction(I, inner_run_table);
+    /* an error in the inner state comes back as a host error; S must be freed first */
+    lua_pushcfunction(I, ah_lua_msgh);
+    lua_insert(I, 1);                           /* I: msgh, inner_run_table */
+    copy_in_args a = {L, 1, 3, NULL};
+    lua_pushcfunction(I, copy_in_protected);
+    lua_pushlightuserdata(I, &a);
+    int rc = ah_lua_pcall(I, 1, 3, 0);
+    if (rc == LUA_OK && !a.bad) rc = ah_lua_pcall(I, 3, 1, 1);
+    if (rc != LUA_OK || a.bad) {
+        snprintf(err, sizeof err, "%s%s", a.bad ? "run: the scenario cannot be passed: " : "",
+                 a.bad ? a.bad : lua_tostring(I, -1) ? lua_tostring(I, -1) : "error");
+        ah_script_free(S);
+        return luaL_error(L, "%s", err);
+    }
+    const char *bad = copy_value(I, -1, L, 0);
+    ah_script_free(S);
+    if (bad) return luaL_error(L, "run: the summary cannot be returned: %s", bad);
+    return 1;
+}
+
+/* ---- files read with the host's rights --------------------------------------------------- */
+
+/* Pushes the text of the file `name` (relative to the calling script) and sets path to the
+ * name as opened; raises on failure. */
+static const char *host_read(lua_State *L, const char *name, char *path, size_t n, size_t *len)
+{
+    ah_lua_script_relative(L, name, path, n);
+    FILE *f = fopen(path, "rb");
+    if (!f) luaL_error(L, "cannot open '%s': %s", path, strerror(errno));
+    luaL_Buffer b;
+    luaL_buffinit(L, &b);
+    char chunk[8192];
+    size_t k;
+    while ((k = fread(chunk, 1, sizeof chunk, f)) > 0)
+        luaL_addlstring(&b, chunk, k);
+    int bad = ferror(f);
+    fclose(f);
+    if (bad) luaL_error(L, "cannot read '%s'", path);
+    luaL_pushresult(&b);
+    return lua_tolstring(L, -1, len);
+}
 
 /* cycle_csv(path) -> cycle table; a relative path is relative to the calling script */
 static int h_cycle_csv(lua_State *L)
 {
     const char *name = luaL_checkstring(L, 1);
     char path[2 * PATH_MAX];
-    snprintf(path, sizeof path, "%s", name);
-    lua_Debug ar;
-    for (int level = 1; name[0] != '/' && lua_getstack(L, level, &ar); level++) {
-        lua_getinfo(L, "S", &ar);
-        if (ar.source[0] == '@') {
-            const char *sl = strrchr(ar.source + 1, '/');
-            if (sl)
-                snprintf(path, sizeof path, "%.*s/%s", (int)(sl - ar.source - 1), ar.source + 1,
-                         name);
-            break;
-        }
-    }
-    FILE *f = fopen(path, "rb");
-    if (!f) return luaL_error(L, "cannot open '%s': %s", path, strerror(errno));
-    luaL_Buffer b;
-    luaL_buffinit(L, &b);
-    char chunk[8192];
-    size_t n;
-    while ((n = fread(chunk, 1, sizeof chunk, f)) > 0)
-        luaL_addlstring(&b, chunk, n);
-    int bad = ferror(f);
-    fclose(f);
-    if (bad) return luaL_error(L, "cannot read '%s'", path);
-    luaL_pushresult(&b);
     size_t len;
-    const char *text = lua_tolstring(L, -1, &len);
+    const char *text = host_read(L, name, path, sizeof path, &len);
     ah_trace tr;
     char err[1024];
     if (ah_trace_parse(text, len, name, &tr, NULL, err, sizeof err))
@@ -376,6 +435,23 @@ static int h_cycle_csv(lua_State *L)
         lua_setfield(L, -2, keys[c]);
     }
     ah_trace_free(&tr);
+    return 1;
+}
+
+/* schedule_csv(path) -> {time_s = {...}, mode = {...}, gear = {...}} as the program's reader
+ * gives it (`airhybrid optimize --schedule`'s file), read with the host's rights; a relative
+ * path is relative to the calling script */
+static int h_schedule_csv(lua_State *L)
+{
+    const char *name = luaL_checkstring(L, 1);
+    char path[2 * PATH_MAX], err[1024];
+    size_t len;
+    const char *text = host_read(L, name, path, sizeof path, &len);
+    ah_schedule s;
+    if (ah_schedule_parse_csv(text, len, name, &s, err, sizeof err))
+        return luaL_error(L, "%s", err);
+    ah_lua_push_schedule(L, &s);
+    ah_schedule_free(&s);
     return 1;
 }
 
@@ -442,8 +518,12 @@ int luaopen_airhybrid_core(lua_State *L)
     }
     lua_pop(L, 1);
     static const luaL_Reg funcs[] = {
-        {"engine_model", h_engine_model}, {"run", h_run}, {"cycle_csv", h_cycle_csv},
-        {"find_data", h_find_data},       {NULL, NULL},
+        {"engine_model", h_engine_model}, {"run", h_run},
+        {"_run_table", h_run_table},      {"cycle_csv", h_cycle_csv},
+        {"schedule_csv", h_schedule_csv}, {"find_data", h_find_data},
+        {"edit_distance", ah_lua_edit_distance},
+        {"shipped_strategies", ah_lua_shipped_strategies},
+        {NULL, NULL},
     };
     luaL_newlibtable(L, funcs);
     lua_pushvalue(L, -2);
