@@ -1646,7 +1646,10 @@ static ah_status draw_legend(rctx *rc, size_t p)
     legend *L = calloc(1, sizeof *L);
     if (!L) return nomem(rc);
     ah_status st = legend_build(rc, p, L);
-    if (st || L->n == 0) {
+    static const double none = 0.0; /* a LEGEND record has no coordinates (n = 0) */
+    for (int i = 0; !st && i < L->n; i++)
+        trace(rc, AH_DRAW_LEGEND, p, (size_t)-1, (size_t)i, -1, 0, &none, &none, L->text[i]);
+    if (st || L->n == 0 || !rc->live) {
         free(L);
         return st;
     }
@@ -1774,10 +1777,8 @@ static ah_status render(rctx *rc)
             }
         }
         if (!st) draw_ticks(rc, p);
-        if (!st && rc->live) {
-            draw_axes(rc, p);
-            st = draw_legend(rc, p);
-        }
+        if (!st && rc->live) draw_axes(rc, p);
+        if (!st) st = draw_legend(rc, p); /* dry: its entries traced, nothing drawn */
     }
     return st;
 }

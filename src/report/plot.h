@@ -188,7 +188,8 @@ typedef enum {
     AH_DRAW_FILL,   /* plfill: an ENVELOPE polygon, one BAND segment (run) rectangle, one
                        RECTS rectangle (index: its input index) */
     AH_DRAW_TEXT,   /* plptex: one point label, its end nearest the point at (x[0], y[0]) */
-    AH_DRAW_TICK    /* an axis' extra tick: x[0] or y[0] its world position, text its label */
+    AH_DRAW_TICK,   /* an axis' extra tick: x[0] or y[0] its world position, text its label */
+    AH_DRAW_LEGEND  /* one legend entry, in its order (index): text as PLplot receives it */
 } ah_draw_kind;
 
 typedef struct {
@@ -196,7 +197,8 @@ typedef struct {
     size_t panel;
     size_t series;   /* index in the panel; (size_t)-1 for WINDOW */
     size_t index;    /* BAND FILL: first input segment of the run; RECTS FILL: the rectangle;
-                        TEXT: point index; SEGMENTS LINE: the segment; TICK: 0 x, 1 y axis */
+                        TEXT: point index; SEGMENTS LINE: the segment; TICK: 0 x, 1 y axis;
+                        LEGEND: the entry */
     int category;    /* BAND FILL: its category; else -1 */
     size_t n;
     const double *x;

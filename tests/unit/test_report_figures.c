@@ -1172,6 +1172,25 @@ static void test_pv_command(void **state)
                      own, other);
     }
     assert_true(labels >= 8);
+    /* The legend gives each setting in the units of the volume axis, cm^3, as drawn
+     * ("SETTING: W = ... J"): the options' 2.5e-4, 4e-4 and 1e-3 m^3 are 250, 400 and
+     * 1000 cm^3 (x 1e6 cm^3 per m^3).  Broke: the legends read "0.00025 m³" beside an axis in
+     * cm^3 (fixed by hand in f062965, no test held it). */
+    static const char *const want_legend[] = {"charging-close 250 cm³",
+                                              "charging-close 400 cm³",
+                                              "charging-close 1000 cm³"};
+    size_t entries = 0;
+    for (size_t i = 0; i < C.n; i++) {
+        const rec *r = &C.r[i];
+        if (!ends_with(r->path, "/fig2.png") || r->d.kind != AH_DRAW_LEGEND) continue;
+        assert_true(r->d.index == entries && entries < 3);
+        /* "SETTING: W = ... J", the setting as the axis reads it */
+        char setting[AH_PLOT_MAX_TEXT + 1];
+        snprintf(setting, sizeof setting, "%.*s", (int)strcspn(r->text, ":"), r->text);
+        assert_string_equal(setting, want_legend[entries]);
+        entries++;
+    }
+    assert_int_equal(entries, 3);
     cap_free(&C);
     /* Figure 5 on log axes, with the atmospheric cycle; V_m has its own labelled tick (the
      * 1-2-5 numbers of a log axis from 200 to 2300 cm^3 skip it), at the least volume any
