@@ -267,32 +267,67 @@ function EngineModel:friction(w) end
 function EngineModel:max_tank_pressure() end
 
 ---@class airhybrid.Summary the summary of a run, with the field names of `airhybrid run --json`
----@field signals? table<string, number[]> airhybrid.run only: time_s (step ends) and each logged signal, one value per step
+---(src/drive/sim.c, ah_summary_fields; tests/lua_trusted/test_annotations.lua checks both ways)
 ---@field scenario string
 ---@field steps integer
----@field duration_s number
----@field distance_m number
----@field fuel_mass_kg number
----@field fuel_energy_J number
----@field effective_work_J number
----@field efficiency number
----@field fuel_consumption_l_per_100km number
----@field brake_energy_J number
+---@field duration_s number s
+---@field distance_m number m
+---@field fuel_mass_kg number kg
+---@field fuel_energy_J number J, fuel mass x lower heating value
+---@field fuel_consumption_l_per_100km number? L/100 km (nil when the car did not move)
+---@field effective_work_J number J at the crank
+---@field efficiency number? effective work / fuel energy (nil without fuel)
+---@field engine_brake_work_J number J absorbed by the engine (motored, pumping)
+---@field indicated_work_J number J
+---@field friction_work_J number J, eq 51
+---@field wheel_positive_energy_J number J the wheels asked for
+---@field wheel_negative_energy_J number J the wheels gave back (braking, coasting)
+---@field brake_energy_J number J into the friction brakes
+---@field clutch_slip_energy_J number J
+---@field driveline_loss_J number J
+---@field rolling_energy_J number J
+---@field aero_energy_J number J
+---@field grade_energy_J number J
+---@field kinetic_energy_change_J number J, end - start
+---@field exhaust_energy_J number J
+---@field combustion_loss_J number J
+---@field tank_energy_change_J number J, end - start (0 without a tank)
+---@field tank_wall_heat_J number J through the tank's wall
+---@field recovered_braking_energy_J number J of braking put into the tank
+---@field pump_wheel_energy_J number J the pump took from the wheels
+---@field energy_balance_residual number fraction of the fuel energy not booked
+---@field time_in_mode_s table<airhybrid.Mode, number> s by mode
+---@field fuel_energy_in_mode_J table<airhybrid.Mode, number> J by mode
+---@field distance_in_mode_m table<airhybrid.Mode, number> m by mode
+---@field steps_in_mode table<airhybrid.Mode, integer> steps by mode
+---@field clutch_slip_time_s number s
+---@field brake_time_s number s with the friction brakes on
 ---@field brake_events integer
----@field clutch_slip_energy_J number
----@field recovered_braking_energy_J number
----@field wheel_positive_energy_J number
----@field has_tank boolean false for a conventional engine: its tank_* state fields are then nil
----@field tank_initial_pressure_Pa number?
----@field tank_final_pressure_Pa number?
----@field tank_min_pressure_Pa number?
----@field tank_max_pressure_Pa number?
----@field charge_balance number tank energy change / fuel energy
----@field max_speed_error_mps number
+---@field trace_miss_time_s number s
 ---@field trace_miss_steps integer
----@field energy_balance_residual number
----@field time_in_mode_s table<airhybrid.Mode, number>
----@field [string] any the other fields of the JSON summary
+---@field clamped_steps integer
+---@field fallback_steps integer steps that ran the decision's fallback mode
+---@field over_rev_steps integer
+---@field max_speed_error_mps number m/s
+---@field trace_followed boolean
+---@field has_tank boolean false for a conventional engine: its tank_* state fields are then nil
+---@field tank_initial_pressure_Pa number? Pa
+---@field tank_final_pressure_Pa number? Pa
+---@field tank_initial_temperature_K number? K
+---@field tank_final_temperature_K number? K
+---@field tank_initial_mass_kg number? kg
+---@field tank_final_mass_kg number? kg
+---@field tank_min_pressure_Pa number? Pa
+---@field tank_max_pressure_Pa number? Pa
+---@field tank_initial_exergy_J number? J
+---@field tank_final_exergy_J number? J
+---@field tank_mass_in_kg number? kg
+---@field tank_mass_out_kg number? kg
+---@field charge_balance number? tank energy change / fuel energy (SAE J1711)
+---@field exergy_charge_balance number? tank exergy change / fuel energy
+---@field charge_sustaining boolean |charge_balance| <= 1 % (always true without a tank)
+---@field corrected_fuel_energy_J number? J at zero tank energy change (J1711 fit of three runs)
+---@field signals? table<string, number[]> airhybrid.run only: time_s (step ends) and each logged signal, one value per step
 
 ---@class airhybrid.CycleStats
 ---@field duration number s
@@ -410,12 +445,44 @@ local airhybrid = {}
 ---@return airhybrid.EngineModel
 function airhybrid.engine_model(engine) end
 
----A whole run.  In the program: a scenario table, in the same state.  From a stock Lua: the
----path of a scenario file, run in a state of its own, sandboxed unless opts.trust.
+---A whole run.  In the program: a scenario table, in the same state (opts: {correct = false}
+---skips the corrected fuel energy's two extra runs).  From a stock Lua: the path of a scenario
+---file or a table of plain data with a shipped strategy, run in a state of its own, sandboxed
+---unless opts.trust (docs/install.md, "From a stock Lua").
 ---@param scenario airhybrid.Scenario|string
----@param opts? {trust?: boolean, cycles?: string|string[], memory_limit?: number, time_budget?: number}
+---@param opts? {trust?: boolean, cycles?: string|string[], memory_limit?: number, time_budget?: number, correct?: boolean}
 ---@return airhybrid.Summary
 function airhybrid.run(scenario, opts) end
+
+---The fuel-optimal mode and gear schedule of the scenario's cycle (dynamic programming,
+---docs/model.md section 9) and its replay (docs/scripting.md).
+---@param scenario airhybrid.Scenario
+---@param options? {grid?: integer, temperature_grid?: integer, stage?: number, ["end"]?: "charge-sustaining"|"free"|"fixed", modes?: airhybrid.Mode[], state?: "auto"|"pressure"|"full", threads?: integer}
+---@return table result predicted_fuel_energy_J, path_fuel_energy_J, schedule, replay (an airhybrid.Summary), ...
+function airhybrid.optimize(scenario, options) end
+
+---A schedule file (`airhybrid optimize --schedule`) as the columns strategies.replay takes; a
+---relative path is relative to the calling script (the sandbox's path rules in the program,
+---the host's rights from a stock Lua).
+---@param path string
+---@return {time_s: number[], mode: airhybrid.Mode[], gear: integer[]}
+function airhybrid.schedule_csv(path) end
+
+---Checks that value is one of the allowed strings, else raises "who: what = value is not
+---allowed: ..." at the caller's caller, with the nearest name when one is close.
+---@generic T
+---@param who string
+---@param what string
+---@param value T
+---@param allowed string[]
+---@return T
+function airhybrid.one_of(who, what, value, allowed) end
+
+---The "did you mean" distance of the program (case-insensitive optimal string alignment).
+---@param a string
+---@param b string
+---@return integer
+function airhybrid.edit_distance(a, b) end
 
 ---Engine-side speed of the driveline in gear g at the state's speed (rad/s).
 ---@param s airhybrid.State
