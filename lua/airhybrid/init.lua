@@ -113,6 +113,7 @@ end
 -- again from its name and parameters: a function of the host's state (a strategy of its
 -- own, cycles.fn) cannot move into that state and is refused.  `expect` is left out
 -- (`airhybrid test` reads it, run does not).  A path runs the file in that state.
+-- optimize(scenario_table [, options [, opts]]) runs the program's optimize there the same way.
 if core.host then
     local run_file, run_table = core.run, core._run_table
     M._run_table = nil
@@ -138,16 +139,17 @@ if core.host then
         return nil
     end
 
-    function M.run(sc, opts)
-        if type(sc) ~= "table" then return run_file(sc, opts) end
+    -- the scenario table as plain data, the shipped strategy's name and parameters; raises at
+    -- the caller of airhybrid.run / optimize (level 3) what cannot cross
+    local function portable(who, sc)
         local st, name, params = sc.strategy, nil, nil
         if type(st) == "table" or type(st) == "function" then
             local o = origins[st]
             if not (o and package.loaded["airhybrid.strategies." .. o.name] == o.factory) then
-                error("airhybrid.run: scenario.strategy is not built by a shipped strategy "
+                error(who .. ": scenario.strategy is not built by a shipped strategy "
                     .. "(airhybrid.strategies.NAME { ... }): a strategy of the host's own is "
                     .. "a function of this Lua state and cannot move into the scenario's "
-                    .. "state; put the scenario in a file and run its path", 2)
+                    .. "state; put the scenario in a file and run its path", 3)
             end
             name, params = o.name, o.params
         end
@@ -158,11 +160,29 @@ if core.host then
         local bad = not_plain(t, "scenario", {})
             or not_plain(params, "scenario.strategy's parameters", {})
         if bad then
-            error("airhybrid.run: " .. bad .. ", which cannot move into the scenario's own "
-                .. "state: give plain data (numbers, strings, booleans, tables), or put the "
-                .. "scenario in a file and run its path", 2)
+            error(who .. ": " .. bad .. ", which cannot move into the scenario's own state: give "
+                .. "plain data (numbers, strings, booleans, tables), or put the scenario in a "
+                .. "file and run its path", 3)
         end
-        return run_table(t, name, params, opts)
+        return t, name, params
+    end
+
+    function M.run(sc, opts)
+        if type(sc) ~= "table" then return run_file(sc, opts) end
+        local t, name, params = portable("airhybrid.run", sc)
+        return run_table("run", t, name, params, nil, opts)
+    end
+
+    -- optimize(scenario_table [, options [, opts]]): the program's airhybrid.optimize in the
+    -- scenario's own state (opts as run's)
+    function M.optimize(sc, options, opts)
+        if type(sc) ~= "table" then
+            error("airhybrid.optimize: give a scenario table, not " .. type(sc), 2)
+        end
+        local t, name, params = portable("airhybrid.optimize", sc)
+        local bad = not_plain(options, "options", {})
+        if bad then error("airhybrid.optimize: " .. bad, 2) end
+        return run_table("optimize", t, name, params, options, opts)
     end
 end
 

@@ -327,40 +327,45 @@ static int h_run(lua_State *L)
     return 1;
 }
 
-/* In the scenario's state: (scenario, strategy name or nil, its parameters or nil) ->
- * airhybrid.run(scenario) with scenario.strategy = airhybrid.strategies[name](parameters),
- * the shipped factory run in this state (sandboxed unless trusted). */
+/* In the scenario's state: (what, scenario, strategy name or nil, its parameters or nil,
+ * options or nil) -> airhybrid[what](scenario, options) with scenario.strategy =
+ * airhybrid.strategies[name](parameters), the shipped factory run in this state (sandboxed
+ * unless trusted); what is "run" or "optimize". */
 static int inner_run_table(lua_State *L)
 {
-    lua_settop(L, 3);
+    lua_settop(L, 5);
     lua_getglobal(L, "require");
     lua_pushliteral(L, "airhybrid");
-    lua_call(L, 1, 1);                          /* scenario, name, params, airhybrid */
-    if (lua_type(L, 2) == LUA_TSTRING) {
-        lua_getfield(L, 4, "strategies");
-        lua_getfield(L, -1, lua_tostring(L, 2));
-        lua_pushvalue(L, 3);
+    lua_call(L, 1, 1);                          /* what, scenario, name, params, options, M */
+    if (lua_type(L, 3) == LUA_TSTRING) {
+        lua_getfield(L, 6, "strategies");
+        lua_getfield(L, -1, lua_tostring(L, 3));
+        lua_pushvalue(L, 4);
         lua_call(L, 1, 1);                      /* ..., strategies, strategy */
-        lua_setfield(L, 1, "strategy");
+        lua_setfield(L, 2, "strategy");
         lua_pop(L, 1);
     }
-    lua_getfield(L, 4, "run");
-    lua_pushvalue(L, 1);
-    lua_call(L, 1, 1);                          /* ..., summary */
+    lua_getfield(L, 6, lua_tostring(L, 1));
+    lua_pushvalue(L, 2);
+    lua_pushvalue(L, 5);
+    lua_call(L, 2, 1);                          /* ..., result */
     return 1;
 }
 
-/* _run_table(scenario, strategy name or nil, its parameters or nil [, opts]) -> summary: the
- * scenario's plain data (init.lua's airhybrid.run has checked that it is plain and named the
- * shipped strategy) copied into a fresh state of the program's, run there as the program's
- * airhybrid.run(table) runs it (with the corrected fuel energy of `airhybrid run`). */
+/* _run_table(what, scenario, strategy name or nil, its parameters or nil, options or nil
+ * [, opts]) -> what airhybrid.run(scenario) (what = "run") or airhybrid.optimize(scenario,
+ * options) ("optimize") returns in the program: the scenario's plain data (init.lua has checked
+ * that it is plain and named the shipped strategy) copied into a fresh state of the program's,
+ * with the CLI's options opts, and the result copied back. */
 static int h_run_table(lua_State *L)
 {
-    luaL_checktype(L, 1, LUA_TTABLE);
+    static const char *const whats[] = {"run", "optimize", NULL};
+    luaL_checkoption(L, 1, NULL, whats);
+    luaL_checktype(L, 2, LUA_TTABLE);
     ah_script_opts o;
     char dirs[4][PATH_MAX];
-    run_opts(L, 4, &o, dirs);
-    lua_settop(L, 3);
+    run_opts(L, 6, &o, dirs);
+    lua_settop(L, 5);
     char err[4096];
     ah_script *S;
     if (ah_script_new(&S, &o, err, sizeof err)) return luaL_error(L, "%s", err);
@@ -370,11 +375,11 @@ static int h_run_table(lua_State *L)
     /* an error in the inner state comes back as a host error; S must be freed first */
     lua_pushcfunction(I, ah_lua_msgh);
     lua_insert(I, 1);                           /* I: msgh, inner_run_table */
-    copy_in_args a = {L, 1, 3, NULL};
+    copy_in_args a = {L, 1, 5, NULL};
     lua_pushcfunction(I, copy_in_protected);
     lua_pushlightuserdata(I, &a);
-    int rc = ah_lua_pcall(I, 1, 3, 0);
-    if (rc == LUA_OK && !a.bad) rc = ah_lua_pcall(I, 3, 1, 1);
+    int rc = ah_lua_pcall(I, 1, 5, 0);
+    if (rc == LUA_OK && !a.bad) rc = ah_lua_pcall(I, 5, 1, 1);
     if (rc != LUA_OK || a.bad) {
         snprintf(err, sizeof err, "%s%s", a.bad ? "run: the scenario cannot be passed: " : "",
                  a.bad ? a.bad : lua_tostring(I, -1) ? lua_tostring(I, -1) : "error");
@@ -383,7 +388,7 @@ static int h_run_table(lua_State *L)
     }
     const char *bad = copy_value(I, -1, L, 0);
     ah_script_free(S);
-    if (bad) return luaL_error(L, "run: the summary cannot be returned: %s", bad);
+    if (bad) return luaL_error(L, "run: the result cannot be returned: %s", bad);
     return 1;
 }
 

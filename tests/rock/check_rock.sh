@@ -5,6 +5,7 @@
 # and airhybrid.run of a table whose strategy replays a schedule read by
 # airhybrid.schedule_csv each give the same summary as `AIRHYBRID run` of the same scenario
 # file (every number identical); schedule_csv gives the columns of the file as awk reads them;
+# airhybrid.optimize of a table gives the schedule and fuel figures of `AIRHYBRID optimize`;
 # the engine model answers; the sandbox holds for a scenario run through the module, as a file
 # or a table, unless it is trusted (docs/install.md, "From a stock Lua").
 set -eu
@@ -87,8 +88,8 @@ local P = airhybrid.presets
 return { name = "ece_rules", engine = P.engine(), tank = P.tank(), vehicle = P.vehicle(),
          cycle = airhybrid.cycles.ece15(), dt = 0.1, strategy = airhybrid.strategies.paper_hybrid() }
 LUA
-"$bin" optimize "$work/ece_rules.lua" --schedule "$work/schedule.csv" >/dev/null ||
-    fail "airhybrid optimize failed"
+"$bin" optimize "$work/ece_rules.lua" --schedule "$work/schedule.csv" --json \
+    >"$work/cli_optimize.json" || fail "airhybrid optimize failed"
 cat >"$work/ece.lua" <<'LUA'
 local airhybrid = require "airhybrid"
 local P = airhybrid.presets
@@ -112,9 +113,25 @@ numbers(airhybrid.run {
     name = "ece_replay", engine = P.engine(), tank = P.tank(), vehicle = P.vehicle(),
     cycle = airhybrid.cycles.ece15(), dt = 0.1, strategy = airhybrid.strategies.replay(sch),
 })
+-- airhybrid.optimize of the rules' table: the schedule of the file, the CLI's fuel figures
+local o = airhybrid.optimize(dofile(arg[1] .. "/ece_rules.lua"))
+for i = 1, #sch.time_s do
+    assert(o.schedule.time_s[i] == sch.time_s[i] and o.schedule.mode[i] == sch.mode[i]
+        and o.schedule.gear[i] == sch.gear[i], "optimize's schedule differs at row " .. i)
+end
+assert(#o.schedule.time_s == #sch.time_s, "optimize's schedule has another length")
+out = assert(io.open(arg[1] .. "/optimize_lua.txt", "w"))
+out:write(("predicted_fuel_energy_J %.17g\npath_fuel_energy_J %.17g\nreplay_fuel_energy_J %.17g\n")
+    :format(o.predicted_fuel_energy_J, o.path_fuel_energy_J, o.replay.fuel_energy_J))
+out:close()
 LUA
 lua5.4 "$work/replay.lua" "$work" >"$work/lua_replay.txt" || fail "lua5.4: the replay failed"
 same replay "$work/cli_replay.json" "$work/lua_replay.txt"
+awk '/^  "(predicted|path|replay)_fuel_energy_J": / { gsub(/[",]/, ""); sub(/^ +/, "");
+    sub(/: /, " "); print }' "$work/cli_optimize.json" >"$work/cli_optimize.txt"
+[ "$(wc -l <"$work/cli_optimize.txt")" = 3 ] || fail "the CLI's optimize JSON"
+cmp -s "$work/cli_optimize.txt" "$work/optimize_lua.txt" ||
+    fail "airhybrid.optimize: $(diff "$work/cli_optimize.txt" "$work/optimize_lua.txt" | head -n 6)"
 # the file's time_s, mode and gear columns (found by the header's names), printed the same way
 awk -F, '/^#/ { next } !h { for (i = 1; i <= NF; i++) c[$i] = i; h = 1; next }
     { printf "%.17g %s %d\n", $c["time_s"], $c["mode"], $c["gear"] }' "$work/schedule.csv" \
@@ -180,4 +197,4 @@ LUA
 lua5.4 "$work/sandbox_table.lua" "$work" || fail "the sandbox check of a table failed"
 echo "check_rock: $(wc -l <"$work/both_file.txt") numbers identical (file), $(wc -l \
     <"$work/both_table.txt") (table), $(wc -l <"$work/both_replay.txt") (schedule_csv replay);" \
-    "the sandbox holds; the engine model answers"
+    "optimize's schedule and fuel identical; the sandbox holds; the engine model answers"

@@ -455,11 +455,13 @@ function airhybrid.engine_model(engine) end
 function airhybrid.run(scenario, opts) end
 
 ---The fuel-optimal mode and gear schedule of the scenario's cycle (dynamic programming,
----docs/model.md section 9) and its replay (docs/scripting.md).
+---docs/model.md section 9) and its replay (docs/scripting.md).  From a stock Lua the table runs
+---in a state of its own as airhybrid.run's does, opts as run's.
 ---@param scenario airhybrid.Scenario
 ---@param options? {grid?: integer, temperature_grid?: integer, stage?: number, ["end"]?: "charge-sustaining"|"free"|"fixed", modes?: airhybrid.Mode[], state?: "auto"|"pressure"|"full", threads?: integer}
+---@param opts? {trust?: boolean, cycles?: string|string[], memory_limit?: number, time_budget?: number} a stock Lua only
 ---@return table result predicted_fuel_energy_J, path_fuel_energy_J, schedule, replay (an airhybrid.Summary), ...
-function airhybrid.optimize(scenario, options) end
+function airhybrid.optimize(scenario, options, opts) end
 
 ---A schedule file (`airhybrid optimize --schedule`) as the columns strategies.replay takes; a
 ---relative path is relative to the calling script (the sandbox's path rules in the program,
