@@ -321,6 +321,8 @@ static void check_html_embeds(const char *dir, const char *html, const char *con
     }
 }
 
+#define AH_TEST_SVG_MAX (300 * 1000) /* bytes, issue 17 */
+
 /* The directory holds exactly the report's files; each is checked by its kind. */
 static void check_report_dir(const char *dir, const ah_report_run *runs, size_t n)
 {
@@ -332,6 +334,11 @@ static void check_report_dir(const char *dir, const ah_report_run *runs, size_t 
         struct stat st;
         if (stat(path, &st) != 0 || st.st_size == 0) fail_msg("%s is missing or empty", path);
         if (ends_with(*f, ".svg")) check_svg(path);
+        /* issue 17: each SVG at most 300 kB (lines drawn at the picture's resolution; they
+         * were 1.9-2.2 MB with every sample of the NEDC's 11800 steps drawn) */
+        if (ends_with(*f, ".svg") && st.st_size > AH_TEST_SVG_MAX)
+            fail_msg("%s is %lld bytes, more than %d", path, (long long)st.st_size,
+                     AH_TEST_SVG_MAX);
         if (ends_with(*f, ".png")) {
             unsigned long w, h;
             png_size(path, &w, &h);
