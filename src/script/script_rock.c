@@ -345,6 +345,9 @@ static int inner_run_table(lua_State *L)
         lua_setfield(L, 2, "strategy");
         lua_pop(L, 1);
     }
+    /* the table has no file: its fields are named "scenario: ..." in messages, not located
+     * in the library files loaded so far */
+    ah_script_of(L)->nloaded = 0;
     lua_getfield(L, 6, lua_tostring(L, 1));
     lua_pushvalue(L, 2);
     lua_pushvalue(L, 5);
@@ -384,7 +387,8 @@ static int h_run_table(lua_State *L)
         snprintf(err, sizeof err, "%s%s", a.bad ? "run: the scenario cannot be passed: " : "",
                  a.bad ? a.bad : lua_tostring(I, -1) ? lua_tostring(I, -1) : "error");
         ah_script_free(S);
-        return luaL_error(L, "%s", err);
+        lua_pushstring(L, err); /* no position: the caller's would be init.lua's */
+        return lua_error(L);
     }
     const char *bad = copy_value(I, -1, L, 0);
     ah_script_free(S);

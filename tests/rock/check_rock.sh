@@ -190,6 +190,9 @@ for _, o in ipairs { {}, { trust = true } } do
     assert(not ok and err:find("scenario.strategy is not built by a shipped strategy", 1, true),
         "a host's function crossed: " .. tostring(err))
 end
+-- an error of the table's own comes back naming its field, with no file (a table has none)
+ok, err = pcall(airhybrid.run, { engine = P.engine(), vehicle = P.vehicle() })
+assert(not ok and err:find("^scenario: tank is missing %(a table%)"), "a table's error: " .. err)
 ok, err = pcall(airhybrid.run, scenario({ time = { 0, 10 }, speed = { 0, 1 }, f = print }))
 assert(not ok and err:find("scenario.cycle.f is a function of this Lua state", 1, true),
     "a function in the table: " .. tostring(err))
