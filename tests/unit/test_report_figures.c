@@ -703,6 +703,38 @@ static void test_default_comparison(void **state)
     snprintf(row, sizeof row,
              "<td>Total energy consumed (MJ)</td><td>%s</td><td>%s</td><td>%s</td>", a, b, d);
     assert_non_null(strstr(html, row));
+    /* the paper's Tables IV and V beside ours, as the terminal shows them: the paper's cells
+     * are its printed values (Table IV: 26.4 MJ, 2.10 MJ, 0.92 kJ, 4.19 kJ, 7.96 %; Table V:
+     * 22.4 MJ, 2.10 MJ, 0.46 kJ recovered, 9.38 %; a dash where a table has no row), ours
+     * the runs' (the fuel energy, as the terminal's table has it) */
+    static const struct {
+        const char *label, *unit, *table4, *table5;
+    } paper[] = {
+        {"Total energy consumed", "MJ", "26.4", "22.4"},
+        {"Total mechanical energy provided", "MJ", "2.1", "2.1"},
+        {"Total braking energy", "kJ", "0.92", "&ndash;"},
+        {"Total clutch slipping energy", "kJ", "4.19", "&ndash;"},
+        {"Braking energy recovered", "kJ", "&ndash;", "0.46"},
+        {"Global driving cycle efficiency", "%", "7.96", "9.38"},
+    };
+    assert_non_null(strstr(html, "<h2>Beside the paper (Tables IV and V)</h2>"));
+    for (size_t i = 0; i < sizeof paper / sizeof paper[0]; i++) {
+        char head[160];
+        snprintf(head, sizeof head, "<tr><td>%s</td><td>%s</td><td>", paper[i].label,
+                 paper[i].unit);
+        const char *r = strstr(html, head);
+        if (!r) fail_msg("report.html has no row %s", head);
+        char c[4][32]; /* paper IV, ours, paper V, ours */
+        if (sscanf(r + strlen(head), "%31[^<]</td><td>%31[^<]</td><td>%31[^<]</td><td>%31[^<]",
+                   c[0], c[1], c[2], c[3]) != 4)
+            fail_msg("row %s: %.200s", paper[i].label, r);
+        assert_string_equal(c[0], paper[i].table4);
+        assert_string_equal(c[2], paper[i].table5);
+        if (i == 0) { /* ours: the terminal table's conventional and hybrid fuel energy */
+            assert_string_equal(c[1], a);
+            assert_string_equal(c[3], b);
+        }
+    }
     free(html);
     cap_free(&C);
 
