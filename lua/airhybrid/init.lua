@@ -170,7 +170,10 @@ if core.host then
     function M.run(sc, opts)
         if type(sc) ~= "table" then return run_file(sc, opts) end
         local t, name, params = portable("airhybrid.run", sc)
-        return run_table("run", t, name, params, nil, opts)
+        -- opts.correct = false: as the program's run, without the corrected fuel's two runs
+        local ro = type(opts) == "table" and opts.correct ~= nil and { correct = opts.correct }
+            or nil
+        return run_table("run", t, name, params, ro, opts)
     end
 
     -- optimize(scenario_table [, options [, opts]]): the program's airhybrid.optimize in the

@@ -190,6 +190,11 @@ for _, o in ipairs { {}, { trust = true } } do
     assert(not ok and err:find("scenario.strategy is not built by a shipped strategy", 1, true),
         "a host's function crossed: " .. tostring(err))
 end
+-- opts.correct = false as in the program: no corrected fuel energy (with it there is one: the
+-- J1711 fit, or the fuel energy itself for a charge-sustaining run)
+local ece = scenario(airhybrid.cycles.ece15())
+assert(airhybrid.run(ece).corrected_fuel_energy_J
+    and airhybrid.run(ece, { correct = false }).corrected_fuel_energy_J == nil, "opts.correct")
 -- an error of the table's own comes back naming its field, with no file (a table has none)
 ok, err = pcall(airhybrid.run, { engine = P.engine(), vehicle = P.vehicle() })
 assert(not ok and err:find("^scenario: tank is missing %(a table%)"), "a table's error: " .. err)
