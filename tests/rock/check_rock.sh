@@ -190,6 +190,21 @@ for _, o in ipairs { {}, { trust = true } } do
     assert(not ok and err:find("scenario.strategy is not built by a shipped strategy", 1, true),
         "a host's function crossed: " .. tostring(err))
 end
+-- what init.lua takes from the core works in a host too (both raised "attempt to call a nil
+-- value" before): pairs over the shipped strategies, and one_of's "did you mean"
+local names, seen = {}, {}
+for k, f in pairs(airhybrid.strategies) do
+    names[#names + 1] = k
+    seen[k] = type(f) == "function"
+end
+local list = table.concat(names, " ")
+assert(seen.paper_hybrid and seen.paper_conventional and seen.replay and #names >= 5,
+    "pairs(airhybrid.strategies): " .. list)
+table.sort(names)
+assert(table.concat(names, " ") == list, "pairs(airhybrid.strategies) not in name order: " .. list)
+ok, err = pcall(airhybrid.strategies.paper_hybrid, { braking = "decell" })
+assert(not ok and err:find('braking = "decell" is not allowed: "decel" or "friction" (did you '
+    .. 'mean "decel"?)', 1, true), "one_of: " .. tostring(err))
 -- opts.correct = false as in the program: no corrected fuel energy (with it there is one: the
 -- J1711 fit, or the fuel energy itself for a charge-sustaining run)
 local ece = scenario(airhybrid.cycles.ece15())
