@@ -4,7 +4,8 @@
 --     A-ECMS, hybrid and conventional, within the grid tolerance (0.5 %), and ends
 --     charge-sustaining (tank pressure at least the initial);
 --   * the replay agrees with the DP's prediction within 0.5 % of fuel;
---   * the shipped replay strategy, from the CSV, burns exactly what optimize's replay burns;
+--   * the shipped replay strategy, from the CSV, burns exactly what optimize's replay burns,
+--     the file named by an absolute path or relative to the scenario file;
 --   * doubling the tank grid changes the optimum by less than 0.5 %.
 -- dt = 1 s keeps it short (docs/validation.md has the 0.1 s figures).
 local airhybrid = require "airhybrid"
@@ -101,10 +102,32 @@ f:close()
 local s = scenario("paper_hybrid.lua", airhybrid.cycles.nedc())
 s.strategy = airhybrid.strategies.replay(path)
 local rep = airhybrid.run(s)
-os.remove(path)
 check(rep.fuel_energy_J == opt_nedc.replay.fuel_energy_J,
     ("the replay strategy from the CSV: %.17g J, optimize's replay %.17g J"):format(
         rep.fuel_energy_J, opt_nedc.replay.fuel_energy_J))
+-- a relative name is relative to the scenario file that gives it, not to replay.lua, which
+-- passes it on (broke: "cannot open '.../lua/airhybrid/strategies/schedule.csv'")
+local rdir = os.tmpname()
+os.remove(rdir)
+assert(os.execute("mkdir -p '" .. rdir .. "'"))
+assert(os.execute(("cp '%s' '%s/schedule.csv'"):format(path, rdir)))
+local f2 = assert(io.open(rdir .. "/relative.lua", "w"))
+f2:write([[
+local airhybrid = require "airhybrid"
+return { strategy = airhybrid.strategies.replay "schedule.csv" }
+]])
+f2:close()
+local ok_rel, rel = pcall(dofile, rdir .. "/relative.lua")
+if ok_rel then
+    s.strategy = rel.strategy
+    ok_rel, rel = pcall(airhybrid.run, s)
+end
+check(ok_rel and rel.fuel_energy_J == rep.fuel_energy_J,
+    "replay \"schedule.csv\" beside the scenario file: " .. (ok_rel and rel.fuel_energy_J or rel))
+os.remove(rdir .. "/schedule.csv")
+os.remove(rdir .. "/relative.lua")
+os.remove(rdir)
+os.remove(path)
 
 -- grid refinement
 local fine = airhybrid.optimize(scenario("paper_hybrid.lua", airhybrid.cycles.nedc()),
