@@ -1248,7 +1248,7 @@ void ah_script_count_scenarios(ah_script *S, const char *path, int *n)
     load_args a = {path, NULL, -1, 0};
     lua_pushcfunction(L, count_protected);
     lua_pushlightuserdata(L, &a);
-    if (lua_pcall(L, 1, 0, 0) == LUA_OK) *n = a.count;
+    if (ah_lua_pcall(L, 1, 0, 0) == LUA_OK) *n = a.count;
     lua_settop(L, top);
 }
 

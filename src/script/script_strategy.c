@@ -572,7 +572,7 @@ ah_status ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d,
     lua_pushvalue(L, st->call_idx);
     unsigned hits = S->budget_hits;
     int level = ah_budget_enter_call(S);
-    int rc = lua_pcall(L, 0, 0, st->msgh_idx);
+    int rc = ah_lua_pcall(L, 0, 0, st->msgh_idx);
     ah_budget_leave(S, level);
     ah_status why = AH_OK;
     if (rc != LUA_OK) {
@@ -813,7 +813,7 @@ void ah_lua_strategy_begin(lua_State *L, ah_scenario *sc, ah_lua_strategy *st)
     lua_pushlightuserdata(L, sc);
     lua_pushlightuserdata(L, st);
     int level = ah_budget_enter(st->S, AH_ENTRY_SETUP);
-    int rc = lua_pcall(L, 2, 1, st->msgh_idx);
+    int rc = ah_lua_pcall(L, 2, 1, st->msgh_idx);
     if (rc == LUA_ERRMEM) {
         char m[512];
         ah_script_error(L, rc, st->S->budget_hits, m, sizeof m);

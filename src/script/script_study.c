@@ -746,7 +746,7 @@ static ah_status study_pcall(ah_script *S, lua_CFunction f, void *ud, ah_entry_k
     lua_pushlightuserdata(L, ud);
     unsigned hits = S->budget_hits;
     int level = ah_budget_enter(S, kind);
-    int rc = lua_pcall(L, 1, 0, top + 1);
+    int rc = ah_lua_pcall(L, 1, 0, top + 1);
     ah_budget_leave(S, level);
     ah_status st = AH_OK;
     if (rc != LUA_OK) st = ah_script_error(L, rc, hits, err, errsz);
