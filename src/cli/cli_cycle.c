@@ -500,139 +500,197 @@ static ah_status map_plot(const char *path, ah_mode mode, long ns, long n, const
 }
 #endif
 
-int ah_cmd_map(int argc, char **argv)
-{
+/* A map run: the options, the sweep, the --plot curves (NAN where the mode cannot run, drawn
+ * at the end) and the counts the exit status is made of; the stages of ah_cmd_map fill it in
+ * turn. */
+typedef struct {
     ah_cycle_opts co;
-    map_args ma = {{0, 0.0, 0.0, 0}, NULL};
+    map_args ma;
+    long ns;                 /* settings: the combinations of the lists */
+    double *plot_x, *plot_merit, *plot_imep;
+    char (*plot_names)[512];
+    long ok, range_errors, rows;
+} map_job;
+
+/* The command line into J, checked: -1 to go on, or the exit status. */
+static int map_parse(map_job *J, int argc, char **argv)
+{
+    ah_cycle_opts *co = &J->co;
     static const char *const names[] = {"tank-pressure", "plot", NULL};
-    ah_cycle_opts_init(&co, "airhybrid map", 1);
-    int rc = ah_cycle_opts_parse(&co, argc, argv, map_extra, &ma, names);
-    const pressure_sweep sw = ma.sw;
+    ah_cycle_opts_init(co, "airhybrid map", 1);
+    int rc = ah_cycle_opts_parse(co, argc, argv, map_extra, &J->ma, names);
+    const pressure_sweep *sw = &J->ma.sw;
     if (rc == AH_PARSE_HELP) {
         map_help(stdout);
-        return ah_cli_flush_stdout(co.cmd);
+        return ah_cli_flush_stdout(co->cmd);
     }
-    if (rc || (rc = ah_cycle_opts_finish(&co))) return rc;
-    if (!sw.given)
-        return ah_usage_error(co.cmd, "needs --tank-pressure FROM:TO:N (Pa) (%s --help)", co.cmd);
-    long ns = ah_cycle_opts_settings(&co);
-    if (ns > MAX_SETTINGS || ns * sw.n > MAX_ROWS)
-        return ah_usage_error(co.cmd,
+    if (rc || (rc = ah_cycle_opts_finish(co))) return rc;
+    if (!sw->given)
+        return ah_usage_error(co->cmd, "needs --tank-pressure FROM:TO:N (Pa) (%s --help)",
+                              co->cmd);
+    J->ns = ah_cycle_opts_settings(co);
+    if (J->ns > MAX_SETTINGS || J->ns * sw->n > MAX_ROWS)
+        return ah_usage_error(co->cmd,
                               "%ld settings x %ld pressures is too many rows (at most %d "
                               "settings and %ld rows)",
-                              ns, sw.n, MAX_SETTINGS, MAX_ROWS);
-    /* --plot: the curves are kept (NAN where the mode cannot run) and drawn at the end */
-    double *plot_x = NULL, *plot_merit = NULL, *plot_imep = NULL;
-    char(*plot_names)[512] = NULL;
-    if (ma.plot) {
-        if (ns > MAX_PLOT_SETTINGS)
-            return ah_usage_error(co.cmd, "--plot draws at most %d settings; %ld given",
-                                  MAX_PLOT_SETTINGS, ns);
-        if (!ah_report_available())
-            return ah_usage_error(co.cmd, "--plot: this airhybrid was built without PLplot");
-        char err[1024];
-        if (ah_out_check_writable(ma.plot, err, sizeof err)) {
-            fprintf(stderr, "%s: %s\n", co.cmd, err);
-            return 1;
-        }
-        size_t cells = (size_t)(ns * sw.n);
-        plot_x = malloc(cells * sizeof *plot_x);
-        plot_merit = malloc(cells * sizeof *plot_merit);
-        plot_imep = malloc(cells * sizeof *plot_imep);
-        plot_names = calloc((size_t)ns, sizeof *plot_names);
-        if (!plot_x || !plot_merit || !plot_imep || !plot_names) {
-            free(plot_x);
-            free(plot_merit);
-            free(plot_imep);
-            free(plot_names);
-            fprintf(stderr, "%s: out of memory\n", co.cmd);
-            return 1;
-        }
-    }
+                              J->ns, sw->n, MAX_SETTINGS, MAX_ROWS);
+    return -1;
+}
 
-    const char *merit = ah_cycle_merit_key(co.mode);
-    if (co.json)
+static void map_plot_free(map_job *J)
+{
+    free(J->plot_x);
+    free(J->plot_merit);
+    free(J->plot_imep);
+    free(J->plot_names);
+    J->plot_x = J->plot_merit = J->plot_imep = NULL;
+    J->plot_names = NULL;
+}
+
+/* --plot: checks it can be drawn and written, and takes the arrays for the curves.  -1 to go
+ * on, or the exit status. */
+static int map_plot_open(map_job *J)
+{
+    const char *cmd = J->co.cmd;
+    if (!J->ma.plot) return -1;
+    if (J->ns > MAX_PLOT_SETTINGS)
+        return ah_usage_error(cmd, "--plot draws at most %d settings; %ld given",
+                              MAX_PLOT_SETTINGS, J->ns);
+    if (!ah_report_available())
+        return ah_usage_error(cmd, "--plot: this airhybrid was built without PLplot");
+    char err[1024];
+    if (ah_out_check_writable(J->ma.plot, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", cmd, err);
+        return 1;
+    }
+    size_t cells = (size_t)(J->ns * J->ma.sw.n);
+    J->plot_x = malloc(cells * sizeof *J->plot_x);
+    J->plot_merit = malloc(cells * sizeof *J->plot_merit);
+    J->plot_imep = malloc(cells * sizeof *J->plot_imep);
+    J->plot_names = calloc((size_t)J->ns, sizeof *J->plot_names);
+    if (!J->plot_x || !J->plot_merit || !J->plot_imep || !J->plot_names) {
+        map_plot_free(J);
+        fprintf(stderr, "%s: out of memory\n", cmd);
+        return 1;
+    }
+    return -1;
+}
+
+/* One row of the output: setting name at tank pressure pt, evaluated (st, r) or not (err). */
+static void map_row(const map_job *J, const char *name, double pt, const ah_controls *c,
+                    ah_status st, const ah_cycle_result *r, const char *err)
+{
+    if (J->co.json) {
+        json_t *o = json_object();
+        json_object_set_new(o, "setting", json_string(name));
+        json_object_set_new(o, "tank_pressure_Pa", jnum(pt));
+        json_object_set_new(o, "work_J", jnum(st ? NAN : r->cy.work));
+        json_object_set_new(o, "imep_Pa", jnum(st ? NAN : r->imep));
+        json_object_set_new(o, "tank_mass_kg", jnum(st ? NAN : r->cy.tank_mass));
+        json_object_set_new(o, "fuel_kg", jnum(st ? NAN : r->cy.fuel));
+        json_object_set_new(o, ah_cycle_merit_key(J->co.mode), jnum(st ? NAN : r->merit));
+        json_object_set_new(o, "brake_torque_Nm", jnum(st ? NAN : r->brake_torque));
+        json_object_set_new(o, "controls", controls_json(c));
+        if (st) json_object_set_new(o, "error", json_string(err));
+        fputs(J->rows ? ",\n  " : "\n  ", stdout);
+        json_dumpf(o, stdout, JSON_FLAGS | JSON_COMPACT);
+        json_decref(o);
+        return;
+    }
+    csv_text(name);
+    csv_num(pt);
+    if (st) {
+        fputs(",,,,,,,", stdout);
+        csv_text(err);
+    } else {
+        csv_num(r->cy.work);
+        csv_num(r->imep);
+        csv_num(r->cy.tank_mass);
+        csv_num(r->cy.fuel);
+        csv_num(r->merit);
+        csv_num(r->brake_torque);
+        fputc(',', stdout);
+    }
+    fputc('\n', stdout);
+}
+
+/* Every setting at every tank pressure of the sweep, as CSV or a JSON array on stdout; the
+ * --plot curves kept. */
+static void map_sweep(map_job *J)
+{
+    const ah_cycle_opts *co = &J->co;
+    const pressure_sweep sw = J->ma.sw;
+    if (co->json)
         fputs("[", stdout);
     else
         printf("setting,tank_pressure_Pa,work_J,imep_Pa,tank_mass_kg,fuel_kg,%s,brake_torque_Nm,"
                "note\n",
-               merit);
-    long ok = 0, range_errors = 0, rows = 0;
-    for (long s = 0; s < ns; s++) {
+               ah_cycle_merit_key(co->mode));
+    for (long s = 0; s < J->ns; s++) {
         ah_controls c;
         char name[512];
-        ah_cycle_opts_setting(&co, s, &c, name, sizeof name);
-        if (plot_names) snprintf(plot_names[s], sizeof plot_names[s], "%s", name);
+        ah_cycle_opts_setting(co, s, &c, name, sizeof name);
+        if (J->plot_names) snprintf(J->plot_names[s], sizeof J->plot_names[s], "%s", name);
         for (long k = 0; k < sw.n; k++) {
             double pt =
                 sw.n == 1 ? sw.from : sw.from + (sw.to - sw.from) * (double)k / (double)(sw.n - 1);
             if (k == sw.n - 1) pt = sw.to; /* the end exactly as given */
             ah_cycle_result r;
             char err[512] = "";
-            ah_status st = ah_cycle_opts_evaluate(&co, pt, &c, &r, err, sizeof err);
+            ah_status st = ah_cycle_opts_evaluate(co, pt, &c, &r, err, sizeof err);
             if (st == AH_OK)
-                ok++;
+                J->ok++;
             else if (st == AH_ERR_RANGE)
-                range_errors++;
-            if (plot_x) {
-                plot_x[s * sw.n + k] = pt;
-                plot_merit[s * sw.n + k] = st ? NAN : r.merit;
-                plot_imep[s * sw.n + k] = st ? NAN : r.imep;
+                J->range_errors++;
+            if (J->plot_x) {
+                J->plot_x[s * sw.n + k] = pt;
+                J->plot_merit[s * sw.n + k] = st ? NAN : r.merit;
+                J->plot_imep[s * sw.n + k] = st ? NAN : r.imep;
             }
-            if (co.json) {
-                json_t *o = json_object();
-                json_object_set_new(o, "setting", json_string(name));
-                json_object_set_new(o, "tank_pressure_Pa", jnum(pt));
-                json_object_set_new(o, "work_J", jnum(st ? NAN : r.cy.work));
-                json_object_set_new(o, "imep_Pa", jnum(st ? NAN : r.imep));
-                json_object_set_new(o, "tank_mass_kg", jnum(st ? NAN : r.cy.tank_mass));
-                json_object_set_new(o, "fuel_kg", jnum(st ? NAN : r.cy.fuel));
-                json_object_set_new(o, merit, jnum(st ? NAN : r.merit));
-                json_object_set_new(o, "brake_torque_Nm", jnum(st ? NAN : r.brake_torque));
-                json_object_set_new(o, "controls", controls_json(&c));
-                if (st) json_object_set_new(o, "error", json_string(err));
-                fputs(rows ? ",\n  " : "\n  ", stdout);
-                json_dumpf(o, stdout, JSON_FLAGS | JSON_COMPACT);
-                json_decref(o);
-            } else {
-                csv_text(name);
-                csv_num(pt);
-                if (st) {
-                    fputs(",,,,,,,", stdout);
-                    csv_text(err);
-                } else {
-                    csv_num(r.cy.work);
-                    csv_num(r.imep);
-                    csv_num(r.cy.tank_mass);
-                    csv_num(r.cy.fuel);
-                    csv_num(r.merit);
-                    csv_num(r.brake_torque);
-                    fputc(',', stdout);
-                }
-                fputc('\n', stdout);
-            }
-            rows++;
+            map_row(J, name, pt, &c, st, &r, err);
+            J->rows++;
         }
     }
-    if (co.json) fputs(rows ? "\n]\n" : "]\n", stdout);
-    rc = ah_cli_flush_stdout(co.cmd);
+    if (co->json) fputs(J->rows ? "\n]\n" : "]\n", stdout);
+}
+
+/* After the sweep: stdout flushed, the figure drawn; the exit status (2 when every point was
+ * out of range: the user's inputs). */
+static int map_finish(map_job *J)
+{
+    const char *cmd = J->co.cmd;
+    int rc = ah_cli_flush_stdout(cmd);
 #ifdef AH_HAVE_PLOT
-    if (plot_x && ok > 0) {
+    if (J->plot_x && J->ok > 0) {
         char err[1024];
-        if (map_plot(ma.plot, co.mode, ns, sw.n, plot_x, plot_merit, plot_imep, plot_names, err,
-                     sizeof err)) {
-            fprintf(stderr, "%s: %s\n", co.cmd, err);
+        if (map_plot(J->ma.plot, J->co.mode, J->ns, J->ma.sw.n, J->plot_x, J->plot_merit,
+                     J->plot_imep, J->plot_names, err, sizeof err)) {
+            fprintf(stderr, "%s: %s\n", cmd, err);
             rc = 1;
         }
     }
 #endif
-    free(plot_x);
-    free(plot_merit);
-    free(plot_imep);
-    free(plot_names);
     if (rc) return rc;
-    if (ok > 0) return 0;
+    if (J->ok > 0) return 0;
     fprintf(stderr, "%s: the %s mode could not run at any of the tank pressures (see the notes)\n",
-            co.cmd, ah_mode_name(co.mode));
-    return range_errors == rows ? 2 : 1;
+            cmd, ah_mode_name(J->co.mode));
+    return J->range_errors == J->rows ? 2 : 1;
+}
+
+int ah_cmd_map(int argc, char **argv)
+{
+    map_job *J = calloc(1, sizeof *J);
+    if (!J) {
+        fprintf(stderr, "airhybrid map: out of memory\n");
+        return 1;
+    }
+    int rc = map_parse(J, argc, argv);
+    if (rc < 0) rc = map_plot_open(J);
+    if (rc < 0) {
+        map_sweep(J);
+        rc = map_finish(J);
+    }
+    map_plot_free(J);
+    free(J);
+    return rc;
 }
