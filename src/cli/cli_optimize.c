@@ -212,6 +212,148 @@ static int fail(const char *what, const char *err)
     return 1;
 }
 
+/* The command line into oo and *path: -1 to go on, or the exit status (0 after --help). */
+static int parse_options(opt_opts *oo, ah_args *a, const char **path)
+{
+    int r, bad = 0;
+    while (!bad && (r = ah_args_next(a)) != AH_ARGS_END) {
+        if (r == AH_ARGS_ERROR) {
+            bad = 2;
+            break;
+        }
+        if (r == AH_ARGS_WORD) {
+            if (*path)
+                bad = ah_usage_error(a->cmd_name, "one scenario at a time (%s and %s given)",
+                                     *path, a->value);
+            *path = a->value;
+            continue;
+        }
+        int sc = ah_args_script(a, &oo->so);
+        if (sc == AH_ARGS_ERROR) bad = 2;
+        if (sc) continue;
+        const char *v = a->value;
+        switch (a->opt->id) {
+        case AH_O_HELP: help(); return 0;
+        case AH_O_JSON: oo->json = 1; break;
+        case AH_O_SCHEDULE: oo->schedule = v; break;
+        case AH_O_CSV: oo->csv = v; break;
+        case AH_O_REPORT: oo->report = v; break;
+        case AH_O_COMPARE: oo->compare = v; break;
+        case AH_O_GRID: oo->dp.levels = (int)a->number; break;
+        case AH_O_TEMPERATURE_GRID: oo->dp.temperature_levels = (int)a->number; break;
+        case AH_O_STAGE: oo->dp.stage = a->number; break;
+        case AH_O_DT: oo->dt = a->number; break;
+        case AH_O_JOBS: oo->dp.threads = (int)a->number; break;
+        case AH_O_END:
+            if (ah_dp_end_parse(v, &oo->dp.end))
+                bad = ah_usage_error(a->cmd_name, "--end %s is not allowed: charge-sustaining, "
+                                                  "free or fixed", v);
+            break;
+        case AH_O_MODES:
+            if (parse_modes(v, &oo->dp.modes))
+                bad = ah_usage_error(a->cmd_name, "--modes %s is not allowed: a comma-separated "
+                                                  "list of off, idle, cutoff, conventional, "
+                                                  "motor, pump, supercharge, undercharge", v);
+            break;
+        case AH_O_STATE:
+            if (strcmp(v, "auto") == 0) oo->dp.state = AH_DP_STATE_AUTO;
+            else if (strcmp(v, "pressure") == 0) oo->dp.state = AH_DP_STATE_PRESSURE;
+            else if (strcmp(v, "full") == 0) oo->dp.state = AH_DP_STATE_FULL;
+            else
+                bad = ah_usage_error(a->cmd_name, "--state %s is not allowed: auto, pressure or "
+                                                  "full", v);
+            break;
+        default: bad = ah_usage_error(a->cmd_name, "--%s is not handled", a->opt->name);
+        }
+    }
+    if (bad) return bad;
+    ah_args_cycles_env(a, &oo->so);
+    return -1;
+}
+
+/* The report's run for a scenario's configuration (its engine derived). */
+static ah_report_run report_run_of(const char *name, const ah_sim_summary *sum,
+                                   const ah_report_rows *kept, const ah_sim_config *cfg)
+{
+    ah_engine e = cfg->engine;
+    ah_engine_init(&e, NULL, 0);
+    return (ah_report_run){.name = name,
+                           .sum = sum,
+                           .rows = kept->rows,
+                           .n_rows = kept->n,
+                           .engine = e,
+                           .charging_valve = cfg->charging_valve,
+                           .tank_min_pressure = cfg->tank.min_pressure,
+                           .tank_max_pressure = cfg->tank.max_pressure,
+                           .tank_temperature = cfg->tank_temperature};
+}
+
+/* Before the optimisation: a scenario given, --compare with --report, and every output
+ * checked, so that a run is not lost to an output that cannot be written (they are written
+ * only after the optimisation and its replay succeeded: nothing half-written).  -1 to go on,
+ * or the exit status. */
+static int check_outputs(const opt_opts *oo, const char *path)
+{
+    const char *cmd = "airhybrid optimize";
+    if (!path) return ah_usage_error(cmd, "give a scenario (airhybrid optimize SCENARIO.lua)");
+    if (oo->compare && !oo->report)
+        return ah_usage_error(cmd, "--compare sets a strategy beside the optimum in the "
+                                   "report: give --report DIR too");
+    char err[4096];
+    if (oo->schedule && ah_out_check_writable(oo->schedule, err, sizeof err))
+        return fail("--schedule", err), 2;
+    if (oo->csv && ah_out_check_writable(oo->csv, err, sizeof err)) return fail("--csv", err), 2;
+    if (oo->report && ah_report_prepare_dir(oo->report, err, sizeof err))
+        return fail("--report", err), 2;
+    return -1;
+}
+
+/* The result on stdout (JSON or the table) and where the report went: 0, or 1 when the JSON
+ * could not be written. */
+static int print_optimum(const opt_opts *oo, const ah_dp_result *res, const ah_sim_summary *rep,
+                         const char *name, double wall, int guarded)
+{
+    int rc = 0;
+    if (oo->json) {
+        char err[4096];
+        json_t *j = result_json(res, rep, name, wall, oo->dp.threads, guarded);
+        ah_out so;
+        if (ah_out_open(&so, "-", err, sizeof err) || ah_json_dump(&so, j, err, sizeof err) ||
+            ah_out_commit(&so, err, sizeof err))
+            rc = fail(NULL, err);
+        json_decref(j);
+    } else {
+        print_result(res, rep, name, wall, oo->dp.threads, guarded);
+    }
+    if (oo->report)
+        fprintf(oo->json ? stderr : stdout, "%sReport written to %s/report.html\n",
+                oo->json ? "" : "\n", oo->report);
+    return rc;
+}
+
+/* The scenario loaded (with --dt) and optimised: -1 to go on with *S, *sc and *res to free,
+ * or the exit status (nothing left to free). */
+static int optimise(const opt_opts *oo, const char *path, ah_script **S, ah_scenario *sc,
+                    ah_dp_result *res, double *wall)
+{
+    char err[4096];
+    if (ah_script_new(S, &oo->so, err, sizeof err)) return fail(NULL, err);
+    if (ah_script_load_scenario(*S, path, sc, err, sizeof err)) {
+        ah_script_free(*S);
+        return fail(path, err);
+    }
+    if (oo->dt > 0) sc->config.dt = oo->dt;
+    double t0 = now();
+    ah_status st = ah_dp_optimize(&sc->config, &oo->dp, res, err, sizeof err);
+    *wall = now() - t0;
+    if (st) {
+        ah_scenario_free(*S, sc);
+        ah_script_free(*S);
+        return fail(path, err);
+    }
+    return -1;
+}
+
 int ah_cmd_optimize(int argc, char **argv)
 {
     opt_opts oo;
@@ -222,92 +364,17 @@ int ah_cmd_optimize(int argc, char **argv)
     ah_args *a = &args;
     ah_args_init(a, AH_CMD_OPTIMIZE, "airhybrid optimize", argc, argv);
     const char *path = NULL;
-    int r, bad = 0;
-    while (!bad && (r = ah_args_next(a)) != AH_ARGS_END) {
-        if (r == AH_ARGS_ERROR) {
-            bad = 2;
-            break;
-        }
-        if (r == AH_ARGS_WORD) {
-            if (path)
-                bad = ah_usage_error(a->cmd_name, "one scenario at a time (%s and %s given)",
-                                     path, a->value);
-            path = a->value;
-            continue;
-        }
-        int sc = ah_args_script(a, &oo.so);
-        if (sc == AH_ARGS_ERROR) bad = 2;
-        if (sc) continue;
-        const char *v = a->value;
-        switch (a->opt->id) {
-        case AH_O_HELP: help(); return 0;
-        case AH_O_JSON: oo.json = 1; break;
-        case AH_O_SCHEDULE: oo.schedule = v; break;
-        case AH_O_CSV: oo.csv = v; break;
-        case AH_O_REPORT: oo.report = v; break;
-        case AH_O_COMPARE: oo.compare = v; break;
-        case AH_O_GRID: oo.dp.levels = (int)a->number; break;
-        case AH_O_TEMPERATURE_GRID: oo.dp.temperature_levels = (int)a->number; break;
-        case AH_O_STAGE: oo.dp.stage = a->number; break;
-        case AH_O_DT: oo.dt = a->number; break;
-        case AH_O_JOBS: oo.dp.threads = (int)a->number; break;
-        case AH_O_END:
-            if (ah_dp_end_parse(v, &oo.dp.end))
-                bad = ah_usage_error(a->cmd_name, "--end %s is not allowed: charge-sustaining, "
-                                                  "free or fixed", v);
-            break;
-        case AH_O_MODES:
-            if (parse_modes(v, &oo.dp.modes))
-                bad = ah_usage_error(a->cmd_name, "--modes %s is not allowed: a comma-separated "
-                                                  "list of off, idle, cutoff, conventional, "
-                                                  "motor, pump, supercharge, undercharge", v);
-            break;
-        case AH_O_STATE:
-            if (strcmp(v, "auto") == 0) oo.dp.state = AH_DP_STATE_AUTO;
-            else if (strcmp(v, "pressure") == 0) oo.dp.state = AH_DP_STATE_PRESSURE;
-            else if (strcmp(v, "full") == 0) oo.dp.state = AH_DP_STATE_FULL;
-            else
-                bad = ah_usage_error(a->cmd_name, "--state %s is not allowed: auto, pressure or "
-                                                  "full", v);
-            break;
-        default: bad = ah_usage_error(a->cmd_name, "--%s is not handled", a->opt->name);
-        }
-    }
-    if (bad) return bad;
-    ah_args_cycles_env(a, &oo.so);
-    ah_opts o; /* for the messages below */
-    o.cmd = "airhybrid optimize";
-    if (!path) return ah_usage_error(o.cmd, "give a scenario (airhybrid optimize SCENARIO.lua)");
-    if (oo.compare && !oo.report)
-        return ah_usage_error(o.cmd, "--compare sets a strategy beside the optimum in the "
-                                     "report: give --report DIR too");
+    int bad = parse_options(&oo, a, &path);
+    if (bad >= 0) return bad;
+    if ((bad = check_outputs(&oo, path)) >= 0) return bad;
     char err[4096];
-    /* every output is checked before the optimisation runs, and written only after it and
-     * its replay succeeded: nothing half-written */
-    if (oo.schedule && ah_out_check_writable(oo.schedule, err, sizeof err))
-        return fail("--schedule", err), 2;
-    if (oo.csv && ah_out_check_writable(oo.csv, err, sizeof err)) return fail("--csv", err), 2;
-    if (oo.report && ah_report_prepare_dir(oo.report, err, sizeof err))
-        return fail("--report", err), 2;
-
     ah_script *S;
-    if (ah_script_new(&S, &oo.so, err, sizeof err)) return fail(NULL, err);
     ah_scenario sc;
-    if (ah_script_load_scenario(S, path, &sc, err, sizeof err)) {
-        ah_script_free(S);
-        return fail(path, err);
-    }
-    if (oo.dt > 0) sc.config.dt = oo.dt;
-    int rc = 0;
     ah_dp_result res;
-    double t0 = now();
-    ah_status st = ah_dp_optimize(&sc.config, &oo.dp, &res, err, sizeof err);
-    double wall = now() - t0;
-    if (st) {
-        ah_scenario_free(S, &sc);
-        ah_script_free(S);
-        return fail(path, err);
-    }
+    double wall;
+    if ((bad = optimise(&oo, path, &S, &sc, &res, &wall)) >= 0) return bad;
+    int rc = 0;
+    ah_status st;
     ah_schedule sch;
     ah_sim_summary rep, cmp;
     ah_report_rows kept, kept_cmp;
@@ -363,51 +430,16 @@ int ah_cmd_optimize(int argc, char **argv)
     char name[160];
     snprintf(name, sizeof name, "%s_optimum", sc.name);
     if (oo.report) {
-        ah_engine e0 = sc.config.engine;
-        ah_engine_init(&e0, NULL, 0);
         ah_report_run runs[2];
-        runs[0] = (ah_report_run){.name = name,
-                                  .sum = &rep,
-                                  .rows = kept.rows,
-                                  .n_rows = kept.n,
-                                  .engine = e0,
-                                  .charging_valve = sc.config.charging_valve,
-                                  .tank_min_pressure = sc.config.tank.min_pressure,
-                                  .tank_max_pressure = sc.config.tank.max_pressure,
-                                  .tank_temperature = sc.config.tank_temperature};
+        runs[0] = report_run_of(name, &rep, &kept, &sc.config);
         size_t nr = 1;
-        if (oo.compare) {
-            ah_engine e1 = cmp_cfg.engine;
-            ah_engine_init(&e1, NULL, 0);
-            runs[1] = (ah_report_run){.name = cmp_name,
-                                      .sum = &cmp,
-                                      .rows = kept_cmp.rows,
-                                      .n_rows = kept_cmp.n,
-                                      .engine = e1,
-                                      .charging_valve = cmp_cfg.charging_valve,
-                                      .tank_min_pressure = cmp_cfg.tank.min_pressure,
-                                      .tank_max_pressure = cmp_cfg.tank.max_pressure,
-                                      .tank_temperature = cmp_cfg.tank_temperature};
-            nr = 2;
-        }
+        if (oo.compare) runs[nr++] = report_run_of(cmp_name, &cmp, &kept_cmp, &cmp_cfg);
         if (ah_report_write_atomic(oo.report, runs, nr, NULL, err, sizeof err)) {
             rc = fail("--report", err);
             goto done;
         }
     }
-    if (oo.json) {
-        json_t *j = result_json(&res, &rep, sc.name, wall, oo.dp.threads, ru.guarded);
-        ah_out so;
-        if (ah_out_open(&so, "-", err, sizeof err) || ah_json_dump(&so, j, err, sizeof err) ||
-            ah_out_commit(&so, err, sizeof err))
-            rc = fail(NULL, err);
-        json_decref(j);
-    } else {
-        print_result(&res, &rep, sc.name, wall, oo.dp.threads, ru.guarded);
-    }
-    if (oo.report)
-        fprintf(oo.json ? stderr : stdout, "%sReport written to %s/report.html\n",
-                oo.json ? "" : "\n", oo.report);
+    if (print_optimum(&oo, &res, &rep, sc.name, wall, ru.guarded)) rc = 1;
 done:
     if (csv_open) ah_out_abort(&csv_out);
     ah_schedule_free(&sch);

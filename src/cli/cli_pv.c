@@ -116,52 +116,61 @@ static void pv_help(FILE *f)
     ah_cycle_opts_help(f, 1, 0); /* a figure: no --json */
 }
 
-int ah_cmd_pv(int argc, char **argv)
+/* The command line into co and po, checked against what a diagram can show, the PLplot
+ * build and the output file: -1 to go on, or the exit status. */
+static int pv_parse(ah_cycle_opts *co, pv_opts *po, int argc, char **argv)
 {
-    ah_cycle_opts co;
-    pv_opts po = {NULL, 0, 0};
     static const char *const names[] = {"out", "log", "reference", NULL};
-    ah_cycle_opts_init(&co, "airhybrid pv", 1);
-    int rc = ah_cycle_opts_parse(&co, argc, argv, pv_extra, &po, names);
+    ah_cycle_opts_init(co, "airhybrid pv", 1);
+    int rc = ah_cycle_opts_parse(co, argc, argv, pv_extra, po, names);
     if (rc == AH_PARSE_HELP) {
         pv_help(stdout);
-        return ah_cli_flush_stdout(co.cmd);
+        return ah_cli_flush_stdout(co->cmd);
     }
-    if (rc || (rc = ah_cycle_opts_finish(&co))) return rc;
-    if (co.json)
-        return ah_usage_error(co.cmd, "--json: pv draws a figure; `airhybrid cycle MODE --json` "
-                                      "gives the state points as numbers");
-    if (!po.out) return ah_usage_error(co.cmd, "needs --out FILE (.svg, .png or .pdf)");
-    int four = co.mode == AH_MODE_SUPERCHARGE || co.mode == AH_MODE_UNDERCHARGE;
-    if (po.reference && !four)
-        return ah_usage_error(co.cmd,
+    if (rc || (rc = ah_cycle_opts_finish(co))) return rc;
+    if (co->json)
+        return ah_usage_error(co->cmd, "--json: pv draws a figure; `airhybrid cycle MODE --json` "
+                                       "gives the state points as numbers");
+    if (!po->out) return ah_usage_error(co->cmd, "needs --out FILE (.svg, .png or .pdf)");
+    int four = co->mode == AH_MODE_SUPERCHARGE || co->mode == AH_MODE_UNDERCHARGE;
+    if (po->reference && !four)
+        return ah_usage_error(co->cmd,
                               "--reference draws the atmospheric cycle beside a supercharged or "
                               "undercharged one, not beside the %s mode",
-                              ah_mode_name(co.mode));
+                              ah_mode_name(co->mode));
     /* with no valve event the mode exchanges no air with the tank: its cycle is the
      * atmospheric one, and the diagram would show one curve twice */
-    int event = co.mode == AH_MODE_SUPERCHARGE ? AH_CTL_CHARGING_OPEN : AH_CTL_CHARGING_CLOSE;
-    if (po.reference && four && !co.ctl[event].given)
-        return ah_usage_error(co.cmd,
+    int event = co->mode == AH_MODE_SUPERCHARGE ? AH_CTL_CHARGING_OPEN : AH_CTL_CHARGING_CLOSE;
+    if (po->reference && four && !co->ctl[event].given)
+        return ah_usage_error(co->cmd,
                               "--reference: without --%s the %s cycle exchanges no air with the "
                               "tank and is the atmospheric cycle itself; give --%s (e.g. %s)",
-                              ah_control_defs[event].opt, ah_mode_name(co.mode),
+                              ah_control_defs[event].opt, ah_mode_name(co->mode),
                               ah_control_defs[event].opt,
-                              co.mode == AH_MODE_SUPERCHARGE ? "--charging-open 3e-4"
-                                                             : "--charging-close 2.4e-4");
-    long ns = ah_cycle_opts_settings(&co);
-    if (ns + po.reference > AH_REPORT_PV_MAX_CURVES)
-        return ah_usage_error(co.cmd, "%ld cycles on one diagram is too many to read (at most %d)",
-                              ns + po.reference, AH_REPORT_PV_MAX_CURVES);
+                              co->mode == AH_MODE_SUPERCHARGE ? "--charging-open 3e-4"
+                                                              : "--charging-close 2.4e-4");
+    long ns = ah_cycle_opts_settings(co);
+    if (ns + po->reference > AH_REPORT_PV_MAX_CURVES)
+        return ah_usage_error(co->cmd, "%ld cycles on one diagram is too many to read (at most %d)",
+                              ns + po->reference, AH_REPORT_PV_MAX_CURVES);
     if (!ah_report_available())
-        return ah_usage_error(co.cmd, "this airhybrid was built without PLplot (AH_PLOT=OFF)");
+        return ah_usage_error(co->cmd, "this airhybrid was built without PLplot (AH_PLOT=OFF)");
 
     char err[1024] = "";
-    if (ah_out_check_writable(po.out, err, sizeof err)) {
-        fprintf(stderr, "%s: %s\n", co.cmd, err);
+    if (ah_out_check_writable(po->out, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", co->cmd, err);
         return 1;
     }
+    return -1;
+}
+
 #ifdef AH_HAVE_PLOT
+/* The cycles evaluated (the atmospheric reference first, with --reference) and drawn into
+ * po->out, their work and peak pressure listed on stdout: the exit status. */
+static int pv_draw(const ah_cycle_opts *co, const pv_opts *po)
+{
+    long ns = ah_cycle_opts_settings(co);
+    char err[1024] = "";
     ah_cycle_result *res = calloc(AH_REPORT_PV_MAX_CURVES, sizeof *res);
     char(*label)[512] = calloc(AH_REPORT_PV_MAX_CURVES, sizeof *label);
     char(*legend)[512] = calloc(AH_REPORT_PV_MAX_CURVES, sizeof *legend);
@@ -170,53 +179,53 @@ int ah_cmd_pv(int argc, char **argv)
         free(res);
         free(label);
         free(legend);
-        fprintf(stderr, "%s: out of memory\n", co.cmd);
+        fprintf(stderr, "%s: out of memory\n", co->cmd);
         return 1;
     }
     size_t n = 0;
     ah_status st = AH_OK;
     const char *failed = "the atmospheric reference"; /* the cycle that could not run */
-    if (po.reference) {
+    if (po->reference) {
         ah_controls c;
         ah_controls_default(&c);
-        ah_reservoir none = {co.eo.tank_pressure, co.eo.tank_temperature};
-        st = ah_cycle_eval(&co.eo.engine, AH_MODE_CONVENTIONAL, none, &c, &res[0].cy, err,
+        ah_reservoir none = {co->eo.tank_pressure, co->eo.tank_temperature};
+        st = ah_cycle_eval(&co->eo.engine, AH_MODE_CONVENTIONAL, none, &c, &res[0].cy, err,
                            sizeof err);
         snprintf(label[0], sizeof label[0], "atmospheric (conventional, wide open)");
         curves[n++] = (ah_report_pv_curve){&res[0].cy, label[0], NULL, 1};
     }
     for (long s = 0; s < ns && !st; s++) {
         ah_controls c;
-        ah_cycle_opts_setting(&co, s, &c, label[n], sizeof label[n]);
-        st = ah_cycle_opts_evaluate(&co, co.eo.tank_pressure, &c, &res[n], err, sizeof err);
+        ah_cycle_opts_setting(co, s, &c, label[n], sizeof label[n]);
+        st = ah_cycle_opts_evaluate(co, co->eo.tank_pressure, &c, &res[n], err, sizeof err);
         if (st) {
             failed = label[n];
             break;
         }
         curves[n] = (ah_report_pv_curve){&res[n].cy, label[n], legend[n], 0};
-        legend_text(&co, s, legend[n], sizeof legend[n]);
+        legend_text(co, s, legend[n], sizeof legend[n]);
         n++;
     }
     if (st) {
-        fprintf(stderr, "%s: %s (%s): %s\n", co.cmd, ah_mode_name(co.mode), failed, err);
+        fprintf(stderr, "%s: %s (%s): %s\n", co->cmd, ah_mode_name(co->mode), failed, err);
         free(res);
         free(label);
         free(legend);
         return ah_cli_status_exit(st);
     }
     char title[AH_PLOT_MAX_TEXT + 1];
-    int tank = co.mode != AH_MODE_CONVENTIONAL && co.mode != AH_MODE_CUTOFF;
+    int tank = co->mode != AH_MODE_CONVENTIONAL && co->mode != AH_MODE_CUTOFF;
     if (tank)
-        snprintf(title, sizeof title, "%s, p_t = %.4g MPa", pv_name(co.mode),
-                 co.eo.tank_pressure * 1e-6);
+        snprintf(title, sizeof title, "%s, p_t = %.4g MPa", pv_name(co->mode),
+                 co->eo.tank_pressure * 1e-6);
     else
-        snprintf(title, sizeof title, "%s", pv_name(co.mode));
+        snprintf(title, sizeof title, "%s", pv_name(co->mode));
     ah_report_pv pv;
-    st = ah_report_pv_build(&pv, curves, n, po.log, title, err, sizeof err);
-    if (!st) st = ah_report_plot(&pv.fig, po.out, err, sizeof err);
+    st = ah_report_pv_build(&pv, curves, n, po->log, title, err, sizeof err);
+    if (!st) st = ah_report_plot(&pv.fig, po->out, err, sizeof err);
     if (!st) {
-        printf("%s: %zu cycle%s of the %s mode drawn%s\n", po.out, n, n == 1 ? "" : "s",
-               ah_mode_name(co.mode), pv.dropped_zero ? " (V = 0 points left out)" : "");
+        printf("%s: %zu cycle%s of the %s mode drawn%s\n", po->out, n, n == 1 ? "" : "s",
+               ah_mode_name(co->mode), pv.dropped_zero ? " (V = 0 points left out)" : "");
         for (size_t k = 0; k < n; k++)
             printf("  %-40s work %10.3f J, peak %.4g MPa\n", curves[k].label, curves[k].cy->work,
                    curves[k].cy->peak_pressure * 1e-6);
@@ -226,10 +235,21 @@ int ah_cmd_pv(int argc, char **argv)
     free(label);
     free(legend);
     if (st) {
-        fprintf(stderr, "%s: %s\n", co.cmd, err);
+        fprintf(stderr, "%s: %s\n", co->cmd, err);
         return st == AH_ERR_RANGE ? 2 : 1;
     }
-    return ah_cli_flush_stdout(co.cmd);
+    return ah_cli_flush_stdout(co->cmd);
+}
+#endif
+
+int ah_cmd_pv(int argc, char **argv)
+{
+    ah_cycle_opts co;
+    pv_opts po = {NULL, 0, 0};
+    int rc = pv_parse(&co, &po, argc, argv);
+    if (rc >= 0) return rc;
+#ifdef AH_HAVE_PLOT
+    return pv_draw(&co, &po);
 #else
     return 1;
 #endif
