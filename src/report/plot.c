@@ -568,7 +568,8 @@ static size_t title_break(const char *t, double W)
     return 0;
 }
 
-static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
+/* prepare's first stage: the figure's sizes, panels, axes and series checked, and rc set up. */
+static ah_status check_figure(rctx *rc, const ah_figure *f, char *err, size_t errsz)
 {
     memset(rc, 0, sizeof *rc);
     rc->err = err;
@@ -614,8 +615,12 @@ static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
             if (se->kind != AH_SERIES_BAND) rc->g[p].band_only = 0;
         }
     }
+    return AH_OK;
+}
 
-    /* Windows. */
+/* The world windows: each panel's x range (shared or its own) and y range, with margins. */
+static void windows(rctx *rc, const ah_figure *f)
+{
     double sxlo = INFINITY, sxhi = -INFINITY;
     int smarked = 0;
     if (f->share_x)
@@ -651,8 +656,11 @@ static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
         }
         finish_range(&pa->y, &g->ymin, &g->ymax, 0.05);
     }
+}
 
-    /* Viewports, top to bottom. */
+/* The viewports, top to bottom: each panel's share of the height left by the margins. */
+static ah_status viewports(rctx *rc, const ah_figure *f, char *err, size_t errsz)
+{
     double W = rc->width, H = rc->height;
     double top = (f->title && *f->title) ? (title_break(f->title, W) ? M_TOP_TITLE2 : M_TOP_TITLE)
                                          : M_TOP;
@@ -678,6 +686,14 @@ static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
         y -= h + gap;
     }
     return AH_OK;
+}
+
+static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
+{
+    ah_status st = check_figure(rc, f, err, errsz);
+    if (st) return st;
+    windows(rc, f);
+    return viewports(rc, f, err, errsz);
 }
 
 /* ---- primitives: trace, then PLplot ---------------------------------------------------- */
@@ -1113,6 +1129,36 @@ static ah_status panel_obstacles(rctx *rc, size_t p, double **xy_out, unsigned c
     return AH_OK;
 }
 
+/* What a label box b for the point at (px, py) costs, in pixels' terms: outside the frame,
+ * over another label, over a marker, nearer to another marker than to its own point, or
+ * crossing lines (xy, seg: the panel's obstacles). */
+static double label_cost(const rctx *rc, const box *b, const box *frame, double px, double py,
+                         const double *xy, const unsigned char *seg, size_t nob)
+{
+    double cost = 0.0;
+    if (b->x0 < frame->x0 || b->x1 > frame->x1 || b->y0 < frame->y0 || b->y1 > frame->y1)
+        cost += 1000.0;
+    for (size_t k = 0; k < rc->n_labels; k++) {
+        box o = {rc->labels[k][0], rc->labels[k][1], rc->labels[k][2], rc->labels[k][3]};
+        if (boxes_meet(b, &o)) cost += 100.0;
+    }
+    int crossings = 0, nearer = 0;
+    /* the label must read as its own point's: a marker nearer to the label's centre than its
+     * own point is (two points a few pixels apart, 4 and 5 of Figure 2) makes it ambiguous */
+    double bx = 0.5 * (b->x0 + b->x1), by = 0.5 * (b->y0 + b->y1);
+    double own = hypot(bx - px, by - py);
+    for (size_t k = 0; k < nob; k++) {
+        double mx = xy[2 * k], my = xy[2 * k + 1];
+        if (fabs(mx - px) < 0.5 && fabs(my - py) < 0.5) continue; /* its own point */
+        box m = {mx - MARKER_PX, my - MARKER_PX, mx + MARKER_PX, my + MARKER_PX};
+        if (!seg[k] && boxes_meet(b, &m)) cost += 20.0;
+        if (!seg[k] && !nearer && hypot(bx - mx, by - my) < own) nearer = 1;
+        if (seg[k] && crossings < 20 && segment_meets(b, mx, my, xy[2 * k + 2], xy[2 * k + 3]))
+            crossings++;
+    }
+    return cost + 3.0 * crossings + 30.0 * nearer;
+}
+
 static ah_status place_labels(rctx *rc, size_t p, size_t s, const ah_series *se, const double *x,
                               const double *y)
 {
@@ -1154,31 +1200,8 @@ static ah_status place_labels(rctx *rc, size_t p, size_t s, const ah_series *se,
         double best_cost = INFINITY;
         for (int c = 0; c < 8; c++) {
             box b = {cx[c], cy[c], cx[c] + w, cy[c] + h};
-            double cost = c * 0.01; /* ties keep the preferred order */
-            if (b.x0 < frame.x0 || b.x1 > frame.x1 || b.y0 < frame.y0 || b.y1 > frame.y1)
-                cost += 1000.0;
-            for (size_t k = 0; k < rc->n_labels; k++) {
-                box o = {rc->labels[k][0], rc->labels[k][1], rc->labels[k][2],
-                         rc->labels[k][3]};
-                if (boxes_meet(&b, &o)) cost += 100.0;
-            }
-            int crossings = 0, nearer = 0;
-            /* the label must read as its own point's: a marker nearer to the label's centre
-             * than its own point is (two points a few pixels apart, 4 and 5 of Figure 2)
-             * makes it ambiguous */
-            double bx = 0.5 * (b.x0 + b.x1), by = 0.5 * (b.y0 + b.y1);
-            double own = hypot(bx - px, by - py);
-            for (size_t k = 0; k < nob; k++) {
-                double mx = xy[2 * k], my = xy[2 * k + 1];
-                if (fabs(mx - px) < 0.5 && fabs(my - py) < 0.5) continue; /* its own point */
-                box m = {mx - MARKER_PX, my - MARKER_PX, mx + MARKER_PX, my + MARKER_PX};
-                if (!seg[k] && boxes_meet(&b, &m)) cost += 20.0;
-                if (!seg[k] && !nearer && hypot(bx - mx, by - my) < own) nearer = 1;
-                if (seg[k] && crossings < 20 &&
-                    segment_meets(&b, mx, my, xy[2 * k + 2], xy[2 * k + 3]))
-                    crossings++;
-            }
-            cost += 3.0 * crossings + 30.0 * nearer;
+            /* c * 0.01: ties keep the preferred order (the costs are whole numbers) */
+            double cost = c * 0.01 + label_cost(rc, &b, &frame, px, py, xy, seg, nob);
             if (cost < best_cost) {
                 best_cost = cost;
                 best = c;

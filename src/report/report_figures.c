@@ -258,6 +258,24 @@ static ah_series *fb_series(figbuf *fb, size_t p)
     return s;
 }
 
+/* A RECTS series of m rectangles [x0, x1] x [y0, y1] in categories cat of cats, into the
+ * first panel (the energy bars and the histogram's cells). */
+static void rects_series(figbuf *fb, size_t m, const double *x0, const double *x1,
+                         const double *y0, const double *y1, const int *cat,
+                         const ah_band_category *cats, size_t n_cats)
+{
+    ah_series *s = fb_series(fb, 0);
+    *s = (ah_series){.kind = AH_SERIES_RECTS,
+                     .n = m,
+                     .x = x0,
+                     .x_upper = x1,
+                     .y = y0,
+                     .y_upper = y1,
+                     .category = cat,
+                     .categories = cats,
+                     .n_categories = n_cats};
+}
+
 /* Writes DIR/STEM.svg and DIR/STEM.png. */
 static ah_status fb_write(figbuf *fb, const char *dir, const char *stem, char *err, size_t errsz)
 {
@@ -449,6 +467,82 @@ static const char *speed_label(figbuf *fb, const ah_report_run *runs, size_t n, 
     return fb_text(fb, "run %zu: %.22s", k + 1, runs[k].name);
 }
 
+/* One legend for every band, in the right margin from the top panel down: a legend beside
+ * each band would have to fit its hundred pixels.  The legend lists the categories a band
+ * uses, so two bands of zero-width segments (drawn as nothing) in the top panel carry every
+ * category used below. */
+static void modes_legend(figbuf *fb, const columns *c, size_t n, const ah_band_category *modes,
+                         const ah_band_category *over)
+{
+    int *used = fb_alloc(fb, (AH_MODE_COUNT + AH_OVERLAY_COUNT) * sizeof *used);
+    double *zero = fb_alloc(fb, (AH_MODE_COUNT + AH_OVERLAY_COUNT + 1) * sizeof *zero);
+    if (used && zero) {
+        int seen[AH_MODE_COUNT + AH_OVERLAY_COUNT] = {0};
+        for (size_t k = 0; k < n; k++)
+            for (size_t i = 0; i < c[k].n; i++) {
+                if (c[k].mode[i] >= 0 && c[k].mode[i] < AH_MODE_COUNT) seen[c[k].mode[i]] = 1;
+                if (c[k].slip[i] >= 0) seen[AH_MODE_COUNT + c[k].slip[i]] = 1;
+                if (c[k].brake[i] >= 0) seen[AH_MODE_COUNT + c[k].brake[i]] = 1;
+            }
+        size_t nm = 0, no = 0;
+        for (int m = 0; m < AH_MODE_COUNT; m++)
+            if (seen[m]) used[nm++] = m;
+        for (int v = 0; v < AH_OVERLAY_COUNT; v++)
+            if (seen[AH_MODE_COUNT + v]) used[nm + no++] = v;
+        for (size_t i = 0; i <= nm + no; i++)
+            zero[i] = c[0].edges[0];
+        ah_series *s;
+        if (nm && (s = fb_series(fb, 0)))
+            *s = (ah_series){.kind = AH_SERIES_BAND,
+                             .n = nm,
+                             .x = zero,
+                             .category = used,
+                             .categories = modes,
+                             .n_categories = AH_MODE_COUNT};
+        if (no && (s = fb_series(fb, 0)))
+            *s = (ah_series){.kind = AH_SERIES_BAND,
+                             .n = no,
+                             .x = zero,
+                             .category = used + nm,
+                             .categories = over,
+                             .n_categories = AH_OVERLAY_COUNT};
+    }
+}
+
+/* One band row of run k's strip: categories cat over the steps, between the fractions lo and
+ * hi of the panel's height, segments widened to min_px. */
+static void strip_band(figbuf *fb, size_t panel, const columns *ck, const int *cat,
+                       const ah_band_category *cats, size_t n_cats, double lo, double hi,
+                       double min_px)
+{
+    ah_series *s = fb_series(fb, panel);
+    *s = (ah_series){.kind = AH_SERIES_BAND,
+                     .n = ck->n,
+                     .x = ck->edges,
+                     .category = cat,
+                     .categories = cats,
+                     .n_categories = n_cats,
+                     .row_lo = lo,
+                     .row_hi = hi,
+                     .min_px = min_px};
+}
+
+/* Run k's panel under the speed trace: the modes fill the lower strip; clutch slip and
+ * friction braking, which happen during a mode, have a row each above it, widened to 2
+ * pixels so that a one-step event stays visible. */
+static void mode_strip(figbuf *fb, const ah_report_run *runs, const columns *c, size_t n,
+                       size_t k, const ah_axis *x, const ah_band_category *modes,
+                       const ah_band_category *over)
+{
+    ah_panel *pb = &fb->pa[1 + k];
+    pb->x = *x;
+    pb->y = (ah_axis){.quantity = band_label(fb, runs, n, k)};
+    pb->height = n == 1 ? 0.55 : 0.45;
+    strip_band(fb, 1 + k, &c[k], c[k].mode, modes, AH_MODE_COUNT, 0.0, 0.6, 0.0);
+    strip_band(fb, 1 + k, &c[k], c[k].slip, over, AH_OVERLAY_COUNT, 0.66, 0.81, 2.0);
+    strip_band(fb, 1 + k, &c[k], c[k].brake, over, AH_OVERLAY_COUNT, 0.85, 1.0, 2.0);
+}
+
 /* The modes of every run under the speed trace; t0 < t1: over that window only (the
  * columns hold its rows), with the axis fixed to it. */
 static ah_status figure_modes_in(const char *dir, const char *stem, const ah_report_run *runs,
@@ -496,81 +590,8 @@ static ah_status figure_modes_in(const char *dir, const char *stem, const ah_rep
     const ah_band_category *modes = ah_plot_mode_categories();
     const ah_band_category *over = ah_plot_overlay_categories();
 
-    /* One legend for every band, in the right margin from the top panel down: a legend
-     * beside each band would have to fit its hundred pixels.  The legend lists the
-     * categories a band uses, so two bands of zero-width segments (drawn as nothing) carry
-     * every category used below. */
-    int *used = fb_alloc(fb, (AH_MODE_COUNT + AH_OVERLAY_COUNT) * sizeof *used);
-    double *zero = fb_alloc(fb, (AH_MODE_COUNT + AH_OVERLAY_COUNT + 1) * sizeof *zero);
-    if (used && zero) {
-        int seen[AH_MODE_COUNT + AH_OVERLAY_COUNT] = {0};
-        for (size_t k = 0; k < n; k++)
-            for (size_t i = 0; i < c[k].n; i++) {
-                if (c[k].mode[i] >= 0 && c[k].mode[i] < AH_MODE_COUNT) seen[c[k].mode[i]] = 1;
-                if (c[k].slip[i] >= 0) seen[AH_MODE_COUNT + c[k].slip[i]] = 1;
-                if (c[k].brake[i] >= 0) seen[AH_MODE_COUNT + c[k].brake[i]] = 1;
-            }
-        size_t nm = 0, no = 0;
-        for (int m = 0; m < AH_MODE_COUNT; m++)
-            if (seen[m]) used[nm++] = m;
-        for (int v = 0; v < AH_OVERLAY_COUNT; v++)
-            if (seen[AH_MODE_COUNT + v]) used[nm + no++] = v;
-        for (size_t i = 0; i <= nm + no; i++)
-            zero[i] = c[0].edges[0];
-        ah_series *s;
-        if (nm && (s = fb_series(fb, 0)))
-            *s = (ah_series){.kind = AH_SERIES_BAND,
-                             .n = nm,
-                             .x = zero,
-                             .category = used,
-                             .categories = modes,
-                             .n_categories = AH_MODE_COUNT};
-        if (no && (s = fb_series(fb, 0)))
-            *s = (ah_series){.kind = AH_SERIES_BAND,
-                             .n = no,
-                             .x = zero,
-                             .category = used + nm,
-                             .categories = over,
-                             .n_categories = AH_OVERLAY_COUNT};
-    }
-    for (size_t k = 0; k < n; k++) {
-        ah_panel *pb = &fb->pa[1 + k];
-        pb->x = pa->x;
-        pb->y = (ah_axis){.quantity = band_label(fb, runs, n, k)};
-        pb->height = n == 1 ? 0.55 : 0.45;
-        /* the modes fill the lower strip; clutch slip and friction braking, which happen
-         * during a mode, have a row each above it, widened to 2 pixels so that a one-step
-         * event stays visible */
-        ah_series *s = fb_series(fb, 1 + k);
-        *s = (ah_series){.kind = AH_SERIES_BAND,
-                         .n = c[k].n,
-                         .x = c[k].edges,
-                         .category = c[k].mode,
-                         .categories = modes,
-                         .n_categories = AH_MODE_COUNT,
-                         .row_lo = 0.0,
-                         .row_hi = 0.6};
-        s = fb_series(fb, 1 + k);
-        *s = (ah_series){.kind = AH_SERIES_BAND,
-                         .n = c[k].n,
-                         .x = c[k].edges,
-                         .category = c[k].slip,
-                         .categories = over,
-                         .n_categories = AH_OVERLAY_COUNT,
-                         .row_lo = 0.66,
-                         .row_hi = 0.81,
-                         .min_px = 2.0};
-        s = fb_series(fb, 1 + k);
-        *s = (ah_series){.kind = AH_SERIES_BAND,
-                         .n = c[k].n,
-                         .x = c[k].edges,
-                         .category = c[k].brake,
-                         .categories = over,
-                         .n_categories = AH_OVERLAY_COUNT,
-                         .row_lo = 0.85,
-                         .row_hi = 1.0,
-                         .min_px = 2.0};
-    }
+    modes_legend(fb, c, n, modes, over);
+    for (size_t k = 0; k < n; k++) mode_strip(fb, runs, c, n, k, &pa->x, modes, over);
     ah_status rc = fb_write(fb, dir, stem, err, errsz);
     fb_free(fb);
     free(fb);
@@ -843,6 +864,103 @@ int ah_report_envelope_band(const ah_report_run *run, ah_mode m, double omega, d
     return *tmin <= *tmax;
 }
 
+/* figure_points' envelope of mode m (over the tank pressures it ran at) under the points,
+ * the frame's torque range *tlo..*thi widened to hold it where it is fixed, *env_label the
+ * legend entry the mode's points join.  0 when the figure is full (stop adding). */
+static int add_envelope(figbuf *fb, const ah_report_run *run, const ah_engine *e, int m,
+                        double wmax, double *tlo, double *thi, const char **env_label)
+{
+    double w0 = pneumatic((ah_mode)m) ? 0.0 : e->idle_speed;
+    double *x = fb_alloc(fb, ENV_GRID * sizeof *x), *lo = fb_alloc(fb, ENV_GRID * sizeof *lo),
+           *hi = fb_alloc(fb, ENV_GRID * sizeof *hi);
+    if (!x || !lo || !hi) return 0;
+    size_t k = 0;
+    for (int g = 0; g < ENV_GRID; g++) {
+        double w = w0 + (wmax - w0) * g / (ENV_GRID - 1.0);
+        /* the band over the tank pressures the mode ran at: the least torque_min and
+         * the greatest torque_max (a speed where the mode cannot run is left out) */
+        if (!ah_report_envelope_band(run, (ah_mode)m, w, &lo[k], &hi[k])) continue;
+        x[k] = w;
+        k++;
+    }
+    if (k < 2) return 1;
+    ah_series *s = fb_series(fb, 0);
+    if (!s) return 0;
+    /* No translucent tints (overlapping tints of five modes mix into mud) and no hatch
+     * (five overlapping hatches bury the points and cost 400 kB of SVG): the outline
+     * alone, solid, in the mode's colour (the palette keeps the colours 0.10 apart in
+     * luma, so the outlines stay apart in greyscale; each mode's points have their own
+     * marker shape too).  Not dashed: PLplot draws each dash as its own SVG path, and
+     * the dashed outlines alone took 120 kB of the 300 kB an SVG may have. */
+    ah_style st = ah_plot_mode_style((ah_mode)m);
+    st.marker = AH_MARKER_NONE;
+    st.no_fill = 1;
+    st.hatch = AH_HATCH_NONE;
+    st.width = 2.0;
+    st.dash = AH_DASH_SOLID;
+    double plo, phi;
+    const char *label = ah_mode_name((ah_mode)m);
+    if (run->charging_valve && pneumatic_envelope((ah_mode)m) &&
+        mode_pressures(run, (ah_mode)m, &plo, &phi))
+        label = fb_text(fb, "%s, %.2f-%.2f MPa", ah_mode_name((ah_mode)m), plo * 1e-6,
+                        phi * 1e-6);
+    /* cutoff has one torque per speed: a line */
+    *s = (ah_series){.kind = m == AH_MODE_CUTOFF ? AH_SERIES_LINE : AH_SERIES_ENVELOPE,
+                     .n = k,
+                     .x = x,
+                     .y = lo,
+                     .y_upper = m == AH_MODE_CUTOFF ? NULL : hi,
+                     .style = st,
+                     .label = label};
+    /* the points of the mode join this entry (same label) */
+    *env_label = label;
+    /* the frame holds the points and the fixed envelopes (conventional, cut-off); a
+     * pneumatic envelope's edges at high tank pressure reach several times the torques
+     * driven and are cut by the frame rather than squeezing the points flat */
+    if (!pneumatic_envelope((ah_mode)m) || !run->charging_valve)
+        for (size_t i = 0; i < k; i++) {
+            if (lo[i] < *tlo) *tlo = lo[i];
+            if (hi[i] > *thi) *thi = hi[i];
+        }
+    return 1;
+}
+
+/* figure_points' operating points of mode m, thinned to one per cell of the frame
+ * (wmax, tlo..thi), joining the legend entry env_label.  0 when the figure is full. */
+static int add_points(figbuf *fb, const ah_report_run *run, int m, double wmax, double tlo,
+                      double thi, const char *env_label, cell *scratch)
+{
+    double *x = fb_alloc(fb, run->n_rows * sizeof *x),
+           *y = fb_alloc(fb, run->n_rows * sizeof *y);
+    if (!x || !y) return 0;
+    size_t k = thin_points(run, (ah_mode)m, wmax, tlo, thi, x, y, scratch);
+    if (k == 0) return 1;
+    ah_series *s = fb_series(fb, 0);
+    if (!s) return 0;
+    ah_style st = ah_plot_mode_style((ah_mode)m);
+    /* An open glyph in a light colour (idle's yellow square) is all but invisible on
+     * white, in the legend too: it is drawn filled, with a dark outline over it. */
+    ah_marker outline = AH_MARKER_NONE;
+    if (ah_plot_luma(st.colour) > 0.75 && st.marker == AH_MARKER_OPEN_SQUARE) {
+        st.marker = AH_MARKER_SQUARE;
+        outline = AH_MARKER_OPEN_SQUARE;
+    }
+    /* the same label: the legend shows the envelope and the marker in one entry */
+    *s = (ah_series){.kind = AH_SERIES_POINTS,
+                     .n = k,
+                     .x = x,
+                     .y = y,
+                     .style = st,
+                     .label = env_label ? env_label : ah_mode_name((ah_mode)m)};
+    if (outline != AH_MARKER_NONE && (s = fb_series(fb, 0))) {
+        ah_style os = st;
+        os.colour = (ah_rgb){0x30, 0x30, 0x30};
+        os.marker = outline;
+        *s = (ah_series){.kind = AH_SERIES_POINTS, .n = k, .x = x, .y = y, .style = os};
+    }
+    return 1;
+}
+
 static ah_status figure_points(const char *dir, const char *stem, const ah_report_run *run,
                                char *err, size_t errsz)
 {
@@ -891,61 +1009,10 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
 
     /* envelopes underneath, in the palette's order */
     const char *env_label[AH_MODE_COUNT] = {0};
-    for (int m = 0; m < AH_MODE_COUNT; m++) {
-        if (!used[m] || !has_envelope((ah_mode)m)) continue;
-        double w0 = pneumatic((ah_mode)m) ? 0.0 : e.idle_speed;
-        double *x = fb_alloc(fb, ENV_GRID * sizeof *x), *lo = fb_alloc(fb, ENV_GRID * sizeof *lo),
-               *hi = fb_alloc(fb, ENV_GRID * sizeof *hi);
-        if (!x || !lo || !hi) break;
-        size_t k = 0;
-        for (int g = 0; g < ENV_GRID; g++) {
-            double w = w0 + (wmax - w0) * g / (ENV_GRID - 1.0);
-            /* the band over the tank pressures the mode ran at: the least torque_min and
-             * the greatest torque_max (a speed where the mode cannot run is left out) */
-            if (!ah_report_envelope_band(run, (ah_mode)m, w, &lo[k], &hi[k])) continue;
-            x[k] = w;
-            k++;
-        }
-        if (k < 2) continue;
-        ah_series *s = fb_series(fb, 0);
-        if (!s) break;
-        /* No translucent tints (overlapping tints of five modes mix into mud) and no hatch
-         * (five overlapping hatches bury the points and cost 400 kB of SVG): the outline
-         * alone, solid, in the mode's colour (the palette keeps the colours 0.10 apart in
-         * luma, so the outlines stay apart in greyscale; each mode's points have their own
-         * marker shape too).  Not dashed: PLplot draws each dash as its own SVG path, and
-         * the dashed outlines alone took 120 kB of the 300 kB an SVG may have. */
-        ah_style st = ah_plot_mode_style((ah_mode)m);
-        st.marker = AH_MARKER_NONE;
-        st.no_fill = 1;
-        st.hatch = AH_HATCH_NONE;
-        st.width = 2.0;
-        st.dash = AH_DASH_SOLID;
-        double plo, phi;
-        const char *label = ah_mode_name((ah_mode)m);
-        if (run->charging_valve && pneumatic_envelope((ah_mode)m) &&
-            mode_pressures(run, (ah_mode)m, &plo, &phi))
-            label = fb_text(fb, "%s, %.2f-%.2f MPa", ah_mode_name((ah_mode)m), plo * 1e-6,
-                            phi * 1e-6);
-        /* cutoff has one torque per speed: a line */
-        *s = (ah_series){.kind = m == AH_MODE_CUTOFF ? AH_SERIES_LINE : AH_SERIES_ENVELOPE,
-                         .n = k,
-                         .x = x,
-                         .y = lo,
-                         .y_upper = m == AH_MODE_CUTOFF ? NULL : hi,
-                         .style = st,
-                         .label = label};
-        /* the points of the mode join this entry (same label) */
-        env_label[m] = label;
-        /* the frame holds the points and the fixed envelopes (conventional, cut-off); a
-         * pneumatic envelope's edges at high tank pressure reach several times the torques
-         * driven and are cut by the frame rather than squeezing the points flat */
-        if (!pneumatic_envelope((ah_mode)m) || !run->charging_valve)
-            for (size_t i = 0; i < k; i++) {
-                if (lo[i] < tlo) tlo = lo[i];
-                if (hi[i] > thi) thi = hi[i];
-            }
-    }
+    for (int m = 0; m < AH_MODE_COUNT; m++)
+        if (used[m] && has_envelope((ah_mode)m) &&
+            !add_envelope(fb, run, &e, m, wmax, &tlo, &thi, &env_label[m]))
+            break;
     if (!(tlo < thi)) {
         tlo = -1.0;
         thi = 1.0;
@@ -953,37 +1020,10 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
     pa->y.min = tlo - 0.08 * (thi - tlo);
     pa->y.max = thi + 0.08 * (thi - tlo);
     /* the operating points on top, one series per mode */
-    for (int m = 0; m < AH_MODE_COUNT; m++) {
-        if (!used[m] || m == AH_MODE_OFF) continue;
-        double *x = fb_alloc(fb, run->n_rows * sizeof *x),
-               *y = fb_alloc(fb, run->n_rows * sizeof *y);
-        if (!x || !y) break;
-        size_t k = thin_points(run, (ah_mode)m, wmax, tlo, thi, x, y, scratch);
-        if (k == 0) continue;
-        ah_series *s = fb_series(fb, 0);
-        if (!s) break;
-        ah_style st = ah_plot_mode_style((ah_mode)m);
-        /* An open glyph in a light colour (idle's yellow square) is all but invisible on
-         * white, in the legend too: it is drawn filled, with a dark outline over it. */
-        ah_marker outline = AH_MARKER_NONE;
-        if (ah_plot_luma(st.colour) > 0.75 && st.marker == AH_MARKER_OPEN_SQUARE) {
-            st.marker = AH_MARKER_SQUARE;
-            outline = AH_MARKER_OPEN_SQUARE;
-        }
-        /* the same label: the legend shows the envelope and the marker in one entry */
-        *s = (ah_series){.kind = AH_SERIES_POINTS,
-                         .n = k,
-                         .x = x,
-                         .y = y,
-                         .style = st,
-                         .label = env_label[m] ? env_label[m] : ah_mode_name((ah_mode)m)};
-        if (outline != AH_MARKER_NONE && (s = fb_series(fb, 0))) {
-            ah_style os = st;
-            os.colour = (ah_rgb){0x30, 0x30, 0x30};
-            os.marker = outline;
-            *s = (ah_series){.kind = AH_SERIES_POINTS, .n = k, .x = x, .y = y, .style = os};
-        }
-    }
+    for (int m = 0; m < AH_MODE_COUNT; m++)
+        if (used[m] && m != AH_MODE_OFF &&
+            !add_points(fb, run, m, wmax, tlo, thi, env_label[m], scratch))
+            break;
     free(scratch);
     ah_status rc = pa->n_series ? fb_write(fb, dir, stem, err, errsz)
                                 : ah_errf(AH_ERR_RANGE, err, errsz,
@@ -1162,16 +1202,7 @@ static ah_status figure_energy(const char *dir, const char *stem, const ah_repor
                           .n_ticks = n < AH_PLOT_MAX_TICKS ? n : AH_PLOT_MAX_TICKS};
         pa->y = (ah_axis){.quantity = "energy", .unit = "MJ", .scale = 1e-6};
         pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
-        ah_series *s = fb_series(fb, 0);
-        *s = (ah_series){.kind = AH_SERIES_RECTS,
-                         .n = m,
-                         .x = x0,
-                         .x_upper = x1,
-                         .y = y0,
-                         .y_upper = y1,
-                         .category = cat,
-                         .categories = cats,
-                         .n_categories = AH_REPORT_ENERGY_KINDS + 1};
+        rects_series(fb, m, x0, x1, y0, y1, cat, cats, AH_REPORT_ENERGY_KINDS + 1);
         rc = fb_write(fb, dir, stem, err, errsz);
     } else {
         rc = ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
@@ -1316,16 +1347,7 @@ static ah_status figure_histogram(const char *dir, const char *stem, const ah_re
                 y1[m] = y0[m] + h->dy;
                 cat[m++] = l;
             }
-        ah_series *s = fb_series(fb, 0);
-        *s = (ah_series){.kind = AH_SERIES_RECTS,
-                         .n = m,
-                         .x = x0,
-                         .x_upper = x1,
-                         .y = y0,
-                         .y_upper = y1,
-                         .category = cat,
-                         .categories = cats,
-                         .n_categories = HIST_LEVELS};
+        rects_series(fb, m, x0, x1, y0, y1, cat, cats, HIST_LEVELS);
         rc = fb_write(fb, dir, stem, err, errsz);
     } else {
         rc = ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
@@ -1418,6 +1440,84 @@ static ah_style pv_style(const ah_report_pv_curve *cv, size_t k, int have_refere
     return s;
 }
 
+/* The process path of cycle cy into x, y (at most n_points * AH_REPORT_PV_SAMPLES + 1
+ * points): from each state point to the next, the last back to the first, isentropes as
+ * curves; points a log axis cannot show left out.  Returns the count. */
+static size_t process_path(const ah_cycle *cy, int log_axes, double *x, double *y)
+{
+    const ah_point *pt = cy->points;
+    const int npt = cy->n_points;
+    size_t m = 0;
+    if (drawable(&pt[0], log_axes)) {
+        x[m] = pt[0].V;
+        y[m++] = pt[0].p;
+    }
+    for (int i = 0; i < npt; i++) {
+        const ah_point *a = &pt[i], *z = &pt[(i + 1) % npt];
+        if (cy->procs[i].kind == AH_PROC_ISENTROPE && a->V > 0.0 && z->V > 0.0 && a->p > 0.0 &&
+            z->p > 0.0 && a->V != z->V) {
+            /* p V^g = const through both ends: the exponent is read off the ends, which
+             * is gamma for every isentrope the cycles produce */
+            double g = log(z->p / a->p) / log(a->V / z->V);
+            for (int j = 1; j < AH_REPORT_PV_SAMPLES; j++) {
+                double V = a->V * pow(z->V / a->V, j / (AH_REPORT_PV_SAMPLES - 1.0));
+                x[m] = V;
+                y[m++] = a->p * pow(a->V / V, g);
+            }
+            x[m - 1] = z->V; /* the end exactly */
+            y[m - 1] = z->p;
+        } else if (drawable(z, log_axes)) {
+            x[m] = z->V;
+            y[m++] = z->p;
+        }
+    }
+    return m;
+}
+
+/* The numbered state points of curve k into px, py and their labels into pv->text from t0:
+ * coinciding points share one label ("4=5"), and a point already labelled by an earlier
+ * cycle is not labelled again; the names of points a log axis cannot show are added to
+ * dropped (dsz bytes).  Returns the count. */
+static size_t state_points(ah_report_pv *pv, const ah_report_pv_curve *curves, size_t k,
+                           int log_axes, double *px, double *py, size_t t0, char *dropped,
+                           size_t dsz)
+{
+    const ah_point *pt = curves[k].cy->points;
+    const int npt = curves[k].cy->n_points;
+    size_t q = 0;
+    for (int i = 0; i < npt; i++) {
+        if (!drawable(&pt[i], log_axes)) {
+            if (!strstr(dropped, pt[i].label) && strlen(dropped) + 8 < dsz) {
+                if (*dropped) strcat(dropped, ", ");
+                strcat(dropped, pt[i].label);
+            }
+            continue;
+        }
+        int first = 1;
+        for (int j = 0; j < i && first; j++)
+            first = !same_state(&pt[j], &pt[i], 1e-9);
+        int shown = 0;
+        for (size_t kk = 0; kk < k && !shown; kk++)
+            for (int j = 0; j < curves[kk].cy->n_points && !shown; j++)
+                shown = same_state(&curves[kk].cy->points[j], &pt[i], 1e-6);
+        char *lab = pv->labels[t0 + q];
+        if (first && !shown) {
+            snprintf(lab, sizeof pv->labels[0], "%s", pt[i].label);
+            for (int j = i + 1; j < npt; j++)
+                if (same_state(&pt[j], &pt[i], 1e-9) &&
+                    strlen(lab) + strlen(pt[j].label) + 2 <= sizeof pv->labels[0]) {
+                    strcat(lab, "=");
+                    strcat(lab, pt[j].label);
+                }
+            pv->text[t0 + q] = lab;
+        }
+        px[q] = pt[i].V;
+        py[q] = pt[i].p;
+        q++;
+    }
+    return q;
+}
+
 ah_status ah_report_pv_build(ah_report_pv *pv, const ah_report_pv_curve *curves, size_t n,
                              int log_axes, const char *title, char *err, size_t errsz)
 {
@@ -1447,36 +1547,11 @@ ah_status ah_report_pv_build(ah_report_pv *pv, const ah_report_pv_curve *curves,
     size_t t0 = 0, k_non_ref = 0;
     for (size_t k = 0; k < n; k++) {
         const ah_cycle *cy = curves[k].cy;
-        const ah_point *pt = cy->points;
         const int npt = cy->n_points;
         size_t cap = (size_t)npt * AH_REPORT_PV_SAMPLES + 1;
         double *x = b, *y = b + cap;
         b += 2 * cap;
-        size_t m = 0;
-        /* the process path: from each point to the next, the last back to the first */
-        if (drawable(&pt[0], log_axes)) {
-            x[m] = pt[0].V;
-            y[m++] = pt[0].p;
-        }
-        for (int i = 0; i < npt; i++) {
-            const ah_point *a = &pt[i], *z = &pt[(i + 1) % npt];
-            if (cy->procs[i].kind == AH_PROC_ISENTROPE && a->V > 0.0 && z->V > 0.0 && a->p > 0.0 &&
-                z->p > 0.0 && a->V != z->V) {
-                /* p V^g = const through both ends: the exponent is read off the ends, which
-                 * is gamma for every isentrope the cycles produce */
-                double g = log(z->p / a->p) / log(a->V / z->V);
-                for (int j = 1; j < AH_REPORT_PV_SAMPLES; j++) {
-                    double V = a->V * pow(z->V / a->V, j / (AH_REPORT_PV_SAMPLES - 1.0));
-                    x[m] = V;
-                    y[m++] = a->p * pow(a->V / V, g);
-                }
-                x[m - 1] = z->V; /* the end exactly */
-                y[m - 1] = z->p;
-            } else if (drawable(z, log_axes)) {
-                x[m] = z->V;
-                y[m++] = z->p;
-            }
-        }
+        size_t m = process_path(cy, log_axes, x, y);
         ah_series *ln = &pv->series[2 * k], *ps = &pv->series[2 * k + 1];
         ah_style st = pv_style(&curves[k], curves[k].reference ? 0 : k_non_ref++, have_reference);
         snprintf(pv->legend[k], sizeof pv->legend[k], "%.150s: W = %.1f J",
@@ -1487,41 +1562,10 @@ ah_status ah_report_pv_build(ah_report_pv *pv, const ah_report_pv_curve *curves,
         *ln = (ah_series){
             .kind = AH_SERIES_LINE, .label = pv->legend[k], .style = st, .n = m, .x = x, .y = y};
 
-        /* the numbered state points: coinciding points share one label ("4=5"), and a
-         * point already labelled by an earlier cycle is not labelled again */
+        /* the numbered state points */
         double *px = b, *py = b + npt;
         b += 2 * (size_t)npt;
-        size_t q = 0;
-        for (int i = 0; i < npt; i++) {
-            if (!drawable(&pt[i], log_axes)) {
-                if (!strstr(dropped, pt[i].label) && strlen(dropped) + 8 < sizeof dropped) {
-                    if (*dropped) strcat(dropped, ", ");
-                    strcat(dropped, pt[i].label);
-                }
-                continue;
-            }
-            int first = 1;
-            for (int j = 0; j < i && first; j++)
-                first = !same_state(&pt[j], &pt[i], 1e-9);
-            int shown = 0;
-            for (size_t kk = 0; kk < k && !shown; kk++)
-                for (int j = 0; j < curves[kk].cy->n_points && !shown; j++)
-                    shown = same_state(&curves[kk].cy->points[j], &pt[i], 1e-6);
-            char *lab = pv->labels[t0 + q];
-            if (first && !shown) {
-                snprintf(lab, sizeof pv->labels[0], "%s", pt[i].label);
-                for (int j = i + 1; j < npt; j++)
-                    if (same_state(&pt[j], &pt[i], 1e-9) &&
-                        strlen(lab) + strlen(pt[j].label) + 2 <= sizeof pv->labels[0]) {
-                        strcat(lab, "=");
-                        strcat(lab, pt[j].label);
-                    }
-                pv->text[t0 + q] = lab;
-            }
-            px[q] = pt[i].V;
-            py[q] = pt[i].p;
-            q++;
-        }
+        size_t q = state_points(pv, curves, k, log_axes, px, py, t0, dropped, sizeof dropped);
         ah_style pst = st;
         pst.marker = AH_MARKER_DISC;
         *ps = (ah_series){.kind = AH_SERIES_POINTS,
