@@ -60,6 +60,11 @@ int ah_usage_error(const char *cmd, const char *fmt, ...)
  * disk, a closed pipe): every command's exit status tells whether its output was written. */
 int ah_cli_flush_stdout(const char *cmd);
 
+/* Writes the JSON value j to stdout (ah_json_dump's format) and releases it: 0, or 1 with a
+ * message "cmd: why" when it could not be written. */
+struct json_t;
+int ah_cli_json_stdout(const char *cmd, struct json_t *j);
+
 /* --- the engine and tank options shared by cycle, map and pv ---------------------------- *
  * Handles --displacement, --compression-ratio, --gas-constant, --gamma, --intake-pressure
  * (wide-open), --intake-temperature, --exhaust-pressure, --lhv, --combustion-efficiency,

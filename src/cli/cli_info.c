@@ -215,16 +215,7 @@ static int print_json(const info_job *J, const ah_trace_stats *st, double energy
     json_object_set_new(jv, "source", json_string(J->vehicle_name));
     json_object_set_new(jv, "mass_kg", json_real(J->veh.mass));
     json_object_set_new(j, "vehicle", jv);
-    char err[4096];
-    int failed = 0;
-    ah_out so_out;
-    if (ah_out_open(&so_out, "-", err, sizeof err) || ah_json_dump(&so_out, j, err, sizeof err) ||
-        ah_out_commit(&so_out, err, sizeof err)) {
-        fprintf(stderr, "airhybrid cycle-info: %s\n", err);
-        failed = 1;
-    }
-    json_decref(j);
-    return failed;
+    return ah_cli_json_stdout("airhybrid cycle-info", j);
 }
 
 /* The statistics as the table on stdout. */

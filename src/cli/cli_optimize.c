@@ -314,17 +314,11 @@ static int print_optimum(const opt_opts *oo, const ah_dp_result *res, const ah_s
                          const char *name, double wall, int guarded)
 {
     int rc = 0;
-    if (oo->json) {
-        char err[4096];
-        json_t *j = result_json(res, rep, name, wall, oo->dp.threads, guarded);
-        ah_out so;
-        if (ah_out_open(&so, "-", err, sizeof err) || ah_json_dump(&so, j, err, sizeof err) ||
-            ah_out_commit(&so, err, sizeof err))
-            rc = fail(NULL, err);
-        json_decref(j);
-    } else {
+    if (oo->json)
+        rc = ah_cli_json_stdout("airhybrid optimize",
+                                result_json(res, rep, name, wall, oo->dp.threads, guarded));
+    else
         print_result(res, rep, name, wall, oo->dp.threads, guarded);
-    }
     if (oo->report)
         fprintf(oo->json ? stderr : stdout, "%sReport written to %s/report.html\n",
                 oo->json ? "" : "\n", oo->report);

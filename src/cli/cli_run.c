@@ -594,17 +594,7 @@ static json_t *results_json(const run_job *J)
 static int print_results(const run_job *J)
 {
     if (J->ro.json) {
-        char err[4096];
-        json_t *j = results_json(J);
-        ah_out so;
-        int failed = 0;
-        if (ah_out_open(&so, "-", err, sizeof err) || ah_json_dump(&so, j, err, sizeof err) ||
-            ah_out_commit(&so, err, sizeof err)) {
-            fprintf(stderr, "airhybrid run: %s\n", err);
-            failed = 1;
-        }
-        json_decref(j);
-        return failed;
+        return ah_cli_json_stdout("airhybrid run", results_json(J));
     }
     if (J->compare) {
         printf("The paper's comparison over the NEDC (Tables IV and V)\n\n");

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "report.h"
 #include "text.h"
 #include "units.h"
 
@@ -180,4 +181,18 @@ void ah_engine_opts_help(FILE *f)
             e.intake_temperature, e.exhaust_pressure, e.backflow_temperature, e.lhv,
             e.combustion_efficiency, e.eps_v, e.afr_stoich, e.afr_rich, e.throttle_min_pressure,
             e.peak_pressure_limit, e.fmep_a, e.fmep_b, e.fmep_c);
+}
+
+int ah_cli_json_stdout(const char *cmd, json_t *j)
+{
+    char err[4096];
+    int failed = 0;
+    ah_out so;
+    if (ah_out_open(&so, "-", err, sizeof err) || ah_json_dump(&so, j, err, sizeof err) ||
+        ah_out_commit(&so, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", cmd, err);
+        failed = 1;
+    }
+    json_decref(j);
+    return failed;
 }
