@@ -108,6 +108,45 @@ int ah_dp_best(const ah_dp_table *tab, int k, const double x[2], double *total, 
     return best;
 }
 
+/* One edge of a row's feasible band (row_edges): dir -1 the lower, +1 the upper.  node is
+ * the row's feasible node nearest that edge (first or last), or -1 when none is and the
+ * band lies inside a cell about seed (Jseed its cost); the edge is bisected between an
+ * infeasible point and the feasible one next to it, x[1] the row's temperature. */
+static void band_edge(ah_dp_table *tab, int k, double *x, const double *J, int node, int dir,
+                      double seed, double Jseed, double *edge, double *Jedge)
+{
+    const ah_dp_problem *pb = tab->pb;
+    int L = pb->levels[0];
+    double a, b, Jb, tot;
+    if (node == (dir < 0 ? 0 : L - 1)) { /* the grid's end node is feasible */
+        *edge = node_x(pb, 0, node);
+        *Jedge = J[node];
+        return;
+    }
+    if (node >= 0) {
+        a = node_x(pb, 0, node + dir);
+        b = node_x(pb, 0, node);
+        Jb = J[node];
+    } else {
+        a = dir < 0 ? seed - spacing(pb, 0) : seed + spacing(pb, 0);
+        if (dir < 0 && a < pb->lo[0]) a = pb->lo[0];
+        if (dir > 0 && a > pb->hi[0]) a = pb->hi[0];
+        b = seed;
+        Jb = Jseed;
+        x[0] = a;
+        ah_dp_best(tab, k, x, &tot, NULL);
+        if (AH_DP_FEASIBLE(tot)) b = a, Jb = tot;
+    }
+    for (int it = 0; it < EDGE_STEPS && (dir < 0 ? b > a : a > b); it++) {
+        x[0] = 0.5 * (a + b);
+        ah_dp_best(tab, k, x, &tot, NULL);
+        if (AH_DP_FEASIBLE(tot)) b = x[0], Jb = tot;
+        else a = x[0];
+    }
+    *edge = b;
+    *Jedge = Jb;
+}
+
 /* The feasible edges of row j at stage k, from its nodes (already computed) and, where no
  * node is feasible, from the feasible band of stage k + 1 (a band narrower than a cell, as
  * the fixed end's). */
@@ -157,60 +196,8 @@ static void row_edges(ah_dp_table *tab, int k, int j)
             return;
         }
     }
-    /* lower edge: bisect between an infeasible point and the lowest feasible one */
-    double a, b, Jb;
-    if (first == 0) {
-        tab->blo[e] = node_x(pb, 0, 0);
-        tab->Jlo[e] = J[0];
-    } else {
-        if (first > 0) {
-            a = node_x(pb, 0, first - 1);
-            b = node_x(pb, 0, first);
-            Jb = J[first];
-        } else {
-            a = seed - spacing(pb, 0);
-            if (a < pb->lo[0]) a = pb->lo[0];
-            b = seed;
-            Jb = Jseed;
-            x[0] = a;
-            ah_dp_best(tab, k, x, &tot, NULL);
-            if (AH_DP_FEASIBLE(tot)) b = a, Jb = tot;
-        }
-        for (int it = 0; it < EDGE_STEPS && b > a; it++) {
-            x[0] = 0.5 * (a + b);
-            ah_dp_best(tab, k, x, &tot, NULL);
-            if (AH_DP_FEASIBLE(tot)) b = x[0], Jb = tot;
-            else a = x[0];
-        }
-        tab->blo[e] = b;
-        tab->Jlo[e] = Jb;
-    }
-    if (last == L - 1) {
-        tab->bhi[e] = node_x(pb, 0, L - 1);
-        tab->Jhi[e] = J[L - 1];
-    } else {
-        if (last >= 0) {
-            a = node_x(pb, 0, last + 1);
-            b = node_x(pb, 0, last);
-            Jb = J[last];
-        } else {
-            a = seed + spacing(pb, 0);
-            if (a > pb->hi[0]) a = pb->hi[0];
-            b = seed;
-            Jb = Jseed;
-            x[0] = a;
-            ah_dp_best(tab, k, x, &tot, NULL);
-            if (AH_DP_FEASIBLE(tot)) b = a, Jb = tot;
-        }
-        for (int it = 0; it < EDGE_STEPS && a > b; it++) {
-            x[0] = 0.5 * (a + b);
-            ah_dp_best(tab, k, x, &tot, NULL);
-            if (AH_DP_FEASIBLE(tot)) b = x[0], Jb = tot;
-            else a = x[0];
-        }
-        tab->bhi[e] = b;
-        tab->Jhi[e] = Jb;
-    }
+    band_edge(tab, k, x, J, first, -1, seed, Jseed, &tab->blo[e], &tab->Jlo[e]);
+    band_edge(tab, k, x, J, last, +1, seed, Jseed, &tab->bhi[e], &tab->Jhi[e]);
 }
 
 typedef struct {
