@@ -562,6 +562,217 @@ void ah_dp_result_free(ah_dp_result *r)
     memset(r, 0, sizeof *r);
 }
 
+/* The state the DP runs on: none without a tank; the full state (pressure and temperature)
+ * when the tank exchanges heat with its wall or supercharging (which draws on the tank's
+ * temperature) is among the modes, or when asked; the pressure alone otherwise.  Refuses a
+ * pressure state that cannot determine what follows and tank modes without a charging valve;
+ * sets md->dims. */
+static ah_status choose_state(dp_model *md, const ah_dp_options *opt, ah_dp_state *state,
+                              char *err, size_t errsz)
+{
+    int full_needed = md->has_tank && (md->tp.wall_conductance > 0.0 ||
+                                       (md->modes & (1u << AH_MODE_SUPERCHARGE)));
+    *state = !md->has_tank   ? AH_DP_STATE_NONE
+             : full_needed   ? AH_DP_STATE_FULL
+                             : AH_DP_STATE_PRESSURE;
+    if (opt->state == AH_DP_STATE_FULL && md->has_tank) *state = AH_DP_STATE_FULL;
+    if (opt->state == AH_DP_STATE_PRESSURE && *state == AH_DP_STATE_FULL)
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "state = pressure is not allowed here: %s, so the tank's pressure alone "
+                       "does not determine what follows (docs/model.md); use the full state",
+                       md->tp.wall_conductance > 0.0 ? "the tank exchanges heat with its wall"
+                                                     : "supercharging is among the modes");
+    if ((opt->modes & (1u << AH_MODE_SUPERCHARGE) || opt->modes & (1u << AH_MODE_MOTOR) ||
+         opt->modes & (1u << AH_MODE_PUMP) || opt->modes & (1u << AH_MODE_UNDERCHARGE)) &&
+        !md->has_tank)
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "modes: this engine has no charging valve (engine.charging_valve = "
+                       "false), so only off, idle, cutoff and conventional can be chosen");
+    md->dims = *state == AH_DP_STATE_NONE ? 0 : *state == AH_DP_STATE_PRESSURE ? 1 : 2;
+    return AH_OK;
+}
+
+/* The DP problem over md: its stages, controls and model, and with a tank the state grid and
+ * the end constraint's band. */
+static void set_problem(ah_dp_problem *pb, dp_model *md, const ah_sim_config *cfg,
+                        const ah_dp_options *opt)
+{
+    memset(pb, 0, sizeof *pb);
+    pb->n_stages = md->n_stages;
+    pb->n_controls = md->n_controls;
+    pb->dims = md->dims;
+    pb->step = model_step;
+    pb->model = md;
+    pb->threads = opt->threads;
+    double p0 = cfg->tank_pressure;
+    if (!md->has_tank) return;
+    /* the pressure grid: from half the lower of the initial and the "empty" pressure (the
+     * motor overshoots tank.min_pressure by up to a stage of flow) to 5 % above
+     * tank.max_pressure (the pump overshoots it by up to a stage) */
+    double lo = 0.5 * fmin(p0, md->tp.min_pressure), hi = 1.05 * md->tp.max_pressure;
+    pb->levels[0] = opt->levels;
+    pb->lo[0] = lo;
+    pb->hi[0] = hi;
+    /* the temperature grid of the full state: the adiabatic tank cools to about half its
+     * temperature emptying from the top of its range and the pump heats it towards gamma
+     * T_c, about twice the ambient (docs/model.md) */
+    double Ta = fmin(md->tp.ambient_temperature, cfg->tank_temperature);
+    double Tb = fmax(md->tp.ambient_temperature, cfg->tank_temperature);
+    pb->levels[1] = md->dims == 2 ? opt->temperature_levels : 1;
+    pb->lo[1] = 0.4 * Ta;
+    pb->hi[1] = 2.6 * Tb;
+    /* the fixed end's band is at least one grid cell wide: a narrower one can fall between
+     * two nodes, and the states that reach it form bands narrower than a cell that
+     * interpolation between infeasible nodes cannot see (test_end_constraints) */
+    double tol = opt->end_tolerance > 0.0
+                     ? opt->end_tolerance
+                     : fmax(0.005 * p0, (hi - lo) / (double)(opt->levels - 1));
+    switch (opt->end) {
+    case AH_DP_END_CHARGE_SUSTAINING: pb->end_lo = p0, pb->end_hi = hi; break;
+    case AH_DP_END_FREE: pb->end_lo = lo, pb->end_hi = hi; break;
+    case AH_DP_END_FIXED: pb->end_lo = p0 - tol, pb->end_hi = p0 + tol; break;
+    }
+}
+
+/* The message when no schedule from the initial state meets the end constraint. */
+static ah_status unreachable_start(const dp_model *md, const ah_dp_problem *pb,
+                                   const ah_dp_table *tab, const ah_sim_config *cfg,
+                                   const ah_dp_options *opt, char *err, size_t errsz)
+{
+    const ah_trace *tr = cfg->trace;
+    double p0 = cfg->tank_pressure;
+    if (md->has_tank && isfinite(tab->blo[0]))
+        return ah_errf(AH_ERR_UNREACHABLE, err, errsz,
+                       "the end constraint (--end %s: the tank at %s%.4g MPa at t = %.3f s) "
+                       "cannot be met from tank.pressure = %.4g MPa: the optimum needs at "
+                       "least %.4g MPa at the start",
+                       ah_dp_end_name(opt->end), opt->end == AH_DP_END_FIXED ? "" : "at least ",
+                       (opt->end == AH_DP_END_FIXED ? p0 : pb->end_lo) * 1e-6,
+                       tr->t[tr->n - 1], p0 * 1e-6, tab->blo[0] * 1e-6);
+    return ah_errf(AH_ERR_UNREACHABLE, err, errsz,
+                   "no schedule of modes and gears follows the cycle%s and meets the end "
+                   "constraint (--end %s) from tank.pressure = %.4g MPa (from t = %.3f s)",
+                   md->has_tank ? "" : " with this engine", ah_dp_end_name(opt->end), p0 * 1e-6,
+                   tr->t[0]);
+}
+
+/* A control of the forward pass and where it leads. */
+typedef struct {
+    int u;           /* the control; -1: none ran */
+    double cost;     /* J, its fuel energy over the stage */
+    ah_tank tank;    /* the tank after it */
+    vehicle_state vs;
+    ah_mode ran;     /* the mode the engine ran in */
+} fwd_choice;
+
+/* The control of stage k from the real state (tank, vs): the best against the interpolated
+ * cost-to-go of stage k + 1; when none is feasible (the state is just off the feasible set:
+ * round-off, or a band of reachable states narrower than a grid cell) the one that comes
+ * nearest to the next stage's feasible band (its first row: the pressure edges), then holds
+ * the most air, so that the schedule stays on the trace.  best.u < 0: no control ran. */
+static fwd_choice forward_stage(const dp_model *md, const ah_dp_table *tab,
+                                const ah_dp_problem *pb, int k, const ah_tank *tank,
+                                const vehicle_state *vs)
+{
+    double best_total = AH_DP_INF;
+    fwd_choice best = {-1, 0.0, *tank, *vs, AH_MODE_OFF};
+    double most = -INFINITY; /* the fallback's measure */
+    fwd_choice nearest = {-1, 0.0, *tank, *vs, AH_MODE_OFF};
+    for (int c = 0; c < md->n_controls; c++) {
+        fwd_choice f = {c, 0.0, *tank, *vs, md->ctl[c].mode};
+        if (!stage_sim(md, k, c, &f.tank, &f.vs, &f.cost, &f.ran)) continue;
+        double nx[2] = {f.tank.p, f.tank.T};
+        double tot = f.cost + ah_dp_cost_to_go(tab, k + 1, nx);
+        if (tot < best_total) {
+            best_total = tot;
+            best = f;
+        }
+        double score = -INFINITY;
+        if (md->has_tank) {
+            size_t e1 = (size_t)(k + 1) * (size_t)tab->rows;
+            double lo1 = k + 1 == md->n_stages ? pb->end_lo : tab->blo[e1];
+            double hi1 = k + 1 == md->n_stages ? pb->end_hi : tab->bhi[e1];
+            double dist = f.tank.p < lo1 ? lo1 - f.tank.p : f.tank.p > hi1 ? f.tank.p - hi1 : 0.0;
+            score = -dist * 1e6 + f.tank.p * 1e-6;
+        }
+        if (score > most || nearest.u < 0) {
+            most = score;
+            nearest = f;
+        }
+    }
+    if (best.u < 0 || !AH_DP_FEASIBLE(best_total)) return nearest;
+    return best;
+}
+
+/* The forward pass: from the initial state, each stage's control (forward_stage), the tank
+ * and the vehicle carried exactly as sim.c carries them (so that the replay is the same
+ * computation), into out->stages; *fuel the path's fuel energy, x the final state. */
+static ah_status forward_pass(const dp_model *md, const ah_dp_table *tab,
+                              const ah_dp_problem *pb, const ah_sim_config *cfg,
+                              ah_dp_result *out, double *fuel, double x[2], char *err,
+                              size_t errsz)
+{
+    double p0 = cfg->tank_pressure;
+    ah_tank tank = {0.0, 0.0, 0.0};
+    if (md->has_tank)
+        ah_tank_init(&tank, &md->tp, &md->eng.gas, p0, cfg->tank_temperature, NULL, 0);
+    vehicle_state vs = {md->steps[0].v0, {0.0}};
+    *fuel = 0.0;
+    for (int k = 0; k < md->n_stages; k++) {
+        ah_dp_stage *o = &out->stages[k];
+        x[0] = tank.p;
+        x[1] = tank.T;
+        fwd_choice f = forward_stage(md, tab, pb, k, &tank, &vs);
+        if (f.u < 0)
+            return ah_errf(AH_ERR_NUMERIC, err, errsz,
+                           "at t = %.3f s the optimum's forward pass found no feasible control "
+                           "at tank %.4g MPa (a bug: please report it)",
+                           md->steps[k * md->substeps].t, x[0] * 1e-6);
+        o->t = md->steps[k * md->substeps].t;
+        o->mode = md->ctl[f.u].mode;
+        o->gear = md->ctl[f.u].gear;
+        o->mode_run = f.ran;
+        o->fuel_energy = f.cost;
+        o->tank_pressure = md->has_tank ? x[0] : NAN;
+        o->tank_temperature = md->has_tank ? x[1] : NAN;
+        o->equivalence_factor = equivalence(tab, md, k, x);
+        *fuel += f.cost;
+        tank = f.tank;
+        vs = f.vs;
+    }
+    x[0] = tank.p;
+    x[1] = tank.T;
+    return AH_OK;
+}
+
+/* The result's description of the problem solved and of the path found. */
+static void describe_result(ah_dp_result *out, const dp_model *md, const ah_dp_problem *pb,
+                            const ah_sim_config *cfg, const ah_dp_options *opt,
+                            ah_dp_state state, double stage, double J0, double fuel,
+                            const double x[2])
+{
+    out->state = state;
+    out->end = opt->end;
+    out->levels = md->dims >= 1 ? pb->levels[0] : 1;
+    out->temperature_levels = md->dims == 2 ? pb->levels[1] : 1;
+    out->grid_lo = md->has_tank ? pb->lo[0] : NAN;
+    out->grid_hi = md->has_tank ? pb->hi[0] : NAN;
+    out->tgrid_lo = md->dims == 2 ? pb->lo[1] : NAN;
+    out->tgrid_hi = md->dims == 2 ? pb->hi[1] : NAN;
+    out->modes = md->modes;
+    out->n_controls = md->n_controls;
+    out->n_stages = md->n_stages;
+    out->substeps = md->substeps;
+    out->stage = stage;
+    out->dt = cfg->dt;
+    out->end_lo = md->has_tank ? pb->end_lo : NAN;
+    out->end_hi = md->has_tank ? pb->end_hi : NAN;
+    out->predicted_fuel_energy = J0;
+    out->path_fuel_energy = fuel;
+    out->final_tank_pressure = md->has_tank ? x[0] : NAN;
+    out->final_tank_temperature = md->has_tank ? x[1] : NAN;
+}
+
 ah_status ah_dp_optimize(const ah_sim_config *cfg, const ah_dp_options *opt, ah_dp_result *out,
                          char *err, size_t errsz)
 {
@@ -570,225 +781,34 @@ ah_status ah_dp_optimize(const ah_sim_config *cfg, const ah_dp_options *opt, ah_
     memset(out, 0, sizeof *out);
     if ((st = check_options(cfg, opt, &stage, err, errsz))) return st;
     dp_model md;
-    if ((st = model_init(&md, cfg, opt, stage, err, errsz))) {
-        model_free(&md);
-        return st;
-    }
-    unsigned modes = md.modes;
-    int full_needed = md.has_tank && (md.tp.wall_conductance > 0.0 ||
-                                      (modes & (1u << AH_MODE_SUPERCHARGE)));
-    ah_dp_state state = !md.has_tank    ? AH_DP_STATE_NONE
-                        : full_needed   ? AH_DP_STATE_FULL
-                                        : AH_DP_STATE_PRESSURE;
-    if (opt->state == AH_DP_STATE_FULL && md.has_tank) state = AH_DP_STATE_FULL;
-    if (opt->state == AH_DP_STATE_PRESSURE && state == AH_DP_STATE_FULL) {
-        model_free(&md);
-        return ah_errf(AH_ERR_RANGE, err, errsz,
-                       "state = pressure is not allowed here: %s, so the tank's pressure alone "
-                       "does not determine what follows (docs/model.md); use the full state",
-                       md.tp.wall_conductance > 0.0 ? "the tank exchanges heat with its wall"
-                                                    : "supercharging is among the modes");
-    }
-    if ((opt->modes & (1u << AH_MODE_SUPERCHARGE) || opt->modes & (1u << AH_MODE_MOTOR) ||
-         opt->modes & (1u << AH_MODE_PUMP) || opt->modes & (1u << AH_MODE_UNDERCHARGE)) &&
-        !md.has_tank) {
-        model_free(&md);
-        return ah_errf(AH_ERR_RANGE, err, errsz,
-                       "modes: this engine has no charging valve (engine.charging_valve = "
-                       "false), so only off, idle, cutoff and conventional can be chosen");
-    }
-    md.dims = state == AH_DP_STATE_NONE ? 0 : state == AH_DP_STATE_PRESSURE ? 1 : 2;
-
+    ah_dp_state state;
     ah_dp_problem pb;
-    memset(&pb, 0, sizeof pb);
-    pb.n_stages = md.n_stages;
-    pb.n_controls = md.n_controls;
-    pb.dims = md.dims;
-    pb.step = model_step;
-    pb.model = &md;
-    pb.threads = opt->threads;
-    double p0 = cfg->tank_pressure;
-    if (md.has_tank) {
-        /* the pressure grid: from half the lower of the initial and the "empty" pressure
-         * (the motor overshoots tank.min_pressure by up to a stage of flow) to 5 % above
-         * tank.max_pressure (the pump overshoots it by up to a stage) */
-        double lo = 0.5 * fmin(p0, md.tp.min_pressure), hi = 1.05 * md.tp.max_pressure;
-        pb.levels[0] = opt->levels;
-        pb.lo[0] = lo;
-        pb.hi[0] = hi;
-        /* the temperature grid of the full state: the adiabatic tank cools to about half its
-         * temperature emptying from the top of its range and the pump heats it towards
-         * gamma T_c, about twice the ambient (docs/model.md) */
-        double Ta = fmin(md.tp.ambient_temperature, cfg->tank_temperature);
-        double Tb = fmax(md.tp.ambient_temperature, cfg->tank_temperature);
-        pb.levels[1] = md.dims == 2 ? opt->temperature_levels : 1;
-        pb.lo[1] = 0.4 * Ta;
-        pb.hi[1] = 2.6 * Tb;
-        /* the fixed end's band is at least one grid cell wide: a narrower one can fall
-         * between two nodes, and the states that reach it form bands narrower than a cell
-         * that interpolation between infeasible nodes cannot see (test_end_constraints) */
-        double tol = opt->end_tolerance > 0.0
-                         ? opt->end_tolerance
-                         : fmax(0.005 * p0, (hi - lo) / (double)(opt->levels - 1));
-        switch (opt->end) {
-        case AH_DP_END_CHARGE_SUSTAINING: pb.end_lo = p0, pb.end_hi = hi; break;
-        case AH_DP_END_FREE: pb.end_lo = lo, pb.end_hi = hi; break;
-        case AH_DP_END_FIXED: pb.end_lo = p0 - tol, pb.end_hi = p0 + tol; break;
-        }
-    }
-    if ((st = check_followable(&md, &pb, err, errsz))) {
+    if ((st = model_init(&md, cfg, opt, stage, err, errsz)) ||
+        (st = choose_state(&md, opt, &state, err, errsz))) {
         model_free(&md);
         return st;
     }
+    set_problem(&pb, &md, cfg, opt);
     ah_dp_table tab;
-    if ((st = ah_dp_solve(&pb, &tab, err, errsz))) {
+    if ((st = check_followable(&md, &pb, err, errsz)) ||
+        (st = ah_dp_solve(&pb, &tab, err, errsz))) {
         model_free(&md);
         return st;
     }
-    double x[2] = {p0, cfg->tank_temperature};
+    double x[2] = {cfg->tank_pressure, cfg->tank_temperature}, fuel = 0.0;
     double J0 = ah_dp_cost_to_go(&tab, 0, x);
     out->edge_min_pressure = md.has_tank ? tab.blo[0] : NAN;
-    if (!AH_DP_FEASIBLE(J0)) {
-        const ah_trace *tr = cfg->trace;
-        if (md.has_tank && isfinite(tab.blo[0]))
-            st = ah_errf(AH_ERR_UNREACHABLE, err, errsz,
-                         "the end constraint (--end %s: the tank at %s%.4g MPa at t = %.3f s) "
-                         "cannot be met from tank.pressure = %.4g MPa: the optimum needs at "
-                         "least %.4g MPa at the start",
-                         ah_dp_end_name(opt->end),
-                         opt->end == AH_DP_END_FIXED ? "" : "at least ",
-                         (opt->end == AH_DP_END_FIXED ? p0 : pb.end_lo) * 1e-6,
-                         tr->t[tr->n - 1], p0 * 1e-6, tab.blo[0] * 1e-6);
-        else
-            st = ah_errf(AH_ERR_UNREACHABLE, err, errsz,
-                         "no schedule of modes and gears follows the cycle%s and meets the end "
-                         "constraint (--end %s) from tank.pressure = %.4g MPa (from t = %.3f s)",
-                         md.has_tank ? "" : " with this engine", ah_dp_end_name(opt->end),
-                         p0 * 1e-6, tr->t[0]);
-        ah_dp_table_free(&tab);
-        model_free(&md);
-        return st;
-    }
-    out->stages = calloc((size_t)md.n_stages, sizeof *out->stages);
-    if (!out->stages) {
-        ah_dp_table_free(&tab);
-        model_free(&md);
-        return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory for the schedule");
-    }
-    /* the forward pass: the best control against the interpolated cost-to-go of the next
-     * stage, at the real state, the tank and the vehicle carried exactly as sim.c carries
-     * them (so that the replay is the same computation) */
-    double fuel = 0.0;
-    ah_tank tank = {0.0, 0.0, 0.0};
-    if (md.has_tank)
-        ah_tank_init(&tank, &md.tp, &md.eng.gas, p0, cfg->tank_temperature, NULL, 0);
-    vehicle_state vs = {md.steps[0].v0, {0.0}};
-    for (int k = 0; k < md.n_stages; k++) {
-        ah_dp_stage *o = &out->stages[k];
-        x[0] = tank.p;
-        x[1] = tank.T;
-        double best = AH_DP_INF, cost = 0.0;
-        int u = -1;
-        ah_tank tk_best = tank;
-        vehicle_state vs_best = vs;
-        ah_mode ran_best = AH_MODE_OFF;
-        double most = -INFINITY; /* the fallback: see below */
-        int u_most = -1;
-        ah_tank tk_most = tank;
-        vehicle_state vs_most = vs;
-        ah_mode ran_most = AH_MODE_OFF;
-        double c_most = 0.0;
-        for (int c = 0; c < md.n_controls; c++) {
-            ah_tank tk = tank;
-            vehicle_state v2 = vs;
-            ah_mode ran = md.ctl[c].mode;
-            double cc;
-            if (!stage_sim(&md, k, c, &tk, &v2, &cc, &ran)) continue;
-            double nx[2] = {tk.p, tk.T};
-            double tot = cc + ah_dp_cost_to_go(&tab, k + 1, nx);
-            if (tot < best) {
-                best = tot;
-                u = c;
-                cost = cc;
-                tk_best = tk;
-                vs_best = v2;
-                ran_best = ran;
-            }
-            /* the fallback's measure: nearness to the next stage's feasible band (its
-             * first row: the pressure edges), then the most air */
-            double score = -INFINITY;
-            if (md.has_tank) {
-                size_t e1 = (size_t)(k + 1) * (size_t)tab.rows;
-                double lo1 = k + 1 == md.n_stages ? pb.end_lo : tab.blo[e1];
-                double hi1 = k + 1 == md.n_stages ? pb.end_hi : tab.bhi[e1];
-                double dist = tk.p < lo1 ? lo1 - tk.p : tk.p > hi1 ? tk.p - hi1 : 0.0;
-                score = -dist * 1e6 + tk.p * 1e-6;
-            }
-            if (score > most || u_most < 0) {
-                most = score;
-                u_most = c;
-                tk_most = tk;
-                vs_most = v2;
-                ran_most = ran;
-                c_most = cc;
-            }
-        }
-        if (u < 0 || !AH_DP_FEASIBLE(best)) {
-            /* the state is just off the feasible set (round-off, or a band of reachable
-             * states narrower than a grid cell): stay on the trace with the control that
-             * comes nearest to the next stage's feasible band */
-            u = u_most;
-            cost = c_most;
-            tk_best = tk_most;
-            vs_best = vs_most;
-            ran_best = ran_most;
-        }
-        if (u < 0) {
-            ah_dp_table_free(&tab);
-            model_free(&md);
-            ah_dp_result_free(out);
-            return ah_errf(AH_ERR_NUMERIC, err, errsz,
-                           "at t = %.3f s the optimum's forward pass found no feasible control "
-                           "at tank %.4g MPa (a bug: please report it)",
-                           md.steps[k * md.substeps].t, x[0] * 1e-6);
-        }
-        o->t = md.steps[k * md.substeps].t;
-        o->mode = md.ctl[u].mode;
-        o->gear = md.ctl[u].gear;
-        o->mode_run = ran_best;
-        o->fuel_energy = cost;
-        o->tank_pressure = md.has_tank ? x[0] : NAN;
-        o->tank_temperature = md.has_tank ? x[1] : NAN;
-        o->equivalence_factor = equivalence(&tab, &md, k, x);
-        fuel += cost;
-        tank = tk_best;
-        vs = vs_best;
-    }
-    x[0] = tank.p;
-    x[1] = tank.T;
-    out->state = state;
-    out->end = opt->end;
-    out->levels = md.dims >= 1 ? pb.levels[0] : 1;
-    out->temperature_levels = md.dims == 2 ? pb.levels[1] : 1;
-    out->grid_lo = md.has_tank ? pb.lo[0] : NAN;
-    out->grid_hi = md.has_tank ? pb.hi[0] : NAN;
-    out->tgrid_lo = md.dims == 2 ? pb.lo[1] : NAN;
-    out->tgrid_hi = md.dims == 2 ? pb.hi[1] : NAN;
-    out->modes = modes;
-    out->n_controls = md.n_controls;
-    out->n_stages = md.n_stages;
-    out->substeps = md.substeps;
-    out->stage = stage;
-    out->dt = cfg->dt;
-    out->end_lo = md.has_tank ? pb.end_lo : NAN;
-    out->end_hi = md.has_tank ? pb.end_hi : NAN;
-    out->predicted_fuel_energy = J0;
-    out->path_fuel_energy = fuel;
-    out->final_tank_pressure = md.has_tank ? x[0] : NAN;
-    out->final_tank_temperature = md.has_tank ? x[1] : NAN;
+    if (!AH_DP_FEASIBLE(J0))
+        st = unreachable_start(&md, &pb, &tab, cfg, opt, err, errsz);
+    else if (!(out->stages = calloc((size_t)md.n_stages, sizeof *out->stages)))
+        st = ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory for the schedule");
+    else if ((st = forward_pass(&md, &tab, &pb, cfg, out, &fuel, x, err, errsz)))
+        ah_dp_result_free(out);
+    else
+        describe_result(out, &md, &pb, cfg, opt, state, stage, J0, fuel, x);
     ah_dp_table_free(&tab);
     model_free(&md);
-    return AH_OK;
+    return st;
 }
 
 /* ---- the schedule -------------------------------------------------------------------------- */
