@@ -83,21 +83,21 @@ static int abs_path(const char *p, char *out, const char *what, const char *cmd)
     return 0;
 }
 
-int ah_sweep_slurm(const ah_sweep_opts *o, const ah_slurm_opts *so, int argc_extra,
-                   char *const *argv_extra, const char *cmd)
+/* What the job scripts are written from: the study's name and points, the shards, and the
+ * absolute paths of the directory, this program, the study and the merged result. */
+typedef struct {
+    char name[AH_STUDY_NAME_MAX];
+    size_t npoints;
+    unsigned n; /* shards: --shards, at most the points */
+    char dir[PATH_MAX], bin[PATH_MAX], study[PATH_MAX], out[PATH_MAX + 64];
+} slurm_job;
+
+/* The study loaded and its design built, so that nothing is written for a study that does
+ * not load or has no points: its name, points and shards into J.  0 or 2 (reported). */
+static int study_points(const ah_sweep_opts *o, const ah_slurm_opts *so, slurm_job *J,
+                        const char *cmd)
 {
-    char sbatch[PATH_MAX];
-    int have = on_path("sbatch", sbatch, sizeof sbatch);
-    if (so->submit && !have) {
-        fprintf(stderr,
-                "%s: --submit needs Slurm's sbatch, which is not on the PATH; without "
-                "--submit, --slurm %s writes the job scripts to submit on a machine that has "
-                "Slurm (sbatch %s/sweep.sbatch)\n",
-                cmd, so->dir, so->dir);
-        return 2;
-    }
     char err[4096];
-    /* the study must load and have points before anything is written */
     ah_script *S;
     ah_study st;
     if (ah_script_new(&S, &o->so, err, sizeof err)) {
@@ -116,37 +116,52 @@ int ah_sweep_slurm(const ah_sweep_opts *o, const ah_slurm_opts *so, int argc_ext
         ah_study_free(NULL, &st);
         return 2;
     }
-    unsigned n = so->shards;
-    if (n > d.n) n = (unsigned)d.n;
-    size_t npoints = d.n;
-    char name[AH_STUDY_NAME_MAX];
-    snprintf(name, sizeof name, "%s", st.name);
+    J->n = so->shards;
+    if (J->n > d.n) J->n = (unsigned)d.n;
+    J->npoints = d.n;
+    snprintf(J->name, sizeof J->name, "%s", st.name);
     ah_design_free(&d);
     ah_study_free(NULL, &st);
+    return 0;
+}
 
+/* The directory made, and the absolute paths the scripts name.  0 or 2 (reported). */
+static int job_paths(const ah_sweep_opts *o, const ah_slurm_opts *so, slurm_job *J,
+                     const char *cmd)
+{
     if (mkdir(so->dir, 0755) != 0 && errno != EEXIST) {
         fprintf(stderr, "%s: --slurm %s: %s\n", cmd, so->dir, strerror(errno));
         return 2;
     }
-    char dir[PATH_MAX], bin[PATH_MAX], study[PATH_MAX], out[PATH_MAX + 64];
-    if (abs_path(so->dir, dir, "--slurm", cmd) || abs_path(o->study_path, study, "study", cmd))
+    if (abs_path(so->dir, J->dir, "--slurm", cmd) ||
+        abs_path(o->study_path, J->study, "study", cmd))
         return 2;
-    ssize_t bl = readlink("/proc/self/exe", bin, sizeof bin - 1);
+    ssize_t bl = readlink("/proc/self/exe", J->bin, sizeof J->bin - 1);
     if (bl <= 0) {
         fprintf(stderr, "%s: cannot find this program's own path: %s\n", cmd, strerror(errno));
         return 2;
     }
-    bin[bl] = '\0';
+    J->bin[bl] = '\0';
     if (o->out && strcmp(o->out, "results.csv") != 0) {
-        if (o->out[0] == '/') snprintf(out, sizeof out, "%s", o->out);
+        if (o->out[0] == '/') snprintf(J->out, sizeof J->out, "%s", o->out);
         else {
             char cwd[PATH_MAX];
             if (!getcwd(cwd, sizeof cwd)) cwd[0] = '\0';
-            snprintf(out, sizeof out, "%s/%s", cwd, o->out);
+            snprintf(J->out, sizeof J->out, "%s/%s", cwd, o->out);
         }
     } else {
-        snprintf(out, sizeof out, "%s/results.csv", dir);
+        snprintf(J->out, sizeof J->out, "%s/results.csv", J->dir);
     }
+    return 0;
+}
+
+/* DIR/sweep.sbatch (the job array, one task per shard) and DIR/merge.sbatch (the merge).
+ * 0 or 2 (reported). */
+static int write_scripts(const ah_sweep_opts *o, const ah_slurm_opts *so, const slurm_job *J,
+                         int argc_extra, char *const *argv_extra, const char *cmd)
+{
+    const char *dir = J->dir, *name = J->name;
+    unsigned n = J->n;
     char path[PATH_MAX + 32];
     snprintf(path, sizeof path, "%s/sweep.sbatch", dir);
     FILE *f = fopen(path, "w");
@@ -159,16 +174,16 @@ int ah_sweep_slurm(const ah_sweep_opts *o, const ah_slurm_opts *so, int argc_ext
                "per shard\n"
                "# (docs/studies.md).  Submit: sbatch %s/sweep.sbatch, then the merge:\n"
                "# sbatch --dependency=afterany:JOBID %s/merge.sbatch\n",
-            name, npoints, dir, dir);
+            name, J->npoints, dir, dir);
     fprintf(f, "#SBATCH --job-name=airhybrid-%s\n#SBATCH --array=1-%u\n", name, n);
     fprintf(f, "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=%d\n", o->jobs);
     fprintf(f, "#SBATCH --output=%s/shard_%%a.log\n", dir);
     if (so->partition) fprintf(f, "#SBATCH --partition=%s\n", so->partition);
     if (so->time_limit) fprintf(f, "#SBATCH --time=%s\n", so->time_limit);
     fprintf(f, "exec ");
-    shq(f, bin);
+    shq(f, J->bin);
     fprintf(f, " sweep ");
-    shq(f, study);
+    shq(f, J->study);
     fprintf(f, " -j %d --shard \"$SLURM_ARRAY_TASK_ID/%u\" --out ", o->jobs, n);
     shq(f, dir);
     fprintf(f, "\"/shard_$SLURM_ARRAY_TASK_ID.csv\" --resume --quiet");
@@ -192,9 +207,9 @@ int ah_sweep_slurm(const ah_sweep_opts *o, const ah_slurm_opts *so, int argc_ext
     fprintf(f, "#SBATCH --output=%s/merge.log\n", dir);
     if (so->partition) fprintf(f, "#SBATCH --partition=%s\n", so->partition);
     fprintf(f, "exec ");
-    shq(f, bin);
+    shq(f, J->bin);
     fprintf(f, " sweep --merge ");
-    shq(f, out);
+    shq(f, J->out);
     for (unsigned k = 1; k <= n; k++) {
         fprintf(f, " ");
         shq(f, dir);
@@ -205,17 +220,14 @@ int ah_sweep_slurm(const ah_sweep_opts *o, const ah_slurm_opts *so, int argc_ext
         fprintf(stderr, "%s: %s: %s\n", cmd, path, strerror(errno));
         return 2;
     }
-    if (!so->submit) {
-        printf("Wrote %s/sweep.sbatch (a job array of %u shards) and %s/merge.sbatch.\n"
-               "Submit them with\n  id=$(sbatch --parsable %s/sweep.sbatch)\n"
-               "  sbatch --dependency=afterany:$id %s/merge.sbatch\n"
-               "or run this command again with --submit.  The merged result: %s\n",
-               dir, n, dir, dir, dir, out);
-        if (!have)
-            printf("(sbatch is not on the PATH here: copy the scripts to a machine with "
-                   "Slurm, or see docs/studies.md for GNU parallel over ssh.)\n");
-        return 0;
-    }
+    return 0;
+}
+
+/* Both scripts through sbatch (path sbatch), the merge after the array; the job ids on
+ * stdout.  0 or 2 (reported). */
+static int submit(const slurm_job *J, char *sbatch, const char *cmd)
+{
+    const char *dir = J->dir;
     char job[256], job2[256], arg[PATH_MAX + 64], dep[300];
     snprintf(arg, sizeof arg, "%s/sweep.sbatch", dir);
     char *a1[] = {sbatch, (char *)"--parsable", arg, NULL};
@@ -237,6 +249,43 @@ int ah_sweep_slurm(const ah_sweep_opts *o, const ah_slurm_opts *so, int argc_ext
     if (semi) *semi = '\0';
     printf("Submitted the job array %s (%u shards of the study %s) and the merge job %s (after "
            "it).\nThe merged result: %s\n",
-           job, n, name, job2, out);
+           job, J->n, J->name, job2, J->out);
     return 0;
+}
+
+int ah_sweep_slurm(const ah_sweep_opts *o, const ah_slurm_opts *so, int argc_extra,
+                   char *const *argv_extra, const char *cmd)
+{
+    char sbatch[PATH_MAX];
+    int have = on_path("sbatch", sbatch, sizeof sbatch);
+    if (so->submit && !have) {
+        fprintf(stderr,
+                "%s: --submit needs Slurm's sbatch, which is not on the PATH; without "
+                "--submit, --slurm %s writes the job scripts to submit on a machine that has "
+                "Slurm (sbatch %s/sweep.sbatch)\n",
+                cmd, so->dir, so->dir);
+        return 2;
+    }
+    slurm_job *J = calloc(1, sizeof *J);
+    if (!J) {
+        fprintf(stderr, "%s: out of memory\n", cmd);
+        return 2;
+    }
+    int rc = study_points(o, so, J, cmd);
+    if (!rc) rc = job_paths(o, so, J, cmd);
+    if (!rc) rc = write_scripts(o, so, J, argc_extra, argv_extra, cmd);
+    if (!rc && so->submit) rc = submit(J, sbatch, cmd);
+    else if (!rc) {
+        const char *dir = J->dir;
+        printf("Wrote %s/sweep.sbatch (a job array of %u shards) and %s/merge.sbatch.\n"
+               "Submit them with\n  id=$(sbatch --parsable %s/sweep.sbatch)\n"
+               "  sbatch --dependency=afterany:$id %s/merge.sbatch\n"
+               "or run this command again with --submit.  The merged result: %s\n",
+               dir, J->n, dir, dir, dir, J->out);
+        if (!have)
+            printf("(sbatch is not on the PATH here: copy the scripts to a machine with "
+                   "Slurm, or see docs/studies.md for GNU parallel over ssh.)\n");
+    }
+    free(J);
+    return rc;
 }
