@@ -222,6 +222,99 @@ ah_status ah_study_file_write(const char *path, const char *study_line, const ch
     return AH_OK;
 }
 
+/* The shards' merge so far: the first shard's study line, header and point count, the rows
+ * taken, the shard count and which shards were given. */
+typedef struct {
+    ah_study_file all;
+    unsigned shard_n;
+    unsigned char *seen; /* shard_n + 1 flags, 1-based */
+} merge_state;
+
+/* Shard file i (f, read) into M: the first sets the study; the others must be of the same
+ * study, header and shard count; a shard given twice, a point twice or a point outside its
+ * shard is refused.  0 or 2 (reported). */
+static int merge_shard(merge_state *M, ah_study_file *f, size_t i, const char *const *shards,
+                       const char *cmd)
+{
+    ah_study_file *all = &M->all;
+    int rc = 0;
+    if (i == 0) {
+        all->study_line = f->study_line, f->study_line = NULL;
+        all->header = f->header, f->header = NULL;
+        all->total = f->total;
+        all->rows = calloc(all->total, sizeof *all->rows);
+        M->shard_n = f->shard_n ? f->shard_n : 1;
+        M->seen = calloc(M->shard_n + 1, 1);
+        if (!all->rows || !M->seen || !all->header) {
+            fprintf(stderr, "%s: %s: %s\n", cmd, shards[i],
+                    all->header ? "out of memory" : "no header line");
+            rc = 2;
+        }
+    } else if (strcmp(f->study_line, all->study_line) != 0) {
+        fprintf(stderr,
+                "%s: %s is a shard of another study: its first line is\n  %s\nbut %s "
+                "has\n  %s\n",
+                cmd, shards[i], f->study_line, shards[0], all->study_line);
+        rc = 2;
+    } else if (!f->header || strcmp(f->header, all->header) != 0) {
+        fprintf(stderr, "%s: %s: its header differs from %s's\n", cmd, shards[i], shards[0]);
+        rc = 2;
+    } else if ((f->shard_n ? f->shard_n : 1) != M->shard_n) {
+        fprintf(stderr, "%s: %s is shard %u/%u, %s one of %u\n", cmd, shards[i], f->shard_k,
+                f->shard_n, shards[0], M->shard_n);
+        rc = 2;
+    }
+    if (!rc && f->first_duplicate) {
+        fprintf(stderr, "%s: %s holds point %zu twice\n", cmd, shards[i], f->first_duplicate);
+        rc = 2;
+    }
+    unsigned k = f->shard_n ? f->shard_k : 1;
+    if (!rc && M->seen[k]) {
+        fprintf(stderr, "%s: shard %u/%u is given twice (%s)\n", cmd, k, M->shard_n, shards[i]);
+        rc = 2;
+    }
+    if (!rc) M->seen[k] = 1;
+    for (size_t id = 1; !rc && id <= f->total; id++) {
+        if (!f->rows[id - 1]) continue;
+        ah_shard s = {k, M->shard_n};
+        if (!ah_shard_has(&s, id)) {
+            fprintf(stderr, "%s: %s holds point %zu, which is not in shard %u/%u\n", cmd,
+                    shards[i], id, k, M->shard_n);
+            rc = 2;
+        } else if (all->rows[id - 1]) {
+            fprintf(stderr, "%s: point %zu is in two shards (%s)\n", cmd, id, shards[i]);
+            rc = 2;
+        } else {
+            all->rows[id - 1] = f->rows[id - 1];
+            f->rows[id - 1] = NULL;
+        }
+    }
+    return rc;
+}
+
+/* Every point is there; else the first missing one, its shard and whether that shard was
+ * given (then unfinished).  0 or 2 (reported). */
+static int merge_complete(const merge_state *M, const char *cmd)
+{
+    const ah_study_file *all = &M->all;
+    for (size_t id = 1; id <= all->total; id++)
+        if (!all->rows[id - 1]) {
+            size_t missing = 0;
+            for (size_t j = id; j <= all->total; j++) missing += all->rows[j - 1] == NULL;
+            ah_shard s = {1, M->shard_n};
+            for (unsigned k = 1; k <= M->shard_n; k++) {
+                s.k = k;
+                if (ah_shard_has(&s, id)) break;
+            }
+            fprintf(stderr,
+                    "%s: %zu of the %zu points are missing, the first point %zu (shard %u/%u%s)\n",
+                    cmd, missing, all->total, id, s.k, M->shard_n,
+                    M->seen[s.k] ? ", not finished: run it again with --resume" : ", not given");
+            return 2;
+        }
+    return 0;
+}
+
 int ah_sweep_merge(const char *out, const char *const *shards, size_t n, const char *cmd)
 {
     char err[4096];
@@ -234,11 +327,9 @@ int ah_sweep_merge(const char *out, const char *const *shards, size_t n, const c
                 out);
         return 2;
     }
-    ah_study_file all;
-    memset(&all, 0, sizeof all);
+    merge_state M;
+    memset(&M, 0, sizeof M);
     int rc = 0;
-    unsigned shard_n = 0;
-    unsigned char *seen = NULL;
     for (size_t i = 0; i < n && !rc; i++) {
         ah_study_file f;
         if (ah_study_file_read(shards[i], &f, err, sizeof err)) {
@@ -246,82 +337,18 @@ int ah_sweep_merge(const char *out, const char *const *shards, size_t n, const c
             rc = 2;
             break;
         }
-        if (i == 0) {
-            all.study_line = f.study_line, f.study_line = NULL;
-            all.header = f.header, f.header = NULL;
-            all.total = f.total;
-            all.rows = calloc(all.total, sizeof *all.rows);
-            shard_n = f.shard_n ? f.shard_n : 1;
-            seen = calloc(shard_n + 1, 1);
-            if (!all.rows || !seen || !all.header) {
-                fprintf(stderr, "%s: %s: %s\n", cmd, shards[i],
-                        all.header ? "out of memory" : "no header line");
-                rc = 2;
-            }
-        } else if (strcmp(f.study_line, all.study_line) != 0) {
-            fprintf(stderr,
-                    "%s: %s is a shard of another study: its first line is\n  %s\nbut %s "
-                    "has\n  %s\n",
-                    cmd, shards[i], f.study_line, shards[0], all.study_line);
-            rc = 2;
-        } else if (!f.header || strcmp(f.header, all.header) != 0) {
-            fprintf(stderr, "%s: %s: its header differs from %s's\n", cmd, shards[i], shards[0]);
-            rc = 2;
-        } else if ((f.shard_n ? f.shard_n : 1) != shard_n) {
-            fprintf(stderr, "%s: %s is shard %u/%u, %s one of %u\n", cmd, shards[i], f.shard_k,
-                    f.shard_n, shards[0], shard_n);
-            rc = 2;
-        }
-        if (!rc && f.first_duplicate) {
-            fprintf(stderr, "%s: %s holds point %zu twice\n", cmd, shards[i], f.first_duplicate);
-            rc = 2;
-        }
-        unsigned k = f.shard_n ? f.shard_k : 1;
-        if (!rc && seen[k]) {
-            fprintf(stderr, "%s: shard %u/%u is given twice (%s)\n", cmd, k, shard_n, shards[i]);
-            rc = 2;
-        }
-        if (!rc) seen[k] = 1;
-        for (size_t id = 1; !rc && id <= f.total; id++) {
-            if (!f.rows[id - 1]) continue;
-            ah_shard s = {k, shard_n};
-            if (!ah_shard_has(&s, id)) {
-                fprintf(stderr, "%s: %s holds point %zu, which is not in shard %u/%u\n", cmd,
-                        shards[i], id, k, shard_n);
-                rc = 2;
-            } else if (all.rows[id - 1]) {
-                fprintf(stderr, "%s: point %zu is in two shards (%s)\n", cmd, id, shards[i]);
-                rc = 2;
-            } else {
-                all.rows[id - 1] = f.rows[id - 1];
-                f.rows[id - 1] = NULL;
-            }
-        }
+        rc = merge_shard(&M, &f, i, shards, cmd);
         ah_study_file_free(&f);
     }
-    for (size_t id = 1; !rc && id <= all.total; id++)
-        if (!all.rows[id - 1]) {
-            size_t missing = 0;
-            for (size_t j = id; j <= all.total; j++) missing += all.rows[j - 1] == NULL;
-            ah_shard s = {1, shard_n};
-            for (unsigned k = 1; k <= shard_n; k++) {
-                s.k = k;
-                if (ah_shard_has(&s, id)) break;
-            }
-            fprintf(stderr,
-                    "%s: %zu of the %zu points are missing, the first point %zu (shard %u/%u%s)\n",
-                    cmd, missing, all.total, id, s.k, shard_n,
-                    seen[s.k] ? ", not finished: run it again with --resume" : ", not given");
-            rc = 2;
-        }
-    if (!rc && ah_study_file_write(out, all.study_line, NULL, all.header, all.rows, all.total,
-                                   err, sizeof err)) {
+    if (!rc) rc = merge_complete(&M, cmd);
+    if (!rc && ah_study_file_write(out, M.all.study_line, NULL, M.all.header, M.all.rows,
+                                   M.all.total, err, sizeof err)) {
         fprintf(stderr, "%s: %s\n", cmd, err);
         rc = 2;
     }
-    if (!rc) fprintf(stderr, "%s: %zu points from %zu shards merged into %s\n", cmd, all.total, n,
-                     out);
-    free(seen);
-    ah_study_file_free(&all);
+    if (!rc) fprintf(stderr, "%s: %zu points from %zu shards merged into %s\n", cmd, M.all.total,
+                     n, out);
+    free(M.seen);
+    ah_study_file_free(&M.all);
     return rc;
 }
