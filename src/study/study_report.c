@@ -262,27 +262,35 @@ static int main_effects(const table *t, const ah_study *st, const char *dir, FIL
     return 0;
 }
 
-static int heat_map(const table *t, const ah_study *st, const char *dir, FILE *html,
-                    const char *cmd)
+/* The heat map's columns: the study's heat_map = {x, y, z}, or the first two numeric factors
+ * that are not derived and the first numeric output.  0 when there is no map to draw. */
+static int heat_columns(const table *t, const ah_study *st, int *cx, int *cy, int *cz)
 {
-    int cx = -1, cy = -1, cz = -1;
+    *cx = *cy = *cz = -1;
     if (st->heat_x[0]) {
-        cx = col_index(t, st->heat_x), cy = col_index(t, st->heat_y), cz = col_index(t, st->heat_z);
+        *cx = col_index(t, st->heat_x), *cy = col_index(t, st->heat_y);
+        *cz = col_index(t, st->heat_z);
     } else {
         for (size_t f = 0; f < st->n_factors; f++) {
             int c = col_index(t, st->factors[f].name);
             if (st->factors[f].kind == AH_FACTOR_DERIVED || !numeric_col(t, c)) continue;
-            if (cx < 0) cx = c;
-            else if (cy < 0) cy = c;
+            if (*cx < 0) *cx = c;
+            else if (*cy < 0) *cy = c;
         }
-        for (size_t k = 0; k < st->n_outputs && cz < 0; k++) {
+        for (size_t k = 0; k < st->n_outputs && *cz < 0; k++) {
             int c = col_index(t, st->outputs[k].name);
-            if (numeric_col(t, c)) cz = c;
+            if (numeric_col(t, c)) *cz = c;
         }
     }
-    if (cx < 0 || cy < 0 || cz < 0 || !numeric_col(t, cx) || !numeric_col(t, cy) ||
-        !numeric_col(t, cz))
-        return 0;
+    return *cx >= 0 && *cy >= 0 && *cz >= 0 && numeric_col(t, *cx) && numeric_col(t, *cy) &&
+           numeric_col(t, *cz);
+}
+
+static int heat_map(const table *t, const ah_study *st, const char *dir, FILE *html,
+                    const char *cmd)
+{
+    int cx, cy, cz;
+    if (!heat_columns(t, st, &cx, &cy, &cz)) return 0;
     static char *vx[MAXV], *vy[MAXV];
     static double xs[MAXV], yv[MAXV];
     size_t nx = distinct(t, cx, 1, vx, xs, MAXV), ny = distinct(t, cy, 1, vy, yv, MAXV);

@@ -458,6 +458,35 @@ static int sync_due(int fd, double *synced)
     return fsync(fd);
 }
 
+/* The row of point id whose worker died (status: its wait status) running it: id, scenario,
+ * factor values and run, empty outputs, and a status that says why. */
+static void died_row(const worker *w, size_t id, int status, char *row)
+{
+    char why[128];
+    if (WIFSIGNALED(status))
+        snprintf(why, sizeof why, "the worker process was killed by signal %d "
+                                  "while running this point",
+                 WTERMSIG(status));
+    else
+        snprintf(why, sizeof why, "the worker process ended (exit status %d) while "
+                                  "running this point",
+                 WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    const ah_study *st = w->d->st;
+    ah_study_point p;
+    ah_design_point(w->d, id, &p);
+    char b[64], vb[256];
+    row[0] = '\0';
+    snprintf(b, sizeof b, "%zu", id);
+    ah_csv_append(row, ROW_MAX, b, 1);
+    ah_csv_append(row, ROW_MAX, st->scenario_name[p.scenario], 0);
+    for (size_t f = 0; f < st->n_factors; f++)
+        ah_csv_append(row, ROW_MAX,
+                      display(w->d->values[p.design * st->n_factors + f], vb, sizeof vb), 0);
+    ah_csv_append(row, ROW_MAX, p.run == AH_RUN_STRATEGY ? "strategy" : "optimum", 0);
+    for (size_t k = 0; k < st->n_outputs; k++) ah_csv_append(row, ROW_MAX, "", 0);
+    ah_csv_append(row, ROW_MAX, why, 0);
+}
+
 /* The parent's loop: hands out ids, books rows, restarts workers that die. */
 static size_t run_points(const ah_sweep_opts *o, worker *w, const size_t *todo, size_t ntodo,
                          int fd, char **rows, size_t *done, size_t *failed, size_t total,
@@ -512,33 +541,7 @@ static size_t run_points(const ah_sweep_opts *o, worker *w, const size_t *todo, 
                 int status = 0;
                 retire(s, &status);
                 live--;
-                char why[128];
-                if (WIFSIGNALED(status))
-                    snprintf(why, sizeof why, "the worker process was killed by signal %d "
-                                              "while running this point",
-                             WTERMSIG(status));
-                else
-                    snprintf(why, sizeof why, "the worker process ended (exit status %d) while "
-                                              "running this point",
-                             WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-                /* the row: id, scenario and factor values unknown here; the status says why */
-                const ah_study *st = w->d->st;
-                ah_study_point p;
-                ah_design_point(w->d, id, &p);
-                char b[64], vb[256];
-                row[0] = '\0';
-                snprintf(b, sizeof b, "%zu", id);
-                ah_csv_append(row, ROW_MAX, b, 1);
-                ah_csv_append(row, ROW_MAX, st->scenario_name[p.scenario], 0);
-                for (size_t f = 0; f < st->n_factors; f++)
-                    ah_csv_append(row, ROW_MAX,
-                                  display(w->d->values[p.design * st->n_factors + f], vb,
-                                          sizeof vb),
-                                  0);
-                ah_csv_append(row, ROW_MAX, p.run == AH_RUN_STRATEGY ? "strategy" : "optimum",
-                              0);
-                for (size_t k = 0; k < st->n_outputs; k++) ah_csv_append(row, ROW_MAX, "", 0);
-                ah_csv_append(row, ROW_MAX, why, 0);
+                died_row(w, id, status, row);
                 r.ok = 0;
                 if (next < ntodo && spawn(s, w, sl, nw) == 0) live++;
             }
@@ -580,6 +583,57 @@ static size_t run_points(const ah_sweep_opts *o, worker *w, const size_t *todo, 
     return ran;
 }
 
+/* A factor path that names no field fails every point alike: the first point of each
+ * scenario is loaded here, and such an error stops the sweep before anything is written.  (A
+ * value out of range fails only its own point, later.)  0, or 2 (reported). */
+static int check_factor_paths(const ah_sweep_opts *o, const ah_design *d, const ah_study *st,
+                              ah_script *S, const char *cmd)
+{
+    char err[4096];
+    for (size_t s = 0; s < st->n_scenarios; s++) {
+        worker pre;
+        memset(&pre, 0, sizeof pre);
+        pre.o = o;
+        pre.d = d;
+        pre.st = *st;
+        pre.S = S;
+        pre.load_only = 1;
+        size_t id = 1 + s * d->n_design * d->n_runs;
+        if (eval_point(&pre, id, err, sizeof err) || !pre.err[0]) continue;
+        /* by the status, never the wording: a name that does not exist (a base scenario that
+         * cannot be read is refused with the study, script_study.c) */
+        if (pre.load_rc == AH_ERR_UNKNOWN_FIELD) {
+            fprintf(stderr, "%s: %s: %s\n", cmd, st->scenario_name[s], pre.err);
+            return 2;
+        }
+    }
+    return 0;
+}
+
+/* The rows of a finished sweep: to stdout (--out -) or the CSV file, then --json and
+ * --report.  0 or 2 (reported). */
+static int write_results(const ah_sweep_opts *o, const ah_design *d, const ah_study *st,
+                         const char *line, const char *shard_line, const char *header,
+                         char *const *rows, const char *cmd)
+{
+    char err[4096];
+    int rc = 0;
+    if (strcmp(o->out, "-") == 0) {
+        printf("%s\n%s%s%s\n", line, shard_line ? shard_line : "", shard_line ? "\n" : "",
+               header);
+        for (size_t i = 0; i < d->n; i++)
+            if (rows[i]) printf("%s\n", rows[i]);
+        if (fflush(stdout) != 0) rc = 2;
+    } else if (ah_study_file_write(o->out, line, shard_line, header, rows, d->n, err,
+                                   sizeof err)) {
+        fprintf(stderr, "%s: %s\n", cmd, err);
+        rc = 2;
+    }
+    if (!rc && o->json) rc = write_json(o, d, header, rows, cmd);
+    if (!rc && o->report) rc = ah_study_report(st, d, rows, o->report, cmd);
+    return rc;
+}
+
 int ah_sweep_run(const ah_sweep_opts *o, const char *cmd)
 {
     char err[4096];
@@ -601,28 +655,11 @@ int ah_sweep_run(const ah_sweep_opts *o, const char *cmd)
         ah_script_free(S);
         return 2;
     }
-    /* A factor path that names no field fails every point alike: the first point of each
-     * scenario is loaded here, and such an error stops the sweep before anything is written.
-     * (A value out of range fails only its own point, later.) */
-    for (size_t s = 0; s < st.n_scenarios; s++) {
-        worker pre;
-        memset(&pre, 0, sizeof pre);
-        pre.o = o;
-        pre.d = &d;
-        pre.st = st;
-        pre.S = S;
-        pre.load_only = 1;
-        size_t id = 1 + s * d.n_design * d.n_runs;
-        if (eval_point(&pre, id, err, sizeof err) || !pre.err[0]) continue;
-        /* by the status, never the wording: a name that does not exist (a base scenario that
-         * cannot be read is refused with the study, script_study.c) */
-        if (pre.load_rc == AH_ERR_UNKNOWN_FIELD) {
-            fprintf(stderr, "%s: %s: %s\n", cmd, st.scenario_name[s], pre.err);
-            ah_design_free(&d);
-            ah_study_free(S, &st);
-            ah_script_free(S);
-            return 2;
-        }
+    if (check_factor_paths(o, &d, &st, S, cmd)) {
+        ah_design_free(&d);
+        ah_study_free(S, &st);
+        ah_script_free(S);
+        return 2;
     }
     /* the parent keeps only the plain data: each worker loads the study in its own state */
     ah_script_free(S);
@@ -669,18 +706,8 @@ int ah_sweep_run(const ah_sweep_opts *o, const char *cmd)
             rc = 2;
         }
     }
-    if (!rc && to_stdout) {
-        printf("%s\n%s%s%s\n", line, sharded ? shard_line : "", sharded ? "\n" : "", header);
-        for (size_t i = 0; i < d.n; i++)
-            if (rows[i]) printf("%s\n", rows[i]);
-        if (fflush(stdout) != 0) rc = 2;
-    } else if (!rc && ah_study_file_write(o->out, line, sharded ? shard_line : NULL, header,
-                                          rows, d.n, err, sizeof err)) {
-        fprintf(stderr, "%s: %s\n", cmd, err);
-        rc = 2;
-    }
-    if (!rc && o->json) rc = write_json(o, &d, header, rows, cmd);
-    if (!rc && o->report) rc = ah_study_report(&st, &d, rows, o->report, cmd);
+    if (!rc)
+        rc = write_results(o, &d, &st, line, sharded ? shard_line : NULL, header, rows, cmd);
     if (!rc) {
         if (!o->quiet)
             fprintf(stderr, "%s: %zu points (%zu run now, %zu failed) in %.1f s with %d "
