@@ -313,6 +313,74 @@ static void load_factor(lua_State *L, ah_study *st, int t, size_t i)
     check_name_free(L, st, where, f->name, i, 0, " (give name = ...)");
 }
 
+/* The factors against the design kind (named kind): ranges only for a latin hypercube,
+ * levels or a value function unless a list design gives the values, a base value for each
+ * levels factor of a one_at_a_time design. */
+static void check_design_factors(lua_State *L, ah_study *st, const char *kind)
+{
+    for (size_t i = 0; i < st->n_factors; i++) {
+        const ah_study_factor *f = &st->factors[i];
+        char where[64];
+        snprintf(where, sizeof where, "factors[%zu]", i + 1);
+        if (f->kind == AH_FACTOR_RANGE && st->design != AH_DESIGN_LATIN_HYPERCUBE)
+            study_error(L, st, where, "%s has a range: only a latin_hypercube design samples "
+                                      "ranges (give levels = {...} for a %s design)",
+                        f->name, kind);
+        if (st->design != AH_DESIGN_LIST && f->kind == AH_FACTOR_LEVELS && !f->n_levels)
+            study_error(L, st, where, "%s needs exactly one of levels = {...}, range = {lo, hi} "
+                                      "or value = function(point) (only a list design gives "
+                                      "the values in its points)",
+                        f->name);
+        if (st->design == AH_DESIGN_LIST && f->kind != AH_FACTOR_DERIVED && f->n_levels)
+            study_error(L, st, where, "%s has levels: in a list design the points give the "
+                                      "values (leave levels out)",
+                        f->name);
+        if (st->design == AH_DESIGN_ONE_AT_A_TIME && f->kind == AH_FACTOR_LEVELS && !f->base)
+            study_error(L, st, where, "%s needs base = VALUE in a one_at_a_time design (the "
+                                      "value it keeps while the others vary)",
+                        f->name);
+    }
+}
+
+/* A list design's points (the table design at stack index d): each a table giving every
+ * factor that is not derived a value, kept as text in st->list.  The stack as it was. */
+static void load_list_points(lua_State *L, ah_study *st, int d)
+{
+    lua_getfield(L, d, "points");
+    int pt = lua_gettop(L);
+    if (!lua_istable(L, pt)) study_error(L, st, "design.points", "must be a list of points");
+    size_t n = list_length(L, st, pt, "design.points", AH_STUDY_MAX_POINTS);
+    st->n_list = n;
+    st->list = calloc(n * (st->n_factors ? st->n_factors : 1), sizeof *st->list);
+    if (!st->list) luaL_error(L, "out of memory");
+    const char *names[AH_STUDY_MAX_FACTORS + 1];
+    size_t nn = 0;
+    for (size_t i = 0; i < st->n_factors; i++)
+        if (st->factors[i].kind != AH_FACTOR_DERIVED) names[nn++] = st->factors[i].name;
+    names[nn] = NULL;
+    for (size_t p = 0; p < n; p++) {
+        char where[64];
+        snprintf(where, sizeof where, "design.points[%zu]", p + 1);
+        lua_rawgeti(L, pt, (lua_Integer)p + 1);
+        if (!lua_istable(L, -1)) study_error(L, st, where, "must be a table {name = value}");
+        check_keys(L, st, -1, where, names);
+        for (size_t i = 0; i < st->n_factors; i++) {
+            if (st->factors[i].kind == AH_FACTOR_DERIVED) continue;
+            lua_getfield(L, -1, st->factors[i].name);
+            char *v = value_text(L, -1);
+            if (!v)
+                study_error(L, st, where, "%s is %s: every point gives every factor a "
+                                          "number, a string or a boolean",
+                            st->factors[i].name,
+                            lua_isnil(L, -1) ? "missing" : "not a number, string or boolean");
+            st->list[p * st->n_factors + i] = v;
+            lua_pop(L, 1);
+        }
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+}
+
 static void load_design(lua_State *L, ah_study *st, int t)
 {
     static const char *const kinds[] = {"factorial", "list", "latin_hypercube", "one_at_a_time",
@@ -355,28 +423,7 @@ static void load_design(lua_State *L, ah_study *st, int t)
         has_points = !lua_isnil(L, -1);
         lua_pop(L, 1);
     }
-    for (size_t i = 0; i < st->n_factors; i++) {
-        const ah_study_factor *f = &st->factors[i];
-        char where[64];
-        snprintf(where, sizeof where, "factors[%zu]", i + 1);
-        if (f->kind == AH_FACTOR_RANGE && st->design != AH_DESIGN_LATIN_HYPERCUBE)
-            study_error(L, st, where, "%s has a range: only a latin_hypercube design samples "
-                                      "ranges (give levels = {...} for a %s design)",
-                        f->name, kinds[k]);
-        if (st->design != AH_DESIGN_LIST && f->kind == AH_FACTOR_LEVELS && !f->n_levels)
-            study_error(L, st, where, "%s needs exactly one of levels = {...}, range = {lo, hi} "
-                                      "or value = function(point) (only a list design gives "
-                                      "the values in its points)",
-                        f->name);
-        if (st->design == AH_DESIGN_LIST && f->kind != AH_FACTOR_DERIVED && f->n_levels)
-            study_error(L, st, where, "%s has levels: in a list design the points give the "
-                                      "values (leave levels out)",
-                        f->name);
-        if (st->design == AH_DESIGN_ONE_AT_A_TIME && f->kind == AH_FACTOR_LEVELS && !f->base)
-            study_error(L, st, where, "%s needs base = VALUE in a one_at_a_time design (the "
-                                      "value it keeps while the others vary)",
-                        f->name);
-    }
+    check_design_factors(L, st, kinds[k]);
     if (st->design == AH_DESIGN_LATIN_HYPERCUBE) {
         lua_getfield(L, d, "points");
         if (!lua_isinteger(L, -1) || lua_tointeger(L, -1) < 1 ||
@@ -395,39 +442,7 @@ static void load_design(lua_State *L, ah_study *st, int t)
         if (!has_points)
             study_error(L, st, "design", "a list design needs points = { {name = value, ...}, "
                                          "... }");
-        lua_getfield(L, d, "points");
-        int pt = lua_gettop(L);
-        if (!lua_istable(L, pt)) study_error(L, st, "design.points", "must be a list of points");
-        size_t n = list_length(L, st, pt, "design.points", AH_STUDY_MAX_POINTS);
-        st->n_list = n;
-        st->list = calloc(n * (st->n_factors ? st->n_factors : 1), sizeof *st->list);
-        if (!st->list) luaL_error(L, "out of memory");
-        const char *names[AH_STUDY_MAX_FACTORS + 1];
-        size_t nn = 0;
-        for (size_t i = 0; i < st->n_factors; i++)
-            if (st->factors[i].kind != AH_FACTOR_DERIVED) names[nn++] = st->factors[i].name;
-        names[nn] = NULL;
-        for (size_t p = 0; p < n; p++) {
-            char where[64];
-            snprintf(where, sizeof where, "design.points[%zu]", p + 1);
-            lua_rawgeti(L, pt, (lua_Integer)p + 1);
-            if (!lua_istable(L, -1)) study_error(L, st, where, "must be a table {name = value}");
-            check_keys(L, st, -1, where, names);
-            for (size_t i = 0; i < st->n_factors; i++) {
-                if (st->factors[i].kind == AH_FACTOR_DERIVED) continue;
-                lua_getfield(L, -1, st->factors[i].name);
-                char *v = value_text(L, -1);
-                if (!v)
-                    study_error(L, st, where, "%s is %s: every point gives every factor a "
-                                              "number, a string or a boolean",
-                                st->factors[i].name,
-                                lua_isnil(L, -1) ? "missing" : "not a number, string or boolean");
-                st->list[p * st->n_factors + i] = v;
-                lua_pop(L, 1);
-            }
-            lua_pop(L, 1);
-        }
-        lua_pop(L, 1);
+        load_list_points(L, st, d);
     } else if (has_points) {
         study_error(L, st, "design", "points is for a list or latin_hypercube design, not %s",
                     kinds[k]);
