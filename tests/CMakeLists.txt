@@ -118,6 +118,14 @@ set_property(TEST scenario_suite scenario_suite_no_fork scenario_runner unit_cli
 # no mutable globals in the physics layers.
 add_test(NAME layout_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout/layers.sh
   ${CMAKE_SOURCE_DIR}/src)
+# No function over 100 lines without a LONG: comment above it saying why (docs/layout.md);
+# long_functions_check: the checker itself on made-up files (an unmarked 101-line function
+# fails it).
+add_executable(long_functions layout/long_functions.c)
+add_test(NAME long_functions COMMAND sh -c "\"$0\" \"$1\"/*/*.c \"$1\"/*/*.h"
+  $<TARGET_FILE:long_functions> ${CMAKE_SOURCE_DIR}/src)
+add_test(NAME long_functions_check COMMAND sh
+  ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_long_functions.sh $<TARGET_FILE:long_functions>)
 # PLplot is loaded when a figure is drawn, not linked (src/report/plot_dl.h).
 add_test(NAME start_libs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/layout/start_libs.sh
   $<TARGET_FILE:airhybrid>)
