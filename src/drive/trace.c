@@ -186,6 +186,40 @@ static ah_num_result parse_number(const char *s, const char *e, double *x)
     return ah_parse_decimal(s, (size_t)(e - s), x);
 }
 
+ah_status ah_scan_number_error(ah_num_result nr, const char *src, size_t lineno, const char *what,
+                               const char *fs, const char *fe, const char *ls, const char *le,
+                               char *err, size_t errsz)
+{
+    char sl[AH_SCAN_SNIP_BUF], sf[AH_SCAN_SNIP_BUF];
+    switch (nr) {
+    case AH_NUM_EMPTY:
+        return ah_errf(AH_ERR_PARSE, err, errsz,
+                       "%s:%zu: the %s field of \"%s\" is empty: expected a number", src, lineno,
+                       what, ah_scan_snip(ls, le, sl));
+    case AH_NUM_NONFINITE:
+        return ah_errf(AH_ERR_PARSE, err, errsz,
+                       "%s:%zu: %s \"%s\" in \"%s\" is not finite: NaN and infinity are not "
+                       "allowed",
+                       src, lineno, what, ah_scan_snip(fs, fe, sf), ah_scan_snip(ls, le, sl));
+    case AH_NUM_LONG:
+        return ah_errf(AH_ERR_PARSE, err, errsz,
+                       "%s:%zu: %s \"%s\" is longer than %d characters: expected a number", src,
+                       lineno, what, ah_scan_snip(fs, fe, sf), AH_NUM_MAX_LEN);
+    case AH_NUM_LOCALE:
+        return ah_errf(AH_ERR_PARSE, err, errsz,
+                       "%s:%zu: %s \"%s\" could not be converted: the numeric locale does "
+                       "not use '.' as the decimal point; run under the \"C\" locale",
+                       src, lineno, what, ah_scan_snip(fs, fe, sf));
+    case AH_NUM_OK:
+    case AH_NUM_BAD:
+    default:
+        return ah_errf(AH_ERR_PARSE, err, errsz,
+                       "%s:%zu: %s \"%s\" in \"%s\" is not a number: expected a decimal such "
+                       "as 12.5 or 1e-3, with '.' as the decimal point",
+                       src, lineno, what, ah_scan_snip(fs, fe, sf), ah_scan_snip(ls, le, sl));
+    }
+}
+
 size_t ah_scan_split(const char *s, const char *e, char sep, const char **fs, const char **fe,
                      size_t max)
 {
@@ -280,36 +314,10 @@ static ah_status parse_row(const char *ls, const char *le, const csv_layout *lay
                            ? "; if ',' is meant as a decimal point, use '.'"
                            : "");
     for (int i = 0; i < lay->ncols; i++) {
-        const char *what = field_label[i];
-        switch (parse_number(fs[i], fe[i], &row[i])) {
-        case AH_NUM_OK:
-            break;
-        case AH_NUM_EMPTY:
-            return ah_errf(AH_ERR_PARSE, err, errsz,
-                           "%s:%zu: the %s field of \"%s\" is empty: expected a number", src,
-                           lineno, what, ah_scan_snip(ls, le, sl));
-        case AH_NUM_BAD:
-            return ah_errf(AH_ERR_PARSE, err, errsz,
-                           "%s:%zu: %s \"%s\" in \"%s\" is not a number: expected a decimal "
-                           "such as 12.5 or 1e-3, with '.' as the decimal point",
-                           src, lineno, what, ah_scan_snip(fs[i], fe[i], sf),
-                           ah_scan_snip(ls, le, sl));
-        case AH_NUM_NONFINITE:
-            return ah_errf(AH_ERR_PARSE, err, errsz,
-                           "%s:%zu: %s \"%s\" in \"%s\" is not finite: NaN and infinity are not "
-                           "allowed",
-                           src, lineno, what, ah_scan_snip(fs[i], fe[i], sf),
-                           ah_scan_snip(ls, le, sl));
-        case AH_NUM_LONG:
-            return ah_errf(AH_ERR_PARSE, err, errsz,
-                           "%s:%zu: %s \"%s\" is longer than %d characters: expected a number", src,
-                           lineno, what, ah_scan_snip(fs[i], fe[i], sf), AH_NUM_MAX_LEN);
-        case AH_NUM_LOCALE:
-            return ah_errf(AH_ERR_PARSE, err, errsz,
-                           "%s:%zu: %s \"%s\" could not be converted: the numeric locale does "
-                           "not use '.' as the decimal point; run under the \"C\" locale",
-                           src, lineno, what, ah_scan_snip(fs[i], fe[i], sf));
-        }
+        ah_num_result nr = parse_number(fs[i], fe[i], &row[i]);
+        if (nr != AH_NUM_OK)
+            return ah_scan_number_error(nr, src, lineno, field_label[i], fs[i], fe[i], ls, le,
+                                        err, errsz);
     }
     if (row[1] < 0.0)
         return ah_errf(AH_ERR_PARSE, err, errsz,

@@ -11,6 +11,7 @@
 #include <stddef.h>
 
 #include "status.h"
+#include "text.h"
 #include "vehicle.h"
 
 typedef struct {
@@ -90,5 +91,11 @@ int ah_scan_is_content(const char *ls, const char *le);
  * may exceed max: the extra fields are counted, not stored). */
 size_t ah_scan_split(const char *s, const char *e, char sep, const char **fs, const char **fe,
                     size_t max);
+/* The message of a number field [fs, fe) of line [ls, le) that did not read (nr, not
+ * AH_NUM_OK): "SRC:LINE: WHAT "x" in "line" is not a number: ..." and its kin.  Returns
+ * AH_ERR_PARSE. */
+ah_status ah_scan_number_error(ah_num_result nr, const char *src, size_t lineno, const char *what,
+                               const char *fs, const char *fe, const char *ls, const char *le,
+                               char *err, size_t errsz);
 
 #endif

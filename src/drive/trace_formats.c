@@ -233,31 +233,13 @@ static ah_status parse_row(const char *ls, const char *le, const layout *lay, co
         double x = 0.0;
         const char *what = lay->fmt == AH_TRACE_FMT_SUMO && i == 2 ? "acceleration"
                                                                    : role_label[r];
-        switch (parse_number(fs[i], fe[i], &x)) {
-        case AH_NUM_OK: break;
-        case AH_NUM_EMPTY:
-            if (r == COL_IGNORED && lay->fmt != AH_TRACE_FMT_SUMO) continue; /* road type */
-            return ah_errf(AH_ERR_PARSE, err, errsz,
-                           "%s:%zu: the %s field of \"%s\" is empty: expected a number", src,
-                           lineno, what, ah_scan_snip(ls, le, sl));
-        case AH_NUM_BAD:
-        case AH_NUM_LOCALE: /* parse_number reads it as AH_NUM_BAD */
-            if (r == COL_IGNORED && lay->fmt != AH_TRACE_FMT_SUMO) continue;
-            return ah_errf(AH_ERR_PARSE, err, errsz,
-                           "%s:%zu: %s \"%s\" in \"%s\" is not a number: expected a decimal such "
-                           "as 12.5 or 1e-3, with '.' as the decimal point",
-                           src, lineno, what, ah_scan_snip(fs[i], fe[i], sf),
-                           ah_scan_snip(ls, le, sl));
-        case AH_NUM_NONFINITE:
-            return ah_errf(AH_ERR_PARSE, err, errsz,
-                           "%s:%zu: %s \"%s\" in \"%s\" is not finite: NaN and infinity are not "
-                           "allowed",
-                           src, lineno, what, ah_scan_snip(fs[i], fe[i], sf),
-                           ah_scan_snip(ls, le, sl));
-        case AH_NUM_LONG:
-            return ah_errf(AH_ERR_PARSE, err, errsz,
-                           "%s:%zu: %s \"%s\" is longer than %d characters: expected a number", src,
-                           lineno, what, ah_scan_snip(fs[i], fe[i], sf), AH_NUM_MAX_LEN);
+        ah_num_result nr = parse_number(fs[i], fe[i], &x);
+        if (nr == AH_NUM_LOCALE) nr = AH_NUM_BAD; /* parse_number's reading (above) */
+        if (nr != AH_NUM_OK) {
+            if ((nr == AH_NUM_EMPTY || nr == AH_NUM_BAD) && r == COL_IGNORED &&
+                lay->fmt != AH_TRACE_FMT_SUMO)
+                continue; /* road type */
+            return ah_scan_number_error(nr, src, lineno, what, fs[i], fe[i], ls, le, err, errsz);
         }
         if (r == COL_SPEED && x < 0.0)
             return ah_errf(AH_ERR_PARSE, err, errsz,
