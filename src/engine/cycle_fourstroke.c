@@ -93,19 +93,13 @@ static ah_status fourstroke(const ah_engine *e, ah_mode mode, ah_reservoir tank,
                        p1, e->throttle_min_pressure, e->intake_pressure);
     p1 = ah_clamp(p1, e->throttle_min_pressure, e->intake_pressure);
 
-    if (charged && (!(tank.p > 0.0) || !isfinite(tank.p) || !(tank.T > 0.0) || !isfinite(tank.T)))
-        return ah_errf(AH_ERR_RANGE, err, errsz,
-                       "tank state p_t = %g Pa, T_t = %g K is not allowed: both must be "
-                       "positive and finite",
-                       tank.p, tank.T);
+    ah_status rc;
+    if (charged && (rc = ah_cycle_check_tank(tank, err, errsz))) return rc;
 
     ah_cyl cy;
     ah_cyl_start(&cy, g, out, mode, 2, "1", p1, VM, e->intake_temperature);
 
-    if (charged) {
-        ah_status rc = tank_phase(e, mode, tank, c, p1, &cy, err, errsz);
-        if (rc) return rc;
-    }
+    if (charged && (rc = tank_phase(e, mode, tank, c, p1, &cy, err, errsz))) return rc;
     ah_cyl_isentrope_to_volume(&cy, Vm, primed ? "2'" : "2");
 
     double m_trapped = cy.m;

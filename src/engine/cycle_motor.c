@@ -29,11 +29,8 @@ ah_status ah_cycle_motor(const ah_engine *e, ah_reservoir tank, const ah_control
     const double pe = e->exhaust_pressure, Vm = e->v_min, VM = e->v_max;
     const double pt = tank.p, Tt = tank.T;
 
-    if (!(pt > 0.0) || !isfinite(pt) || !(Tt > 0.0) || !isfinite(Tt))
-        return ah_errf(AH_ERR_RANGE, err, errsz,
-                       "tank state p_t = %g Pa, T_t = %g K is not allowed: both must be "
-                       "positive and finite",
-                       pt, Tt);
+    ah_status rc = ah_cycle_check_tank(tank, err, errsz);
+    if (rc) return rc;
     if (!(pt > pe))
         return ah_errf(AH_ERR_UNREACHABLE, err, errsz,
                        "the pneumatic motor needs the tank above the exhaust pressure: p_t = %g "
@@ -61,12 +58,7 @@ ah_status ah_cycle_motor(const ah_engine *e, ah_reservoir tank, const ah_control
         p3 = ah_clamp(p3, pe, pt);
         V3 = Vm;
     } else {
-        if (!ah_within(V3, Vm, VM))
-            return ah_errf(AH_ERR_RANGE, err, errsz,
-                           "charging_close = %g m^3 is not allowed: it must lie between V_m = %g "
-                           "and V_M = %g m^3",
-                           V3, Vm, VM);
-        V3 = ah_clamp(V3, Vm, VM);
+        if ((rc = ah_cycle_event_volume(e, "charging_close", &V3, err, errsz))) return rc;
         p3 = pt;
     }
 

@@ -93,13 +93,10 @@ ah_status ah_cycle_pump(const ah_engine *e, ah_reservoir tank, const ah_controls
 {
     const ah_gas *g = &e->gas;
     const double pi = e->intake_pressure, Vm = e->v_min, VM = e->v_max;
-    const double pt = tank.p, Tt = tank.T;
+    const double pt = tank.p;
 
-    if (!(pt > 0.0) || !isfinite(pt) || !(Tt > 0.0) || !isfinite(Tt))
-        return ah_errf(AH_ERR_RANGE, err, errsz,
-                       "tank state p_t = %g Pa, T_t = %g K is not allowed: both must be "
-                       "positive and finite",
-                       pt, Tt);
+    ah_status rc = ah_cycle_check_tank(tank, err, errsz);
+    if (rc) return rc;
     if (pt < pi)
         return ah_errf(AH_ERR_UNREACHABLE, err, errsz,
                        "the pneumatic pump needs the tank at or above the intake pressure: p_t "
@@ -108,12 +105,7 @@ ah_status ah_cycle_pump(const ah_engine *e, ah_reservoir tank, const ah_controls
 
     pump_valves v;
     v.V2 = isnan(c->intake_close) ? VM : c->intake_close;
-    if (!ah_within(v.V2, Vm, VM))
-        return ah_errf(AH_ERR_RANGE, err, errsz,
-                       "intake_close = %g m^3 is not allowed: it must lie between V_m = %g and "
-                       "V_M = %g m^3",
-                       v.V2, Vm, VM);
-    v.V2 = ah_clamp(v.V2, Vm, VM);
+    if ((rc = ah_cycle_event_volume(e, "intake_close", &v.V2, err, errsz))) return rc;
     v.V3n = v.V2 * pow(pi / pt, 1.0 / g->gamma);
     if (v.V3n < Vm * (1.0 - 1e-12))
         return ah_errf(AH_ERR_UNREACHABLE, err, errsz,
@@ -129,12 +121,7 @@ ah_status ah_cycle_pump(const ah_engine *e, ah_reservoir tank, const ah_controls
                        v.Vo, Vm, v.V2);
     v.Vo = ah_clamp(v.Vo, Vm, v.V2);
     v.Vc = isnan(c->charging_close) ? Vm : c->charging_close;
-    if (!ah_within(v.Vc, Vm, VM))
-        return ah_errf(AH_ERR_RANGE, err, errsz,
-                       "charging_close = %g m^3 is not allowed: it must lie between V_m = %g and "
-                       "V_M = %g m^3",
-                       v.Vc, Vm, VM);
-    v.Vc = ah_clamp(v.Vc, Vm, VM);
+    if ((rc = ah_cycle_event_volume(e, "charging_close", &v.Vc, err, errsz))) return rc;
     v.exhaust = !isnan(c->exhaust_open);
     double V1_natural = v.Vc * pow(pt / pi, 1.0 / g->gamma);
     if (v.exhaust) {
@@ -165,7 +152,6 @@ ah_status ah_cycle_pump(const ah_engine *e, ah_reservoir tank, const ah_controls
     /* Start from the ideal point 1 (eq 13, T_1 = T_i); exact unless a variant mixes gases. */
     double V1 = v.exhaust ? v.Vec : V1_natural, T1 = e->intake_temperature;
     ah_cyl cy;
-    ah_status rc;
     for (int it = 0; it < 400; it++) {
         if ((rc = pass(e, tank, &v, V1, T1, &cy, out, err, errsz))) return rc;
         double dV = fabs(cy.V - V1) / VM, dT = fabs(cy.T - T1) / T1;

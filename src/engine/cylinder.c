@@ -4,6 +4,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "numeric.h"
+
 static ah_process *begin(ah_cyl *c, ah_proc_kind kind, ah_port port)
 {
     if (c->cy->n_points >= AH_CYCLE_MAX_POINTS) {
@@ -242,5 +244,27 @@ ah_status ah_cycle_check_peak(const ah_engine *e, const ah_cycle *cy, char *err,
                        "%.4g MPa",
                        ah_mode_name(cy->mode), cy->peak_pressure * 1e-6,
                        e->peak_pressure_limit * 1e-6);
+    return AH_OK;
+}
+
+ah_status ah_cycle_check_tank(ah_reservoir tank, char *err, size_t errsz)
+{
+    if (!(tank.p > 0.0) || !isfinite(tank.p) || !(tank.T > 0.0) || !isfinite(tank.T))
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "tank state p_t = %g Pa, T_t = %g K is not allowed: both must be "
+                       "positive and finite",
+                       tank.p, tank.T);
+    return AH_OK;
+}
+
+ah_status ah_cycle_event_volume(const ah_engine *e, const char *name, double *V, char *err,
+                                size_t errsz)
+{
+    if (!ah_within(*V, e->v_min, e->v_max))
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "%s = %g m^3 is not allowed: it must lie between V_m = %g and V_M = %g "
+                       "m^3",
+                       name, *V, e->v_min, e->v_max);
+    *V = ah_clamp(*V, e->v_min, e->v_max);
     return AH_OK;
 }

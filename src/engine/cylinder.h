@@ -60,4 +60,12 @@ double ah_cyl_finish(ah_cyl *c);
  * engine's limit, AH_OK otherwise. */
 ah_status ah_cycle_check_peak(const ah_engine *e, const ah_cycle *cy, char *err, size_t errsz);
 
+/* The checks the cycles that exchange air with the tank share (motor, pump, supercharge,
+ * undercharge): AH_ERR_RANGE unless the tank's p_t and T_t are positive and finite. */
+ah_status ah_cycle_check_tank(ah_reservoir tank, char *err, size_t errsz);
+/* A valve event's cylinder volume *V (the control named `name`, m^3) within [V_m, V_M]
+ * (ah_within's tolerance), then clamped onto it; AH_ERR_RANGE naming the value otherwise. */
+ah_status ah_cycle_event_volume(const ah_engine *e, const char *name, double *V, char *err,
+                                size_t errsz);
+
 #endif
