@@ -1,5 +1,5 @@
 /* cli.h — the command line: `airhybrid COMMAND [options]`, and the helpers every command
- * shares (option parsing, engine options, error output).  Exit codes: 0 success, 1 a run or
+ * shares (numbers, engine options, error output).  Exit codes: 0 success, 1 a run or
  * a test failed (a scenario that does not load or validate is a failed run), 2 the command
  * line was wrong or an output cannot be written.
  */
@@ -24,28 +24,8 @@ int ah_cmd_cycle_info(int argc, char **argv);
 int ah_cmd_lua(int argc, char **argv);
 int ah_cmd_sweep(int argc, char **argv);
 
-/* --- option parsing ------------------------------------------------------------------- *
- * Options are `--name value` or `--name=value`; flags are `--name`.  ah_opt_next walks argv
- * from *i: it returns 1 and sets *name (without the dashes) and *value (NULL for a flag or
- * when the value must come from the next word, see ah_opt_value), 0 at the first positional
- * word or "--", -1 at the end. */
-typedef struct {
-    int argc;
-    char **argv;
-    int i;            /* next word */
-    const char *cmd;  /* for messages: "airhybrid cycle" */
-    const char *name; /* current option, without dashes */
-    const char *inline_value;
-} ah_opts;
+/* --- helpers ---------------------------------------------------------------------------- */
 
-void ah_opts_init(ah_opts *o, int argc, char **argv, const char *cmd);
-int ah_opt_next(ah_opts *o);
-/* The current option's value (inline or the next word); prints an error and returns NULL
- * when there is none. */
-const char *ah_opt_value(ah_opts *o);
-/* Parses the current option's value as a finite number (or an error naming the option and
- * the unit). */
-int ah_opt_number(ah_opts *o, const char *unit, double *out);
 /* A number given as text: the whole string must be a finite plain decimal (text.h). */
 int ah_parse_number(const char *s, double *out);
 
@@ -66,11 +46,11 @@ struct json_t;
 int ah_cli_json_stdout(const char *cmd, struct json_t *j);
 
 /* --- the engine and tank options shared by cycle, map and pv ---------------------------- *
- * Handles --displacement, --compression-ratio, --gas-constant, --gamma, --intake-pressure
- * (wide-open), --intake-temperature, --exhaust-pressure, --lhv, --combustion-efficiency,
- * --eps-v, --afr, --afr-rich, --load-control, --throttle-min-pressure,
- * --peak-pressure-limit, --friction-a/-b/-c, --tank-pressure, --tank-temperature.  Returns 1
- * if the current option was one of them (consumed), 0 if not, 2 on a bad value. */
+ * --displacement, --compression-ratio, --gas-constant, --gamma, --wot-intake-pressure,
+ * --intake-temperature, --exhaust-pressure, --backflow-temperature, --lhv,
+ * --combustion-efficiency, --eps-v, --afr, --afr-rich, --load-control,
+ * --throttle-min-pressure, --peak-pressure-limit, --friction-a/-b/-c, --tank-pressure,
+ * --tank-temperature: rows of ah_option_table (cli_options.c) that write these fields. */
 typedef struct {
     ah_engine engine;
     double tank_pressure;    /* Pa */
@@ -78,7 +58,6 @@ typedef struct {
 } ah_engine_opts;
 
 void ah_engine_opts_defaults(ah_engine_opts *eo);
-int ah_engine_opts_parse(ah_engine_opts *eo, ah_opts *o);
 void ah_engine_opts_help(FILE *f);
 
 #endif

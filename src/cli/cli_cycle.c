@@ -240,8 +240,8 @@ static void map_help(FILE *f)
 int ah_cmd_cycle(int argc, char **argv)
 {
     ah_cycle_opts co;
-    ah_cycle_opts_init(&co, "airhybrid cycle", 0);
-    int rc = ah_cycle_opts_parse(&co, argc, argv, NULL, NULL, NULL);
+    ah_cycle_opts_init(&co, "airhybrid cycle", AH_CMD_CYCLE);
+    int rc = ah_cycle_opts_parse(&co, argc, argv, NULL, NULL);
     if (rc == AH_PARSE_HELP) {
         cycle_help(stdout);
         return ah_cli_flush_stdout(co.cmd);
@@ -282,14 +282,16 @@ typedef struct {
 } map_args;
 
 /* --tank-pressure FROM:TO:N (or one PA) replaces the shared single tank pressure. */
-static int map_extra(void *ctx, ah_cycle_opts *co, ah_opts *o)
+static int map_extra(void *ctx, ah_cycle_opts *co, const ah_args *a)
 {
     map_args *ma = ctx;
     pressure_sweep *sw = &ma->sw;
-    if (strcmp(o->name, "plot") == 0) return (ma->plot = ah_opt_value(o)) ? 1 : 2;
-    if (strcmp(o->name, "tank-pressure") != 0) return 0;
-    const char *v = ah_opt_value(o);
-    if (!v) return 2;
+    if (a->opt->id == AH_O_PLOT) {
+        ma->plot = a->value;
+        return 1;
+    }
+    if (a->opt->id != AH_O_TANK_PRESSURE) return 0;
+    const char *v = a->value;
     char buf[128];
     if (strlen(v) >= sizeof buf)
         return ah_usage_error(co->cmd, "--tank-pressure '%s' is not FROM:TO:N", v);
@@ -516,9 +518,8 @@ typedef struct {
 static int map_parse(map_job *J, int argc, char **argv)
 {
     ah_cycle_opts *co = &J->co;
-    static const char *const names[] = {"tank-pressure", "plot", NULL};
-    ah_cycle_opts_init(co, "airhybrid map", 1);
-    int rc = ah_cycle_opts_parse(co, argc, argv, map_extra, &J->ma, names);
+    ah_cycle_opts_init(co, "airhybrid map", AH_CMD_MAP);
+    int rc = ah_cycle_opts_parse(co, argc, argv, map_extra, &J->ma);
     const pressure_sweep *sw = &J->ma.sw;
     if (rc == AH_PARSE_HELP) {
         map_help(stdout);

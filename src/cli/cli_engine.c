@@ -1,6 +1,7 @@
 /* cli_engine.c — the option set of the cycle-evaluating commands (cycle, map, pv; see
- * cli_engine.h): the controls table, crank angles by the slider-crank law, parsing with
- * "did you mean" suggestions, the settings of comma lists, and one cycle's evaluation with
+ * cli_engine.h): the controls table, crank angles by the slider-crank law, the options read
+ * through the shared option table (cli_options.c), the settings of comma lists, and one
+ * cycle's evaluation with
  * its torques (friction eq 51) and characteristic (eqs 11, 20, 42/45/49).
  */
 #include <errno.h>
@@ -138,112 +139,17 @@ double ah_event_angle(const ah_engine *e, double lambda, const ah_stroke *s, dou
 
 /* ---- options ---------------------------------------------------------------------------- */
 
-void ah_cycle_opts_init(ah_cycle_opts *co, const char *cmd, int lists)
+void ah_cycle_opts_init(ah_cycle_opts *co, const char *cmd, unsigned cmd_bit)
 {
     memset(co, 0, sizeof *co);
     co->cmd = cmd;
-    co->lists = lists;
+    co->cmd_bit = cmd_bit;
+    co->lists = cmd_bit != AH_CMD_CYCLE;
     ah_engine_opts_defaults(&co->eo);
     co->rpm = 2000.0;
     co->rod_ratio = 0.3;
 }
 
-
-typedef struct {
-    const char *word;
-    size_t best;
-    char name[64];
-} suggestion;
-
-static void suggest_consider(suggestion *sg, const char *cand, size_t len)
-{
-    char buf[64];
-    if (len == 0 || len >= sizeof buf) return;
-    memcpy(buf, cand, len);
-    buf[len] = '\0';
-    size_t d = ah_edit_distance(sg->word, buf);
-    /* a word the user cut short is as good as one slip */
-    size_t wl = strlen(sg->word);
-    if (wl >= 3 && wl < len && strncmp(buf, sg->word, wl) == 0 && d > 1) d = 1;
-    if (d < sg->best) {
-        sg->best = d;
-        memcpy(sg->name, buf, len + 1);
-    }
-}
-
-/* The shared engine options are named only in cli_util.c; reading them off its help text
- * keeps the suggestions in step with it ("--friction-a/-b/-c" names three). */
-static void suggest_engine_options(suggestion *sg)
-{
-    char *text = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&text, &len);
-    if (!f) return;
-    ah_engine_opts_help(f);
-    if (fclose(f) != 0 || !text) {
-        free(text);
-        return;
-    }
-    for (const char *p = strstr(text, "--"); p; p = strstr(p, "--")) {
-        p += 2;
-        size_t n = strspn(p, "abcdefghijklmnopqrstuvwxyz0123456789-");
-        char base[64];
-        if (n == 0 || n >= sizeof base) continue;
-        memcpy(base, p, n);
-        base[n] = '\0';
-        suggest_consider(sg, base, n);
-        const char *q = p + n;
-        const char *dash = strrchr(base, '-');
-        while (dash && q[0] == '/' && q[1] == '-') {
-            size_t m = strspn(q + 2, "abcdefghijklmnopqrstuvwxyz0123456789");
-            size_t keep = (size_t)(dash - base) + 1;
-            char alt[64];
-            if (m == 0 || keep + m >= sizeof alt) break;
-            memcpy(alt, base, keep);
-            memcpy(alt + keep, q + 2, m);
-            suggest_consider(sg, alt, keep + m);
-            q += 2 + m;
-        }
-        p = q;
-    }
-    free(text);
-}
-
-/* Finds the known option nearest to `word`; returns it, or NULL when none is near. */
-static const char *closest_option(suggestion *sg, const char *word, const char *const *extra)
-{
-    static const char *const own[] = {"help", "json", "rpm", "rod-ratio"};
-    sg->word = word;
-    sg->best = (size_t)-1;
-    sg->name[0] = '\0';
-    for (size_t i = 0; i < sizeof own / sizeof own[0]; i++)
-        suggest_consider(sg, own[i], strlen(own[i]));
-    for (int k = 0; k < AH_CTL_COUNT; k++) {
-        char buf[64];
-        suggest_consider(sg, ah_control_defs[k].opt, strlen(ah_control_defs[k].opt));
-        if (ah_control_defs[k].valve) {
-            int n = snprintf(buf, sizeof buf, "%s-deg", ah_control_defs[k].opt);
-            if (n > 0) suggest_consider(sg, buf, (size_t)n);
-        }
-    }
-    for (; extra && *extra; extra++)
-        suggest_consider(sg, *extra, strlen(*extra));
-    suggest_engine_options(sg);
-    size_t wl = strlen(word), limit = wl / 2 > 2 ? wl / 2 : 2;
-    return sg->best <= limit ? sg->name : NULL;
-}
-
-static int unknown_option(const ah_cycle_opts *co, const char *dashes, const char *name,
-                          const char *const *extra)
-{
-    suggestion sg;
-    const char *near = closest_option(&sg, name, extra);
-    if (near)
-        return ah_usage_error(co->cmd, "unknown option %s%s; did you mean --%s? (%s --help)",
-                              dashes, name, near, co->cmd);
-    return ah_usage_error(co->cmd, "unknown option %s%s (%s --help lists the options)", dashes,
-                          name, co->cmd);
-}
 
 void ah_cli_mode_list(char *buf, size_t n)
 {
@@ -283,105 +189,75 @@ static int parse_mode(ah_cycle_opts *co, const char *word)
 }
 
 /* A control's value: one number, or (map) a comma list. */
-static int parse_control(ah_cycle_opts *co, ah_opts *o, int k, int deg)
+static int parse_control(ah_cycle_opts *co, const ah_args *args, int k, int deg)
 {
     ah_control_arg *a = &co->ctl[k];
     const ah_control_def *d = &ah_control_defs[k];
-    const char *unit = deg ? "crank degrees" : d->unit;
+    const char *name = args->opt->name;
     if (a->given == (deg ? 2 : 1))
-        return ah_usage_error(co->cmd, "--%s is given twice (%s)", o->name,
+        return ah_usage_error(co->cmd, "--%s is given twice (%s)", name,
                               co->lists ? "give several settings as one comma list"
                                         : "one value per option");
     if (a->given)
-        return ah_usage_error(co->cmd, "--%s and --%s%s both set %s: give one of them", o->name,
+        return ah_usage_error(co->cmd, "--%s and --%s%s both set %s: give one of them", name,
                               d->opt, deg ? "" : "-deg", d->field);
-    const char *v = ah_opt_value(o);
-    if (!v) return 2;
-    a->n = 0;
-    const char *p = v;
-    for (;;) {
-        const char *comma = strchr(p, ',');
-        size_t len = comma ? (size_t)(comma - p) : strlen(p);
-        char item[64];
-        double x;
-        if (len >= sizeof item)
-            return ah_usage_error(co->cmd, "--%s '%s' is not a number (%s expected)", o->name, v,
-                                  unit);
-        memcpy(item, p, len);
-        item[len] = '\0';
-        if (ah_parse_number(item, &x))
-            return ah_usage_error(co->cmd, "--%s '%s' is not a number (%s expected)", o->name, item,
-                                  unit);
-        if (a->n >= AH_CLI_MAX_VALUES)
-            return ah_usage_error(co->cmd, "--%s has more than %d values", o->name,
-                                  AH_CLI_MAX_VALUES);
-        a->v[a->n++] = x;
-        if (!comma) break;
-        p = comma + 1;
-    }
+    a->n = args->n_list;
+    memcpy(a->v, args->list, (size_t)args->n_list * sizeof a->v[0]);
     if (a->n > 1 && !co->lists)
         return ah_usage_error(
-            co->cmd, "--%s takes one value here (comma lists are for airhybrid map)", o->name);
+            co->cmd, "--%s takes one value here (comma lists are for airhybrid map)", name);
     a->given = deg ? 2 : 1;
     co->order[co->n_given++] = k;
     return 1;
 }
 
 /* One option of the shared set: 1 consumed, 0 not ours, 2 bad value. */
-static int opts_parse_one(ah_cycle_opts *co, ah_opts *o)
+static int opts_parse_one(ah_cycle_opts *co, const ah_args *a)
 {
-    if (strcmp(o->name, "json") == 0) {
-        if (o->inline_value) return ah_usage_error(co->cmd, "--json takes no value");
-        co->json = 1;
+    switch (a->opt->id) {
+    case AH_O_JSON: co->json = 1; return 1;
+    case AH_O_RPM: co->rpm = a->number; return 1;
+    case AH_O_ROD_RATIO: co->rod_ratio = a->number; return 1;
+    case AH_O_ENGINE_FIELD: /* the row's data: where in ah_engine_opts */
+        *(double *)((char *)&co->eo + a->opt->data) = a->number;
         return 1;
+    case AH_O_LOAD_CONTROL:
+        if (strcmp(a->value, "throttle") == 0) co->eo.engine.control = AH_CONTROL_THROTTLE;
+        else if (strcmp(a->value, "quality") == 0) co->eo.engine.control = AH_CONTROL_QUALITY;
+        else
+            return ah_usage_error(co->cmd,
+                                  "--load-control '%s' is not allowed: throttle or quality",
+                                  a->value);
+        return 1;
+    case AH_O_CONTROL: return parse_control(co, a, (int)a->opt->data, 0);
+    case AH_O_CONTROL_DEG: return parse_control(co, a, (int)a->opt->data, 1);
+    default: return 0;
     }
-    if (strcmp(o->name, "rpm") == 0) return ah_opt_number(o, "rpm", &co->rpm) ? 2 : 1;
-    if (strcmp(o->name, "rod-ratio") == 0)
-        return ah_opt_number(o, "crank radius / rod length", &co->rod_ratio) ? 2 : 1;
-    size_t n = strlen(o->name);
-    int deg = n > 4 && strcmp(o->name + n - 4, "-deg") == 0;
-    for (int k = 0; k < AH_CTL_COUNT; k++) {
-        const char *opt = ah_control_defs[k].opt;
-        if (!deg && strcmp(o->name, opt) == 0) return parse_control(co, o, k, 0);
-        if (deg && ah_control_defs[k].valve && strlen(opt) == n - 4 &&
-            strncmp(o->name, opt, n - 4) == 0)
-            return parse_control(co, o, k, 1);
-    }
-    return ah_engine_opts_parse(&co->eo, o);
 }
 
-/* Walks argv: the MODE word (anywhere), --help / -h (AH_PARSE_HELP), the command's own options
- * (extra, named in extra_names for the suggestions), then the shared ones.  Returns 0, 2 on
- * a command-line error (already reported) or AH_PARSE_HELP. */
 int ah_cycle_opts_parse(ah_cycle_opts *co, int argc, char **argv, ah_cycle_opts_extra extra,
-                        void *ctx, const char *const *extra_names)
+                        void *ctx)
 {
-    ah_opts o;
-    ah_opts_init(&o, argc, argv, co->cmd);
-    int rest = 0; /* after "--" every word is positional */
-    while (o.i < argc) {
-        const char *w = argv[o.i];
-        if (!rest && strcmp(w, "--") == 0) {
-            rest = 1;
-            o.i++;
-            continue;
+    ah_args *a = malloc(sizeof *a);
+    if (!a) return ah_usage_error(co->cmd, "out of memory");
+    ah_args_init(a, co->cmd_bit, co->cmd, argc, argv);
+    int r, rc = 0;
+    while (!rc && (r = ah_args_next(a)) != AH_ARGS_END) {
+        if (r == AH_ARGS_ERROR) {
+            rc = 2;
+        } else if (r == AH_ARGS_WORD) {
+            if (parse_mode(co, a->value)) rc = 2;
+        } else if (a->opt->id == AH_O_HELP) {
+            rc = AH_PARSE_HELP;
+        } else {
+            int x = extra ? extra(ctx, co, a) : 0;
+            if (x == 0) x = opts_parse_one(co, a);
+            if (x == 0) x = ah_usage_error(co->cmd, "--%s is not handled", a->opt->name);
+            if (x == 2) rc = 2;
         }
-        if (rest || strncmp(w, "--", 2) != 0) {
-            o.i++;
-            if (!rest && strcmp(w, "-h") == 0) return AH_PARSE_HELP;
-            if (!rest && w[0] == '-' && w[1] != '\0')
-                return unknown_option(co, "-", w + 1, extra_names);
-            if (parse_mode(co, w)) return 2;
-            continue;
-        }
-        ah_opt_next(&o);
-        if (strcmp(o.name, "help") == 0) return AH_PARSE_HELP;
-        int r = extra ? extra(ctx, co, &o) : 0;
-        if (r == 0) r = opts_parse_one(co, &o);
-        if (r == 2) return 2;
-        if (r == 0) return unknown_option(co, "--", o.name, extra_names);
     }
-    return 0;
+    free(a);
+    return rc;
 }
 
 static void controls_list_modes(unsigned modes, char *buf, size_t n)

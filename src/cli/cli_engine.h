@@ -1,8 +1,9 @@
 /* cli_engine.h — the option set shared by the commands that evaluate ideal cycles (`cycle`,
- * `map`, `pv`): the MODE word, the engine and tank options of cli_util.c, the valve events
+ * `map`, `pv`): the MODE word, the engine and tank options, the valve events
  * and load variables of ah_controls (cylinder volumes, or crank angles turned into volumes
  * by the slider-crank law), the engine speed for friction (eq 51) and comma lists of
- * settings.  Parsing, the controls of one setting and the evaluation are kept apart from any
+ * settings, all rows of the shared option table (cli_options.h; ah_cycle_opts_parse walks
+ * it).  Parsing, the controls of one setting and the evaluation are kept apart from any
  * printing so that each command only formats.
  */
 #ifndef AH_CLI_ENGINE_H
@@ -11,6 +12,7 @@
 #include <stdio.h>
 
 #include "cli.h"
+#include "cli_options.h"
 #include "cycle.h"
 
 /* ---- the controls the command line can set ------------------------------------------- */
@@ -54,7 +56,7 @@ double ah_event_angle(const ah_engine *e, double lambda, const ah_stroke *s, dou
 
 /* ---- options ---------------------------------------------------------------------------- */
 
-#define AH_CLI_MAX_VALUES 32 /* comma-list items per option */
+#define AH_CLI_MAX_VALUES AH_ARGS_MAX_LIST /* comma-list items per option */
 
 typedef struct {
     int given;                   /* 0 not given, 1 in the control's unit, 2 as a crank angle */
@@ -65,6 +67,7 @@ typedef struct {
 
 typedef struct {
     const char *cmd; /* "airhybrid cycle", for messages */
+    unsigned cmd_bit; /* AH_CMD_CYCLE, AH_CMD_MAP or AH_CMD_PV: its rows of ah_option_table */
     int lists;       /* comma lists allowed (map, pv) */
     ah_engine_opts eo;
     int have_mode;
@@ -77,18 +80,21 @@ typedef struct {
     int order[AH_CTL_COUNT]; /* their names follow the order the user wrote them in */
 } ah_cycle_opts;
 
-void ah_cycle_opts_init(ah_cycle_opts *co, const char *cmd, int lists);
+/* cmd_bit: AH_CMD_CYCLE, AH_CMD_MAP or AH_CMD_PV; map and pv take comma lists. */
+void ah_cycle_opts_init(ah_cycle_opts *co, const char *cmd, unsigned cmd_bit);
 
-/* A command's own options, tried before the shared ones: 1 consumed, 0 not ours, 2 bad. */
-typedef int (*ah_cycle_opts_extra)(void *ctx, ah_cycle_opts *co, ah_opts *o);
+/* A command's own options (its rows of ah_option_table: --tank-pressure FROM:TO:N and --plot
+ * of map, --out, --log, --reference of pv), tried before the shared ones: 1 consumed, 0 not
+ * ours, 2 bad (reported). */
+typedef int (*ah_cycle_opts_extra)(void *ctx, ah_cycle_opts *co, const ah_args *a);
 
 #define AH_PARSE_HELP (-1)
 
-/* Walks argv: the MODE word (anywhere), --help / -h (AH_PARSE_HELP), the command's own
- * options (extra, named in the NULL-terminated extra_names for the "did you mean"), then the
- * shared ones.  Returns 0, 2 on a command-line error (already reported) or AH_PARSE_HELP. */
+/* Walks argv through the option table (cli_options.h): the MODE word (anywhere), --help / -h
+ * (AH_PARSE_HELP), the command's own options (extra), then the shared ones.  Returns 0, 2 on
+ * a command-line error (already reported) or AH_PARSE_HELP. */
 int ah_cycle_opts_parse(ah_cycle_opts *co, int argc, char **argv, ah_cycle_opts_extra extra,
-                        void *ctx, const char *const *extra_names);
+                        void *ctx);
 
 /* After parsing: the mode is there, the engine is valid and derived, every control applies
  * to the mode and every crank angle lies in the stroke of its event (then becomes a volume).

@@ -1,14 +1,17 @@
-/* cli_options.h — the options of the commands that run scripts (run, test, cycle-info, lua,
- * and the optimiser's and the studies' commands): one table of options, as curl's
+/* cli_options.h — the options of every command but the global ones (run, test, cycle-info,
+ * lua, optimize, sweep, cycle, map, pv): one table of options, as curl's
  * tool_getparam.c has, and one parser over it.  A row gives the option's name, its argument
  * kind, its flags, the commands that take it and its id; the parser checks the argument
  * (numbers in the grammar of text.h, with the row's range), refuses a value option given
  * twice, suggests the nearest option for a misspelt one, and each command's --help lists the
- * rows it takes.  The engine options of cycle, map and pv have their own parser
- * (cli_engine.h), next to this one.
+ * rows it takes.  The commands that evaluate ideal cycles (cycle, map, pv) read their engine,
+ * tank, valve-event and load options from this table too, as comma lists (AH_ARG_LIST) and
+ * crank-angle variants (--EVENT-deg); their messages keep the wording those commands always
+ * had (cli_engine.h), and their --help keeps its own layout with the engine's defaults.
  *
  * To add an option: a row in ah_option_table (cli_options.c) with a new AH_O_ id, then a
- * case in the command's loop over ah_args_next.
+ * case in the command's loop over ah_args_next (for cycle, map, pv: opts_parse_one in
+ * cli_engine.c, or the command's extra handler; an engine number needs only its row).
  */
 #ifndef AH_CLI_OPTIONS_H
 #define AH_CLI_OPTIONS_H
@@ -26,7 +29,12 @@ enum {
     AH_CMD_LUA = 1u << 3,
     AH_CMD_OPTIMIZE = 1u << 4,
     AH_CMD_SWEEP = 1u << 5,
+    AH_CMD_CYCLE = 1u << 6,
+    AH_CMD_MAP = 1u << 7,
+    AH_CMD_PV = 1u << 8,
 };
+/* The commands that evaluate ideal cycles (cli_engine.h): the engine option set. */
+#define AH_CMDS_ENGINE (AH_CMD_CYCLE | AH_CMD_MAP | AH_CMD_PV)
 /* The commands that load scenarios and so take the script options. */
 #define AH_CMDS_SCRIPT (AH_CMD_RUN | AH_CMD_TEST | AH_CMD_LUA | AH_CMD_OPTIMIZE | AH_CMD_SWEEP)
 #define AH_CMDS_ALL (AH_CMDS_SCRIPT | AH_CMD_CYCLE_INFO)
@@ -36,7 +44,8 @@ typedef enum {
     AH_ARG_TEXT,   /* any word: --filter TEXT */
     AH_ARG_PATH,   /* a file or directory name */
     AH_ARG_NUMBER, /* a finite decimal within [min, max] (text.h's grammar) */
-    AH_ARG_WHOLE   /* a whole number within [min, max] */
+    AH_ARG_WHOLE,  /* a whole number within [min, max] */
+    AH_ARG_LIST    /* numbers separated by commas, 1 to AH_ARGS_MAX_LIST: a->list, a->n_list */
 } ah_arg_kind;
 
 /* Row flags. */
@@ -47,6 +56,7 @@ enum {
 };
 
 #define AH_ARGS_MAX_REPEAT 3 /* --cycles: the data directories a script may read */
+#define AH_ARGS_MAX_LIST 32  /* values of one AH_ARG_LIST option */
 
 /* ORDER OPTION: the ids; rows of ah_option_table may share an id (one option whose help
  * differs by command). */
@@ -95,6 +105,17 @@ typedef enum {
     AH_O_SUBMIT,
     AH_O_PARTITION,
     AH_O_TIME_LIMIT,
+    /* cycle, map, pv (cli_engine.c) */
+    AH_O_ENGINE_FIELD, /* a number into ah_engine_opts at the row's data (an offsetof) */
+    AH_O_LOAD_CONTROL,
+    AH_O_CONTROL,      /* a valve event or load: ah_control_defs[data], in its unit */
+    AH_O_CONTROL_DEG,  /* a valve event as crank angles: ah_control_defs[data] */
+    AH_O_RPM,
+    AH_O_ROD_RATIO,
+    AH_O_TANK_PRESSURE, /* map: the sweep FROM:TO:N; cycle, pv: an ENGINE_FIELD row */
+    AH_O_PLOT,
+    AH_O_LOG,
+    AH_O_REFERENCE,
     AH_O_COUNT
 } ah_option_id;
 
@@ -107,8 +128,10 @@ typedef struct {
     ah_option_id id;
     const char *metavar; /* the argument in the help: "MIB" */
     double min, max;     /* AH_ARG_NUMBER, AH_ARG_WHOLE: the allowed range */
-    const char *allowed; /* the range in words, for messages: "from 1 to 1048576 MiB" */
+    const char *allowed; /* the range in words, for messages: "from 1 to 1048576 MiB"; the
+                            unit for the engine options: "m^3" */
     const char *help;    /* one or more lines ('\n'), without the indentation */
+    size_t data;         /* the handler's: an offsetof, a control's index */
 } ah_option;
 
 extern const ah_option ah_option_table[];
@@ -128,6 +151,9 @@ typedef struct {
     const ah_option *opt; /* the option's row; NULL for a positional word */
     const char *value;    /* its argument as written, or the positional word */
     double number;        /* AH_ARG_NUMBER, AH_ARG_WHOLE: the value */
+    double list[AH_ARGS_MAX_LIST]; /* AH_ARG_LIST: the values */
+    int n_list;
+    int engine_style;     /* cycle, map, pv: their messages (set by ah_args_init) */
     /* the script options' data directories, made absolute against the working directory */
     char dirs[AH_ARGS_MAX_REPEAT][4096];
     int n_dirs;

@@ -18,20 +18,16 @@ typedef struct {
     int reference;
 } pv_opts;
 
-static int flag(ah_cycle_opts *co, ah_opts *o, int *out)
-{
-    if (o->inline_value) return ah_usage_error(co->cmd, "--%s takes no value", o->name);
-    *out = 1;
-    return 1;
-}
-
-static int pv_extra(void *ctx, ah_cycle_opts *co, ah_opts *o)
+static int pv_extra(void *ctx, ah_cycle_opts *co, const ah_args *a)
 {
     pv_opts *po = ctx;
-    if (strcmp(o->name, "out") == 0) return (po->out = ah_opt_value(o)) ? 1 : 2;
-    if (strcmp(o->name, "log") == 0) return flag(co, o, &po->log);
-    if (strcmp(o->name, "reference") == 0) return flag(co, o, &po->reference);
-    return 0;
+    (void)co;
+    switch (a->opt->id) {
+    case AH_O_OUT: po->out = a->value; return 1;
+    case AH_O_LOG: po->log = 1; return 1;
+    case AH_O_REFERENCE: po->reference = 1; return 1;
+    default: return 0;
+    }
 }
 
 /* The title's name of the mode and the paper's figure of it. */
@@ -120,9 +116,8 @@ static void pv_help(FILE *f)
  * build and the output file: -1 to go on, or the exit status. */
 static int pv_parse(ah_cycle_opts *co, pv_opts *po, int argc, char **argv)
 {
-    static const char *const names[] = {"out", "log", "reference", NULL};
-    ah_cycle_opts_init(co, "airhybrid pv", 1);
-    int rc = ah_cycle_opts_parse(co, argc, argv, pv_extra, po, names);
+    ah_cycle_opts_init(co, "airhybrid pv", AH_CMD_PV);
+    int rc = ah_cycle_opts_parse(co, argc, argv, pv_extra, po);
     if (rc == AH_PARSE_HELP) {
         pv_help(stdout);
         return ah_cli_flush_stdout(co->cmd);

@@ -1,4 +1,5 @@
-/* cli_util.c — option parsing and the shared engine options (see cli.h). */
+/* cli_util.c — the helpers the commands share: numbers, usage errors, JSON on stdout, and
+ * the engine options' defaults and help (their rows are in cli_options.c) (see cli.h). */
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -10,66 +11,9 @@
 #include "text.h"
 #include "units.h"
 
-void ah_opts_init(ah_opts *o, int argc, char **argv, const char *cmd)
-{
-    o->argc = argc;
-    o->argv = argv;
-    o->i = 1;
-    o->cmd = cmd;
-    o->name = NULL;
-    o->inline_value = NULL;
-}
-
-int ah_opt_next(ah_opts *o)
-{
-    static char buf[128];
-    if (o->i >= o->argc) return -1;
-    const char *w = o->argv[o->i];
-    if (strcmp(w, "--") == 0) {
-        o->i++;
-        return 0;
-    }
-    if (strncmp(w, "--", 2) != 0 || w[2] == '\0') return 0;
-    o->i++;
-    const char *eq = strchr(w + 2, '=');
-    if (eq) {
-        size_t n = (size_t)(eq - (w + 2));
-        if (n >= sizeof buf) n = sizeof buf - 1;
-        memcpy(buf, w + 2, n);
-        buf[n] = '\0';
-        o->name = buf;
-        o->inline_value = eq + 1;
-    } else {
-        o->name = w + 2;
-        o->inline_value = NULL;
-    }
-    return 1;
-}
-
-const char *ah_opt_value(ah_opts *o)
-{
-    if (o->inline_value) return o->inline_value;
-    if (o->i >= o->argc) {
-        ah_usage_error(o->cmd, "--%s needs a value", o->name);
-        return NULL;
-    }
-    return o->argv[o->i++];
-}
-
 int ah_parse_number(const char *s, double *out)
 {
     return ah_parse_decimal(s, strlen(s), out) == AH_NUM_OK ? 0 : -1;
-}
-
-int ah_opt_number(ah_opts *o, const char *unit, double *out)
-{
-    const char *v = ah_opt_value(o);
-    if (!v) return -1;
-    if (ah_parse_number(v, out)) {
-        ah_usage_error(o->cmd, "--%s '%s' is not a number (%s expected)", o->name, v, unit);
-        return -1;
-    }
-    return 0;
 }
 
 int ah_usage_error(const char *cmd, const char *fmt, ...)
@@ -88,63 +32,6 @@ void ah_engine_opts_defaults(ah_engine_opts *eo)
     ah_engine_defaults(&eo->engine);
     eo->tank_pressure = 2e6;
     eo->tank_temperature = 300.0;
-}
-
-int ah_engine_opts_parse(ah_engine_opts *eo, ah_opts *o)
-{
-    ah_engine *e = &eo->engine;
-    static const struct {
-        const char *name, *unit;
-        size_t off;
-    } nums[] = {
-        {"displacement", "m^3", offsetof(ah_engine, displacement)},
-        {"compression-ratio", "a ratio", offsetof(ah_engine, compression_ratio)},
-        {"wot-intake-pressure", "Pa", offsetof(ah_engine, intake_pressure)},
-        {"intake-temperature", "K", offsetof(ah_engine, intake_temperature)},
-        {"exhaust-pressure", "Pa", offsetof(ah_engine, exhaust_pressure)},
-        {"backflow-temperature", "K", offsetof(ah_engine, backflow_temperature)},
-        {"lhv", "J/kg", offsetof(ah_engine, lhv)},
-        {"combustion-efficiency", "a fraction", offsetof(ah_engine, combustion_efficiency)},
-        {"eps-v", "a fraction", offsetof(ah_engine, eps_v)},
-        {"afr", "a ratio", offsetof(ah_engine, afr_stoich)},
-        {"afr-rich", "a ratio", offsetof(ah_engine, afr_rich)},
-        {"throttle-min-pressure", "Pa", offsetof(ah_engine, throttle_min_pressure)},
-        {"peak-pressure-limit", "Pa", offsetof(ah_engine, peak_pressure_limit)},
-        {"friction-a", "bar", offsetof(ah_engine, fmep_a)},
-        {"friction-b", "bar per 1000 rpm", offsetof(ah_engine, fmep_b)},
-        {"friction-c", "bar per (1000 rpm)^2", offsetof(ah_engine, fmep_c)},
-    };
-    for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++)
-        if (strcmp(o->name, nums[k].name) == 0) {
-            double v;
-            if (ah_opt_number(o, nums[k].unit, &v)) return 2;
-            *(double *)((char *)e + nums[k].off) = v;
-            return 1;
-        }
-    if (strcmp(o->name, "gas-constant") == 0) {
-        if (ah_opt_number(o, "J/(kg K)", &e->gas.r)) return 2;
-        return 1;
-    }
-    if (strcmp(o->name, "gamma") == 0) {
-        if (ah_opt_number(o, "a ratio > 1", &e->gas.gamma)) return 2;
-        return 1;
-    }
-    if (strcmp(o->name, "load-control") == 0) {
-        const char *v = ah_opt_value(o);
-        if (!v) return 2;
-        if (strcmp(v, "throttle") == 0) e->control = AH_CONTROL_THROTTLE;
-        else if (strcmp(v, "quality") == 0) e->control = AH_CONTROL_QUALITY;
-        else {
-            ah_usage_error(o->cmd, "--load-control '%s' is not allowed: throttle or quality", v);
-            return 2;
-        }
-        return 1;
-    }
-    if (strcmp(o->name, "tank-pressure") == 0)
-        return ah_opt_number(o, "Pa", &eo->tank_pressure) ? 2 : 1;
-    if (strcmp(o->name, "tank-temperature") == 0)
-        return ah_opt_number(o, "K", &eo->tank_temperature) ? 2 : 1;
-    return 0;
 }
 
 void ah_engine_opts_help(FILE *f)

@@ -2,7 +2,8 @@
  * exact message a user sees: the one number grammar (no hex, no inf; the CSV reader's),
  * ranges (--memory-limit values that used to round to 0 or overflow size_t), an option given
  * twice, a fourth --cycles, did-you-mean, another command's option, relative --cycles made
- * absolute against the working directory, and the help listing only a command's rows. */
+ * absolute against the working directory, the help listing only a command's rows, and the
+ * engine options of cycle, map and pv (comma lists, -deg rows, their wording). */
 #define _XOPEN_SOURCE 700
 #include <stdlib.h>
 #include <string.h>
@@ -10,6 +11,7 @@
 
 #include "ahtest.h"
 #include "cli.h"
+#include "cli_engine.h"
 #include "cli_options.h"
 #include "text.h"
 
@@ -174,12 +176,88 @@ static void test_help(void **state)
     assert_null(strstr(R.out, "--csv"));
 }
 
+/* cycle, map and pv read their engine options from the table (issue 10): a comma list
+ * (AH_ARG_LIST) into a->list, the crank-angle row of a valve event with the control's index,
+ * and the messages those commands always had. */
+static int list_run(int argc, char **argv)
+{
+    ah_args_init(&A, AH_CMD_MAP, "airhybrid map", argc, argv);
+    int r = ah_args_next(&A);
+    if (r != AH_ARGS_OPTION) return 2;
+    printf("%d %zu %d %.17g %.17g\n", (int)A.opt->id, A.opt->data, A.n_list, A.list[0],
+           A.n_list > 1 ? A.list[1] : -1.0);
+    return 0;
+}
+
+static void test_engine_list(void **state)
+{
+    (void)state;
+    char want[128];
+    /* inline, with the -deg row: two angles, as the words say */
+    run(list_run, (const char *const[]){"map", "--intake-close-deg=200,250.5", NULL});
+    assert_int_equal(R.rc, 0);
+    snprintf(want, sizeof want, "%d %d 2 200 250.5\n", (int)AH_O_CONTROL_DEG,
+             (int)AH_CTL_INTAKE_CLOSE);
+    assert_string_equal(R.out, want);
+    run(list_run, (const char *const[]){"map", "--fuel-mass", "1e-5", NULL});
+    snprintf(want, sizeof want, "%d %d 1 1.0000000000000001e-05 -1\n", (int)AH_O_CONTROL,
+             (int)AH_CTL_FUEL_MASS);
+    assert_string_equal(R.out, want);
+    expect_error(AH_CMD_MAP, WORDS("--intake-close", "1e-3,x"),
+                 "airhybrid x: --intake-close 'x' is not a number (m^3 expected)");
+    expect_error(AH_CMD_MAP, WORDS("--intake-close-deg", "1,,2"),
+                 "airhybrid x: --intake-close-deg '' is not a number (crank degrees expected)");
+    char many[33 * 2 + 1] = "";
+    for (int i = 0; i < 33; i++) strcat(many, i ? ",1" : "1");
+    expect_error(AH_CMD_PV, WORDS("--charging-close", many),
+                 "airhybrid x: --charging-close has more than 32 values");
+    /* the engine commands' wording for the parser's own messages */
+    expect_error(AH_CMD_CYCLE, WORDS("--rpm"), "airhybrid x: --rpm needs a value\n");
+    expect_error(AH_CMD_CYCLE, WORDS("--rpm", "0x10"),
+                 "airhybrid x: --rpm '0x10' is not a number (rpm expected)");
+    expect_error(AH_CMD_CYCLE, WORDS("--json=1"), "airhybrid x: --json takes no value\n");
+    expect_error(AH_CMD_CYCLE, WORDS("--frction-b", "1"),
+                 "airhybrid x: unknown option --frction-b; did you mean --friction-b? "
+                 "(airhybrid x --help)");
+    expect_error(AH_CMD_CYCLE, WORDS("--plot", "x"),
+                 "airhybrid x: unknown option --plot (airhybrid x --help lists the options)");
+    /* an engine number given again: the last counts, as it always did */
+    parse(AH_CMD_CYCLE, WORDS("--rpm", "1000", "--rpm=2000", "--help=x"));
+    assert_int_equal(R.rc, 0);
+}
+
+/* The control rows name ah_control_defs' options: one row per control with its index, and a
+ * -deg row exactly for the valve events. */
+static void test_engine_rows(void **state)
+{
+    (void)state;
+    for (int k = 0; k < AH_CTL_COUNT; k++) {
+        const ah_control_def *d = &ah_control_defs[k];
+        char deg[64];
+        snprintf(deg, sizeof deg, "%s-deg", d->opt);
+        int plain = 0, angle = 0;
+        for (size_t r = 0; r < ah_option_count; r++) {
+            const ah_option *o = &ah_option_table[r];
+            if (strcmp(o->name, d->opt) == 0)
+                plain += o->id == AH_O_CONTROL && o->data == (size_t)k &&
+                         o->cmds == AH_CMDS_ENGINE && o->arg == AH_ARG_LIST;
+            if (strcmp(o->name, deg) == 0)
+                angle += o->id == AH_O_CONTROL_DEG && o->data == (size_t)k &&
+                         o->cmds == AH_CMDS_ENGINE && o->arg == AH_ARG_LIST;
+        }
+        if (plain != 1 || angle != (d->valve ? 1 : 0))
+            fail_msg("control %s: %d rows, %d -deg rows (expected 1 and %d)", d->opt, plain,
+                     angle, d->valve);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_number_grammar), cmocka_unit_test(test_memory_limit),
         cmocka_unit_test(test_repeats),        cmocka_unit_test(test_unknown),
         cmocka_unit_test(test_cycles_absolute), cmocka_unit_test(test_help),
+        cmocka_unit_test(test_engine_list),    cmocka_unit_test(test_engine_rows),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     free(R.out);
