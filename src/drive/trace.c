@@ -186,6 +186,16 @@ static ah_num_result parse_number(const char *s, const char *e, double *x)
     return ah_parse_decimal(s, (size_t)(e - s), x);
 }
 
+ah_status ah_scan_time_order(const char *src, size_t lineno, double t, double t_prev,
+                             size_t prev_line, char *err, size_t errsz)
+{
+    if (t > t_prev) return AH_OK;
+    return ah_errf(AH_ERR_PARSE, err, errsz,
+                   "%s:%zu: time %.10g s is not after the previous sample (%.10g s, line %zu): "
+                   "time must increase strictly",
+                   src, lineno, t, t_prev, prev_line);
+}
+
 ah_status ah_scan_number_error(ah_num_result nr, const char *src, size_t lineno, const char *what,
                                const char *fs, const char *fe, const char *ls, const char *le,
                                char *err, size_t errsz)
@@ -389,13 +399,9 @@ ah_status ah_trace_parse_csv(const char *text, size_t len, const char *source, a
         rc = parse_row(ls, le, &lay, src, body.lineno, row, err, errsz);
         if (rc != AH_OK) goto fail;
         /* Checked here, not only in ah_trace_check, so that the message names the line. */
-        if (k > 0 && !(row[0] > out->t[k - 1])) {
-            rc = ah_errf(AH_ERR_PARSE, err, errsz,
-                         "%s:%zu: time %.10g s is not after the previous sample (%.10g s, line "
-                         "%zu): time must increase strictly",
-                         src, body.lineno, row[0], out->t[k - 1], prev_line);
+        if (k > 0 && (rc = ah_scan_time_order(src, body.lineno, row[0], out->t[k - 1],
+                                              prev_line, err, errsz)))
             goto fail;
-        }
         out->t[k] = row[0];
         out->v[k] = speed_to_si(row[1], lay.speed);
         if (out->grade) out->grade[k] = lay.grade == GRADE_PERCENT ? row[2] / 100.0 : row[2];

@@ -91,6 +91,10 @@ int ah_scan_is_content(const char *ls, const char *le);
  * may exceed max: the extra fields are counted, not stored). */
 size_t ah_scan_split(const char *s, const char *e, char sep, const char **fs, const char **fe,
                     size_t max);
+/* AH_OK when sample time t (s, on line lineno) comes after t_prev (on line prev_line);
+ * AH_ERR_PARSE naming both lines otherwise: time must increase strictly. */
+ah_status ah_scan_time_order(const char *src, size_t lineno, double t, double t_prev,
+                             size_t prev_line, char *err, size_t errsz);
 /* The message of a number field [fs, fe) of line [ls, le) that did not read (nr, not
  * AH_NUM_OK): "SRC:LINE: WHAT "x" in "line" is not a number: ..." and its kin.  Returns
  * AH_ERR_PARSE. */

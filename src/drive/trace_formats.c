@@ -328,13 +328,9 @@ ah_status ah_trace_parse(const char *text, size_t len, const char *source, ah_tr
         double row[3];
         rc = parse_row(ls, le, &lay, src, body.lineno, row, err, errsz);
         if (rc != AH_OK) goto fail;
-        if (k > 0 && !(row[0] > out->t[k - 1])) {
-            rc = ah_errf(AH_ERR_PARSE, err, errsz,
-                         "%s:%zu: time %.10g s is not after the previous sample (%.10g s, line "
-                         "%zu): time must increase strictly",
-                         src, body.lineno, row[0], out->t[k - 1], prev_line);
+        if (k > 0 && (rc = ah_scan_time_order(src, body.lineno, row[0], out->t[k - 1],
+                                              prev_line, err, errsz)))
             goto fail;
-        }
         out->t[k] = row[0];
         out->v[k] = row[1];
         if (out->grade) out->grade[k] = row[2];
