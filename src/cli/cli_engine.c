@@ -189,18 +189,30 @@ static int parse_mode(ah_cycle_opts *co, const char *word)
 }
 
 /* A control's value: one number, or (map) a comma list. */
-static int parse_control(ah_cycle_opts *co, const ah_args *args, int k, int deg)
+/* ah_args' before_value: a control given a second time, or with its -deg row, is refused
+ * before its value is read (the order these commands always had). */
+static int control_given(void *ud, const ah_option *r)
 {
-    ah_control_arg *a = &co->ctl[k];
-    const ah_control_def *d = &ah_control_defs[k];
-    const char *name = args->opt->name;
+    ah_cycle_opts *co = ud;
+    if (r->id != AH_O_CONTROL && r->id != AH_O_CONTROL_DEG) return 0;
+    int deg = r->id == AH_O_CONTROL_DEG;
+    const ah_control_arg *a = &co->ctl[r->data];
+    const ah_control_def *d = &ah_control_defs[r->data];
     if (a->given == (deg ? 2 : 1))
-        return ah_usage_error(co->cmd, "--%s is given twice (%s)", name,
+        return ah_usage_error(co->cmd, "--%s is given twice (%s)", r->name,
                               co->lists ? "give several settings as one comma list"
                                         : "one value per option");
     if (a->given)
-        return ah_usage_error(co->cmd, "--%s and --%s%s both set %s: give one of them", name,
-                              d->opt, deg ? "" : "-deg", d->field);
+        return ah_usage_error(co->cmd, "--%s and --%s%s both set %s: give one of them",
+                              r->name, d->opt, deg ? "" : "-deg", d->field);
+    return 0;
+}
+
+/* A control's values (control_given has refused a repeat). */
+static int parse_control(ah_cycle_opts *co, const ah_args *args, int k, int deg)
+{
+    ah_control_arg *a = &co->ctl[k];
+    const char *name = args->opt->name;
     a->n = args->n_list;
     memcpy(a->v, args->list, (size_t)args->n_list * sizeof a->v[0]);
     if (a->n > 1 && !co->lists)
@@ -241,6 +253,8 @@ int ah_cycle_opts_parse(ah_cycle_opts *co, int argc, char **argv, ah_cycle_opts_
     ah_args *a = malloc(sizeof *a);
     if (!a) return ah_usage_error(co->cmd, "out of memory");
     ah_args_init(a, co->cmd_bit, co->cmd, argc, argv);
+    a->before_value = control_given;
+    a->before_ud = co;
     int r, rc = 0;
     while (!rc && (r = ah_args_next(a)) != AH_ARGS_END) {
         if (r == AH_ARGS_ERROR) {

@@ -418,6 +418,7 @@ static int take_option(ah_args *a, const char *w)
     }
     a->opt = r;
     a->value = NULL;
+    if (a->before_value && a->before_value(a->before_ud, r)) return AH_ARGS_ERROR;
     if (r->arg == AH_ARG_FLAG) {
         /* the engine commands: --help=anything is help, as it always was */
         if (inline_value && a->engine_style && r->id != AH_O_HELP)

@@ -154,6 +154,11 @@ typedef struct {
     double list[AH_ARGS_MAX_LIST]; /* AH_ARG_LIST: the values */
     int n_list;
     int engine_style;     /* cycle, map, pv: their messages (set by ah_args_init) */
+    /* NULL, or called with each option's row before its value is taken: nonzero refuses the
+     * option (after a message), so that "given twice" is said before anything about the
+     * value (cycle, map, pv: a control given twice, or with its -deg row) */
+    int (*before_value)(void *ud, const ah_option *r);
+    void *before_ud;
     /* the script options' data directories, made absolute against the working directory */
     char dirs[AH_ARGS_MAX_REPEAT][4096];
     int n_dirs;

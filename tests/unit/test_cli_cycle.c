@@ -399,6 +399,12 @@ static void test_crank_angles(void **state)
     expect_error(2, "compression stroke");
     CYCLE("motor", "--charging-close-deg", "30", "--charging-close", "1e-3");
     expect_error(2, "give one of them");
+    /* the repetition is named before anything about the second value (the shared option
+     * table takes the value only after its before_value hook) */
+    CYCLE("motor", "--charging-close-deg", "30", "--charging-close", "x");
+    expect_error(2, "--charging-close and --charging-close-deg both set charging_close");
+    CYCLE("motor", "--charging-close", "1e-3", "--charging-close");
+    expect_error(2, "--charging-close is given twice (one value per option)");
     CYCLE("motor", "--rod-ratio", "1.2");
     expect_error(2, "--rod-ratio");
     assert_string_equal(R.out, "");
