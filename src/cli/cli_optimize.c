@@ -285,7 +285,10 @@ static ah_report_run report_run_of(const char *name, const ah_sim_summary *sum,
                            .charging_valve = cfg->charging_valve,
                            .tank_min_pressure = cfg->tank.min_pressure,
                            .tank_max_pressure = cfg->tank.max_pressure,
-                           .tank_temperature = cfg->tank_temperature};
+                           .tank_temperature = cfg->tank_temperature,
+                           /* the exergy's dead state, as the run's (sim.c) */
+                           .tank_ambient_temperature = cfg->tank.ambient_temperature,
+                           .ambient_pressure = cfg->ambient_pressure};
 }
 
 /* Before the optimisation: a scenario given, --compare with --report, and every output

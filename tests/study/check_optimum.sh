@@ -60,6 +60,13 @@ cor=$(sed -n 's/^ *"corrected_fuel_energy_J": *\([^,]*\),*$/\1/p' opt.json)
 awk -v a="$cor" -v b="$row" 'BEGIN { exit !(a != "null" && a != "" && a == b + 0) }' &&
     ok "optimize --json: the replay's corrected fuel = its fuel" || bad "optimize --json: corrected $cor, fuel $row"
 
+# the optimum's report: its exergy figure needs the run's dead state (it was NaN, and the
+# report refused to draw: "series 0 ("exergy"): y[0] is -nan")
+if "$AH" optimize "$SRC/scenarios/paper_hybrid.lua" --set dt=1 --set allow_coarse_dt=true \
+    --grid 51 --report optrep > /dev/null 2> optrep.err && [ -s optrep/report.html ] &&
+    [ -s optrep/tank_state.png ]; then ok "optimize --report writes the report"
+else bad "optimize --report: $(cat optrep.err)"; fi
+
 "$AH" sweep "$STUDY" -j 2 --out two.csv --quiet
 same "-j 2 = -j 1" one.csv two.csv
 for k in 1 2; do "$AH" sweep "$STUDY" -j 1 --shard $k/2 --out shard$k.csv --quiet; done
