@@ -11,7 +11,7 @@ s.description = "Tank and engine sizing of the paper's hybrid car: the DP optimu
 s.scenarios = { "../paper_hybrid.lua" }  -- the optimum does not depend on the strategy
 s.set = { "dt=1", "allow_coarse_dt=true" }
 s.runs = "optimum"
-s.optimum = { grid = 101, temperature_grid = 7 }  -- 7 temperature levels: docs/studies.md
+s.optimum = { grid = 201, temperature_grid = 7 }  -- 201 pressure levels, 7 temperature levels: docs/studies.md
 s.outputs[#s.outputs + 1] = "optimum.predicted_fuel_energy_J"
 s.outputs[#s.outputs + 1] = "optimum.replay_difference"
 return s
