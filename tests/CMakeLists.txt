@@ -155,4 +155,6 @@ set_tests_properties(sweep PROPERTIES TIMEOUT 600)
 # grid's error, its end constraint met, the same as `airhybrid optimize`, -j and shards alike.
 add_test(NAME sweep_optimum COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/check_optimum.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR})
-set_tests_properties(sweep_optimum PROPERTIES TIMEOUT 600)
+# it draws the optimum's report: Fontconfig's leaks are suppressed as for unit_plot
+set_tests_properties(sweep_optimum PROPERTIES TIMEOUT 600
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
