@@ -92,25 +92,6 @@ typedef struct {
     ah_operating_point op;
 } engine_out;
 
-static void op_blend(ah_operating_point *a, const ah_operating_point *b, double f)
-{
-#define MIX(x) a->x = (1.0 - f) * a->x + f * b->x
-    MIX(torque);
-    MIX(indicated_torque);
-    MIX(friction_torque);
-    MIX(work);
-    MIX(fuel);
-    MIX(heat);
-    MIX(tank_mass);
-    MIX(tank_enthalpy);
-    MIX(intake_mass);
-    MIX(intake_enthalpy);
-    MIX(exhaust_mass);
-    MIX(exhaust_enthalpy);
-#undef MIX
-    if (b->peak_pressure > a->peak_pressure) a->peak_pressure = b->peak_pressure;
-}
-
 static ah_status engine_stage(const dp_model *md, const ah_tank *tank, ah_mode m, int gear,
                               double v, double fdem, engine_out *o)
 {
@@ -165,7 +146,7 @@ static ah_status engine_stage(const dp_model *md, const ah_tank *tank, ah_mode m
                 o->op.fit = tdem < cut.torque ? AH_FIT_CLAMPED_MIN : AH_FIT_EXACT;
             } else {
                 double f = (o->op.torque - tdem) / (o->op.torque - cut.torque);
-                op_blend(&o->op, &cut, f);
+                ah_load_blend(&o->op, &cut, f);
                 o->op.fit = AH_FIT_EXACT;
             }
             o->op.mode = AH_MODE_CUTOFF;
