@@ -115,6 +115,45 @@ do
     check("demand_torque driving = F / (k eta)", near(airhybrid.demand_torque(s, g), 500 / (k * eta), 1e-12))
 end
 
+-- 2b. paper_hybrid's gear rule and eq 56 driving, which it computes on the run's constants
+--     read at its first step (not through airhybrid.shift, gear_speed, demand_torque): one
+--     gear up above 2500 rpm (not past the top), one down below 1000 rpm (not below first),
+--     kept between; supercharging just above the full-load torque at w = k v, in the gear
+--     the rule gives, and not just below it.
+do
+    local n = #veh.gear_ratios
+    local function gear_for(g, rpm)
+        local strat = airhybrid.strategies.paper_hybrid { supercharge = false }
+        local _, got = strat.step(state { gear = g, engine_speed = rpm * RPM, soc_pressure = 0.9 })
+        return got
+    end
+    for g = 1, n do
+        local up, down = math.min(g + 1, n), math.max(g - 1, 1)
+        check(("paper_hybrid gear %d at 3000 rpm -> %d"):format(g, up), gear_for(g, 3000) == up,
+            gear_for(g, 3000))
+        check(("paper_hybrid gear %d at 900 rpm -> %d"):format(g, down), gear_for(g, 900) == down,
+            gear_for(g, 900))
+        check(("paper_hybrid gear %d at 1800 rpm -> %d"):format(g, g), gear_for(g, 1800) == g,
+            gear_for(g, 1800))
+    end
+    -- in 2nd at 2600 rpm the rule shifts to 3rd: the torque is the 3rd gear's
+    local v = 45 * KMH
+    local k = veh.gear_ratios[3] / veh.wheel_radius
+    local _, tmax = model:envelope("conventional", k * v)
+    local eta = veh.driveline_efficiency
+    local function mode_for(torque)
+        local strat = airhybrid.strategies.paper_hybrid()
+        local f = torque * k * eta -- the force whose demanded torque is `torque` (driving)
+        local m, g = strat.step(state { force = f, speed = v, gear = 2, engine_speed = 2600 * RPM,
+            soc_pressure = 0.9 })
+        return m .. " in " .. g
+    end
+    check("paper_hybrid: 1.01 x full-load torque in 3rd -> supercharge",
+        mode_for(1.01 * tmax) == "supercharge in 3", mode_for(1.01 * tmax))
+    check("paper_hybrid: 0.99 x full-load torque in 3rd -> conventional (tank full, 45 km/h > 40)",
+        mode_for(0.99 * tmax) == "conventional in 3", mode_for(0.99 * tmax))
+end
+
 -- 3. paper_conventional: down into first gear below 1000 rpm; idles only when both the speed
 --    and the target are at rest.
 do

@@ -45,10 +45,12 @@ return function(p)
     local fallback_conv = { fallback = "conventional" }
 
     -- what never changes during a run, read from the state once (each read of the read-only
-    -- state costs a lookup through its view)
-    local shift, gear_speed, demand_torque = airhybrid.shift, airhybrid.gear_speed,
-        airhybrid.demand_torque
+    -- state costs a lookup through its view): the gear rule and eq 56 below are
+    -- airhybrid.shift, gear_speed and demand_torque written out on these locals (the same
+    -- arithmetic in the same order, so the same numbers; a Lua call and its six view reads
+    -- per step cost more than the rest of the rule chain)
     local e_empty, slip, vmax, engine
+    local ratios, n_gears, radius, eta = {}, nil, nil, nil
 
     return {
         name = "paper_hybrid",
@@ -57,17 +59,28 @@ return function(p)
             if not engine then
                 e_empty = empty or s.tank_min_pressure * 1.05
                 slip, vmax, engine = s.clutch_slip_speed, s.max_speed, s.engine
+                n_gears, radius, eta = s.n_gears, s.wheel_radius, s.driveline_efficiency
+                for i = 1, n_gears do ratios[i] = s.gear_ratios[i] end
             end
             local speed = s.speed
             if speed < stop and s.target_speed < stop then
                 launching = true -- the next start is on the motor
                 return "off", 1
             end
-            -- the paper's gear rule, then eq 56 inverted
-            local g = shift(s, down, up)
-            local w = gear_speed(s, g)
+            -- the paper's gear rule (airhybrid.shift), then eq 56 inverted (gear_speed,
+            -- demand_torque: the driveline efficiency in the direction the power flows)
+            local g, w_e = s.gear, s.engine_speed
+            if w_e > up and g < n_gears then
+                g = g + 1
+            elseif w_e < down and g > 1 then
+                g = g - 1
+            end
+            local ratio = ratios[g]
+            local w = ratio * speed / radius
             local force = s.force
-            local torque = demand_torque(s, g)
+            local k = ratio / radius
+            local torque
+            if force >= 0 then torque = force / (k * eta) else torque = force * eta / k end
             if force < 0 then
                 launching = false
                 if braking == "decel" then return "pump", g, fallback_conv end
