@@ -8,8 +8,8 @@
 #include "units.h"
 
 static ah_status four_point(const ah_load_model *lm, ah_reservoir tk, double p1, double Vo,
-                            double Vc, double mf, ah_operating_point *op, char *err,
-                            size_t errsz);
+                            double Vc, double mf, int peak_only, ah_operating_point *op,
+                            char *err, size_t errsz);
 
 void ah_load_model_init(ah_load_model *lm, const ah_engine *e)
 {
@@ -25,8 +25,8 @@ void ah_load_model_init(ah_load_model *lm, const ah_engine *e)
     memset(&lm->conv_zero, 0, sizeof lm->conv_zero);
     memset(&lm->conv_slope, 0, sizeof lm->conv_slope);
     memset(&lm->cutoff, 0, sizeof lm->cutoff);
-    if (four_point(lm, none, p1, NAN, NAN, NAN, &a, NULL, 0) == AH_OK &&
-        four_point(lm, none, p2, NAN, NAN, NAN, &b, NULL, 0) == AH_OK) {
+    if (four_point(lm, none, p1, NAN, NAN, NAN, 0, &a, NULL, 0) == AH_OK &&
+        four_point(lm, none, p2, NAN, NAN, NAN, 0, &b, NULL, 0) == AH_OK) {
 #define AFFINE(f)                                                                           \
     lm->conv_slope.f = (a.f - b.f) / (p1 - p2);                                            \
     lm->conv_zero.f = a.f - lm->conv_slope.f * p1
@@ -41,7 +41,8 @@ void ah_load_model_init(ah_load_model *lm, const ah_engine *e)
 #undef AFFINE
     }
     ah_controls_default(&lm->cutoff.controls);
-    four_point(lm, none, e->throttle_min_pressure, NAN, NAN, 0.0, &lm->cutoff, NULL, 0);
+    four_point(lm, none, e->throttle_min_pressure, NAN, NAN, 0.0, 0, &lm->cutoff, NULL,
+               0);
     lm->cutoff.mode = AH_MODE_CUTOFF;
 }
 
@@ -131,8 +132,8 @@ void ah_load_blend(ah_operating_point *a, const ah_operating_point *b, double f)
  * (eqs 39-40); the pumping loop (eq 41 with the clearance swept).  Used for conventional,
  * idle, supercharge and undercharge; tests replay every solution through the full chain. */
 static ah_status four_point(const ah_load_model *lm, ah_reservoir tk, double p1, double Vo,
-                            double Vc, double mf, ah_operating_point *op, char *err,
-                            size_t errsz)
+                            double Vc, double mf, int peak_only, ah_operating_point *op,
+                            char *err, size_t errsz)
 {
     const ah_engine *e = lm->e;
     const ah_gas *g = &e->gas;
@@ -199,10 +200,18 @@ static ah_status four_point(const ah_load_model *lm, ah_reservoir tk, double p1,
                            "the constant-pressure heat release would end past BDC (V_4' = %g "
                            "m^3 > V_M = %g m^3)",
                            V4, VM);
+        if (p3 > peak) peak = p3;
+        if (peak_only) {
+            op->peak_pressure = peak;
+            return AH_OK;
+        }
         double T5 = T4 * pow(V4 / VM, gm1);
         W += p3 * (V4 - Vm) + m * g->cv * (T4 - T5); /* eqs 38, 40 */
-        if (p3 > peak) peak = p3;
     } else {
+        if (peak_only) {
+            op->peak_pressure = peak;
+            return AH_OK;
+        }
         W += m * g->cv * (T2 - T2 / lm->eps_g1); /* motored: back down the same isentrope */
     }
     W += (p1 - e->exhaust_pressure) * VM; /* the pumping loop, docs/model.md 3.3 */
@@ -380,9 +389,10 @@ static void controls_at(const path_ctx *pc, double x, ah_controls *c)
     }
 }
 
-static ah_status full_point(path_ctx *pc, double x, double omega, ah_operating_point *op)
+/* The cycle at x on the path; with peak_only, only op->peak_pressure is set (the same
+ * number the whole cycle gives: the search for the peak-pressure limit needs no more). */
+static ah_status full_point(path_ctx *pc, double x, int peak_only, ah_operating_point *op)
 {
-    (void)omega;
     const ah_engine *e = pc->lm->e;
     ah_controls c;
     controls_at(pc, x, &c);
@@ -391,7 +401,9 @@ static ah_status full_point(path_ctx *pc, double x, double omega, ah_operating_p
     if (pc->mode == AH_MODE_UNDERCHARGE && isnan(Vo))
         Vo = e->v_max * pow(p1 / pc->tk.p, 1.0 / e->gas.gamma); /* eq 43 */
     if (isnan(Vc)) Vc = Vo;
-    ah_status rc = four_point(pc->lm, pc->tk, p1, Vo, Vc, c.fuel_mass, op, pc->err, pc->errsz);
+    ah_status rc =
+        four_point(pc->lm, pc->tk, p1, Vo, Vc, c.fuel_mass, peak_only, op, pc->err, pc->errsz);
+    if (peak_only) return rc;
     op->controls = c;
     return rc;
 }
@@ -420,13 +432,13 @@ static ah_status point(solver *s, double x, ah_operating_point *op, char *err, s
         if (e->control == AH_CONTROL_THROTTLE)
             conv_affine(s->lm, x, op);
         else
-            rc = four_point(s->lm, s->tk, e->intake_pressure, NAN, NAN, x, op, err, errsz);
+            rc = four_point(s->lm, s->tk, e->intake_pressure, NAN, NAN, x, 0, op, err, errsz);
         break;
     case AH_MODE_SUPERCHARGE:
     case AH_MODE_UNDERCHARGE:
         s->pc.err = err;
         s->pc.errsz = errsz;
-        rc = full_point(&s->pc, x, s->omega, op);
+        rc = full_point(&s->pc, x, 0, op);
         break;
     default: break;
     }
@@ -534,35 +546,48 @@ static void memo_point(const solver *s, const ah_operating_point *m, ah_operatin
     torques(s->lm, s->omega, op);
 }
 
-/* Supercharging stops where the peak pressure reaches its limit: bisect on the opening. */
-static ah_status super_limit(solver *s, double x0, double *x1, char *err, size_t errsz)
+/* The peak pressure of the supercharged cycle opening at x: the cycle as point() runs it up
+ * to its peak (eqs 21-36), not the expansion, the ledgers and the torques. */
+static ah_status super_peak(solver *s, double x, double *peak, char *err, size_t errsz)
 {
     ah_operating_point op;
+    s->pc.err = err;
+    s->pc.errsz = errsz;
+    ah_status rc = full_point(&s->pc, x, 1, &op);
+    *peak = op.peak_pressure;
+    return rc;
+}
+
+/* Supercharging stops where the peak pressure reaches its limit: bisect on the opening.  *a
+ * is set to the whole point at x0, which the caller needs as the path's end. */
+static ah_status super_limit(solver *s, double x0, double *x1, ah_operating_point *a,
+                             char *err, size_t errsz)
+{
     ah_status rc;
-    double limit = s->lm->e->peak_pressure_limit;
-    if ((rc = point(s, *x1, &op, err, errsz))) return rc;
-    if (op.peak_pressure <= limit) return AH_OK;
-    double fb = op.peak_pressure - limit;
-    if ((rc = point(s, x0, &op, err, errsz))) return rc;
-    if (op.peak_pressure > limit)
+    double limit = s->lm->e->peak_pressure_limit, pk;
+    if ((rc = super_peak(s, *x1, &pk, err, errsz))) return rc;
+    if ((rc = point(s, x0, a, err, errsz))) return rc;
+    if (pk <= limit) return AH_OK;
+    double fb = pk - limit;
+    if (a->peak_pressure > limit)
         return ah_errf(AH_ERR_PEAK, err, errsz,
                        "supercharging is not possible: even without tank air the peak "
                        "pressure %.4g MPa exceeds engine.peak_pressure_limit = %.4g MPa",
-                       op.peak_pressure * 1e-6, limit * 1e-6);
+                       a->peak_pressure * 1e-6, limit * 1e-6);
     /* regula falsi (Illinois) on the peak pressure, monotone in the opening */
-    double a = x0, fa = op.peak_pressure - limit, b = *x1;
+    double lo = x0, fa = a->peak_pressure - limit, b = *x1;
     int side = 0;
-    for (int i = 0; i < 100 && b - a > 1e-12 * s->lm->e->v_max; i++) {
-        double m = (a * fb - b * fa) / (fb - fa);
-        if (!(m > a && m < b)) m = 0.5 * (a + b);
-        if ((rc = point(s, m, &op, err, errsz))) return rc;
-        double fm = op.peak_pressure - limit;
+    for (int i = 0; i < 100 && b - lo > 1e-12 * s->lm->e->v_max; i++) {
+        double m = (lo * fb - b * fa) / (fb - fa);
+        if (!(m > lo && m < b)) m = 0.5 * (lo + b);
+        if ((rc = super_peak(s, m, &pk, err, errsz))) return rc;
+        double fm = pk - limit;
         if (fm <= 0.0 && fm > -1e-9 * limit) { /* feasible and close enough: the end */
-            a = m;
+            lo = m;
             break;
         }
         if (fm <= 0.0) {
-            a = m;
+            lo = m;
             fa = fm;
             if (side == -1) fb *= 0.5;
             side = -1;
@@ -573,7 +598,7 @@ static ah_status super_limit(solver *s, double x0, double *x1, char *err, size_t
             side = 1;
         }
     }
-    *x1 = a;
+    *x1 = lo;
     return AH_OK;
 }
 
@@ -591,13 +616,17 @@ ah_status ah_load_envelope(const ah_load_model *lm, ah_mode mode, double omega,
     }
     solver s;
     solver_init(&s, lm, mode, omega, tank);
-    double x0, x1;
+    double x0 = 0.0, x1 = 0.0; /* set by path_range when it succeeds */
     if ((rc = path_range(&s, &x0, &x1, err, errsz))) return rc;
     env->x_min = x0;
     env->x_max = x1;
     if (mode == AH_MODE_IDLE) return AH_OK; /* the clutch is open: zero, as solve gives */
-    if (mode == AH_MODE_SUPERCHARGE && (rc = super_limit(&s, x0, &x1, err, errsz))) return rc;
-    if ((rc = point(&s, x0, &a, err, errsz)) || (rc = point(&s, x1, &b, err, errsz))) return rc;
+    if (mode == AH_MODE_SUPERCHARGE) {
+        if ((rc = super_limit(&s, x0, &x1, &a, err, errsz))) return rc;
+    } else if ((rc = point(&s, x0, &a, err, errsz))) {
+        return rc;
+    }
+    if ((rc = point(&s, x1, &b, err, errsz))) return rc;
     env->x_max = x1;
     env->torque_min = a.torque < b.torque ? a.torque : b.torque;
     env->torque_max = a.torque < b.torque ? b.torque : a.torque;
@@ -789,10 +818,12 @@ static ah_status solve_path(solver *s, double x0, double x1, double torque,
         memo_point(s, &memo->a, &a);
         memo_point(s, &memo->b, &b);
     } else {
-        if (mode == AH_MODE_SUPERCHARGE && (rc = super_limit(s, x0, &x1, err, errsz)))
+        if (mode == AH_MODE_SUPERCHARGE) {
+            if ((rc = super_limit(s, x0, &x1, &a, err, errsz))) return rc;
+        } else if ((rc = point(s, x0, &a, err, errsz))) {
             return rc;
-        if ((rc = point(s, x0, &a, err, errsz)) || (rc = point(s, x1, &b, err, errsz)))
-            return rc;
+        }
+        if ((rc = point(s, x1, &b, err, errsz))) return rc;
         if (memo) {
             memo->valid = 1;
             memo->has_joint = 0;

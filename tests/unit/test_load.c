@@ -171,6 +171,46 @@ static void test_unreachable_and_clamping(void **state)
     assert_close(op.peak_pressure, E.peak_pressure_limit, 1e-6 * E.peak_pressure_limit);
 }
 
+/* The supercharge path ends where the peak pressure reaches engine.peak_pressure_limit
+ * (load.c searches it on the cycle's peak alone): the opening at full load, replayed through
+ * the full process chain (cycle_fourstroke.c), peaks at the limit to the search's 1e-9, and
+ * an opening 1e-6 later is refused by that chain for its peak. */
+static void test_super_limit_full_chain(void **state)
+{
+    (void)state;
+    const ah_load_model *lms[] = {&LM, &LQ};
+    const double pts[] = {0.5e6, 1.0e6, 1.5e6, 2.0e6, 2.45e6};
+    int at_limit = 0;
+    for (int k = 0; k < 2; k++)
+        for (int i = 0; i < 5; i++)
+            for (int j = 0; j < 2; j++) {
+                const ah_engine *e = lms[k]->e;
+                double limit = e->peak_pressure_limit, w = (1500.0 + 2000.0 * j) * AH_RPM;
+                ah_reservoir tk = {pts[i], 300.0 + 50.0 * j};
+                ah_operating_point op, back;
+                if (ah_load_solve(lms[k], AH_MODE_SUPERCHARGE, w, tk, 1e5, &op, err,
+                                  sizeof err))
+                    fail_msg("supercharge at p_t = %g: %s", tk.p, err);
+                assert_int_equal(op.fit, AH_FIT_CLAMPED_MAX);
+                ah_status rc = ah_load_apply(lms[k], AH_MODE_SUPERCHARGE, w, tk, &op.controls,
+                                             &back, err, sizeof err);
+                if (rc) fail_msg("replay at p_t = %g: %s", tk.p, err);
+                assert_true(back.peak_pressure <= limit);
+                double vo = op.controls.charging_open;
+                if (vo >= e->v_max) continue; /* the limit is not reached on this path */
+                at_limit++;
+                if (!(back.peak_pressure >= limit * (1.0 - 1e-9)))
+                    fail_msg("p_t = %g: the full-load opening peaks at %.12g Pa, limit %.12g",
+                             tk.p, back.peak_pressure, limit);
+                ah_controls later = op.controls;
+                later.charging_open = vo * (1.0 + 1e-6);
+                assert_int_equal(ah_load_apply(lms[k], AH_MODE_SUPERCHARGE, w, tk, &later,
+                                               &back, err, sizeof err),
+                                 AH_ERR_PEAK);
+            }
+    assert_true(at_limit >= 4); /* the search ran, not only the path's open end */
+}
+
 static void test_undercharge_envelope(void **state)
 {
     (void)state;
@@ -335,6 +375,7 @@ int main(void)
         cmocka_unit_test(test_idle_at_throttle_floor),
         cmocka_unit_test(test_fixed_torque_modes_fit),
         cmocka_unit_test(test_memo_exact),
+        cmocka_unit_test(test_super_limit_full_chain),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
