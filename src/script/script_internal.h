@@ -323,11 +323,10 @@ typedef struct {
     char *err;
     size_t errsz;
     int refused;     /* the decision was refused; err says why */
-    /* what was last written into the state table: a field is written only when it changes */
-    int written;     /* 0 until the first step has written every field */
-    double last_num[AH_SK_NUMBERS];
-    lua_Integer last_step, last_gear;
-    int last_mode, last_clutch;
+    /* the step's fields as last stored, and which of them the state table holds (a field
+     * enters it when the strategy first reads it, and is then written when it changes): a
+     * userdata kept alive by the state table's metatable and its view (script_strategy.c) */
+    struct ah_lua_state_ctx *state_ctx;
     /* the interned mode names and decision keys (kept alive as the step closure's upvalues):
      * a literal returned by the strategy is the same string, found by pointer */
     const char *mode_str[AH_MODE_COUNT];

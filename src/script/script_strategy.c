@@ -1,6 +1,7 @@
 /* script_strategy.c — the strategy called every step.  One protected call per step runs a C
  * closure that writes the state into one reused table (raw sets: a strategy's metatable on
- * the state cannot run code there), calls the step function and checks the decision field by
+ * the state cannot run code there; only the fields the strategy has read so far, state_ctx
+ * below), calls the step function and checks the decision field by
  * field (mode, gear, fallback, strict, valve events) without running any Lua code of the
  * script's, so a longjmp never crosses the physics.  The step allocates nothing and reads no
  * clock: its CPU-time budget costs two stores (script_internal.h). */
@@ -500,46 +501,87 @@ enum {
 };
 #define UV_COUNT (UV_END - 1)
 
-/* Writes the state's fields that changed since the last step (raw sets: a strategy cannot
- * run code there).  The state table is at index 1. */
+/* The step's fields as last stored (all of them, every step) and which ones the state table
+ * holds.  A field enters the table when the strategy first reads it (the table's __index,
+ * state_missing), or all of them when it lists them (pairs, a name it does not have); from
+ * then on it is written whenever it changes.  Fields a strategy never reads are never
+ * written: most strategies read a few of the 21. */
+struct ah_lua_state_ctx {
+    int valid;    /* a step has stored its fields */
+    uint32_t sub; /* bit k: field k (ah_state_key) is in the table and kept current */
+    double num[AH_SK_NUMBERS];
+    lua_Integer other[AH_SK_COUNT - AH_SK_NUMBERS]; /* step, gear, mode, clutch */
+};
+typedef struct ah_lua_state_ctx state_ctx;
+_Static_assert(AH_SK_COUNT <= 32, "the state's fields fit the subscription mask");
+_Static_assert(AH_SK_STEP == AH_SK_NUMBERS && AH_SK_GEAR == AH_SK_STEP + 1 &&
+                   AH_SK_MODE == AH_SK_GEAR + 1 && AH_SK_CLUTCH == AH_SK_MODE + 1 &&
+                   AH_SK_COUNT == AH_SK_CLUTCH + 1,
+               "state_ctx.other and write_state: step, gear, mode, clutch follow the numbers");
+
+/* Pushes field k's stored value. */
+static void push_field(lua_State *L, const state_ctx *c, int k)
+{
+    lua_Integer v = k >= AH_SK_NUMBERS ? c->other[k - AH_SK_NUMBERS] : 0;
+    switch (k) {
+    case AH_SK_STEP:
+    case AH_SK_GEAR: lua_pushinteger(L, v); break;
+    case AH_SK_MODE: lua_pushstring(L, ah_mode_name((ah_mode)v)); break;
+    case AH_SK_CLUTCH: lua_pushstring(L, ah_clutch_name((ah_clutch)v)); break;
+    default: lua_pushnumber(L, c->num[k]); break;
+    }
+}
+
+/* Puts field k into the state table at t (raw) and keeps it current from now on. */
+static void subscribe(lua_State *L, int t, state_ctx *c, int k)
+{
+    t = lua_absindex(L, t);
+    lua_pushstring(L, state_key_name[k]);
+    push_field(L, c, k);
+    lua_rawset(L, t);
+    c->sub |= UINT32_C(1) << k;
+}
+
+/* Every field into the state table at t (what pairs and the did-you-mean list see). */
+static void subscribe_all(lua_State *L, int t, state_ctx *c)
+{
+    for (int k = 0; c->valid && k < AH_SK_COUNT; k++)
+        if (!(c->sub >> k & 1u)) subscribe(L, t, c, k);
+}
+
+/* Stores the step's fields; writes into the state table (index 1; raw sets, so a strategy
+ * cannot run code there) those it holds that changed since the last step. */
 static void write_state(lua_State *L, ah_lua_strategy *st, const ah_sim_input *in)
 {
 #define AH_INPUT_(id, name) in->name,
     const double num[AH_SK_NUMBERS] = {AH_STATE_NUMBERS(AH_INPUT_)};
 #undef AH_INPUT_
-    int all = !st->written;
+    const lua_Integer other[AH_SK_COUNT - AH_SK_NUMBERS] = {in->step, in->gear, in->mode,
+                                                            in->clutch}; /* AH_STATE_OTHERS */
+    state_ctx *c = st->state_ctx;
+    int all = !c->valid;
+    uint32_t sub = c->sub;
     for (int k = 0; k < AH_SK_NUMBERS; k++) {
-        if (!all && memcmp(&num[k], &st->last_num[k], sizeof num[k]) == 0) continue;
-        st->last_num[k] = num[k];
+        if (!all && memcmp(&num[k], &c->num[k], sizeof num[k]) == 0) continue;
+        c->num[k] = num[k];
+        if (!(sub >> k & 1u)) continue;
         lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + k));
         lua_pushnumber(L, num[k]);
         lua_rawset(L, 1);
     }
-    if (all || in->step != st->last_step) {
-        st->last_step = in->step;
-        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + AH_SK_STEP));
-        lua_pushinteger(L, in->step);
+    for (int i = 0; i < AH_SK_COUNT - AH_SK_NUMBERS; i++) {
+        int k = AH_SK_NUMBERS + i;
+        if (!all && other[i] == c->other[i]) continue;
+        c->other[i] = other[i];
+        if (!(sub >> k & 1u)) continue;
+        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + k));
+        if (k == AH_SK_MODE) lua_pushvalue(L, lua_upvalueindex(UV_MODE_NAME + (int)other[i]));
+        else if (k == AH_SK_CLUTCH)
+            lua_pushvalue(L, lua_upvalueindex(UV_CLUTCH_NAME + (int)other[i]));
+        else lua_pushinteger(L, other[i]);
         lua_rawset(L, 1);
     }
-    if (all || in->gear != st->last_gear) {
-        st->last_gear = in->gear;
-        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + AH_SK_GEAR));
-        lua_pushinteger(L, in->gear);
-        lua_rawset(L, 1);
-    }
-    if (all || (int)in->mode != st->last_mode) {
-        st->last_mode = (int)in->mode;
-        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + AH_SK_MODE));
-        lua_pushvalue(L, lua_upvalueindex(UV_MODE_NAME + (int)in->mode));
-        lua_rawset(L, 1);
-    }
-    if (all || (int)in->clutch != st->last_clutch) {
-        st->last_clutch = (int)in->clutch;
-        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + AH_SK_CLUTCH));
-        lua_pushvalue(L, lua_upvalueindex(UV_CLUTCH_NAME + (int)in->clutch));
-        lua_rawset(L, 1);
-    }
-    st->written = 1;
+    c->valid = 1;
 }
 
 /* Writes the state, calls the step function with the read-only view, checks the decision. */
@@ -625,6 +667,8 @@ static int view_next(lua_State *L)
 
 static int view_pairs(lua_State *L)
 {
+    state_ctx *c = lua_touserdata(L, lua_upvalueindex(2)); /* the state's view: every field */
+    if (c) subscribe_all(L, lua_upvalueindex(1), c);
     lua_pushvalue(L, lua_upvalueindex(1));
     lua_pushcclosure(L, view_next, 1);
     lua_pushnil(L);
@@ -648,6 +692,17 @@ static int cmp_name(const void *a, const void *b)
  * sorted, so the message does not depend on the table's hash order). */
 static int state_missing(lua_State *L)
 {
+    state_ctx *c = lua_touserdata(L, lua_upvalueindex(1));
+    if (lua_type(L, 2) == LUA_TSTRING && c->valid) {
+        const char *key = lua_tostring(L, 2);
+        for (int k = 0; k < AH_SK_COUNT; k++)
+            if (strcmp(key, state_key_name[k]) == 0) { /* a field not read before */
+                subscribe(L, 1, c, k);
+                push_field(L, c, k);
+                return 1;
+            }
+    }
+    subscribe_all(L, 1, c); /* the list below names every field */
     const char *names[64];
     int n = 0;
     lua_pushnil(L);
@@ -678,10 +733,12 @@ static int state_missing(lua_State *L)
                       lua_tostring(L, -1));
 }
 
-/* Pushes a read-only view of the table at idx. */
-static void push_view(lua_State *L, int idx, const char *what)
+/* Pushes a read-only view of the table at idx; ctx (0: none) the index of the state's
+ * state_ctx, for the state's own view. */
+static void push_view(lua_State *L, int idx, int ctx, const char *what)
 {
     idx = lua_absindex(L, idx);
+    if (ctx) ctx = lua_absindex(L, ctx);
     lua_newuserdatauv(L, 0, 0);
     lua_createtable(L, 0, 5);
     lua_pushvalue(L, idx);
@@ -689,7 +746,9 @@ static void push_view(lua_State *L, int idx, const char *what)
     lua_pushcfunction(L, view_newindex);
     lua_setfield(L, -2, "__newindex");
     lua_pushvalue(L, idx);
-    lua_pushcclosure(L, view_pairs, 1);
+    if (ctx) lua_pushvalue(L, ctx);
+    else lua_pushnil(L);
+    lua_pushcclosure(L, view_pairs, 2);
     lua_setfield(L, -2, "__pairs");
     lua_pushvalue(L, idx);
     lua_pushcclosure(L, view_len, 1);
@@ -711,7 +770,7 @@ static void write_constants(lua_State *L, const ah_sim_config *c)
         lua_pushnumber(L, c->vehicle.gear_ratios[i]);
         lua_rawseti(L, -2, i + 1);
     }
-    push_view(L, -1, "the strategy's state (read-only)");
+    push_view(L, -1, 0, "the strategy's state (read-only)");
     lua_setfield(L, 2, "gear_ratios");
     lua_pop(L, 1);
     static const struct {
@@ -775,17 +834,24 @@ static int setup_protected(lua_State *L)
     lua_setfield(L, 2, "engine");
     lua_settop(L, 2);
     /* a field the state does not have is refused by name */
-    lua_createtable(L, 0, 2);
-    lua_pushcfunction(L, state_missing);
-    lua_setfield(L, -2, "__index");
+    lua_createtable(L, 0, 2);                                     /* 3: the metatable */
+    st->state_ctx = lua_newuserdatauv(L, sizeof(state_ctx), 0); /* 4 */
+    memset(st->state_ctx, 0, sizeof(state_ctx));
+    lua_pushvalue(L, 4);
+    lua_pushcclosure(L, state_missing, 1);
+    lua_setfield(L, 3, "__index");
     lua_pushliteral(L, "the strategy's state (read-only)");
-    lua_setfield(L, -2, "__metatable");
+    lua_setfield(L, 3, "__metatable");
+    lua_pushvalue(L, 3);
     lua_setmetatable(L, 2);
+    push_view(L, 2, 4, "the strategy's state (read-only)");
+    lua_replace(L, 3);
+    lua_settop(L, 3); /* 3: the view */
 
     /* the upvalues, in ORDER UPVALUES */
     luaL_checkstack(L, UV_COUNT + 8, "the strategy's state keys");
-    lua_pushlightuserdata(L, st);                         /* UV_CONTEXT */
-    push_view(L, 2, "the strategy's state (read-only)"); /* UV_PROXY */
+    lua_pushlightuserdata(L, st); /* UV_CONTEXT */
+    lua_insert(L, 3);             /* 4: the view, UV_PROXY */
     for (int i = 0; i < AH_SK_COUNT; i++) lua_pushstring(L, state_key_name[i]);
     for (int m = 0; m < AH_MODE_COUNT; m++) {
         lua_pushstring(L, ah_mode_name((ah_mode)m));

@@ -6,7 +6,10 @@
 --     pressure, exergy: docs/model.md 6);
 --   * gears given as floats: 1.0 and n.0 accepted, 2.5 refused;
 --   * the engine model's rates: per cycle of 4 pi (four-stroke) or 2 pi (two-stroke) radians,
---     the tank's arguments in the documented order.
+--     the tank's arguments in the documented order;
+--   * paper_hybrid's gear rule and supercharge threshold on its own constants;
+--   * the state read sparsely (each field first read late, then seldom) equal to the state
+--     read in full every step; pairs(s) lists every field.
 local airhybrid = require "airhybrid"
 local P = airhybrid.presets
 local RPM, KMH = airhybrid.RPM, airhybrid.KMH
@@ -277,6 +280,97 @@ do
     local warm = model:solve("motor", w, 1.5e6, 400, 50)
     check("motor: a warmer tank draws less mass", warm and warm.tank_rate > motor.tank_rate,
         warm and warm.tank_rate)
+end
+
+-- 6. The state read sparsely (script_strategy.c writes a field into the state only once the
+--    strategy has read it, and from then on whenever it changes): what a strategy sees must
+--    not depend on when it first reads a field or how seldom it reads it.  A run whose
+--    strategy reads all 21 per-step fields every step is the reference; a second run makes
+--    the same decisions (from the same fields) and reads each other field first at its own
+--    step, then only every 5th step: every value it reads equals the reference's at that step
+--    (a field written late, or not kept current, gives an old value); pairs(s) in the sparse
+--    run lists every field, with the reference's values.
+do
+    local fields = { "t", "dt", "speed", "target_speed", "target_accel", "grade", "force", "power",
+        "engine_speed", "tank_pressure", "tank_temperature", "tank_mass", "soc", "soc_pressure",
+        "soc_exergy", "distance", "fuel_mass", "step", "gear", "mode", "clutch" }
+
+    -- the decision, from speed, target_speed, force, gear, engine_speed: the tank moves both ways
+    local function decide(s)
+        if s.speed < 0.01 and s.target_speed < 0.01 then return "off", 1 end
+        local g = airhybrid.shift(s, 1000 * RPM, 2500 * RPM)
+        if s.force < 0 then return "pump", g, { fallback = "conventional" } end
+        return "undercharge", g, { fallback = "conventional" }
+    end
+
+    local function sparse_scenario(strategy)
+        return {
+            name = "state_reads", engine = P.engine(), tank = P.tank(), vehicle = P.vehicle(),
+            cycle = airhybrid.cycles.points({ { 0, 0 }, { 15, 15 }, { 30, 15 }, { 40, 0 }, { 45, 0 },
+                { 55, 12 }, { 60, 0 } }, { unit = "mps" }),
+            strategy = strategy, dt = 0.5,
+        }
+    end
+
+    local ref, n_steps = {}, 0
+    local ok, err = pcall(airhybrid.run, sparse_scenario(function(s)
+        n_steps = n_steps + 1
+        local row = {}
+        for _, k in ipairs(fields) do row[k] = s[k] end
+        ref[n_steps] = row
+        return decide(s)
+    end))
+    check("the reference run", ok, err)
+
+    local seen, listed, k_step = {}, nil, 0
+    ok, err = pcall(airhybrid.run, sparse_scenario(function(s)
+        k_step = k_step + 1
+        for i, k in ipairs(fields) do
+            if k_step >= 3 * i and (k_step - 3 * i) % 5 == 0 then
+                seen[#seen + 1] = { k_step, k, s[k] }
+            end
+        end
+        if k_step == 40 then
+            listed = {}
+            for k, v in pairs(s) do listed[k] = v end
+        end
+        return decide(s)
+    end))
+    check("the sparse run", ok, err)
+    check("both runs took the same steps", k_step == n_steps and n_steps > 100, k_step)
+
+    local bad, first_bad = 0, nil
+    for _, r in ipairs(seen) do
+        local want = ref[r[1]] and ref[r[1]][r[2]]
+        if r[3] ~= want then
+            bad = bad + 1
+            first_bad = first_bad or ("step %d: s.%s = %s, the reference %s"):format(r[1], r[2],
+                tostring(r[3]), tostring(want))
+        end
+    end
+    check(("%d sparse reads equal the reference's"):format(#seen), bad == 0 and #seen > 200, first_bad)
+    -- the fields that change along the run were read after they changed
+    local changed = 0
+    for _, k in ipairs({ "t", "distance", "fuel_mass", "tank_pressure", "step", "mode", "gear" }) do
+        local first, later
+        for _, r in ipairs(seen) do
+            if r[2] == k then
+                if first == nil then first = r[3] elseif r[3] ~= first then later = true end
+            end
+        end
+        if later then changed = changed + 1 end
+    end
+    check("the sparse reads saw t, distance, fuel, tank, step, mode and gear change", changed == 7,
+        changed)
+
+    local missing, wrong = {}, {}
+    for _, k in ipairs(fields) do
+        if listed == nil or listed[k] == nil then missing[#missing + 1] = k
+        elseif listed[k] ~= ref[40][k] then wrong[#wrong + 1] = k end
+    end
+    check("pairs(s) at step 40 lists every field", #missing == 0, table.concat(missing, ", "))
+    check("pairs(s) at step 40 gives the reference's values", #wrong == 0, table.concat(wrong, ", "))
+    check("pairs(s) lists the constants too", listed and listed.wheel_radius == P.vehicle().wheel_radius)
 end
 
 print(("%d ok, %d failed"):format(n_ok, n_fail))
