@@ -176,7 +176,9 @@ static ah_status four_point(const ah_load_model *lm, ah_reservoir tk, double p1,
             V = Vc;
         }
     }
-    double ratio = V / Vm, tr = pow(ratio, gm1);
+    /* at V = V_m (the charging valve closing at TDC: undercharging's lower segment) there is
+     * nothing to compress, and pow(1, y) is 1 exactly: skipped */
+    double ratio = V / Vm, tr = ratio == 1.0 ? 1.0 : pow(ratio, gm1);
     double T2 = T * tr, p2 = p * tr * ratio;
     W += m * g->cv * (T - T2); /* eqs 32, 48 */
     if (p2 > peak) peak = p2;
