@@ -28,8 +28,8 @@ const char *ah_mode_name(ah_mode m)
 
 int ah_mode_parse(const char *name, ah_mode *m)
 {
-    for (int i = 0; i < AH_MODE_COUNT; i++)
-        if (strcmp(name, modes[i].name) == 0) {
+    for (int i = 0; i < AH_MODE_COUNT; i++) /* the first letter first: strcmp once, mostly */
+        if (name[0] == modes[i].name[0] && strcmp(name, modes[i].name) == 0) {
             *m = (ah_mode)i;
             return 0;
         }
