@@ -327,6 +327,9 @@ typedef struct {
      * enters it when the strategy first reads it, and is then written when it changes): a
      * userdata kept alive by the state table's metatable and its view (script_strategy.c) */
     struct ah_lua_state_ctx *state_ctx;
+    /* strategy.reads: the fields passed as arguments after s, in the listed order */
+    int nreads;
+    unsigned char reads[AH_SK_COUNT];
     /* the interned mode names and decision keys (kept alive as the step closure's upvalues):
      * a literal returned by the strategy is the same string, found by pointer */
     const char *mode_str[AH_MODE_COUNT];

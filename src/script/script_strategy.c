@@ -584,15 +584,28 @@ static void write_state(lua_State *L, ah_lua_strategy *st, const ah_sim_input *i
     c->valid = 1;
 }
 
-/* Writes the state, calls the step function with the read-only view, checks the decision. */
+/* Writes the state, calls the step function with the read-only view and the fields of
+ * strategy.reads, checks the decision. */
 static int step_closure(lua_State *L)
 {
     ah_lua_strategy *st = lua_touserdata(L, lua_upvalueindex(UV_CONTEXT));
+    const state_ctx *c = st->state_ctx;
     lua_pushvalue(L, lua_upvalueindex(UV_STATE)); /* 1: the state */
     write_state(L, st, st->in);
     lua_pushvalue(L, lua_upvalueindex(UV_STEP_FN));
     lua_pushvalue(L, lua_upvalueindex(UV_PROXY));
-    lua_call(L, 1, 3); /* 2, 3, 4: the decision */
+    if (st->nreads > LUA_MINSTACK - 4) luaL_checkstack(L, st->nreads + 4, "strategy.reads");
+    for (int i = 0; i < st->nreads; i++) {
+        int k = st->reads[i];
+        if (k < AH_SK_NUMBERS) lua_pushnumber(L, c->num[k]);
+        else if (k == AH_SK_MODE)
+            lua_pushvalue(L, lua_upvalueindex(UV_MODE_NAME + (int)c->other[k - AH_SK_NUMBERS]));
+        else if (k == AH_SK_CLUTCH)
+            lua_pushvalue(L,
+                          lua_upvalueindex(UV_CLUTCH_NAME + (int)c->other[k - AH_SK_NUMBERS]));
+        else lua_pushinteger(L, c->other[k - AH_SK_NUMBERS]);
+    }
+    lua_call(L, 1 + st->nreads, 3); /* 2, 3, 4: the decision */
     read_decision(st, 2, st->d);
     return 0;
 }
@@ -794,6 +807,56 @@ static void write_constants(lua_State *L, const ah_sim_config *c)
     lua_setfield(L, 2, "charging_valve");
 }
 
+/* strategy.reads = {"speed", "force", ...}: the step's fields the step function takes as
+ * arguments after s, each a field that changes from step to step, each once.  Reads the
+ * strategy table at idx into st. */
+static void read_reads(lua_State *L, int idx, ah_lua_strategy *st)
+{
+    lua_getfield(L, idx, "reads");
+    if (lua_isnil(L, -1)) {
+        lua_pop(L, 1);
+        return;
+    }
+    char d[120], list[AH_SK_COUNT * 24];
+    list[0] = '\0';
+    for (int k = 0; k < AH_SK_COUNT; k++) {
+        size_t n = strlen(list);
+        snprintf(list + n, sizeof list - n, "%s%s", k ? ", " : "", state_key_name[k]);
+    }
+    if (!lua_istable(L, -1))
+        luaL_error(L, "strategy.reads = %s is not allowed: a list of the state's fields is "
+                      "(of %s)",
+                   ah_lua_describe(L, -1, d, sizeof d), list);
+    lua_Integer n = (lua_Integer)lua_rawlen(L, -1);
+    for (lua_Integer i = 1; i <= n; i++) {
+        lua_rawgeti(L, -1, i);
+        const char *name = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : NULL;
+        int k = 0, near = -1;
+        size_t best = SIZE_MAX;
+        while (name && k < AH_SK_COUNT && strcmp(name, state_key_name[k]) != 0) {
+            size_t dd = ah_edit_distance(name, state_key_name[k]);
+            if (dd < best) best = dd, near = k;
+            k++;
+        }
+        if (!name || k == AH_SK_COUNT) {
+            char hint[64] = "";
+            if (name && near >= 0 && best <= 3 && best < strlen(name))
+                snprintf(hint, sizeof hint, " (did you mean %s?)", state_key_name[near]);
+            luaL_error(L, "strategy.reads[%d] = %s is not allowed%s: the fields a step function "
+                          "may take as arguments are %s",
+                       (int)i, ah_lua_describe(L, -1, d, sizeof d), hint, list);
+        }
+        for (int j = 0; j < st->nreads; j++)
+            if (st->reads[j] == k)
+                luaL_error(L, "strategy.reads lists %s twice (at %d and %d): list each field "
+                              "once",
+                           name, j + 1, (int)i);
+        st->reads[st->nreads++] = (unsigned char)k; /* at most AH_SK_COUNT: each once */
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+}
+
 /* Builds the state table and the step closure: pushes the closure.  Arguments: the scenario
  * and the strategy (light userdata). */
 static int setup_protected(lua_State *L)
@@ -812,6 +875,11 @@ static int setup_protected(lua_State *L)
     lua_pushvalue(L, 1);
     lua_getinfo(L, ">S", &ar);
     snprintf(st->where, sizeof st->where, "%s:%d", ar.short_src, ar.linedefined);
+    if (sc->strategy_obj != LUA_NOREF) {
+        lua_rawgeti(L, LUA_REGISTRYINDEX, sc->strategy_obj);
+        read_reads(L, -1, st);
+        lua_pop(L, 1);
+    }
 
     lua_createtable(L, 0, 40); /* 2: the state table */
     lua_replace(L, 2);

@@ -10,6 +10,7 @@
 --   * paper_hybrid's gear rule and supercharge threshold on its own constants;
 --   * the state read sparsely (each field first read late, then seldom) equal to the state
 --     read in full every step; pairs(s) lists every field.
+--   * strategy.reads: the fields as arguments, in order, equal to s's; bad lists refused.
 local airhybrid = require "airhybrid"
 local P = airhybrid.presets
 local RPM, KMH = airhybrid.RPM, airhybrid.KMH
@@ -371,6 +372,60 @@ do
     check("pairs(s) at step 40 lists every field", #missing == 0, table.concat(missing, ", "))
     check("pairs(s) at step 40 gives the reference's values", #wrong == 0, table.concat(wrong, ", "))
     check("pairs(s) lists the constants too", listed and listed.wheel_radius == P.vehicle().wheel_radius)
+end
+
+-- 7. strategy.reads: the listed fields come as arguments after s, in the listed order, each
+--    the value s gives at that step (here all 21, shuffled, against s, and dt against the
+--    scenario's); a wrong list is refused by name before the run.
+do
+    local all = { "clutch", "t", "soc_exergy", "speed", "mode", "dt", "fuel_mass", "step",
+        "target_speed", "grade", "gear", "force", "power", "engine_speed", "tank_pressure",
+        "tank_temperature", "tank_mass", "soc", "soc_pressure", "target_accel", "distance" }
+    local calls, bad, first_bad = 0, 0, nil
+    local r_ok, r_err = pcall(airhybrid.run, {
+        name = "reads", engine = P.engine(), tank = P.tank(), vehicle = P.vehicle(), dt = 0.5,
+        cycle = airhybrid.cycles.points({ { 0, 0 }, { 15, 15 }, { 30, 0 } }, { unit = "mps" }),
+        strategy = {
+            reads = all,
+            step = function(s, ...)
+                calls = calls + 1
+                local args = table.pack(...)
+                if args.n ~= #all then bad = bad + 1 end
+                for i, k in ipairs(all) do
+                    if args[i] ~= s[k] then
+                        bad = bad + 1
+                        first_bad = first_bad or ("step %d: argument %d (%s) = %s, s.%s = %s")
+                            :format(calls, i, k, tostring(args[i]), k, tostring(s[k]))
+                    end
+                end
+                if args[6] ~= 0.5 then bad = bad + 1 end
+                if s.speed < 0.01 and s.target_speed < 0.01 then return "off", 1 end
+                local g = airhybrid.shift(s, 1000 * RPM, 2500 * RPM)
+                if s.force < 0 then return "pump", g, { fallback = "conventional" } end
+                return "undercharge", g, { fallback = "conventional" }
+            end,
+        },
+    })
+    check("a run with all 21 fields as arguments", r_ok, r_err)
+    check(("every argument of %d steps is the field s gives"):format(calls),
+        bad == 0 and calls >= 60, first_bad or bad)
+    local function refused(reads, want)
+        local ok, e = pcall(airhybrid.run, {
+            engine = P.engine(), tank = P.tank(), vehicle = P.vehicle(), dt = 0.5,
+            cycle = airhybrid.cycles.points({ { 0, 0 }, { 5, 5 } }, { unit = "mps" }),
+            strategy = { reads = reads, step = function() return "conventional", 1 end },
+        })
+        return not ok and tostring(e):find(want, 1, true) ~= nil, e
+    end
+    check("reads must be a list", refused("speed",
+        'strategy.reads = "speed" is not allowed: a list of the state\'s fields is (of t, dt,'))
+    check("a misspelt field is refused with the nearest name", refused({ "speed", "forse" },
+        'strategy.reads[2] = "forse" is not allowed (did you mean force?): the fields a step '
+        .. "function may take as arguments are t, dt, speed,"))
+    check("a constant is not a step field", refused({ "wheel_radius" },
+        'strategy.reads[1] = "wheel_radius" is not allowed: the fields'))
+    check("a field listed twice is refused", refused({ "speed", "gear", "speed" },
+        "strategy.reads lists speed twice (at 1 and 3): list each field once"))
 end
 
 print(("%d ok, %d failed"):format(n_ok, n_fail))

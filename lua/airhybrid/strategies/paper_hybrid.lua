@@ -55,21 +55,27 @@ return function(p)
     return {
         name = "paper_hybrid",
         braking = braking,
-        step = function(s)
+        -- the step's fields as arguments after s (docs/scripting.md, "strategy.reads"): no
+        -- lookups through the read-only view for what the rules read every step
+        reads = { "speed", "target_speed", "force", "gear", "engine_speed", "tank_pressure",
+            field },
+        step = function(s, speed, target_speed, force, g, w_e, p_t, soc)
             if not engine then
                 e_empty = empty or s.tank_min_pressure * 1.05
                 slip, vmax, engine = s.clutch_slip_speed, s.max_speed, s.engine
                 n_gears, radius, eta = s.n_gears, s.wheel_radius, s.driveline_efficiency
                 for i = 1, n_gears do ratios[i] = s.gear_ratios[i] end
             end
-            local speed = s.speed
-            if speed < stop and s.target_speed < stop then
+            if speed == nil then -- called as step(s), without the reads
+                speed, target_speed, force, g, w_e, p_t, soc = s.speed, s.target_speed, s.force,
+                    s.gear, s.engine_speed, s.tank_pressure, s[field]
+            end
+            if speed < stop and target_speed < stop then
                 launching = true -- the next start is on the motor
                 return "off", 1
             end
             -- the paper's gear rule (airhybrid.shift), then eq 56 inverted (gear_speed,
             -- demand_torque: the driveline efficiency in the direction the power flows)
-            local g, w_e = s.gear, s.engine_speed
             if w_e > up and g < n_gears then
                 g = g + 1
             elseif w_e < down and g > 1 then
@@ -77,7 +83,6 @@ return function(p)
             end
             local ratio = ratios[g]
             local w = ratio * speed / radius
-            local force = s.force
             local k = ratio / radius
             local torque
             if force >= 0 then torque = force / (k * eta) else torque = force * eta / k end
@@ -88,13 +93,11 @@ return function(p)
                 if torque < cut then return "pump", g, fallback_conv end
                 return "conventional", g
             end
-            local p_t = s.tank_pressure
             if launching then
                 local done = p_t <= e_empty or (launch == "until_combustion_speed" and w >= slip)
                 if not done then return "motor", g, fallback_conv end
                 launching = false
             end
-            local soc = s[field]
             if charging and soc >= fill_target then charging = false end
             if not charging and soc < fill_target - fill_band then charging = true end
             local mode

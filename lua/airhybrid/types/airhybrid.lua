@@ -165,11 +165,12 @@ function CycleView:speed_at(t) end
 ---@return number
 function CycleView:grade_at(t) end
 
----@alias airhybrid.StepFn fun(s: airhybrid.State): (airhybrid.Mode|airhybrid.Decision), integer?, airhybrid.Options?
+---@alias airhybrid.StepFn fun(s: airhybrid.State, ...: number|integer|string): (airhybrid.Mode|airhybrid.Decision), integer?, airhybrid.Options?
 
 ---@class airhybrid.Strategy
 ---@field name? string
 ---@field step airhybrid.StepFn
+---@field reads? string[] state fields passed to step after s, in this order (docs/scripting.md)
 ---@field init? fun(self: airhybrid.Strategy, scenario: airhybrid.Scenario, cycle: airhybrid.CycleView) called once before the run
 
 ---@class airhybrid.Scenario what a scenario file returns
