@@ -501,34 +501,49 @@ enum {
 };
 #define UV_COUNT (UV_END - 1)
 
-/* The step's fields as last stored (all of them, every step) and which ones the state table
- * holds.  A field enters the table when the strategy first reads it (the table's __index,
- * state_missing), or all of them when it lists them (pairs, a name it does not have); from
- * then on it is written whenever it changes.  Fields a strategy never reads are never
- * written: most strategies read a few of the 21. */
+/* The step's input as last stored (all of it, every step) and which of its fields the state
+ * table holds.  A field enters the table when the strategy first reads it (the table's
+ * __index, state_missing), or all of them when it lists them (pairs, a name it does not
+ * have); from then on it is written whenever it changes.  Fields a strategy never reads are
+ * never written: most strategies read a few of the 21, and strategy.reads passes its fields
+ * as arguments instead. */
 struct ah_lua_state_ctx {
-    int valid;    /* a step has stored its fields */
-    uint32_t sub; /* bit k: field k (ah_state_key) is in the table and kept current */
-    double num[AH_SK_NUMBERS];
-    lua_Integer other[AH_SK_COUNT - AH_SK_NUMBERS]; /* step, gear, mode, clutch */
+    int valid;        /* a step has stored its input */
+    uint32_t sub;     /* bit k: field k (ah_state_key) is in the table and kept current */
+    ah_sim_input cur; /* the input as last stored */
 };
 typedef struct ah_lua_state_ctx state_ctx;
 _Static_assert(AH_SK_COUNT <= 32, "the state's fields fit the subscription mask");
-_Static_assert(AH_SK_STEP == AH_SK_NUMBERS && AH_SK_GEAR == AH_SK_STEP + 1 &&
-                   AH_SK_MODE == AH_SK_GEAR + 1 && AH_SK_CLUTCH == AH_SK_MODE + 1 &&
-                   AH_SK_COUNT == AH_SK_CLUTCH + 1,
-               "state_ctx.other and write_state: step, gear, mode, clutch follow the numbers");
+
+#define AH_OFFSET_(id, name) offsetof(ah_sim_input, name),
+static const size_t number_offset[AH_SK_NUMBERS] = {AH_STATE_NUMBERS(AH_OFFSET_)};
+#undef AH_OFFSET_
+
+/* Field k of an input: a number (k < AH_SK_NUMBERS), or step, gear, mode, clutch. */
+static double input_number(const ah_sim_input *in, int k)
+{
+    return *(const double *)(const void *)((const char *)in + number_offset[k]);
+}
+
+static lua_Integer input_other(const ah_sim_input *in, int k)
+{
+    switch (k) {
+    case AH_SK_STEP: return in->step;
+    case AH_SK_GEAR: return in->gear;
+    case AH_SK_MODE: return (lua_Integer)in->mode;
+    default: return (lua_Integer)in->clutch;
+    }
+}
 
 /* Pushes field k's stored value. */
 static void push_field(lua_State *L, const state_ctx *c, int k)
 {
-    lua_Integer v = k >= AH_SK_NUMBERS ? c->other[k - AH_SK_NUMBERS] : 0;
     switch (k) {
+    case AH_SK_MODE: lua_pushstring(L, ah_mode_name(c->cur.mode)); break;
+    case AH_SK_CLUTCH: lua_pushstring(L, ah_clutch_name(c->cur.clutch)); break;
     case AH_SK_STEP:
-    case AH_SK_GEAR: lua_pushinteger(L, v); break;
-    case AH_SK_MODE: lua_pushstring(L, ah_mode_name((ah_mode)v)); break;
-    case AH_SK_CLUTCH: lua_pushstring(L, ah_clutch_name((ah_clutch)v)); break;
-    default: lua_pushnumber(L, c->num[k]); break;
+    case AH_SK_GEAR: lua_pushinteger(L, input_other(&c->cur, k)); break;
+    default: lua_pushnumber(L, input_number(&c->cur, k)); break;
     }
 }
 
@@ -549,38 +564,37 @@ static void subscribe_all(lua_State *L, int t, state_ctx *c)
         if (!(c->sub >> k & 1u)) subscribe(L, t, c, k);
 }
 
-/* Stores the step's fields; writes into the state table (index 1; raw sets, so a strategy
- * cannot run code there) those it holds that changed since the last step. */
+/* In the step closure: pushes field k of in, the names interned as the closure's upvalues. */
+static void push_input(lua_State *L, const ah_sim_input *in, int k)
+{
+    if (k < AH_SK_NUMBERS) lua_pushnumber(L, input_number(in, k));
+    else if (k == AH_SK_MODE) lua_pushvalue(L, lua_upvalueindex(UV_MODE_NAME + (int)in->mode));
+    else if (k == AH_SK_CLUTCH)
+        lua_pushvalue(L, lua_upvalueindex(UV_CLUTCH_NAME + (int)in->clutch));
+    else lua_pushinteger(L, input_other(in, k));
+}
+
+/* Stores the step's input; writes into the state table (index 1; raw sets, so a strategy
+ * cannot run code there) the fields it holds that changed since the last step. */
 static void write_state(lua_State *L, ah_lua_strategy *st, const ah_sim_input *in)
 {
-#define AH_INPUT_(id, name) in->name,
-    const double num[AH_SK_NUMBERS] = {AH_STATE_NUMBERS(AH_INPUT_)};
-#undef AH_INPUT_
-    const lua_Integer other[AH_SK_COUNT - AH_SK_NUMBERS] = {in->step, in->gear, in->mode,
-                                                            in->clutch}; /* AH_STATE_OTHERS */
     state_ctx *c = st->state_ctx;
-    int all = !c->valid;
-    uint32_t sub = c->sub;
-    for (int k = 0; k < AH_SK_NUMBERS; k++) {
-        if (!all && memcmp(&num[k], &c->num[k], sizeof num[k]) == 0) continue;
-        c->num[k] = num[k];
-        if (!(sub >> k & 1u)) continue;
+    uint32_t m = c->sub;
+    for (int k = 0; m; k++, m >>= 1) {
+        if (!(m & 1u)) continue;
+        if (c->valid) {
+            if (k < AH_SK_NUMBERS) {
+                double now = input_number(in, k), was = input_number(&c->cur, k);
+                if (memcmp(&now, &was, sizeof now) == 0) continue;
+            } else if (input_other(in, k) == input_other(&c->cur, k)) {
+                continue;
+            }
+        }
         lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + k));
-        lua_pushnumber(L, num[k]);
+        push_input(L, in, k);
         lua_rawset(L, 1);
     }
-    for (int i = 0; i < AH_SK_COUNT - AH_SK_NUMBERS; i++) {
-        int k = AH_SK_NUMBERS + i;
-        if (!all && other[i] == c->other[i]) continue;
-        c->other[i] = other[i];
-        if (!(sub >> k & 1u)) continue;
-        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + k));
-        if (k == AH_SK_MODE) lua_pushvalue(L, lua_upvalueindex(UV_MODE_NAME + (int)other[i]));
-        else if (k == AH_SK_CLUTCH)
-            lua_pushvalue(L, lua_upvalueindex(UV_CLUTCH_NAME + (int)other[i]));
-        else lua_pushinteger(L, other[i]);
-        lua_rawset(L, 1);
-    }
+    c->cur = *in;
     c->valid = 1;
 }
 
@@ -589,22 +603,12 @@ static void write_state(lua_State *L, ah_lua_strategy *st, const ah_sim_input *i
 static int step_closure(lua_State *L)
 {
     ah_lua_strategy *st = lua_touserdata(L, lua_upvalueindex(UV_CONTEXT));
-    const state_ctx *c = st->state_ctx;
     lua_pushvalue(L, lua_upvalueindex(UV_STATE)); /* 1: the state */
     write_state(L, st, st->in);
     lua_pushvalue(L, lua_upvalueindex(UV_STEP_FN));
     lua_pushvalue(L, lua_upvalueindex(UV_PROXY));
     if (st->nreads > LUA_MINSTACK - 4) luaL_checkstack(L, st->nreads + 4, "strategy.reads");
-    for (int i = 0; i < st->nreads; i++) {
-        int k = st->reads[i];
-        if (k < AH_SK_NUMBERS) lua_pushnumber(L, c->num[k]);
-        else if (k == AH_SK_MODE)
-            lua_pushvalue(L, lua_upvalueindex(UV_MODE_NAME + (int)c->other[k - AH_SK_NUMBERS]));
-        else if (k == AH_SK_CLUTCH)
-            lua_pushvalue(L,
-                          lua_upvalueindex(UV_CLUTCH_NAME + (int)c->other[k - AH_SK_NUMBERS]));
-        else lua_pushinteger(L, c->other[k - AH_SK_NUMBERS]);
-    }
+    for (int i = 0; i < st->nreads; i++) push_input(L, st->in, st->reads[i]);
     lua_call(L, 1 + st->nreads, 3); /* 2, 3, 4: the decision */
     read_decision(st, 2, st->d);
     return 0;
