@@ -312,8 +312,9 @@ typedef enum { AH_DECISION_KEYS(AH_DK_ENUM_) AH_DK_COUNT } ah_decision_key;
 typedef struct {
     ah_script *S;
     lua_State *L;
-    int call_idx;   /* absolute stack index of the protected step closure */
-    int msgh_idx;   /* absolute stack index of the message handler */
+    /* absolute stack indices, kept for the run: the message handler, the table of what a
+     * step needs (script_strategy.c, UV_*), the step function, the view s, the state table */
+    int msgh_idx, uv_idx, fn_idx, proxy_idx, state_idx;
     const ah_vehicle *vehicle;
     char where[256]; /* "file.lua:42" where the step function is defined */
     /* the step in progress (read by the protected closure); set before each call and cleared

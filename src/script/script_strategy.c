@@ -1,10 +1,12 @@
-/* script_strategy.c — the strategy called every step.  One protected call per step runs a C
- * closure that writes the state into one reused table (raw sets: a strategy's metatable on
- * the state cannot run code there; only the fields the strategy has read so far, state_ctx
- * below), calls the step function and checks the decision field by
- * field (mode, gear, fallback, strict, valve events) without running any Lua code of the
- * script's, so a longjmp never crosses the physics.  The step allocates nothing and reads no
- * clock: its CPU-time budget costs two stores (script_internal.h). */
+/* script_strategy.c — the strategy called every step.  Each step writes the state into one
+ * reused table (raw sets of keys it holds: nothing allocated, no strategy code run; only the
+ * fields the strategy has read so far, state_ctx below), calls the step function in one
+ * protected call and checks the decision field by field (mode, gear, fallback, strict, valve
+ * events).  Only the call can raise: the writing and the checking (and a refusal's message)
+ * read values raw, convert no numbers to strings and allocate nothing, in the stack room made
+ * at the start, so they need no protected call of their own and a longjmp never crosses the
+ * physics.  Keep it so.  The step allocates nothing and reads no clock: its CPU-time budget
+ * costs two stores (script_internal.h). */
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -487,11 +489,12 @@ static int read_decision(ah_lua_strategy *st, int base, ah_decision *d)
 
 /* ---- the protected step ------------------------------------------------------------------ */
 
-/* The step closure's upvalues (ORDER UPVALUES), derived from the key lists. */
+/* What a step needs, kept in a table for the run (ORDER UPVALUES: the indices), derived from
+ * the key lists; the strings in it keep the interned names alive. */
 enum {
     UV_STEP_FN = 1,                                   /* the strategy's step function */
     UV_STATE,                                         /* the state table (hidden) */
-    UV_CONTEXT,                                       /* the ah_lua_strategy (light) */
+    UV_CONTEXT,                                       /* the ah_lua_strategy (light, unused) */
     UV_PROXY,                                         /* the read-only view of the state */
     UV_STATE_KEY,                                     /* AH_SK_COUNT key strings */
     UV_MODE_NAME = UV_STATE_KEY + AH_SK_COUNT,        /* AH_MODE_COUNT mode names */
@@ -564,21 +567,23 @@ static void subscribe_all(lua_State *L, int t, state_ctx *c)
         if (!(c->sub >> k & 1u)) subscribe(L, t, c, k);
 }
 
-/* In the step closure: pushes field k of in, the names interned as the closure's upvalues. */
-static void push_input(lua_State *L, const ah_sim_input *in, int k)
+/* Pushes field k of in, the names those interned in the table at uv (UV_*). */
+static void push_input(lua_State *L, int uv, const ah_sim_input *in, int k)
 {
     if (k < AH_SK_NUMBERS) lua_pushnumber(L, input_number(in, k));
-    else if (k == AH_SK_MODE) lua_pushvalue(L, lua_upvalueindex(UV_MODE_NAME + (int)in->mode));
+    else if (k == AH_SK_MODE) lua_rawgeti(L, uv, UV_MODE_NAME + (int)in->mode);
     else if (k == AH_SK_CLUTCH)
-        lua_pushvalue(L, lua_upvalueindex(UV_CLUTCH_NAME + (int)in->clutch));
+        lua_rawgeti(L, uv, UV_CLUTCH_NAME + (int)in->clutch);
     else lua_pushinteger(L, input_other(in, k));
 }
 
-/* Stores the step's input; writes into the state table (index 1; raw sets, so a strategy
- * cannot run code there) the fields it holds that changed since the last step. */
+/* Stores the step's input; writes into the state table (raw sets, so a strategy cannot run
+ * code there; keys it already holds, so nothing is allocated and nothing can raise) the fields
+ * it holds that changed since the last step. */
 static void write_state(lua_State *L, ah_lua_strategy *st, const ah_sim_input *in)
 {
     state_ctx *c = st->state_ctx;
+    int uv = st->uv_idx;
     uint32_t m = c->sub;
     for (int k = 0; m; k++, m >>= 1) {
         if (!(m & 1u)) continue;
@@ -590,28 +595,12 @@ static void write_state(lua_State *L, ah_lua_strategy *st, const ah_sim_input *i
                 continue;
             }
         }
-        lua_pushvalue(L, lua_upvalueindex(UV_STATE_KEY + k));
-        push_input(L, in, k);
-        lua_rawset(L, 1);
+        lua_rawgeti(L, uv, UV_STATE_KEY + k);
+        push_input(L, uv, in, k);
+        lua_rawset(L, st->state_idx);
     }
     c->cur = *in;
     c->valid = 1;
-}
-
-/* Writes the state, calls the step function with the read-only view and the fields of
- * strategy.reads, checks the decision. */
-static int step_closure(lua_State *L)
-{
-    ah_lua_strategy *st = lua_touserdata(L, lua_upvalueindex(UV_CONTEXT));
-    lua_pushvalue(L, lua_upvalueindex(UV_STATE)); /* 1: the state */
-    write_state(L, st, st->in);
-    lua_pushvalue(L, lua_upvalueindex(UV_STEP_FN));
-    lua_pushvalue(L, lua_upvalueindex(UV_PROXY));
-    if (st->nreads > LUA_MINSTACK - 4) luaL_checkstack(L, st->nreads + 4, "strategy.reads");
-    for (int i = 0; i < st->nreads; i++) push_input(L, st->in, st->reads[i]);
-    lua_call(L, 1 + st->nreads, 3); /* 2, 3, 4: the decision */
-    read_decision(st, 2, st->d);
-    return 0;
 }
 
 ah_status ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
@@ -628,10 +617,19 @@ ah_status ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d,
     st->refused = 0;
     for (int i = 0; i < st->sig.n; i++) st->sig.value[i] = NAN; /* none: no cost */
     ah_lua_preview_set(st->preview_ctx, in);
-    lua_pushvalue(L, st->call_idx);
+    /* the state and the arguments, outside any protected call: nothing here can raise (the
+     * stack's room was made at the start) */
+    write_state(L, st, in);
+    lua_pushvalue(L, st->fn_idx);
+    lua_pushvalue(L, st->proxy_idx);
+    for (int i = 0; i < st->nreads; i++) push_input(L, st->uv_idx, in, st->reads[i]);
     unsigned hits = S->budget_hits;
     int level = ah_budget_enter_call(S);
-    int rc = ah_lua_pcall(L, 0, 0, st->msgh_idx);
+    int rc = ah_lua_pcall(L, 1 + st->nreads, 3, st->msgh_idx);
+    if (rc == LUA_OK) { /* the decision, read in place (nothing in that can raise) */
+        read_decision(st, lua_gettop(L) - 2, d);
+        lua_pop(L, 3);
+    }
     ah_budget_leave(S, level);
     ah_status why = AH_OK;
     if (rc != LUA_OK) {
@@ -934,7 +932,11 @@ static int setup_protected(lua_State *L)
         lua_pushstring(L, decision_key_name[k]);
         st->decision_key[k] = lua_tostring(L, -1);
     }
-    lua_pushcclosure(L, step_closure, UV_COUNT);
+    /* the values a step needs, in a table at UV_* (ah_lua_strategy.uv_idx) */
+    int t = lua_gettop(L) - UV_COUNT + 1;
+    lua_createtable(L, UV_COUNT, 0);
+    lua_insert(L, t);
+    for (int i = UV_COUNT; i >= 1; i--) lua_rawseti(L, t, i);
     return 1;
 }
 
@@ -959,6 +961,15 @@ void ah_lua_strategy_begin(lua_State *L, ah_scenario *sc, ah_lua_strategy *st)
     }
     ah_budget_leave(st->S, level);
     if (rc != LUA_OK) lua_error(L); /* the caller's protected call reports it */
-    AH_STACK_CHECK(L, 2); /* the message handler and the step closure stay */
-    st->call_idx = lua_gettop(L);
+    st->uv_idx = lua_gettop(L);
+    lua_rawgeti(L, st->uv_idx, UV_STEP_FN);
+    st->fn_idx = lua_gettop(L);
+    lua_rawgeti(L, st->uv_idx, UV_PROXY);
+    st->proxy_idx = lua_gettop(L);
+    lua_rawgeti(L, st->uv_idx, UV_STATE);
+    st->state_idx = lua_gettop(L);
+    /* the room a step takes (the function, s, the arguments, a key and a value, the
+     * decision's reading), made once: the steps push nothing that could fail */
+    luaL_checkstack(L, AH_SK_COUNT + 16, "the strategy's step");
+    AH_STACK_CHECK(L, 5); /* the message handler, the table, the function, s, the state */
 }
