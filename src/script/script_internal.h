@@ -280,8 +280,8 @@ void ah_lua_push_summary(lua_State *L, const ah_sim_summary *s, const char *name
 
 /* The state's per-step fields (ORDER STATE KEYS).  The numbers come first; each key is the
  * ah_sim_input field of the same name.  The integers and names follow.  The enum, the key
- * strings, the step closure's upvalues and ah_lua_strategy.last_num all derive from these
- * lists, so a field is added in one place. */
+ * strings, the step's table of names (script_strategy.c, UV_*) and the input's offsets all
+ * derive from these lists, so a field is added in one place. */
 #define AH_STATE_NUMBERS(X)                                                                 \
     X(T, t) X(DT, dt) X(SPEED, speed) X(TARGET_SPEED, target_speed)                        \
     X(TARGET_ACCEL, target_accel) X(GRADE, grade) X(FORCE, force) X(POWER, power)          \
@@ -331,7 +331,7 @@ typedef struct {
     /* strategy.reads: the fields passed as arguments after s, in the listed order */
     int nreads;
     unsigned char reads[AH_SK_COUNT];
-    /* the interned mode names and decision keys (kept alive as the step closure's upvalues):
+    /* the interned mode names and decision keys (kept alive in the step's table at uv_idx):
      * a literal returned by the strategy is the same string, found by pointer */
     const char *mode_str[AH_MODE_COUNT];
     const char *decision_key[AH_DK_COUNT];
@@ -363,8 +363,9 @@ ah_status ah_script_simulate_rec(ah_script *S, ah_scenario *sc, ah_row_fn row, v
                                  ah_signal_rec *rec, ah_sim_summary *sum, char *err,
                                  size_t errsz);
 
-/* Pushes the message handler and the protected step closure; fills st (s.cycle and s:preview
- * included).  Raises on error. */
+/* Pushes the message handler and what the steps need for the run (the table of names, the
+ * step function, the view s, the state table); fills st (s.cycle and s:preview included).
+ * Raises on error. */
 void ah_lua_strategy_begin(lua_State *L, ah_scenario *sc, ah_lua_strategy *st);
 ah_status ah_lua_strategy_step(void *ud, const ah_sim_input *in, ah_decision *d, char *err,
                                size_t errsz);

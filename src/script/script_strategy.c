@@ -138,8 +138,8 @@ static int parse_mode(lua_State *L, int idx, ah_mode *m)
     return ah_mode_parse(s, m);
 }
 
-/* Inside the step closure the mode names are upvalues: a mode returned as a literal is the
- * same interned string, so identity finds it without comparing characters. */
+/* The mode names are kept interned for the run (the step's table): a mode returned as a
+ * literal is the same string, so identity finds it without comparing characters. */
 static int parse_mode_fast(const ah_lua_strategy *st, int idx, ah_mode *m)
 {
     lua_State *L = st->L;
@@ -859,8 +859,8 @@ static void read_reads(lua_State *L, int idx, ah_lua_strategy *st)
     lua_pop(L, 1);
 }
 
-/* Builds the state table and the step closure: pushes the closure.  Arguments: the scenario
- * and the strategy (light userdata). */
+/* Builds the state table and the table of what a step needs (UV_*): pushes the latter.
+ * Arguments: the scenario and the strategy (light userdata). */
 static int setup_protected(lua_State *L)
 {
     ah_scenario *sc = lua_touserdata(L, 1);
