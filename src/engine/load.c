@@ -130,7 +130,9 @@ void ah_load_blend(ah_operating_point *a, const ah_operating_point *b, double f)
  * temperature, docs/model.md 3.4); compression (eqs 30-32 / 46-48); dual heat release of the
  * fuel mf (NAN: the load-control model's default on the trapped air; eqs 33-38); expansion
  * (eqs 39-40); the pumping loop (eq 41 with the clearance swept).  Used for conventional,
- * idle, supercharge and undercharge; tests replay every solution through the full chain. */
+ * idle, supercharge and undercharge; tests replay every solution through the full chain.
+ * LONG: one process chain in the order of the paper's equations, on the hot path of every
+ * load solve; split, its dozen state values would travel through a struct between stages. */
 static ah_status four_point(const ah_load_model *lm, ah_reservoir tk, double p1, double Vo,
                             double Vc, double mf, int peak_only, ah_operating_point *op,
                             char *err, size_t errsz)
@@ -804,6 +806,41 @@ static ah_status solve_pneumatic(solver *s, double x0, double x1, double torque,
     return AH_OK;
 }
 
+/* The path's end points a (at x0) and b (at *x1, which supercharging's peak-pressure limit may
+ * lower), from the memo when it holds this tank state, else evaluated and memoised. */
+static ah_status path_ends(solver *s, double x0, double *x1, ah_operating_point *a,
+                           ah_operating_point *b, char *err, size_t errsz)
+{
+    ah_status rc;
+    ah_load_memo *memo = s->memo;
+    if (memo && memo->valid) { /* the ends at this tank state are known (load_solve) */
+        *x1 = memo->x1;
+        memo_point(s, &memo->a, a);
+        memo_point(s, &memo->b, b);
+        return AH_OK;
+    }
+    if (s->mode == AH_MODE_SUPERCHARGE) {
+        if ((rc = super_limit(s, x0, x1, a, err, errsz))) return rc;
+    } else if ((rc = point(s, x0, a, err, errsz))) {
+        return rc;
+    }
+    if ((rc = point(s, *x1, b, err, errsz))) return rc;
+    if (memo) {
+        memo->valid = 1;
+        memo->has_joint = 0;
+        memo->mode = s->mode;
+        memo->p = s->tk.p;
+        memo->T = s->tk.T;
+        memo->x0 = x0;
+        memo->x1 = *x1;
+        memo->p_lo = s->pc.p_lo;
+        memo->v10_wot = s->pc.v10_wot;
+        memo->a = *a;
+        memo->b = *b;
+    }
+    return AH_OK;
+}
+
 /* Any mode with a load path: the ends evaluated, a request past them clamped, the throttle
  * solved directly (affine), the others by the segment holding the target, one secant step
  * and Brent's method. */
@@ -815,31 +852,7 @@ static ah_status solve_path(solver *s, double x0, double x1, double torque,
     ah_status rc;
     ah_load_memo *memo = s->memo;
     ah_operating_point a, b;
-    if (memo && memo->valid) { /* the ends at this tank state are known (load_solve) */
-        x1 = memo->x1;
-        memo_point(s, &memo->a, &a);
-        memo_point(s, &memo->b, &b);
-    } else {
-        if (mode == AH_MODE_SUPERCHARGE) {
-            if ((rc = super_limit(s, x0, &x1, &a, err, errsz))) return rc;
-        } else if ((rc = point(s, x0, &a, err, errsz))) {
-            return rc;
-        }
-        if ((rc = point(s, x1, &b, err, errsz))) return rc;
-        if (memo) {
-            memo->valid = 1;
-            memo->has_joint = 0;
-            memo->mode = mode;
-            memo->p = s->tk.p;
-            memo->T = s->tk.T;
-            memo->x0 = x0;
-            memo->x1 = x1;
-            memo->p_lo = s->pc.p_lo;
-            memo->v10_wot = s->pc.v10_wot;
-            memo->a = a;
-            memo->b = b;
-        }
-    }
+    if ((rc = path_ends(s, x0, &x1, &a, &b, err, errsz))) return rc;
     int up = b.torque >= a.torque; /* the pump's path runs towards more braking */
     const ah_operating_point *lo = up ? &a : &b, *hi = up ? &b : &a;
     /* a request at an end, to rounding, is delivered exactly */
@@ -929,7 +942,7 @@ static ah_status solve_idle(const ah_load_model *lm, double omega, ah_reservoir 
 {
     solver s;
     solver_init(&s, lm, AH_MODE_IDLE, omega, tank);
-    double x0, x1;
+    double x0 = 0.0, x1 = 0.0; /* set by path_range; -O3 cannot see it on every path */
     ah_status rc;
     if ((rc = path_range(&s, &x0, &x1, err, errsz))) return rc;
     if ((rc = solve_path(&s, x0, x1, 0.0, op, err, errsz))) return rc;
@@ -967,7 +980,7 @@ static ah_status load_solve(const ah_load_model *lm, ah_load_memo *memo, ah_mode
 
     solver s;
     solver_init(&s, lm, mode, omega, tank);
-    double x0, x1;
+    double x0 = 0.0, x1 = 0.0; /* set by path_range, as above */
     if (memo && (mode == AH_MODE_SUPERCHARGE || mode == AH_MODE_UNDERCHARGE)) {
         if (memo->valid && memo->mode == mode && memo->p == tank.p && memo->T == tank.T) {
             /* path_range's results at this tank state (it succeeded there) */
