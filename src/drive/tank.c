@@ -83,7 +83,7 @@ double ah_tank_exergy(const ah_tank *t, const ah_gas *g, double p0, double T0)
     /* X = m [(u - u0) + p0 (v - v0) - T0 (s - s0)] */
     double du = g->cv * (t->T - T0);
     double dv = g->r * (t->T / t->p - T0 / p0);
-    double ds = g->cp * log(t->T / T0) - g->r * log(t->p / p0);
+    double ds = ah_gas_ds(g, t->T, t->p, T0, p0);
     return t->m * (du + p0 * dv - T0 * ds);
 }
 

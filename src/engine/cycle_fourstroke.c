@@ -23,17 +23,16 @@ static ah_status tank_phase(const ah_engine *e, ah_mode mode, ah_reservoir tank,
                             const ah_controls *c, double p1, ah_cyl *cy, char *err,
                             size_t errsz)
 {
-    const ah_gas *g = &e->gas;
     const double Vm = e->v_min, VM = e->v_max;
     const double pt = tank.p;
-    double V10n = VM * pow(p1 / pt, 1.0 / g->gamma); /* compression reaches p_t (eq 43) */
+    double V10n = ah_engine_compression_volume(e, p1, pt); /* compression reaches p_t (eq 43) */
     double Vo = c->charging_open, Vc = c->charging_close;
     if (mode == AH_MODE_UNDERCHARGE) {
         if (!(V10n > Vm))
             return ah_errf(AH_ERR_UNREACHABLE, err, errsz,
                            "undercharging is not possible: compression from p_i = %g Pa "
                            "reaches only %g Pa < p_t = %g Pa",
-                           p1, p1 * pow(e->compression_ratio, g->gamma), pt);
+                           p1, ah_engine_compression_pressure(e, p1), pt);
         if (isnan(Vo)) Vo = V10n;
         if (!ah_within(Vo, Vm, V10n))
             return ah_errf(AH_ERR_RANGE, err, errsz,

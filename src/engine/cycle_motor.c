@@ -16,7 +16,7 @@
 
 double ah_motor_full_expansion_volume(const ah_engine *e, double tank_pressure)
 {
-    double V3 = e->v_max * pow(e->exhaust_pressure / tank_pressure, 1.0 / e->gas.gamma);
+    double V3 = ah_engine_compression_volume(e, e->exhaust_pressure, tank_pressure);
     if (V3 < e->v_min) return e->v_min;
     if (V3 > e->v_max) return e->v_max;
     return V3;
@@ -41,7 +41,8 @@ ah_status ah_cycle_motor(const ah_engine *e, ah_reservoir tank, const ah_control
     if (isnan(V3) && isnan(p3)) {
         /* full expansion, p_4 = p_e; above p_e (V_M/V_m)^gamma it needs p_3 < p_t */
         V3 = ah_motor_full_expansion_volume(e, pt);
-        if (pe * pow(e->compression_ratio, g->gamma) < pt) p3 = pe * pow(e->compression_ratio, g->gamma);
+        double p3_max = ah_engine_compression_pressure(e, pe);
+        if (p3_max < pt) p3 = p3_max;
     }
     if (!isnan(p3)) {
         if (!isnan(V3) && V3 > Vm * (1.0 + 1e-12))

@@ -17,7 +17,7 @@
 
 double ah_pump_natural_opening_volume(const ah_engine *e, double tank_pressure)
 {
-    return e->v_max * pow(e->intake_pressure / tank_pressure, 1.0 / e->gas.gamma);
+    return ah_engine_compression_volume(e, e->intake_pressure, tank_pressure);
 }
 
 typedef struct {
@@ -106,7 +106,7 @@ ah_status ah_cycle_pump(const ah_engine *e, ah_reservoir tank, const ah_controls
     pump_valves v;
     v.V2 = isnan(c->intake_close) ? VM : c->intake_close;
     if ((rc = ah_cycle_event_volume(e, "intake_close", &v.V2, err, errsz))) return rc;
-    v.V3n = v.V2 * pow(pi / pt, 1.0 / g->gamma);
+    v.V3n = ah_gas_isentrope_volume(g, v.V2, pi, pt);
     if (v.V3n < Vm * (1.0 - 1e-12))
         return ah_errf(AH_ERR_UNREACHABLE, err, errsz,
                        "the pump cannot reach the tank: compression from V_2' = %g m^3 ends at "
@@ -123,7 +123,7 @@ ah_status ah_cycle_pump(const ah_engine *e, ah_reservoir tank, const ah_controls
     v.Vc = isnan(c->charging_close) ? Vm : c->charging_close;
     if ((rc = ah_cycle_event_volume(e, "charging_close", &v.Vc, err, errsz))) return rc;
     v.exhaust = !isnan(c->exhaust_open);
-    double V1_natural = v.Vc * pow(pt / pi, 1.0 / g->gamma);
+    double V1_natural = ah_gas_isentrope_volume(g, v.Vc, pt, pi); /* eq 13 */
     if (v.exhaust) {
         v.Veo = c->exhaust_open;
         if (!ah_within(v.Veo, v.Vc, VM))

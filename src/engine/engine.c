@@ -134,5 +134,5 @@ ah_status ah_engine_init(ah_engine *e, char *err, size_t errsz)
 
 double ah_engine_max_tank_pressure(const ah_engine *e)
 {
-    return e->intake_pressure * pow(e->compression_ratio, e->gas.gamma);
+    return ah_engine_compression_pressure(e, e->intake_pressure);
 }

@@ -67,6 +67,22 @@ void ah_engine_defaults(ah_engine *e);
 /* Validates every field and derives V_M, V_m.  The message names the field. */
 ah_status ah_engine_init(ah_engine *e, char *err, size_t errsz);
 
+/* The pressure at V_m of an isentropic compression of gas at pressure p from V_M:
+ * p (V_M/V_m)^gamma (eqs 15, 21 and 30 over the whole stroke). */
+static inline double ah_engine_compression_pressure(const ah_engine *e, double p)
+{
+    return p * pow(e->compression_ratio, e->gas.gamma);
+}
+
+/* The volume at which the isentrope through (p1, V_M) has pressure p: V_M (p1/p)^(1/gamma).
+ * Where a compression from p1 at BDC reaches p_t: the pump's opening V_3 (eq 16), and
+ * supercharging's and undercharging's V_10 (eq 43); with p1 = p_e, the motor's closing V_3
+ * from which the expansion from p_t ends at p_e at BDC (full expansion, p_4 = p_e). */
+static inline double ah_engine_compression_volume(const ah_engine *e, double p1, double p)
+{
+    return ah_gas_isentrope_volume(&e->gas, e->v_max, p1, p);
+}
+
 /* Compression end pressure from the intake with the throttle wide open: p_i (V_M/V_m)^gamma.
  * No pneumatic pump or undercharge cycle can push air into a tank above it. */
 double ah_engine_max_tank_pressure(const ah_engine *e);

@@ -28,4 +28,20 @@ static inline double ah_gas_s(const ah_gas *g, double T, double p)
     return g->cp * log(T) - g->r * log(p);
 }
 
+/* Specific entropy of the state (T, p) over that of the reference (T0, p0), J/(kg K):
+ * c_p ln(T/T0) - r ln(p/p0) (the tank's exergy, docs/model.md). */
+static inline double ah_gas_ds(const ah_gas *g, double T, double p, double T0, double p0)
+{
+    return g->cp * log(T / T0) - g->r * log(p / p0);
+}
+
+/* The volume (m^3) at which gas at pressure p in volume V reaches pressure p2 along an
+ * isentrope, p V^gamma constant: V (p / p2)^(1/gamma).  The valve-event volumes of the
+ * paper are all of this form: the motor's full-expansion closing V_3 (p_4 = p_e), the
+ * pump's re-expansion V_1 (eq 13) and opening V_3 (eq 16), supercharging's V_10 (eq 43). */
+static inline double ah_gas_isentrope_volume(const ah_gas *g, double V, double p, double p2)
+{
+    return V * pow(p / p2, 1.0 / g->gamma);
+}
+
 #endif
