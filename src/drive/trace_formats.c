@@ -3,6 +3,7 @@
  * docs/scenarios.md, "Cycles from other tools").  The airhybrid layouts stay in trace.c. */
 #include "trace_formats.h"
 #include "text.h"
+#include "units.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -52,7 +53,6 @@ int ah_trace_is_file_name(const char *s)
 /* ---- reading lines and fields ------------------------------------------------------------ */
 
 #define MAX_COLS 8
-#define PI 3.14159265358979323846
 
 /* The next line that is not blank or a comment; 0 at the end. */
 static int next_content(ah_scan_lines *r, const char **ls, const char **le)
@@ -254,7 +254,7 @@ static ah_status parse_row(const char *ls, const char *le, const layout *lay, co
     /* to SI: km/h / 3.6 exactly as trace.c does; grade as rise over run */
     if (lay->kmh) row[1] = row[1] / 3.6 + 0.0;
     if (lay->grade == GRADE_PERCENT) row[2] /= 100.0;
-    if (lay->grade == GRADE_DEGREES) row[2] = tan(row[2] * (PI / 180.0));
+    if (lay->grade == GRADE_DEGREES) row[2] = tan(row[2] * (AH_PI / 180.0));
     return AH_OK;
 }
 
@@ -382,7 +382,7 @@ ah_status ah_trace_write(const ah_trace *tr, ah_trace_format f, char **text, siz
                            "grade[%zu] = %.10g is too steep for SUMO's slope in degrees (at most "
                            "%g, %.2f degrees)",
                            i + 1, tr->grade[i], AH_TRACE_SUMO_GRADE_MAX,
-                           atan(AH_TRACE_SUMO_GRADE_MAX) * 180.0 / PI);
+                           atan(AH_TRACE_SUMO_GRADE_MAX) * 180.0 / AH_PI);
     sbuf b = {NULL, 0, tr->n * ROW_MAX + 128};
     b.p = malloc(b.cap);
     if (!b.p)
@@ -412,7 +412,7 @@ ah_status ah_trace_write(const ah_trace *tr, ah_trace_format f, char **text, siz
                 put(&b, G17 ";" G17 "\n", t, v);
             } else {
                 double a = i + 1 < tr->n ? (tr->v[i + 1] - v) / (tr->t[i + 1] - t) : 0.0;
-                put(&b, G17 ";" G17 ";" G17 ";" G17 "\n", t, v, a, atan(g) * (180.0 / PI));
+                put(&b, G17 ";" G17 ";" G17 ";" G17 "\n", t, v, a, atan(g) * (180.0 / AH_PI));
             }
             break;
         }

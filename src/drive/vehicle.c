@@ -3,6 +3,8 @@
 
 #include <math.h>
 
+#include "units.h"
+
 void ah_vehicle_defaults(ah_vehicle *v)
 {
     static const double k[] = {13.45, 7.57, 5.01, 3.77, 2.84};
@@ -15,7 +17,7 @@ void ah_vehicle_defaults(ah_vehicle *v)
     v->n_gears = 5;
     for (int i = 0; i < 5; i++) v->gear_ratios[i] = k[i];
     v->driveline_efficiency = 0.8;
-    v->gravity = 9.81;
+    v->gravity = AH_G0;
 }
 
 ah_status ah_vehicle_check(const ah_vehicle *v, char *err, size_t errsz)
