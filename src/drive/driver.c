@@ -1,4 +1,4 @@
-/* driver.c — trace follower (see driver.h). */
+/* driver.c — trace follower: eq 55 solved for the wheel force, with feedback (see driver.h). */
 #include "driver.h"
 
 double ah_driver_force(const ah_driver_params *p, ah_driver *d, const ah_vehicle *veh,

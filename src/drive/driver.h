@@ -1,6 +1,7 @@
-/* driver.h — the driver who follows the cycle: the wheel force the trace requires
- * (feed-forward: mass times the trace acceleration, plus the road loads of eqs 57-58 and grade) plus feedback on the
- * speed error (proportional with a response time, and optional integral action).
+/* driver.h — the driver who follows the cycle: the wheel force the trace requires.
+ * Feed-forward: eq 55 solved for the wheel force with the trace's acceleration over the step
+ * (mass times acceleration, plus the road loads of eqs 57-58 and the grade force); feedback on
+ * the speed error (proportional with a response time, and optional integral action).
  */
 #ifndef AH_DRIVER_H
 #define AH_DRIVER_H

@@ -1,4 +1,5 @@
-/* sim.c — the step loop and the energy accounting (see sim.h; paper sections 4-5). */
+/* sim.c — the step loop (eqs 52-61 around the engine's load solve) and the energy accounting
+ * (see sim.h; paper sections 4-5). */
 #include "sim.h"
 
 #include <math.h>

@@ -1,4 +1,5 @@
-/* cycle.c — dispatch to the per-mode cycles and the mode characteristics of eqs 11, 20, 42, 45, 49. */
+/* cycle.c — dispatch to the per-mode cycles (eqs 1-49) and the mode characteristics of eqs
+ * 11, 20, 42, 45, 49. */
 #include "cycle.h"
 
 #include <math.h>

@@ -70,7 +70,8 @@ typedef struct {
     double tank_mass;         /* kg per cycle into the tank, net (negative: drawn) */
     double tank_enthalpy;     /* J per cycle into the tank, net (air leaving it carries h(T_t)) */
     double tank_in_mass;      /* kg per cycle entering the tank (gross) */
-    double tank_in_temperature; /* K: mean temperature of the air entering the tank (eq 53), NAN if none */
+    double tank_in_temperature; /* K: mean temperature of the air entering the tank (T_c of eq
+                                   53), NAN if none */
     double tank_out_mass;     /* kg per cycle leaving the tank (gross) */
     double intake_mass;       /* kg per cycle drawn from the intake, net */
     double intake_enthalpy;   /* J per cycle drawn from the intake, net */

@@ -25,10 +25,10 @@ typedef struct {
     double intake_pressure;       /* p_i with the throttle wide open, Pa */
     double intake_temperature;    /* T_i, K */
     double exhaust_pressure;      /* p_e, Pa */
-    double backflow_temperature;  /* K, exhaust-pipe gas drawn back when the cylinder is below p_e */
+    double backflow_temperature;  /* K, exhaust gas drawn back when the cylinder is below p_e */
     double lhv;                   /* Q_LHV, J/kg */
     double combustion_efficiency; /* eta_c of eq 33 (fraction of LHV released into the gas) */
-    double eps_v;                 /* eq 34: fraction released at constant volume; eps_p = 1 - eps_v */
+    double eps_v;                 /* eq 34: fraction released at constant volume; eps_p = 1-eps_v */
     double afr_stoich;            /* stoichiometric air-fuel ratio (throttle control) */
     double afr_rich;              /* richest air-fuel ratio allowed (quality control) */
     ah_load_control control;

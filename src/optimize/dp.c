@@ -1,4 +1,5 @@
-/* dp.c — the drive model as a DP problem, the forward pass and the schedule (dp.h). */
+/* dp.c — the drive model (eqs 1-61, as sim.c runs it) as a DP problem, the forward pass and
+ * the schedule (dp.h). */
 #include "dp.h"
 
 #include <math.h>
