@@ -119,10 +119,17 @@ static char *value_text(lua_State *L, int idx)
 
 /* ---- loading ----------------------------------------------------------------------------- */
 
+/* The name a file gives (out: AH_STUDY_NAME_MAX bytes): its base name, cut to
+ * AH_STUDY_NAME_MAX - 1 characters, then without ".lua".  The cut is written out, not left
+ * to snprintf, which gcc -O3 rightly flags as a silent truncation (-Wformat-truncation). */
 static void name_from(char *out, const char *text)
 {
     const char *b = strrchr(text, '/');
-    snprintf(out, AH_STUDY_NAME_MAX, "%s", b ? b + 1 : text);
+    const char *base = b ? b + 1 : text;
+    size_t n = strlen(base);
+    if (n > AH_STUDY_NAME_MAX - 1) n = AH_STUDY_NAME_MAX - 1;
+    memcpy(out, base, n);
+    out[n] = '\0';
     char *dot = strrchr(out, '.');
     if (dot && strcmp(dot, ".lua") == 0) *dot = '\0';
 }

@@ -122,7 +122,12 @@ static int write_both(const ah_figure *f, const char *dir, const char *base, FIL
     char path[4200], err[1024];
     const char *ext[] = {"svg", "png"};
     for (int e = 0; e < 2; e++) {
-        snprintf(path, sizeof path, "%s/%s.%s", dir, base, ext[e]);
+        int n = snprintf(path, sizeof path, "%s/%s.%s", dir, base, ext[e]);
+        if (n < 0 || (size_t)n >= sizeof path) { /* never write to a cut path */
+            fprintf(stderr, "%s: --report: %s/%s.%s: the path is longer than %zu bytes\n", cmd,
+                    dir, base, ext[e], sizeof path - 1);
+            return -1;
+        }
         if (ah_plot_write(f, path, err, sizeof err)) {
             fprintf(stderr, "%s: --report: %s: %s\n", cmd, path, err);
             return -1;
