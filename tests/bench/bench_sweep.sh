@@ -26,10 +26,12 @@ printf "per point, one-step scenario, -j 1, CPU:   %.3f ms (target <= 1 ms: %s)\
 r=$(wall "$AH" run "$D/tiny_scenario.lua" --no-correct)
 printf "the same scenario as a process (run):      %.3f ms (what a shell loop pays per point)\n" \
     "$(echo "$r * 1000" | bc -l)"
-# the points: 400 at dt 1 s (sweep/nedc_many.lua), 40 at dt 0.1 s (sweep/nedc.lua), so that each
-# sweep lasts about half a second of CPU against a fixed start of about 25 ms
+# the points: 400 at dt 1 s and at dt 0.1 s (sweep/nedc_many.lua), so that each sweep lasts
+# well over the fixed start of some 10-25 ms (0.35 s and 2.4 s of CPU at -j 1 since issue 18;
+# 40 points at dt 0.1 s, 0.26 s, gave 1.70-1.78 where 400 give 1.95: the start, not the
+# workers)
 for dt in 1 0.1; do
-    if [ "$dt" = 1 ]; then study=nedc_many.lua np=400; else study=nedc.lua np=40; fi
+    study=nedc_many.lua np=400
     set_dt=(--set dt=$dt --set allow_coarse_dt=true)
     t1=$(wall "$AH" sweep "$D/$study" "${set_dt[@]}" -j 1 --out "$T/n1_$dt.csv" --quiet)
     t2=$(wall "$AH" sweep "$D/$study" "${set_dt[@]}" -j 2 --out "$T/n2_$dt.csv" --quiet)
