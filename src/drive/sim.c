@@ -813,6 +813,26 @@ static ah_status stage_summary(run_ctx *rc, char *err, size_t errsz)
     return AH_OK;
 }
 
+/* ORDER LOSS: one name per ah_loss_kind (sim.h), in its order. */
+const char *ah_loss_kind_name(int k)
+{
+    static const char *const names[AH_LOSS_KIND_COUNT] = {
+        "engine_thermal", "engine_friction", "tank_wall_heat",
+        "driveline",      "friction_brakes", "road"};
+    return k >= 0 && k < AH_LOSS_KIND_COUNT ? names[k] : NULL;
+}
+
+void ah_sim_loss_kinds(const ah_sim_summary *s, double out[AH_LOSS_KIND_COUNT])
+{
+    /* the same terms as stage_summary's sinks, less the two stores (tank, kinetic) */
+    out[AH_LOSS_ENGINE_THERMAL] = s->combustion_loss + s->exhaust_energy;
+    out[AH_LOSS_ENGINE_FRICTION] = s->friction_work;
+    out[AH_LOSS_TANK_WALL] = s->tank_wall_heat;
+    out[AH_LOSS_DRIVELINE] = s->driveline_loss + s->clutch_slip_energy;
+    out[AH_LOSS_FRICTION_BRAKES] = s->brake_energy;
+    out[AH_LOSS_ROAD] = s->rolling_energy + s->aero_energy + s->grade_energy;
+}
+
 const char *ah_sim_warning(const ah_sim_summary *s, int i, char *buf, size_t n)
 {
     int k = 0;

@@ -252,6 +252,28 @@ static inline const int *ah_sum_ints(const ah_sim_summary *s, const ah_sum_field
  * that cannot follow its trace). */
 #define AH_FUEL_PLAUSIBLE_MAX 100.0
 
+/* The energy the run lost, grouped by kind (the summary's energy_by_loss_kind_J): each
+ * group is a sum of the flat loss fields, and the groups together are the fuel energy less
+ * the tank's internal-energy change and the car's kinetic-energy change, to the balance's
+ * residual (stage_summary's sinks; docs/model.md, section 8, "Energy by loss kind").
+ * ORDER LOSS: the names in ah_loss_kind_name (sim.c) follow this enum. */
+typedef enum {
+    AH_LOSS_ENGINE_THERMAL = 0, /* combustion_loss + exhaust_energy: fuel heat not made work */
+    AH_LOSS_ENGINE_FRICTION,    /* friction_work (eq 51) */
+    AH_LOSS_TANK_WALL,          /* tank_wall_heat */
+    AH_LOSS_DRIVELINE,          /* driveline_loss + clutch_slip_energy (eq 61) */
+    AH_LOSS_FRICTION_BRAKES,    /* brake_energy */
+    AH_LOSS_ROAD,               /* rolling + aero + grade (eqs 57-58 and the grade force): work
+                                 * done on the road; the grade's share is potential energy,
+                                 * negative downhill */
+    AH_LOSS_KIND_COUNT
+} ah_loss_kind;
+
+/* The JSON key of a kind ("engine_thermal", ...), NULL past the last. */
+const char *ah_loss_kind_name(int k);
+/* The kinds' energies (J). */
+void ah_sim_loss_kinds(const ah_sim_summary *s, double out[AH_LOSS_KIND_COUNT]);
+
 /* The i-th warning a summary calls for (a trace not followed, an implausible consumption),
  * formatted into buf; NULL when there is no i-th.  The outputs print them (the table, the warnings). */
 const char *ah_sim_warning(const ah_sim_summary *s, int i, char *buf, size_t n);

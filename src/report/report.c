@@ -1077,6 +1077,13 @@ json_t *ah_summary_json(const ah_sim_summary *s, const char *scenario_name)
             break;
         }
     }
+    /* the losses grouped by kind beside the flat fields they sum (sim.h, ah_loss_kind) */
+    json_t *lk = json_object();
+    double loss[AH_LOSS_KIND_COUNT];
+    ah_sim_loss_kinds(s, loss);
+    for (int k = 0; lk && k < AH_LOSS_KIND_COUNT; k++)
+        bad |= put(lk, ah_loss_kind_name(k), jnum(loss[k]));
+    bad |= put(o, "energy_by_loss_kind_J", lk);
     if (bad) {
         json_decref(o);
         return NULL;

@@ -2,7 +2,8 @@
 --   * a strategy changed on disk changes the result, with no rebuild;
 --   * dividing the time step by 10 changes fuel and effective work by less than 0.5 %;
 --   * every run closes its energy balance to 1e-6 and conserves the tank's mass;
---   * the summary has every field the issue names.
+--   * the summary has every field the issue names;
+--   * the energy by loss kind groups the flat fields and closes the balance.
 local airhybrid = require "airhybrid"
 -- dofile resolves relative paths against this file
 local scen = "../../scenarios/"
@@ -95,6 +96,36 @@ for _, k in ipairs(tank_fields) do
 end
 check(paper.tank_energy_change_J == 0, "a conventional car's tank energy change is 0 J")
 check(math.abs(paper.distance_m - 11013.19) < 0.5, ("NEDC distance %.2f m"):format(paper.distance_m))
+
+-- 4. energy by loss kind in airhybrid.run's summary: the six groups of the JSON, each the sum
+-- of the flat fields it groups (docs/model.md, section 8), and with the tank's and the car's
+-- energy change they give the fuel to the balance's residual (the kinds checked against the
+-- time series: tests/toolkit/loss_kinds_paper_hybrid.lua and tests/unit/test_energy.c)
+local groups = {
+    engine_thermal = { "combustion_loss_J", "exhaust_energy_J" },
+    engine_friction = { "friction_work_J" },
+    tank_wall_heat = { "tank_wall_heat_J" },
+    driveline = { "driveline_loss_J", "clutch_slip_energy_J" },
+    friction_brakes = { "brake_energy_J" },
+    road = { "rolling_energy_J", "aero_energy_J", "grade_energy_J" },
+}
+for _, r in ipairs({ paper, hybrid }) do
+    local lk = r.energy_by_loss_kind_J
+    check(type(lk) == "table", r.scenario .. ": energy_by_loss_kind_J is a table")
+    local total, n = r.tank_energy_change_J + r.kinetic_energy_change_J, 0
+    for name, fields in pairs(groups) do
+        local want = 0
+        for _, f in ipairs(fields) do want = want + r[f] end
+        check(lk and lk[name] == want, ("%s: %s = %s J, the sum of %s"):format(r.scenario, name,
+            tostring(lk and lk[name]), table.concat(fields, " + ")))
+        total = total + (lk and lk[name] or 0)
+    end
+    for _ in pairs(lk or {}) do n = n + 1 end
+    check(n == 6, r.scenario .. ": six kinds, no other")
+    check(math.abs(total - r.fuel_energy_J) <= (math.abs(r.energy_balance_residual) + 1e-13)
+        * r.fuel_energy_J, ("%s: kinds + stores %.10g J = fuel %.10g J"):format(r.scenario, total,
+        r.fuel_energy_J))
+end
 
 print(("%d passed, %d failed"):format(n_ok, n_fail))
 if n_fail > 0 then error("test_run failed") end

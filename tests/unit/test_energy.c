@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "ahtest.h"
+#include "ahtrace.h"
 #include "sim.h"
 #include "units.h"
 
@@ -250,11 +251,7 @@ static ah_status fixed_strategy(void *ud, const ah_sim_input *in, ah_decision *d
 static void test_charge_sustaining_edge(void **state)
 {
     (void)state;
-    ah_trace tr;
-    ah_trace_alloc(&tr, 2, 0, NULL, 0);
-    tr.t[0] = 0.0;
-    tr.t[1] = 100.0;
-    tr.v[0] = tr.v[1] = 60 * AH_KMH;
+    ah_trace tr = ah_test_flat(60 * AH_KMH, 100.0);
     ah_sim_config c;
     ah_sim_config_defaults(&c);
     c.tank_pressure = 1.0e6;
@@ -398,6 +395,85 @@ static void check_flows(const ah_sim_config *c, const rows *rs, const ah_sim_sum
     assert_int_equal(nsum, s->steps);
 }
 
+/* ---- energy by loss kind (the summary's energy_by_loss_kind_J) ---------------------------- */
+
+/* The six kinds recomputed from the rows, each from its own physics (P dt over the steps),
+ * and the stores from the states of the first and last rows:
+ *   - engine_thermal: per step the fuel's energy less the indicated work (T + T_f) w_e and
+ *     the enthalpy sent into the tank, both out of the engine's control volume;
+ *   - engine_friction: T_f w_e dt (eq 51 as the row gives it);
+ *   - tank_wall_heat: the enthalpy that flowed in less the internal energy the tank gained,
+ *     U = m c_v T of the rows (eq 52);
+ *   - driveline: the closed forms of derive (eq 56 loss and eq 61 slip);
+ *   - friction_brakes: F_b v_avg dt;
+ *   - road: Newton over each step, (F_e - F_b) dx less the kinetic energy gained (eq 55).
+ * Summed with the stores they give the fuel only if the driveline's chain closes (engine
+ * brake work = loss + slip + wheel work), which nothing here assumes. */
+typedef struct {
+    double kind[AH_LOSS_KIND_COUNT];
+    double fuel, du, dke;
+} loss_rows;
+
+static loss_rows losses_from_rows(const ah_sim_config *c, const rows *rs)
+{
+    loss_rows L;
+    memset(&L, 0, sizeof L);
+    expected x = derive(c, rs);
+    const double lhv = c->engine.lhv, cv = c->engine.gas.cv, m = c->vehicle.mass;
+    double enth = 0.0, newton = 0.0;
+    for (int i = 1; i < rs->n; i++) {
+        const ah_sim_row *r = &rs->r[i], *p = &rs->r[i - 1];
+        double h = r->t - p->t, dx = 0.5 * (p->speed + r->speed) * h;
+        int turning = r->clutch != AH_CLUTCH_OPEN || r->mode == AH_MODE_IDLE;
+        double w_ind = turning ? (r->engine_torque + r->friction_torque) * r->engine_speed : 0.0;
+        double w_f = turning ? r->friction_torque * r->engine_speed : 0.0;
+        L.fuel += r->fuel_rate * lhv * h;
+        L.kind[AH_LOSS_ENGINE_THERMAL] += (r->fuel_rate * lhv - w_ind - r->tank_enthalpy_rate) * h;
+        L.kind[AH_LOSS_ENGINE_FRICTION] += w_f * h;
+        enth += r->tank_enthalpy_rate * h;
+        newton += (r->force_engine - r->force_brake) * dx;
+    }
+    const ah_sim_row *a = &rs->r[0], *b = &rs->r[rs->n - 1];
+    if (c->charging_valve)
+        L.du = cv * (b->tank_mass * b->tank_temperature - a->tank_mass * a->tank_temperature);
+    L.dke = 0.5 * m * (b->speed * b->speed - a->speed * a->speed);
+    L.kind[AH_LOSS_TANK_WALL] = enth - L.du;
+    L.kind[AH_LOSS_DRIVELINE] = x.loss + x.slip;
+    L.kind[AH_LOSS_FRICTION_BRAKES] = x.brake;
+    L.kind[AH_LOSS_ROAD] = newton - L.dke;
+    return L;
+}
+
+/* The summary's kinds against the rows' (1e-9 of the fuel: the round-off of sums over some
+ * 10^3 steps, as check_categories), and the conservation of both: kinds + dU + dKE = fuel,
+ * the summary's to its own residual (plus the round-off of a different order of addition). */
+static void check_loss_kinds(const ah_sim_config *c, const rows *rs, const ah_sim_summary *s)
+{
+    double k[AH_LOSS_KIND_COUNT];
+    ah_sim_loss_kinds(s, k);
+    loss_rows L = losses_from_rows(c, rs);
+    double tol = 1e-9 * s->fuel_energy;
+    for (int i = 0; i < AH_LOSS_KIND_COUNT; i++)
+        if (!(fabs(k[i] - L.kind[i]) <= tol))
+            fail_msg("%s: the summary %.17g J, the rows %.17g J", ah_loss_kind_name(i), k[i],
+                     L.kind[i]);
+    near("the tank's internal energy", s->tank_energy_change, L.du, s->fuel_energy);
+    near("the kinetic energy", s->kinetic_energy_change, L.dke, s->fuel_energy);
+    near("the fuel", s->fuel_energy, L.fuel, s->fuel_energy);
+    double sum = s->tank_energy_change + s->kinetic_energy_change, sum_rows = L.du + L.dke;
+    for (int i = 0; i < AH_LOSS_KIND_COUNT; i++) {
+        sum += k[i];
+        sum_rows += L.kind[i];
+    }
+    double scale = fmax(s->fuel_energy, fmax(fabs(s->indicated_work), fabs(s->tank_energy_change)));
+    double resid = fabs(s->energy_balance_residual) * scale + 1e-13 * scale;
+    if (!(fabs(s->fuel_energy - sum) <= resid))
+        fail_msg("the kinds and stores give %.17g J, the fuel %.17g J (residual %.3g)", sum,
+                 s->fuel_energy, s->energy_balance_residual);
+    if (!(fabs(L.fuel - sum_rows) <= tol))
+        fail_msg("from the rows: kinds and stores %.17g J, fuel %.17g J", sum_rows, L.fuel);
+}
+
 static void test_power_flows_conventional(void **state)
 {
     (void)state;
@@ -412,6 +488,7 @@ static void test_power_flows_conventional(void **state)
     /* the run has every flow the columns carry: slip, engine braking, brakes */
     assert_true(s.clutch_slip_energy > 1e3 && s.engine_brake_work > 1e3 && s.brake_energy > 1e4);
     check_flows(&c, &rs, &s);
+    check_loss_kinds(&c, &rs, &s); /* the driveline kind carries both its terms here */
     free(rs.r);
     ah_trace_free(&tr);
 }
@@ -433,6 +510,12 @@ static void test_power_flows_hybrid(void **state)
     assert_true(fabs(s.tank_wall_heat) > 1.0);
     assert_true(s.time_in_mode[AH_MODE_PUMP] > 1.0 && s.time_in_mode[AH_MODE_MOTOR] > 1.0);
     check_flows(&c, &rs, &s);
+    /* every loss kind is booked, the wall's too */
+    double k[AH_LOSS_KIND_COUNT];
+    ah_sim_loss_kinds(&s, k);
+    for (int i = 0; i < AH_LOSS_KIND_COUNT; i++)
+        if (!(fabs(k[i]) > 1.0)) fail_msg("%s is %g J", ah_loss_kind_name(i), k[i]);
+    check_loss_kinds(&c, &rs, &s);
     free(rs.r);
     ah_trace_free(&tr);
 }
@@ -460,11 +543,7 @@ static ah_status cruise(void *ud, const ah_sim_input *in, ah_decision *d, char *
 static void test_by_mode_by_hand(void **state)
 {
     (void)state;
-    ah_trace tr;
-    ah_trace_alloc(&tr, 2, 0, NULL, 0);
-    tr.t[0] = 0.0;
-    tr.t[1] = 1.0;
-    tr.v[0] = tr.v[1] = 0.0;
+    ah_trace tr = ah_test_flat(0.0, 1.0);
     ah_sim_config c;
     ah_sim_config_defaults(&c);
     c.trace = &tr;
@@ -510,6 +589,50 @@ static void test_by_mode_by_hand(void **state)
     ah_trace_free(&tr);
 }
 
+/* By hand: 10 m/s for 10 s in third gear on the flat, a conventional engine.  No brakes, no
+ * tank, no kinetic energy gained; the road takes (m g k_r + rho A C_x v^2 / 2) 100 m (eqs
+ * 57-58), the driveline (1/eta - 1) of that (eq 56), the friction T_f w_e 10 s with T_f from
+ * eq 51 at w_e = v G_3 / r_w, and the engine's heat the rest of the rows' fuel. */
+static void test_loss_kinds_by_hand(void **state)
+{
+    (void)state;
+    ah_trace tr = ah_test_flat(10.0, 10.0);
+    ah_sim_config c;
+    ah_sim_config_defaults(&c);
+    c.charging_valve = 0;
+    c.trace = &tr;
+    ah_sim_summary s;
+    rows rs = {0, 0, NULL};
+    assert_int_equal(ah_sim_run(&c, cruise, NULL, keep_row, &rs, &s, err, sizeof err), AH_OK);
+    const ah_vehicle *v = &c.vehicle;
+    const ah_engine *e = &c.engine;
+    double road = (v->mass * v->gravity * v->rolling_coefficient +
+                   0.5 * v->air_density * v->frontal_area * v->drag_coefficient * 100.0) *
+                  100.0;
+    double eta = v->driveline_efficiency;
+    double we = 10.0 * v->gear_ratios[2] / v->wheel_radius, n = we / (1000 * AH_RPM);
+    double tf = 1e5 * (e->fmep_a + e->fmep_b * n + e->fmep_c * n * n) * e->displacement /
+                (4.0 * AH_PI);
+    double fric = tf * we * 10.0;
+    double fuel = 0.0;
+    for (int i = 1; i < rs.n; i++) fuel += rs.r[i].fuel_rate * e->lhv * (rs.r[i].t - rs.r[i - 1].t);
+    double k[AH_LOSS_KIND_COUNT];
+    ah_sim_loss_kinds(&s, k);
+    /* 1e-6 relative: the driver's dead-beat feedback holds the speed to round-off, and the
+     * load solve meets the torque to 1e-10 of its span */
+    assert_close(k[AH_LOSS_ROAD], road, 1e-6 * road);
+    assert_close(k[AH_LOSS_DRIVELINE], road * (1.0 / eta - 1.0), 1e-6 * road);
+    assert_close(k[AH_LOSS_ENGINE_FRICTION], fric, 1e-6 * fric);
+    assert_close(k[AH_LOSS_ENGINE_THERMAL], fuel - road / eta - fric, 1e-6 * fuel);
+    assert_true(k[AH_LOSS_FRICTION_BRAKES] == 0.0 && k[AH_LOSS_TANK_WALL] == 0.0);
+    assert_true(fabs(s.kinetic_energy_change) < 1e-6);
+    /* about 11 kJ of road work from about 120 kJ of fuel: a part-load engine */
+    assert_true(road > 1.0e4 && road < 1.2e4 && fuel > 5 * road);
+    check_loss_kinds(&c, &rs, &s);
+    free(rs.r);
+    ah_trace_free(&tr);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -520,6 +643,7 @@ int main(void)
         cmocka_unit_test(test_power_flows_conventional),
         cmocka_unit_test(test_power_flows_hybrid),
         cmocka_unit_test(test_by_mode_by_hand),
+        cmocka_unit_test(test_loss_kinds_by_hand),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

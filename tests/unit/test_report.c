@@ -980,8 +980,29 @@ static void test_json_fields(void **state)
         assert_true(json_is_integer(k));
         assert_int_equal(json_integer_value(k), s.steps_in_mode[m]);
     }
+    /* the losses by kind: six named groups, each the sum of its flat fields (the grouping
+     * written out here, not read from the program) */
+    json_t *lk = json_object_get(j, "energy_by_loss_kind_J");
+    assert_true(json_is_object(lk));
+    assert_int_equal(json_object_size(lk), 6);
+    const struct {
+        const char *key;
+        double want;
+    } kinds[] = {
+        {"engine_thermal", s.combustion_loss + s.exhaust_energy},
+        {"engine_friction", s.friction_work},
+        {"tank_wall_heat", s.tank_wall_heat},
+        {"driveline", s.driveline_loss + s.clutch_slip_energy},
+        {"friction_brakes", s.brake_energy},
+        {"road", s.rolling_energy + s.aero_energy + s.grade_energy},
+    };
+    for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++) {
+        json_t *v = json_object_get(lk, kinds[i].key);
+        if (!json_is_real(v)) fail_msg("energy_by_loss_kind_J has no real '%s'", kinds[i].key);
+        assert_true(same_bits(json_real_value(v), kinds[i].want));
+    }
     /* nothing unexpected: every key is one of the above */
-    assert_int_equal(json_object_size(j), NDOUBLES + NINTS + 8);
+    assert_int_equal(json_object_size(j), NDOUBLES + NINTS + 9);
     json_decref(j);
 
     /* an unnamed run, a name that is not UTF-8, and charge_sustaining false */

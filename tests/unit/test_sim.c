@@ -5,20 +5,11 @@
 #include <string.h>
 
 #include "ahtest.h"
+#include "ahtrace.h"
 #include "sim.h"
 #include "units.h"
 
 static char err[1024];
-
-static ah_trace flat(double v, double duration)
-{
-    ah_trace tr;
-    ah_trace_alloc(&tr, 2, 0, NULL, 0);
-    tr.t[0] = 0.0;
-    tr.t[1] = duration;
-    tr.v[0] = tr.v[1] = v;
-    return tr;
-}
 
 /* Fixed mode and gear. */
 typedef struct {
@@ -63,7 +54,7 @@ static void test_cruise_road_load(void **state)
 {
     (void)state;
     /* at a constant 20 m/s the wheels deliver (F_r + F_a) per metre (eqs 57, 58) */
-    ah_trace tr = flat(20.0, 100.0);
+    ah_trace tr = ah_test_flat(20.0, 100.0);
     ah_sim_config c;
     ah_sim_config_defaults(&c);
     c.trace = &tr;
@@ -88,7 +79,7 @@ static void test_coast_down_closed_form(void **state)
      * act, so m dv/dt = -(F_r + c v^2), whose solution is
      * v(t) = sqrt(F_r/c) tan(atan(v0 sqrt(c/F_r)) - sqrt(F_r c) t / m). */
     double v0 = 100.0 / 3.6, m = 800.0;
-    ah_trace tr = flat(v0, 60.0);
+    ah_trace tr = ah_test_flat(v0, 60.0);
     ah_sim_config c;
     ah_sim_config_defaults(&c);
     c.trace = &tr;
@@ -164,7 +155,7 @@ static void test_grade_potential_energy(void **state)
 {
     (void)state;
     /* climbing h = grade/sqrt(1+grade^2) * distance at constant speed stores m g h */
-    ah_trace tr = flat(10.0, 50.0);
+    ah_trace tr = ah_test_flat(10.0, 50.0);
     tr.grade = calloc(2, sizeof(double));
     tr.grade[0] = tr.grade[1] = 0.05;
     ah_sim_config c;
@@ -206,7 +197,7 @@ static void test_idle_and_clutch_slip(void **state)
 static void test_errors_name_time(void **state)
 {
     (void)state;
-    ah_trace tr = flat(10.0, 10.0);
+    ah_trace tr = ah_test_flat(10.0, 10.0);
     ah_sim_config c;
     ah_sim_config_defaults(&c);
     c.trace = &tr;
@@ -238,7 +229,7 @@ static void test_errors_name_time(void **state)
 static void test_idle_throttle_floor_balance(void **state)
 {
     (void)state;
-    ah_trace tr = flat(0.0, 20.0);
+    ah_trace tr = ah_test_flat(0.0, 20.0);
     ah_sim_config c;
     ah_sim_config_defaults(&c);
     c.charging_valve = 0;
@@ -260,7 +251,7 @@ static void test_idle_throttle_floor_balance(void **state)
 static void test_trace_misses_every_shortfall(void **state)
 {
     (void)state;
-    ah_trace tr = flat(10.0, 20.0);
+    ah_trace tr = ah_test_flat(10.0, 20.0);
     ah_sim_config c;
     ah_sim_config_defaults(&c);
     c.trace = &tr;
@@ -314,7 +305,7 @@ static void test_trace_miss_small_shortfall(void **state)
         double v = speeds[k], shortfall = fr + cc * v * v;
         if (k == 0) assert_true(shortfall > 1.0 && shortfall < 100.0);
         else assert_true(shortfall > 100.0);
-        ah_trace tr = flat(v, 100.0);
+        ah_trace tr = ah_test_flat(v, 100.0);
         ah_sim_config c;
         ah_sim_config_defaults(&c);
         c.trace = &tr;
@@ -412,7 +403,7 @@ static ah_status failing_row(void *ud, const ah_sim_row *r)
 static void test_callback_status_passes_through(void **state)
 {
     (void)state;
-    ah_trace tr = flat(10.0, 10.0);
+    ah_trace tr = ah_test_flat(10.0, 10.0);
     ah_sim_config c;
     ah_sim_config_defaults(&c);
     c.trace = &tr;

@@ -301,6 +301,7 @@ function EngineModel:max_tank_pressure() end
 ---@field fuel_energy_in_mode_J table<airhybrid.Mode, number> J by mode
 ---@field distance_in_mode_m table<airhybrid.Mode, number> m by mode
 ---@field steps_in_mode table<airhybrid.Mode, integer> steps by mode
+---@field energy_by_loss_kind_J airhybrid.LossKinds the losses grouped by kind (docs/model.md, section 8)
 ---@field clutch_slip_time_s number s
 ---@field brake_time_s number s with the friction brakes on
 ---@field brake_events integer
@@ -329,6 +330,14 @@ function EngineModel:max_tank_pressure() end
 ---@field charge_sustaining boolean |charge_balance| <= 1 % (always true without a tank)
 ---@field corrected_fuel_energy_J number? J at zero tank energy change (J1711 fit of three runs)
 ---@field signals? table<string, number[]> airhybrid.run only: time_s (step ends) and each logged signal, one value per step
+
+---@class airhybrid.LossKinds energy_by_loss_kind_J: with the tank's and the car's energy change they sum to the fuel energy
+---@field engine_thermal number J, combustion_loss_J + exhaust_energy_J
+---@field engine_friction number J, friction_work_J (eq 51)
+---@field tank_wall_heat number J, tank_wall_heat_J
+---@field driveline number J, driveline_loss_J + clutch_slip_energy_J (eqs 56, 61)
+---@field friction_brakes number J, brake_energy_J
+---@field road number J, rolling_energy_J + aero_energy_J + grade_energy_J (eqs 57-58, grade)
 
 ---@class airhybrid.CycleStats
 ---@field duration number s
