@@ -1248,11 +1248,20 @@ void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
     snprintf(note, sizeof note, "in %.1f s, %d steps", s->duration, s->steps);
     line1(f, "Distance", sig(v, s->distance / 1e3, 3), "km", note);
 
-    fprintf(f, "Time in mode\n");
-    for (int m = 0; m < AH_MODE_COUNT; m++) {
-        if (!(s->time_in_mode[m] > 0.0)) continue;
-        snprintf(v, sizeof v, "%.1f", s->time_in_mode[m]);
-        line1(f, ah_mode_name((ah_mode)m), v, "s", NULL);
+    /* the by-mode split of the JSON's time_in_mode_s, fuel_energy_in_mode_J and
+     * distance_in_mode_m, one row per mode that ran, and their totals; fixed decimals (0.1 s,
+     * 0.1 g, 1 kJ, 1 m) so that the rows add up to the total row to their rounding.  The
+     * grams are the mode's share of the fuel energy times the fuel mass (one LHV per run). */
+    fprintf(f, "%-26s %10s %12s %11s %12s\n", "By mode", "time", "fuel", "fuel", "distance");
+    for (int m = 0; m <= AH_MODE_COUNT; m++) {
+        int all = m == AH_MODE_COUNT;
+        double t = all ? s->duration : s->time_in_mode[m];
+        double e = all ? s->fuel_energy : s->fuel_energy_in_mode[m];
+        double x = all ? s->distance : s->distance_in_mode[m];
+        if (!all && !(t > 0.0)) continue;
+        double g = s->fuel_energy > 0.0 ? 1e3 * s->fuel_mass * (e / s->fuel_energy) : 0.0;
+        fprintf(f, "  %-24s %10.1f s %9.1f g %8.3f MJ %8.3f km\n",
+                all ? "all modes" : ah_mode_name((ah_mode)m), t, g, e / 1e6, x / 1e3);
     }
     snprintf(v, sizeof v, "%.1f", s->clutch_slip_time);
     line1(f, "clutch slipping", v, "s", NULL);

@@ -162,6 +162,44 @@ fi
 lacks "progress, not a tty: stderr" "$P/err" "simulated"
 lacks "progress, not a tty: stdout" "$P/out" "simulated"
 
+# ---- the table's by-mode rows (issue 13.6: the split was in the JSON only, and
+# docs/validation.md quoted one computed by hand): one row per mode that ran with its time,
+# fuel (g and MJ) and distance; the rows add up to the "all modes" row to their rounding
+# (half a last digit per row), that row is the JSON's totals, and each row is its mode's
+# entry of time_in_mode_s, fuel_energy_in_mode_J and distance_in_mode_m
+"$AH" run "$SRC/scenarios/paper_hybrid.lua" --no-correct >"$TMP/bym" 2>&1; expect_rc "run: by mode" 0 $?
+"$AH" run "$SRC/scenarios/paper_hybrid.lua" --no-correct --json >"$TMP/bym.json" 2>/dev/null
+has "run: by mode" "$TMP/bym" "By mode"
+awk '
+    FNR == NR {   # the JSON: totals and the three by-mode objects, one key a line
+        if ($0 ~ /"(duration_s|fuel_energy_J|distance_m|fuel_mass_kg)":/) { k = $1; gsub(/[":,]/, "", k); v = $2; gsub(/,/, "", v); tot[k] = v }
+        if ($0 ~ /"(time_in_mode_s|fuel_energy_in_mode_J|distance_in_mode_m)": \{/) { obj = $1; gsub(/[":]/, "", obj); next }
+        if (obj != "" && $0 ~ /}/) { obj = ""; next }
+        if (obj != "") { k = $1; gsub(/[":]/, "", k); v = $2; gsub(/,/, "", v); bym[obj, k] = v }
+        next
+    }
+    /^By mode/ { on = 1; next }
+    on && $1 == "all" { at = $3; ag = $5; ae = $7; ad = $9; on = 0; done = 1; next }
+    on {
+        n++; st += $2; sg += $4; se += $6; sd += $8
+        if (sprintf("%.1f", bym["time_in_mode_s", $1]) != $2 ||
+            sprintf("%.3f", bym["fuel_energy_in_mode_J", $1] / 1e6) != $6 ||
+            sprintf("%.3f", bym["distance_in_mode_m", $1] / 1e3) != $8) { print "row " $1 " is not its JSON entry: " $0; bad = 1 }
+    }
+    END {
+        if (!done || n < 5) { print "no all-modes row or fewer than 5 modes (" n ")"; exit 1 }
+        if (sprintf("%.1f", tot["duration_s"]) != at || sprintf("%.1f", tot["fuel_mass_kg"] * 1e3) != ag ||
+            sprintf("%.3f", tot["fuel_energy_J"] / 1e6) != ae || sprintf("%.3f", tot["distance_m"] / 1e3) != ad) {
+            print "the all-modes row " at " " ag " " ae " " ad " is not the JSON totals"; bad = 1 }
+        d1 = st - at; d2 = sg - ag; d3 = se - ae; d4 = sd - ad
+        if (d1 < 0) d1 = -d1; if (d2 < 0) d2 = -d2; if (d3 < 0) d3 = -d3; if (d4 < 0) d4 = -d4
+        if (d1 > 0.05 * (n + 1) + 1e-9 || d2 > 0.05 * (n + 1) + 1e-9 || d3 > 0.0005 * (n + 1) + 1e-9 || d4 > 0.0005 * (n + 1) + 1e-9) {
+            print "the rows add up to " st " s " sg " g " se " MJ " sd " km, not " at " " ag " " ae " " ad; bad = 1 }
+        exit bad
+    }' "$TMP/bym.json" "$TMP/bym" >"$TMP/bym.chk" 2>&1
+if [ $? -eq 0 ]; then ok "run: the by-mode rows add up to the all-modes row, which is the JSON's totals"
+else bad "run: by mode: $(cat "$TMP/bym.chk")"; sed 's/^/      /' "$TMP/bym" | sed -n '9,22p'; fi
+
 # ---- pv: --help lists only what pv takes (it listed --json, which pv refuses); --reference
 # beside a cycle that takes no tank air drew one curve twice
 "$AH" pv --help >"$TMP/pvh" 2>&1
