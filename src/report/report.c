@@ -1252,7 +1252,7 @@ void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
      * distance_in_mode_m, one row per mode that ran, and their totals; fixed decimals (0.1 s,
      * 0.1 g, 1 kJ, 1 m) so that the rows add up to the total row to their rounding.  The
      * grams are the mode's share of the fuel energy times the fuel mass (one LHV per run). */
-    fprintf(f, "%-26s %10s %12s %11s %12s\n", "By mode", "time", "fuel", "fuel", "distance");
+    fprintf(f, "%-38s %14s %12s %11s %12s\n", "By mode", "time", "fuel", "fuel", "distance");
     for (int m = 0; m <= AH_MODE_COUNT; m++) {
         int all = m == AH_MODE_COUNT;
         double t = all ? s->duration : s->time_in_mode[m];
@@ -1260,7 +1260,8 @@ void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
         double x = all ? s->distance : s->distance_in_mode[m];
         if (!all && !(t > 0.0)) continue;
         double g = s->fuel_energy > 0.0 ? 1e3 * s->fuel_mass * (e / s->fuel_energy) : 0.0;
-        fprintf(f, "  %-24s %10.1f s %9.1f g %8.3f MJ %8.3f km\n",
+        /* the time in the column of every value above (line1's) */
+        fprintf(f, "  %-36s %14.1f s %9.1f g %8.3f MJ %8.3f km\n",
                 all ? "all modes" : ah_mode_name((ah_mode)m), t, g, e / 1e6, x / 1e3);
     }
     snprintf(v, sizeof v, "%.1f", s->clutch_slip_time);
