@@ -796,14 +796,15 @@ static int index_cmp(const void *a, const void *b)
 
 /* The rows of mode m, one per cell of a grid `res` cells across each axis range (about four
  * figure pixels): the first row in time of each occupied cell. */
-static size_t thin_points(const ah_report_run *run, ah_mode m, double wmax, double tlo, double thi,
-                          double *x, double *y, cell *scratch)
+static size_t thin_points(const ah_report_run *run, ah_mode m, int fired, double wmax, double tlo,
+                          double thi, double *x, double *y, cell *scratch)
 {
     const double res = 160.0; /* cells of ~5 px: about half a marker */
     size_t k = 0;
     for (size_t i = 0; i < run->n_rows; i++) {
         const ah_sim_row *r = &run->rows[i];
         if (r->mode != m || !isfinite(r->engine_speed) || !isfinite(r->engine_torque)) continue;
+        if (fired && !(r->fuel_rate > 0.0)) continue; /* fired: the steps that burnt fuel */
         double fx = r->engine_speed / wmax, fy = (r->engine_torque - tlo) / (thi - tlo);
         if (fx < 0.0) fx = 0.0;
         if (fx > 1.0) fx = 1.0;
@@ -933,7 +934,7 @@ static int add_points(figbuf *fb, const ah_report_run *run, int m, double wmax, 
     double *x = fb_alloc(fb, run->n_rows * sizeof *x),
            *y = fb_alloc(fb, run->n_rows * sizeof *y);
     if (!x || !y) return 0;
-    size_t k = thin_points(run, (ah_mode)m, wmax, tlo, thi, x, y, scratch);
+    size_t k = thin_points(run, (ah_mode)m, 0, wmax, tlo, thi, x, y, scratch);
     if (k == 0) return 1;
     ah_series *s = fb_series(fb, 0);
     if (!s) return 0;
@@ -961,6 +962,31 @@ static int add_points(figbuf *fb, const ah_report_run *run, int m, double wmax, 
     return 1;
 }
 
+/* The one panel of an engine-map figure (operating points, histogram, efficiency map):
+ * engine speed in rpm against brake torque, the legend outside, the title fb->title. */
+static ah_panel *speed_torque_panel(figbuf *fb)
+{
+    fb->f.title = fb->title;
+    fb->f.n_panels = 1;
+    fb->f.height = 640;
+    ah_panel *pa = &fb->pa[0];
+    pa->x = (ah_axis){.quantity = "engine speed", .unit = "rpm", .scale = 1.0 / AH_RPM};
+    pa->y = (ah_axis){.quantity = "brake torque", .unit = "N m"};
+    pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
+    return pa;
+}
+
+/* The top of the speed axis of the operating-point figures (rad/s): the run's highest
+ * engine speed with 10 % room (at least 1.65 idle speeds), within the engine's limit. */
+static double speed_range(const ah_report_run *run, const ah_engine *e)
+{
+    double wmax = e->idle_speed * 1.5;
+    for (size_t i = 0; i < run->n_rows; i++)
+        if (run->rows[i].engine_speed > wmax) wmax = run->rows[i].engine_speed;
+    wmax *= 1.1;
+    return wmax > e->max_speed ? e->max_speed : wmax;
+}
+
 static ah_status figure_points(const char *dir, const char *stem, const ah_report_run *run,
                                char *err, size_t errsz)
 {
@@ -970,21 +996,17 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
         return ah_errf(AH_ERR_RANGE, err, errsz, "%s: %s", run->name, msg);
     ah_load_model lm;
     ah_load_model_init(&lm, &e);
-    /* the speed range: the run's, with room, within the engine's */
-    double wmax = e.idle_speed * 1.5;
+    double wmax = speed_range(run, &e);
     double tlo = INFINITY, thi = -INFINITY;
     int used[AH_MODE_COUNT] = {0};
     for (size_t i = 0; i < run->n_rows; i++) {
         const ah_sim_row *r = &run->rows[i];
-        if (r->engine_speed > wmax) wmax = r->engine_speed;
         if (r->mode >= 0 && r->mode < AH_MODE_COUNT) used[r->mode] = 1;
         if (r->mode != AH_MODE_OFF && isfinite(r->engine_torque)) {
             if (r->engine_torque < tlo) tlo = r->engine_torque;
             if (r->engine_torque > thi) thi = r->engine_torque;
         }
     }
-    wmax *= 1.1;
-    if (wmax > e.max_speed) wmax = e.max_speed;
 
     figbuf *fb = calloc(1, sizeof *fb);
     cell *scratch = malloc((run->n_rows ? run->n_rows : 1) * sizeof *scratch);
@@ -999,13 +1021,7 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
                  ? "Operating points of %.40s; envelopes over the tank pressures of each mode"
                  : "Operating points and torque envelopes of %.40s",
              run->name);
-    fb->f.title = fb->title;
-    fb->f.n_panels = 1;
-    fb->f.height = 640;
-    ah_panel *pa = &fb->pa[0];
-    pa->x = (ah_axis){.quantity = "engine speed", .unit = "rpm", .scale = 1.0 / AH_RPM};
-    pa->y = (ah_axis){.quantity = "brake torque", .unit = "N m"};
-    pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
+    ah_panel *pa = speed_torque_panel(fb);
 
     /* envelopes underneath, in the palette's order */
     const char *env_label[AH_MODE_COUNT] = {0};
@@ -1030,6 +1046,185 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
                                           "%s: no operating point to draw.", run->name);
     fb_free(fb);
     free(fb);
+    return rc;
+}
+
+/* ---- the engine's brake-efficiency map ------------------------------------------------------ */
+
+int ah_report_efficiency_map(const ah_report_run *run, ah_report_effmap *map)
+{
+    memset(map, 0, sizeof *map);
+    ah_engine e = run->engine;
+    char msg[256];
+    if (ah_engine_init(&e, msg, sizeof msg)) return 0;
+    ah_load_model lm;
+    ah_load_model_init(&lm, &e);
+    /* conventional mode does not use the tank; the reservoir is the intake's */
+    ah_reservoir tank = {e.intake_pressure, run->tank_temperature > 0.0 ? run->tank_temperature
+                                                                         : 300.0};
+    double w0 = e.idle_speed, w1 = speed_range(run, &e);
+    if (!(w1 > w0)) w1 = e.max_speed;
+    map->nx = AH_REPORT_MAP_NX;
+    map->ny = AH_REPORT_MAP_NY;
+    for (int a = 0; a < map->nx; a++) {
+        double w = w0 + (w1 - w0) * a / (map->nx - 1.0);
+        ah_envelope env;
+        if (ah_load_envelope(&lm, AH_MODE_CONVENTIONAL, w, tank, &env, msg, sizeof msg) ||
+            !(env.torque_max > 0.0))
+            return 0;
+        map->speed[a] = w;
+        map->torque_max[a] = env.torque_max;
+        for (int b = 0; b < map->ny; b++) {
+            /* torques from 0 to the full load at this speed (a grid that follows the
+             * envelope), closer together at low torque, where the efficiency bends most
+             * (it rises from 0 as T / (T + friction and pumping)) */
+            double u = b / (map->ny - 1.0), t = env.torque_max * u * u;
+            ah_operating_point op;
+            if (ah_load_solve(&lm, AH_MODE_CONVENTIONAL, w, tank, t, &op, msg, sizeof msg))
+                return 0;
+            map->torque[a][b] = op.torque;
+            /* brake work per cycle over the fuel's heat per cycle */
+            double fuel_heat = op.fuel * e.lhv;
+            map->efficiency[a][b] =
+                fuel_heat > 0.0 ? op.torque * 2.0 * AH_PI * op.revolutions / fuel_heat : 0.0;
+        }
+    }
+    return 1;
+}
+
+size_t ah_report_map_contours(const ah_report_effmap *map, double level, double *x, double *y,
+                              size_t max)
+{
+    size_t n = 0;
+    for (int a = 0; a + 1 < map->nx; a++)
+        for (int b = 0; b + 1 < map->ny; b++) {
+            /* the corners counter-clockwise and the four edges between them */
+            const int ca[4] = {a, a + 1, a + 1, a}, cb[4] = {b, b, b + 1, b + 1};
+            double px[4], py[4];
+            int k = 0;
+            for (int q = 0; q < 4; q++) {
+                int i = q, j = (q + 1) % 4;
+                double vi = map->efficiency[ca[i]][cb[i]], vj = map->efficiency[ca[j]][cb[j]];
+                if ((vi < level) == (vj < level)) continue;
+                double f = (level - vi) / (vj - vi);
+                px[k] = map->speed[ca[i]] + f * (map->speed[ca[j]] - map->speed[ca[i]]);
+                py[k] = map->torque[ca[i]][cb[i]] +
+                        f * (map->torque[ca[j]][cb[j]] - map->torque[ca[i]][cb[i]]);
+                k++;
+            }
+            /* two crossings: one segment; four (a saddle): two, in edge order */
+            for (int q = 0; q + 1 < k && n < max; q += 2) {
+                x[2 * n] = px[q];
+                y[2 * n] = py[q];
+                x[2 * n + 1] = px[q + 1];
+                y[2 * n + 1] = py[q + 1];
+                n++;
+            }
+        }
+    return n;
+}
+
+/* The fired modes whose operating points the map shows (a positive brake torque). */
+static int fired_mode(ah_mode m)
+{
+    return m == AH_MODE_CONVENTIONAL || m == AH_MODE_SUPERCHARGE || m == AH_MODE_UNDERCHARGE ||
+           m == AH_MODE_IDLE || m == AH_MODE_CUTOFF;
+}
+
+#define MAP_SEGMENTS (2 * AH_REPORT_MAP_NX * AH_REPORT_MAP_NY)
+
+static ah_status figure_efficiency_map(const char *dir, const char *stem, const ah_report_run *run,
+                                       char *err, size_t errsz)
+{
+    ah_report_effmap *map = malloc(sizeof *map);
+    figbuf *fb = calloc(1, sizeof *fb);
+    cell *scratch = malloc((run->n_rows ? run->n_rows : 1) * sizeof *scratch);
+    ah_status rc = AH_OK;
+    if (!map || !fb || !scratch) {
+        rc = ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
+        goto done;
+    }
+    if (!ah_report_efficiency_map(run, map)) {
+        rc = ah_errf(AH_ERR_RANGE, err, errsz,
+                     "%s: the engine has no conventional envelope to map (%s).", run->name, stem);
+        goto done;
+    }
+    fb_init(fb);
+    snprintf(fb->title, sizeof fb->title,
+             "Brake efficiency in conventional mode (ideal cycle), fired points of %.40s",
+             run->name);
+    ah_panel *pa = speed_torque_panel(fb);
+    double emax = 0.0, tmax = 0.0;
+    for (int a = 0; a < map->nx; a++) {
+        if (map->torque_max[a] > tmax) tmax = map->torque_max[a];
+        for (int b = 0; b < map->ny; b++)
+            if (map->efficiency[a][b] > emax) emax = map->efficiency[a][b];
+    }
+    double tlo = 0.0;
+    for (size_t i = 0; i < run->n_rows; i++)
+        if (fired_mode(run->rows[i].mode) && run->rows[i].fuel_rate > 0.0 &&
+            run->rows[i].engine_torque < tlo)
+            tlo = run->rows[i].engine_torque;
+    pa->y.min = tlo - 0.04 * (tmax - tlo);
+    pa->y.max = tmax + 0.04 * (tmax - tlo);
+    pa->x.min = 0.95 * map->speed[0] / AH_RPM; /* room for the idle points at the idle speed */
+    pa->x.max = map->speed[map->nx - 1] / AH_RPM;
+    /* the contours every 5 %, darker as the efficiency rises */
+    int nlev = (int)floor(emax / 0.05 + 1e-9);
+    for (int l = 1; l <= nlev && l <= 12; l++) {
+        double *x = fb_alloc(fb, 2 * MAP_SEGMENTS * sizeof *x),
+               *y = fb_alloc(fb, 2 * MAP_SEGMENTS * sizeof *y);
+        if (!x || !y) break;
+        size_t n = ah_report_map_contours(map, 0.05 * l, x, y, MAP_SEGMENTS);
+        if (n == 0) continue;
+        ah_series *s = fb_series(fb, 0);
+        if (!s) break;
+        /* darker and wider as the level rises, so that the legend tells them apart; solid:
+         * a dashed contour is drawn dash by dash and took the SVG from 260 to 350 kB */
+        double f = nlev > 1 ? (l - 1.0) / (nlev - 1.0) : 1.0;
+        unsigned char g = (unsigned char)(0xB8 - (0xB8 - 0x18) * f);
+        *s = (ah_series){.kind = AH_SERIES_SEGMENTS,
+                         .n = n,
+                         .x = x,
+                         .y = y,
+                         .style = {.colour = {g, g, g}, .width = 1.0 + 1.5 * f},
+                         .label = fb_text(fb, "brake efficiency %d %%", 5 * l)};
+    }
+    /* the full-load torque of conventional mode */
+    ah_series *s = fb_series(fb, 0);
+    if (s)
+        *s = (ah_series){.kind = AH_SERIES_LINE,
+                         .n = (size_t)map->nx,
+                         .x = map->speed,
+                         .y = map->torque_max,
+                         .style = {.colour = {0x90, 0x10, 0x10}, .width = 2.5},
+                         .label = "full load, conventional"};
+    /* the run's fired operating points on top, one series per mode */
+    double wmax = map->speed[map->nx - 1];
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        if (!fired_mode((ah_mode)m)) continue;
+        double *x = fb_alloc(fb, run->n_rows * sizeof *x),
+               *y = fb_alloc(fb, run->n_rows * sizeof *y);
+        if (!x || !y) break;
+        size_t k = thin_points(run, (ah_mode)m, 1, wmax, pa->y.min, pa->y.max, x, y, scratch);
+        if (k == 0) continue;
+        if (!(s = fb_series(fb, 0))) break;
+        ah_style st = ah_plot_mode_style((ah_mode)m);
+        if (ah_plot_luma(st.colour) > 0.75 && st.marker == AH_MARKER_OPEN_SQUARE)
+            st.marker = AH_MARKER_SQUARE; /* idle's light open square: filled to be seen */
+        *s = (ah_series){.kind = AH_SERIES_POINTS,
+                         .n = k,
+                         .x = x,
+                         .y = y,
+                         .style = st,
+                         .label = ah_mode_name((ah_mode)m)};
+    }
+    rc = fb_write(fb, dir, stem, err, errsz);
+    fb_free(fb);
+done:
+    free(scratch);
+    free(fb);
+    free(map);
     return rc;
 }
 
@@ -1311,13 +1506,7 @@ static ah_status figure_histogram(const char *dir, const char *stem, const ah_re
     snprintf(fb->title, sizeof fb->title,
              "Time at each engine speed and torque, %.40s (engine off %.0f s not shown)",
              run->name, h->off_time);
-    fb->f.title = fb->title;
-    fb->f.n_panels = 1;
-    fb->f.height = 640;
-    ah_panel *pa = &fb->pa[0];
-    pa->x = (ah_axis){.quantity = "engine speed", .unit = "rpm", .scale = 1.0 / AH_RPM};
-    pa->y = (ah_axis){.quantity = "brake torque", .unit = "N m"};
-    pa->legend = AH_LEGEND_OUTSIDE_RIGHT;
+    (void)speed_torque_panel(fb);
     size_t nc = (size_t)h->nx * (size_t)h->ny;
     double *x0 = fb_alloc(fb, nc * sizeof *x0), *x1 = fb_alloc(fb, nc * sizeof *x1),
            *y0 = fb_alloc(fb, nc * sizeof *y0), *y1 = fb_alloc(fb, nc * sizeof *y1);
@@ -1653,6 +1842,9 @@ ah_status ah_report_draw_figures(const char *dir, const ah_report_run *runs, siz
             break;
         case AH_FIG_HISTOGRAM:
             rc = figure_histogram(dir, f->stem, &runs[f->run], err, errsz);
+            break;
+        case AH_FIG_EFFICIENCY_MAP:
+            rc = figure_efficiency_map(dir, f->stem, &runs[f->run], err, errsz);
             break;
         case AH_FIG_TANK_STATE:
             rc = figure_tank_state(dir, f->stem, runs, c, n_runs, err, errsz);

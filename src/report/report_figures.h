@@ -3,7 +3,9 @@
  * The run report's figures (the list and file names are report_run.h's): vehicle speed
  * against the driving cycle (Figure 7), the operating modes under the speed trace (Figures
  * 8-9), the tank pressure (Figure 10), the fuel mass consumed (Figure 11), the engine's
- * operating points over the torque envelopes of the modes used (load.h).  One run gives the
+ * operating points over the torque envelopes of the modes used (load.h), the fired points
+ * over the conventional mode's brake-efficiency contours, the operating-point histogram, the
+ * energy audit, the tank's temperature and exergy, the mode strip over a window.  One run gives the
  * scenario's figures; two give the comparison of the paper (both on each figure).
  *
  * Also the P-V diagram of ideal cycles (Figures 2-6): state points joined by the real
@@ -92,6 +94,30 @@ typedef struct {
     double off_time, total_time;
 } ah_report_hist;
 int ah_report_histogram(const ah_report_run *run, ah_report_hist *h);
+
+/* The brake-efficiency map of the engine in conventional mode, the ideal cycle of eqs 33-41
+ * and 46-49 with friction eq 51 as load.c solves it: at each speed of a grid from the idle
+ * speed to the top of the operating-point figure's axis, the full-load torque and torques
+ * from 0 to it, T_max (b / (ny - 1))^2 (the grid follows the envelope and is finest at low
+ * torque, where the efficiency bends most), each node's brake efficiency
+ * eta_b = T 2 pi n_rev / (m_f Q_LHV) per cycle (0 at zero torque).  Returns 0 when the
+ * engine cannot be mapped (no envelope at some speed). */
+#define AH_REPORT_MAP_NX 36
+#define AH_REPORT_MAP_NY 25
+typedef struct {
+    int nx, ny;
+    double speed[AH_REPORT_MAP_NX];      /* rad/s */
+    double torque_max[AH_REPORT_MAP_NX]; /* N m, full load */
+    double torque[AH_REPORT_MAP_NX][AH_REPORT_MAP_NY];     /* N m, the node's delivered torque */
+    double efficiency[AH_REPORT_MAP_NX][AH_REPORT_MAP_NY]; /* brake efficiency, 0..1 */
+} ah_report_effmap;
+int ah_report_efficiency_map(const ah_report_run *run, ah_report_effmap *map);
+
+/* The contour of the map at efficiency `level` (marching squares, linear along each cell's
+ * edges), as at most max segments: x[2i], y[2i] to x[2i+1], y[2i+1] (rad/s, N m).  Returns
+ * how many. */
+size_t ah_report_map_contours(const ah_report_effmap *map, double level, double *x, double *y,
+                              size_t max);
 
 /* The rows of the --window figure: the first row with t >= window_t0 and the number of rows
  * from there with t <= window_t1; returns 0 (and 0 rows) when the run has no window. */

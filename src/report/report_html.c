@@ -344,6 +344,15 @@ static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_repo
                  "and the time with the engine off sum to the cycle's duration.",
                  r->name);
         return;
+    case AH_FIG_EFFICIENCY_MAP:
+        snprintf(cap, sz,
+                 "Brake efficiency of the engine in conventional mode (the ideal cycle, eqs "
+                 "33-51: brake work over the fuel's heat), contours every 5 %%, up to the "
+                 "full-load torque; over it the operating points of %.100s at which the engine "
+                 "burnt fuel, by mode (one marker per five-pixel cell).  Supercharged and "
+                 "undercharged points run other cycles than the one mapped.",
+                 r->name);
+        return;
     case AH_FIG_MODES_WINDOW:
         snprintf(cap, sz,
                  "The operating modes of %s over the window %g-%g s (--window): the rows "

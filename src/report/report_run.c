@@ -89,6 +89,7 @@ static const struct {
     {AH_FIG_POINTS, "operating_points", 1, 0, 0},
     {AH_FIG_SIGNALS, "signals", 1, 0, 1},
     {AH_FIG_HISTOGRAM, "operating_histogram", 1, 0, 0},
+    {AH_FIG_EFFICIENCY_MAP, "efficiency_map", 1, 0, 0},
     {AH_FIG_TANK_STATE, "tank_state", 0, 1, 0},
     {AH_FIG_ENERGY, "energy_audit", 0, 0, 0},
 };

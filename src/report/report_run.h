@@ -77,6 +77,8 @@ typedef enum {
     AH_FIG_ENERGY,     /* the energy audit: fuel energy and its sinks, a bar pair per run */
     AH_FIG_HISTOGRAM,  /* per run: time-weighted operating-point histogram */
     AH_FIG_MODES_WINDOW, /* the mode strip over --window T0:T1 (runs[0].window_t0 < t1) */
+    AH_FIG_EFFICIENCY_MAP, /* per run: the fired operating points over the conventional
+                            * mode's brake-efficiency contours */
     AH_FIG_KIND_COUNT
 } ah_report_fig_kind;
 

@@ -1404,6 +1404,33 @@ static int teardown(void **state)
 
 /* ---- the figures of issue 13: histogram, energy audit, tank state, time window ------------------ */
 
+/* The brake efficiency of conventional mode at (omega, torque) without the load solve: the
+ * full four-stroke cycle (ah_load_apply, eqs 33-41 and 46-49 with friction eq 51) at intake
+ * pressures bisected until it delivers the torque, then brake work over fuel heat per cycle
+ * (two revolutions).  NAN when no intake pressure up to the engine's gives the torque. */
+static double conventional_efficiency(const ah_load_model *lm, double omega, double torque)
+{
+    const ah_engine *e = lm->e;
+    ah_reservoir tank = {e->intake_pressure, 300.0};
+    double lo = e->throttle_min_pressure, hi = e->intake_pressure; /* the throttle's range */
+    ah_controls c;
+    ah_operating_point op;
+    for (int it = 0; it < 200 && hi - lo > 1e-9 * hi; it++) {
+        ah_controls_default(&c);
+        c.intake_pressure = 0.5 * (lo + hi);
+        if (ah_load_apply(lm, AH_MODE_CONVENTIONAL, omega, tank, &c, &op, err, sizeof err))
+            return NAN;
+        if (op.torque < torque) lo = c.intake_pressure;
+        else hi = c.intake_pressure;
+    }
+    ah_controls_default(&c);
+    c.intake_pressure = hi;
+    if (ah_load_apply(lm, AH_MODE_CONVENTIONAL, omega, tank, &c, &op, err, sizeof err) ||
+        fabs(op.torque - torque) > 1e-6 * (1.0 + fabs(torque)))
+        return NAN;
+    return torque * 4.0 * AH_PI / (op.fuel * e->lhv);
+}
+
 static void test_new_figures(void **state)
 {
     (void)state;
@@ -1527,6 +1554,81 @@ static void test_new_figures(void **state)
                 1e-6 * x0);
     assert_true(fabs(x1 - json_real_value(json_object_get(js, "tank_final_exergy_J"))) <
                 1e-6 * x1);
+
+    /* efficiency map: every node above zero torque is the independent efficiency of its
+     * (speed, torque) to 1e-6; every contour drawn lies on its level to the error of linear
+     * interpolation across a cell (0.2 %-point; 0.09 found: the grid is finest at low torque,
+     * where the efficiency bends most, and a uniform one missed by 0.8 there); the
+     * levels are 5 %, 10 %, ... in the order drawn; the fired operating points drawn are the
+     * rows that burnt fuel, none above the full-load torque of conventional mode */
+    {
+        ah_engine e = hrun.engine;
+        assert_int_equal(ah_engine_init(&e, err, sizeof err), AH_OK);
+        ah_load_model lm;
+        ah_load_model_init(&lm, &e);
+        ah_report_effmap *map = malloc(sizeof *map);
+        assert_non_null(map);
+        assert_int_equal(ah_report_efficiency_map(&hrun, map), 1);
+        assert_true(fabs(map->speed[0] - e.idle_speed) < 1e-9);
+        double emax = 0.0;
+        for (int a = 0; a < map->nx; a += 5)
+            for (int b = 1; b < map->ny; b += 3) {
+                double want = conventional_efficiency(&lm, map->speed[a], map->torque[a][b]);
+                if (!(fabs(map->efficiency[a][b] - want) < 1e-6))
+                    fail_msg("map at %g rpm, %g N m: %.9g, the full cycle gives %.9g",
+                             map->speed[a] / AH_RPM, map->torque[a][b], map->efficiency[a][b],
+                             want);
+                if (want > emax) emax = want;
+            }
+        /* the ideal cycle at full load: well above 30 %, below the Otto limit 1 - 10^-0.4 */
+        assert_true(emax > 0.30 && emax < 0.602);
+        size_t segs[16] = {0}, points = 0;
+        double worst = 0.0;
+        for (size_t i = 0; i < C.n; i++) {
+            const rec *r = &C.r[i];
+            if (!ends_with(r->path, "/efficiency_map.png") || r->d.panel != 0) continue;
+            if (r->d.kind == AH_DRAW_LINE && r->d.n == 2 && r->d.series < 16) {
+                double level = 0.05 * (double)(r->d.series + 1);
+                for (int q = 0; q < 2; q++) {
+                    double eta = conventional_efficiency(&lm, r->x[q] * AH_RPM, r->y[q]);
+                    if (fabs(eta - level) > worst) worst = fabs(eta - level);
+                    if (!(fabs(eta - level) < 0.002))
+                        fail_msg("contour %zu at %g rpm, %g N m: efficiency %g, not %g",
+                                 r->d.series, r->x[q], r->y[q], eta, level);
+                }
+                segs[r->d.series]++;
+            }
+            if (r->d.kind == AH_DRAW_POINTS) {
+                for (size_t k = 0; k < r->d.n; k++) {
+                    ah_envelope env;
+                    ah_reservoir tank = {e.intake_pressure, 300.0};
+                    assert_int_equal(ah_load_envelope(&lm, AH_MODE_CONVENTIONAL,
+                                                      r->x[k] * AH_RPM, tank, &env, err,
+                                                      sizeof err),
+                                     AH_OK);
+                    if (!(r->y[k] <= env.torque_max + 1e-6))
+                        fail_msg("a fired point at %g rpm, %g N m is above full load (%g N m)",
+                                 r->x[k], r->y[k], env.torque_max);
+                    /* a row that burnt fuel is at this point */
+                    int found = 0;
+                    for (size_t j = 0; j < ts.n && !found; j++)
+                        found = ts.col[AH_TS_FUEL_RATE][j] > 0.0 &&
+                                fabs(ts.col[AH_TS_ENGINE_SPEED][j] / AH_RPM - r->x[k]) < 1e-6 &&
+                                fabs(ts.col[AH_TS_ENGINE_TORQUE][j] - r->y[k]) < 1e-6;
+                    if (!found) fail_msg("no fired row at %g rpm, %g N m", r->x[k], r->y[k]);
+                    points++;
+                }
+            }
+        }
+        /* a contour every 5 % up to the best efficiency: each has segments */
+        int levels = (int)floor(emax / 0.05);
+        for (int l = 0; l < levels - 1; l++)
+            if (segs[l] < 5) fail_msg("contour %d %% has %zu segments", 5 * (l + 1), segs[l]);
+        assert_true(points > 100);
+        print_message("efficiency map: best %.4f, contour error at most %.4f, %zu points\n",
+                      emax, worst, points);
+        free(map);
+    }
 
     /* the window keeps exactly the rows with 200 <= t <= 400 */
     size_t first, count, want_first = 0, want_count = 0;
