@@ -43,8 +43,10 @@ static void help(void)
            "of the fuel energy) is repeated at two other initial tank pressures and its fuel is\n"
            "corrected by regression to zero net tank energy change.  A file that returns a list of\n"
            "scenarios (a generator) runs each of them, one table per scenario, and with --json\n"
-           "gives an array of their summaries in file order; --csv and --report write one\n"
-           "scenario's output and refuse such a file (docs/scenarios.md, \"Generators\").\n\n");
+           "gives an array of their summaries in file order; --csv writes one scenario's output\n"
+           "and refuses such a file (docs/scenarios.md, \"Generators\").  Three runs or more\n"
+           "(files or a list's entries) are also printed side by side, and --report compares up\n"
+           "to 8 of them in one report.\n\n");
     ah_args_help(stdout, AH_CMD_RUN);
 }
 
@@ -381,9 +383,9 @@ static int resolve_job(run_job *J)
                               J->np);
     if (ro->report && ro->no_report)
         return ah_usage_error(cmd, "--report and --no-report exclude each other");
-    if (ro->report && J->np > 2)
-        return ah_usage_error(cmd, "--report shows one scenario or compares two; %d given",
-                              J->np);
+    if (ro->report && J->np > AH_REPORT_MAX_RUNS)
+        return ah_usage_error(cmd, "--report shows one scenario or compares up to %d; %d given",
+                              AH_REPORT_MAX_RUNS, J->np);
     /* the default job writes a report unless told not to (or unless this build cannot draw) */
     J->report = ro->report;
     if (!J->report && J->compare && !ro->no_report && ah_report_available())
@@ -409,7 +411,8 @@ static int open_outputs(run_job *J)
         fprintf(stderr, "airhybrid run: %s\n", err);
         return 2; /* the unfinished report goes in ah_cmd_run */
     }
-    if (J->report && !(J->kept = calloc((size_t)J->np, sizeof *J->kept))) {
+    /* room for a list's entries too (expand_list: at most AH_REPORT_MAX_RUNS with a report) */
+    if (J->report && !(J->kept = calloc(AH_REPORT_MAX_RUNS, sizeof *J->kept))) {
         if (J->ro.csv) ah_out_abort(&J->csv_out);
         fprintf(stderr, "airhybrid run: out of memory\n");
         return 1;
@@ -466,8 +469,13 @@ static int expand_list(run_job *J, int i)
     if (n <= 0) return 0;
     const run_opts *ro = &J->ro;
     /* one output file for many runs would mix them: a scenario of a list gets its own by a
-     * file of its own (docs/scenarios.md, "Generators") */
-    if (ro->csv || ro->report) {
+     * file of its own (docs/scenarios.md, "Generators"); a report compares up to
+     * AH_REPORT_MAX_RUNS runs, a list's entries among them */
+    if (ro->csv || (ro->report && J->np - 1 + n > AH_REPORT_MAX_RUNS)) {
+        if (!ro->csv)
+            return ah_usage_error(cmd, "--report compares up to %d runs, and %s holds a list "
+                                       "of %d (with the other scenarios, %d)",
+                                  AH_REPORT_MAX_RUNS, path, n, J->np - 1 + n);
         const char *base = strrchr(path, '/');
         return ah_usage_error(cmd,
                               "%s writes the output of one scenario, and %s holds a list of %d; "
@@ -608,6 +616,17 @@ static int print_results(const run_job *J)
             if (i) printf("\n");
             ah_summary_print(stdout, &J->sums[i], J->infos[i].name);
         }
+        /* three runs or more (files, a list's entries): side by side as well */
+        if (J->np >= 3 && J->np <= AH_COMPARE_MAX) {
+            const ah_sim_summary *S[AH_COMPARE_MAX];
+            const char *names[AH_COMPARE_MAX];
+            for (int i = 0; i < J->np; i++) {
+                S[i] = &J->sums[i];
+                names[i] = J->infos[i].name;
+            }
+            printf("\nThe %d runs side by side (savings against the first)\n\n", J->np);
+            ah_summary_print_compare_n(stdout, S, names, (size_t)J->np);
+        }
     }
     return ah_cli_flush_stdout("airhybrid run");
 }
@@ -617,8 +636,8 @@ static int print_results(const run_job *J)
 static int write_report(run_job *J)
 {
     char err[4096];
-    ah_report_run runs[2];
-    for (int i = 0; i < J->np; i++) {
+    ah_report_run runs[AH_REPORT_MAX_RUNS];
+    for (int i = 0; i < J->np && i < AH_REPORT_MAX_RUNS; i++) {
         const run_info *in = &J->infos[i];
         runs[i] = (ah_report_run){.name = in->name,
                                   .scenario_file = J->paths[i],

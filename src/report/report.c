@@ -39,7 +39,7 @@ static int is_stdout_path(const char *path)
  * Entries are removed newest first: the files of a report directory go before the
  * directory.  One thread writes outputs (the program is single-threaded around them). */
 
-#define TMP_SLOTS 96
+#define TMP_SLOTS 128 /* a report of 8 runs tracks 89 files */
 #define TMP_PATH 4096
 
 typedef struct {
@@ -1413,4 +1413,97 @@ void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name
         fprintf(f, "Warning: %s is NOT charge-sustaining; the plain saving is biased by the "
                    "tank.\n",
                 !a->charge_sustaining ? na : nb);
+}
+
+/* ---- N runs side by side ----------------------------------------------------------------- */
+
+/* One row of the N-run table: each run's value in its column ("-" where the row says the run
+ * has none), in the kind's format. */
+typedef enum { CMP_SIG3, CMP_INT, CMP_TIME, CMP_TANK, CMP_RESIDUAL } cmp_kind;
+
+static void line_n(FILE *f, int w, const char *label, const double *v,
+                   const ah_sim_summary *const *S, size_t n, cmp_kind kind)
+{
+    fprintf(f, "  %-38s", label);
+    for (size_t k = 0; k < n; k++) {
+        char b[NUMSZ];
+        switch (kind) {
+        case CMP_SIG3: sig(b, v[k], 3); break;
+        case CMP_INT: snprintf(b, sizeof b, "%.0f", v[k]); break;
+        case CMP_TIME: snprintf(b, sizeof b, "%.1f", v[k]); break;
+        case CMP_TANK: S[k]->has_tank ? (void)sig(b, v[k], 3) : (void)snprintf(b, sizeof b, "-"); break;
+        case CMP_RESIDUAL: residual(b, sizeof b, v[k]); break;
+        }
+        fprintf(f, " %*s", w, b);
+    }
+    fprintf(f, "\n");
+}
+
+void ah_summary_print_compare_n(FILE *f, const ah_sim_summary *const *S,
+                                const char *const *names, size_t n)
+{
+    if (n > AH_COMPARE_MAX) n = AH_COMPARE_MAX;
+    int w = 14;
+    for (size_t k = 0; k < n; k++) {
+        int l = names[k] ? (int)strlen(names[k]) : 1;
+        if (l > w) w = l < 40 ? l : 40;
+    }
+    fprintf(f, "  %-38s", "");
+    for (size_t k = 0; k < n; k++) fprintf(f, " %*.*s", w, w, names[k] ? names[k] : "-");
+    fprintf(f, "\n");
+    double v[AH_COMPARE_MAX];
+    char lbl[64];
+/* the row of expression E of each run's summary s */
+#define ROW(label, E, kind)                                                                    \
+    do {                                                                                       \
+        for (size_t k = 0; k < n; k++) {                                                       \
+            const ah_sim_summary *s = S[k];                                                    \
+            v[k] = (E);                                                                        \
+        }                                                                                      \
+        line_n(f, w, label, v, S, n, kind);                                                    \
+    } while (0)
+    ROW("Total energy consumed (MJ)", s->fuel_energy / 1e6, CMP_SIG3);
+    ROW("Fuel mass (kg)", s->fuel_mass, CMP_SIG3);
+    ROW("Fuel consumption (L/100 km)", s->fuel_consumption_l100km, CMP_SIG3);
+    ROW("Total mechanical energy provided (MJ)", s->effective_work / 1e6, CMP_SIG3);
+    ROW("Total braking energy (kJ)", s->brake_energy / 1e3, CMP_SIG3);
+    ROW("Brake events", s->brake_events, CMP_INT);
+    ROW("Total clutch slipping energy (kJ)", s->clutch_slip_energy / 1e3, CMP_SIG3);
+    ROW("Braking energy recovered (kJ)", s->recovered_braking_energy / 1e3, CMP_SIG3);
+    ROW("Global driving cycle efficiency (%)", s->efficiency * 100.0, CMP_SIG3);
+    ROW("Distance (km)", s->distance / 1e3, CMP_SIG3);
+    for (int m = 0; m < AH_MODE_COUNT; m++) {
+        int ran = 0;
+        for (size_t k = 0; k < n; k++) ran |= S[k]->time_in_mode[m] > 0.0;
+        if (!ran) continue;
+        snprintf(lbl, sizeof lbl, "Time in %s (s)", ah_mode_name((ah_mode)m));
+        ROW(lbl, s->time_in_mode[m], CMP_TIME);
+        snprintf(lbl, sizeof lbl, "Fuel in %s (MJ)", ah_mode_name((ah_mode)m));
+        ROW(lbl, s->fuel_energy_in_mode[m] / 1e6, CMP_SIG3);
+    }
+    ROW("Tank pressure at start (MPa)", s->tank_initial_pressure / 1e6, CMP_TANK);
+    ROW("Tank pressure at end (MPa)", s->tank_final_pressure / 1e6, CMP_TANK);
+    ROW("Charge balance (% of fuel energy)", s->charge_balance * 100.0, CMP_SIG3);
+    ROW("Corrected fuel energy (MJ)", ah_summary_corrected_fuel(s) / 1e6, CMP_SIG3);
+    ROW("Largest speed error (km/h)", s->max_speed_error / AH_KMH, CMP_SIG3);
+    ROW("Trace misses (steps)", s->trace_miss_steps, CMP_INT);
+    ROW("Energy balance residual", s->energy_balance_residual, CMP_RESIDUAL);
+#undef ROW
+    /* the saving of each run against the first, plain and corrected */
+    const char *n0 = names[0] ? names[0] : "the first";
+    double c0 = ah_summary_corrected_fuel(S[0]);
+    for (size_t k = 1; k < n; k++) {
+        char s1[NUMSZ], s2[NUMSZ];
+        double ck = ah_summary_corrected_fuel(S[k]);
+        fprintf(f, "Fuel saving of %s against %s: %s", names[k] ? names[k] : "-", n0,
+                saving(s1, S[0]->fuel_energy, S[k]->fuel_energy));
+        if (isfinite(c0) && isfinite(ck) && (c0 != S[0]->fuel_energy || ck != S[k]->fuel_energy))
+            fprintf(f, " (corrected for the tank: %s)", saving(s2, c0, ck));
+        fprintf(f, "\n");
+    }
+    for (size_t k = 0; k < n; k++)
+        if (!S[k]->charge_sustaining)
+            fprintf(f, "Warning: %s is NOT charge-sustaining; its plain saving is biased by the "
+                       "tank.\n",
+                    names[k] ? names[k] : "-");
 }

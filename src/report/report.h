@@ -203,6 +203,14 @@ void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name);
 void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name_a,
                               const ah_sim_summary *b, const char *name_b);
 
+/* Up to AH_COMPARE_MAX runs side by side, one column each (the first the reference): the
+ * rows of ah_summary_print_compare without the difference column, with the time and the fuel
+ * by mode, then each later run's fuel saving against the first (corrected too when a tank
+ * changed) and a warning per run that is not charge-sustaining. */
+#define AH_COMPARE_MAX 8
+void ah_summary_print_compare_n(FILE *f, const ah_sim_summary *const *S,
+                                const char *const *names, size_t n);
+
 /* The fuel energy corrected for the tank: the summary's figure when finite, the plain fuel
  * energy when the tank did not change (a conventional engine), NAN otherwise. */
 double ah_summary_corrected_fuel(const ah_sim_summary *s);

@@ -368,9 +368,16 @@ static ah_style run_style(size_t k)
     if (k == 0) {
         s.colour = (ah_rgb){0x10, 0x10, 0x10};
         s.width = 1.6;
-    } else {
+    } else if (k == 1) {
         s.colour = (ah_rgb){0x80, 0x80, 0x80};
         s.width = 4.0;
+    } else {
+        /* more runs (up to AH_REPORT_MAX_RUNS): greys alternating light and dark between the
+         * first two, each narrower than the one drawn before it, so that every one shows */
+        static const unsigned char grey[] = {0xB4, 0x4C, 0xA0, 0x60, 0xC4, 0x38};
+        unsigned char g = grey[(k - 2) % sizeof grey];
+        s.colour = (ah_rgb){g, g, g};
+        s.width = 3.5 - 0.3 * (double)(k - 2);
     }
     return s;
 }
@@ -516,6 +523,7 @@ static void strip_band(figbuf *fb, size_t panel, const columns *ck, const int *c
                        double min_px)
 {
     ah_series *s = fb_series(fb, panel);
+    if (!s) return;
     *s = (ah_series){.kind = AH_SERIES_BAND,
                      .n = ck->n,
                      .x = ck->edges,
@@ -527,20 +535,28 @@ static void strip_band(figbuf *fb, size_t panel, const columns *ck, const int *c
                      .min_px = min_px};
 }
 
-/* Run k's panel under the speed trace: the modes fill the lower strip; clutch slip and
- * friction braking, which happen during a mode, have a row each above it, widened to 2
- * pixels so that a one-step event stays visible. */
+/* Run k's strip under the speed trace, in its own panel or (stacked: more than two runs)
+ * the k-th slice from the top of the one band panel: the modes fill the lower part; clutch
+ * slip and friction braking, which happen during a mode, have a row each above it, widened
+ * to 2 pixels so that a one-step event stays visible. */
 static void mode_strip(figbuf *fb, const ah_report_run *runs, const columns *c, size_t n,
-                       size_t k, const ah_axis *x, const ah_band_category *modes,
+                       size_t k, int stacked, const ah_axis *x, const ah_band_category *modes,
                        const ah_band_category *over)
 {
-    ah_panel *pb = &fb->pa[1 + k];
-    pb->x = *x;
-    pb->y = (ah_axis){.quantity = band_label(fb, runs, n, k)};
-    pb->height = n == 1 ? 0.55 : 0.45;
-    strip_band(fb, 1 + k, &c[k], c[k].mode, modes, AH_MODE_COUNT, 0.0, 0.6, 0.0);
-    strip_band(fb, 1 + k, &c[k], c[k].slip, over, AH_OVERLAY_COUNT, 0.66, 0.81, 2.0);
-    strip_band(fb, 1 + k, &c[k], c[k].brake, over, AH_OVERLAY_COUNT, 0.85, 1.0, 2.0);
+    size_t p = stacked ? 1 : 1 + k;
+    double lo = stacked ? (double)(n - 1 - k) / (double)n : 0.0;
+    double span = stacked ? 0.9 / (double)n : 1.0;
+    if (!stacked) {
+        ah_panel *pb = &fb->pa[p];
+        pb->x = *x;
+        pb->y = (ah_axis){.quantity = band_label(fb, runs, n, k)};
+        pb->height = n == 1 ? 0.55 : 0.45;
+    }
+    strip_band(fb, p, &c[k], c[k].mode, modes, AH_MODE_COUNT, lo, lo + 0.6 * span, 0.0);
+    strip_band(fb, p, &c[k], c[k].slip, over, AH_OVERLAY_COUNT, lo + 0.66 * span,
+               lo + 0.81 * span, 2.0);
+    strip_band(fb, p, &c[k], c[k].brake, over, AH_OVERLAY_COUNT, lo + 0.85 * span, lo + span,
+               2.0);
 }
 
 /* The modes of every run under the speed trace; t0 < t1: over that window only (the
@@ -566,7 +582,10 @@ static ah_status figure_modes_in(const char *dir, const char *stem, const ah_rep
         snprintf(fb->title, sizeof fb->title, "%.120s, %g-%g s", fb->f.title, t0, t1);
         fb->f.title = fb->title;
     }
-    fb->f.n_panels = 1 + n;
+    /* one band panel per run for one or two (the paper's Figures 8 and 9); for more, one
+     * panel of n bands, run 1 at the top (the figure has at most AH_PLOT_MAX_PANELS) */
+    int stacked = n > 2;
+    fb->f.n_panels = stacked ? 2 : 1 + n;
     fb->f.share_x = 1;
     fb->f.height = n == 1 ? 600 : 720;
     ah_panel *pa = &fb->pa[0];
@@ -591,7 +610,13 @@ static ah_status figure_modes_in(const char *dir, const char *stem, const ah_rep
     const ah_band_category *over = ah_plot_overlay_categories();
 
     modes_legend(fb, c, n, modes, over);
-    for (size_t k = 0; k < n; k++) mode_strip(fb, runs, c, n, k, &pa->x, modes, over);
+    if (stacked) {
+        ah_panel *pb = &fb->pa[1];
+        pb->x = pa->x;
+        pb->y = (ah_axis){.quantity = fb_text(fb, "runs 1-%zu, top down", n)};
+        pb->height = 0.2 * (double)n;
+    }
+    for (size_t k = 0; k < n; k++) mode_strip(fb, runs, c, n, k, stacked, &pa->x, modes, over);
     ah_status rc = fb_write(fb, dir, stem, err, errsz);
     fb_free(fb);
     free(fb);

@@ -6,7 +6,8 @@
  * operating points over the torque envelopes of the modes used (load.h), the fired points
  * over the conventional mode's brake-efficiency contours, the operating-point histogram, the
  * energy audit, the tank's temperature and exergy, the mode strip over a window.  One run gives the
- * scenario's figures; two give the comparison of the paper (both on each figure).
+ * scenario's figures; two give the comparison of the paper (both on each figure); up to
+ * AH_REPORT_MAX_RUNS more a comparison of them all (the mode strip stacks their bands).
  *
  * Also the P-V diagram of ideal cycles (Figures 2-6): state points joined by the real
  * process curves, isentropes sampled densely (p V^gamma = const), isobars and isochores as

@@ -120,10 +120,19 @@ static int energy_table(FILE *f, const ah_report_run *runs, size_t n)
     size_t len = 0;
     FILE *m = open_memstream(&text, &len);
     if (!m) return -1;
-    if (n == 1)
+    if (n == 1) {
         ah_summary_print(m, runs[0].sum, runs[0].name);
-    else
+    } else if (n == 2) {
         ah_summary_print_compare(m, runs[0].sum, runs[0].name, runs[1].sum, runs[1].name);
+    } else {
+        const ah_sim_summary *S[AH_REPORT_MAX_RUNS];
+        const char *names[AH_REPORT_MAX_RUNS];
+        for (size_t k = 0; k < n && k < AH_REPORT_MAX_RUNS; k++) {
+            S[k] = runs[k].sum;
+            names[k] = runs[k].name;
+        }
+        ah_summary_print_compare_n(m, S, names, n);
+    }
     if (fclose(m) != 0 || !text) {
         free(text);
         return -1;
@@ -423,6 +432,15 @@ static void provenance(FILE *f, const ah_report_run *runs, size_t n,
     fputs("</ul>\n", f);
 }
 
+/* "a and b", "a, b and c": the runs' names, escaped. */
+static void run_names(FILE *f, const ah_report_run *runs, size_t n)
+{
+    for (size_t k = 0; k < n; k++) {
+        if (k) fputs(k + 1 == n ? " and " : ", ", f);
+        esc(f, runs[k].name);
+    }
+}
+
 static void page_head(FILE *f, const ah_report_run *runs, size_t n_runs)
 {
     fputs("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>", f);
@@ -431,9 +449,7 @@ static void page_head(FILE *f, const ah_report_run *runs, size_t n_runs)
         esc(f, runs[0].name);
     } else {
         fputs("airhybrid comparison: ", f);
-        esc(f, runs[0].name);
-        fputs(" and ", f);
-        esc(f, runs[1].name);
+        run_names(f, runs, n_runs);
     }
     fputs("</title>\n<style>\n"
           "body { font-family: sans-serif; max-width: 1080px; margin: 1.5em auto; padding: 0 1em;"
@@ -453,11 +469,8 @@ static void page_head(FILE *f, const ah_report_run *runs, size_t n_runs)
           "</style>\n</head>\n<body>\n",
           f);
     fputs(n_runs == 1 ? "<h1>Run report: " : "<h1>Comparison: ", f);
-    esc(f, runs[0].name);
-    if (n_runs > 1) {
-        fputs(" and ", f);
-        esc(f, runs[1].name);
-    }
+    if (n_runs == 1) esc(f, runs[0].name);
+    else run_names(f, runs, n_runs);
     fputs("</h1>\n", f);
 }
 

@@ -277,8 +277,9 @@ static json_t *provenance_json(const ah_report_run *runs, size_t n, const ah_rep
     return o;
 }
 
-/* One run: the layout of `airhybrid run --json`; two: that of the paper's comparison.  Both
- * with the provenance object added. */
+/* One run: the layout of `airhybrid run --json`; two: that of the paper's comparison; more:
+ * the scenarios and, for each, its fuel saving against the first (fuel_saving_vs_first, 0
+ * for the first; null where it has no meaning).  All with the provenance object added. */
 static ah_status write_summary(const char *path, const ah_report_run *runs, size_t n,
                                const ah_report_provenance *prov, char *err, size_t errsz)
 {
@@ -291,13 +292,26 @@ static ah_status write_summary(const char *path, const ah_report_run *runs, size
         for (size_t k = 0; k < n && arr; k++)
             json_array_append_new(arr, ah_summary_json(runs[k].sum, runs[k].name));
         if (j && arr) json_object_set_new(j, "scenarios", arr);
+        if (n > 2) {
+            json_t *sv = json_array(), *sc = json_array();
+            double a = runs[0].sum->fuel_energy, ca = ah_summary_corrected_fuel(runs[0].sum);
+            for (size_t k = 0; k < n && sv && sc; k++) {
+                double b = runs[k].sum->fuel_energy, cb = ah_summary_corrected_fuel(runs[k].sum);
+                json_array_append_new(sv, isfinite((a - b) / a) ? json_real((a - b) / a)
+                                                                : json_null());
+                json_array_append_new(sc, isfinite((ca - cb) / ca) ? json_real((ca - cb) / ca)
+                                                                   : json_null());
+            }
+            if (j && sv) json_object_set_new(j, "fuel_saving_vs_first", sv);
+            if (j && sc) json_object_set_new(j, "fuel_saving_corrected_vs_first", sc);
+        }
         double a = runs[0].sum->fuel_energy, b = runs[1].sum->fuel_energy;
-        if (j)
+        if (j && n == 2)
             json_object_set_new(j, "fuel_saving",
                                 isfinite((a - b) / a) ? json_real((a - b) / a) : json_null());
         double ca = ah_summary_corrected_fuel(runs[0].sum);
         double cb = ah_summary_corrected_fuel(runs[1].sum);
-        if (j)
+        if (j && n == 2)
             json_object_set_new(j, "fuel_saving_corrected",
                                 isfinite(ca) && isfinite(cb) ? json_real((ca - cb) / ca)
                                                              : json_null());
@@ -353,7 +367,8 @@ ah_status ah_report_write(const char *dir, const ah_report_run *runs, size_t n_r
                           const ah_report_provenance *prov, char *err, size_t errsz)
 {
     if (n_runs < 1 || n_runs > AH_REPORT_MAX_RUNS)
-        return ah_errf(AH_ERR_RANGE, err, errsz, "a report shows 1 or 2 runs, not %zu.", n_runs);
+        return ah_errf(AH_ERR_RANGE, err, errsz, "a report shows 1 to %d runs, not %zu.",
+                       AH_REPORT_MAX_RUNS, n_runs);
     for (size_t k = 0; k < n_runs; k++)
         if (runs[k].n_rows < 2)
             return ah_errf(AH_ERR_RANGE, err, errsz,

@@ -23,7 +23,7 @@
 #include "status.h"
 
 #define AH_REPORT_DEFAULT_DIR "report" /* the default job's comparison report, cwd-relative */
-#define AH_REPORT_MAX_RUNS 2
+#define AH_REPORT_MAX_RUNS 8 /* a comparison of up to 8 (ah_summary_print_compare_n) */
 
 /* Where a report came from (summary.json's "provenance", the page's footer).  Any field may
  * be NULL (left out). */
@@ -82,7 +82,7 @@ typedef enum {
     AH_FIG_KIND_COUNT
 } ah_report_fig_kind;
 
-#define AH_REPORT_MAX_FIGURES 24
+#define AH_REPORT_MAX_FIGURES 40 /* 7 shared, 4 per run at most */
 
 typedef struct {
     ah_report_fig_kind kind;
@@ -98,7 +98,7 @@ size_t ah_report_figures(const ah_report_run *runs, size_t n_runs, ah_report_fig
  * (valid until the next call), in the order they are written. */
 const char *const *ah_report_files(const ah_report_run *runs, size_t n_runs);
 
-/* The file of run k of n: "STEM.EXT" for one run, "STEM_NAME.EXT" for each of two (NAME
+/* The file of run k of n: "STEM.EXT" for one run, "STEM_NAME.EXT" for each of several (NAME
  * is the run's name with other characters than letters, digits, '-' and '_' made '_').
  * ext NULL: no extension. */
 void ah_report_file_name(char *out, size_t sz, const ah_report_run *runs, size_t n, size_t k,
@@ -112,7 +112,7 @@ double ah_report_mean_tank_pressure(const ah_report_run *run);
 
 /* ---- writing ------------------------------------------------------------------------------- */
 
-/* Writes the report of 1 or 2 runs into dir, which exists: summary.json, the time series,
+/* Writes the report of 1 to AH_REPORT_MAX_RUNS runs into dir, which exists: summary.json, the time series,
  * the figures, report.html, in the order of ah_report_files.  prov may be NULL. */
 ah_status ah_report_write(const char *dir, const ah_report_run *runs, size_t n_runs,
                           const ah_report_provenance *prov, char *err, size_t errsz);
@@ -121,7 +121,7 @@ ah_status ah_report_write(const char *dir, const ah_report_run *runs, size_t n_r
 typedef struct {
     char *dir;  /* the report's directory (owned) */
     char *tmp;  /* DIR.tmpXXXXXX (owned), NULL when nothing is being built */
-    int slots[48]; /* signal-cleanup registry entries of the directory and its files */
+    int slots[96]; /* signal-cleanup registry entries of the directory and its files */
     size_t n_slots;
 } ah_report_dest;
 

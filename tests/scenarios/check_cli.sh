@@ -89,8 +89,14 @@ else bad "run a list --json"; fi
 "$AH" run "$L/pass_list.lua" --csv "$TMP/l.csv" >"$TMP/lc" 2>&1; expect_rc "run a list --csv" 2 $?
 has "run a list --csv" "$TMP/lc" "airhybrid run: --csv writes the output of one scenario, and $L/pass_list.lua holds a list of 2; give the scenario you want a file of its own beside the list, holding \`return dofile(\"pass_list.lua\")[K]\` for the K-th, and run that, or run the list without --csv"
 [ -e "$TMP/l.csv" ] && bad "run a list --csv: a file was written" || ok "run a list --csv: nothing written"
-"$AH" run "$L/pass_list.lua" --report "$TMP/lr" >"$TMP/lrep" 2>&1; expect_rc "run a list --report" 2 $?
-has "run a list --report" "$TMP/lrep" "--report writes the output of one scenario"
+# a list's entries are a report's runs (up to 8: a comparison), one time series each
+"$AH" run "$L/pass_list.lua" --report "$TMP/lr" >"$TMP/lrep" 2>&1; expect_rc "run a list --report" 0 $?
+if [ -s "$TMP/lr/timeseries_list_a.csv" ] && [ -s "$TMP/lr/timeseries_list_b.csv" ] && [ -s "$TMP/lr/modes.png" ]
+then ok "run a list --report: one report of both entries"; else bad "run a list --report: $(ls "$TMP/lr" 2>&1 | tr '\n' ' ')"; fi
+printf 'local l = dofile("pass_list.lua")\nlocal out = {}\nfor i = 1, 9 do out[i] = l[1 + i %% 2] end\nreturn out\n' >"$L/nine.lua"
+"$AH" run "$L/nine.lua" --report "$TMP/l9" >"$TMP/l9.out" 2>&1; expect_rc "run a list of 9 --report" 2 $?
+has "run a list of 9 --report" "$TMP/l9.out" "airhybrid run: --report compares up to 8 runs, and $L/nine.lua holds a list of 9 (with the other scenarios, 9)"
+[ -e "$TMP/l9" ] && bad "run a list of 9 --report: a report was written" || ok "run a list of 9 --report: nothing written"
 # a failing entry is named by its place in the list; the others still run
 printf 'local l = dofile("pass_list.lua")\nl[2].dt = -1\nreturn l\n' >"$L/bad_second.lua"
 "$AH" run "$L/bad_second.lua" >"$TMP/lb" 2>&1; expect_rc "run a list, one bad" 1 $?

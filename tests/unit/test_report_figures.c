@@ -771,9 +771,9 @@ static void test_report_unwritable(void **state)
     assert_int_equal(R.rc, 2);
     assert_string_equal(R.out, "");
     assert_non_null(strstr(R.err, "is not a directory"));
-    RUN(scen, scen, scen, "--report", tmp);
+    RUN(scen, scen, scen, scen, scen, scen, scen, scen, scen, "--report", tmp);
     assert_int_equal(R.rc, 2);
-    assert_non_null(strstr(R.err, "one scenario or compares two"));
+    assert_non_null(strstr(R.err, "--report shows one scenario or compares up to 8; 9 given"));
     RUN("--report", tmp, "--no-report");
     assert_int_equal(R.rc, 2);
 }
@@ -1677,6 +1677,123 @@ static void test_new_figures(void **state)
     assert_non_null(strstr(R.err, "T1 = 5000 s is past the end of paper_hybrid's cycle (1180 s)"));
 }
 
+/* ---- three runs compared (issue 13.6: a report compared at most two) ---------------------- */
+
+/* The value cell after `label` on the line of text that starts with it, n cells. */
+static int row_cells(const char *text, const char *label, char cells[][32], int n)
+{
+    const char *l = strstr(text, label);
+    if (!l) return 0;
+    l += strlen(label);
+    int k = 0;
+    while (k < n && *l && *l != '\n') {
+        while (*l == ' ') l++;
+        int m = 0;
+        while (*l && *l != ' ' && *l != '\n' && m < 31) cells[k][m++] = *l++;
+        cells[k][m] = '\0';
+        if (m) k++;
+    }
+    return k;
+}
+
+static void test_report_three_runs(void **state)
+{
+    (void)state;
+    char dir[300], sc[3][400], path[600];
+    static const char *const names[3] = {"paper_conventional", "paper_hybrid",
+                                         "paper_hybrid_friction_braking"};
+    for (int k = 0; k < 3; k++)
+        snprintf(sc[k], sizeof sc[k], "%s/scenarios/%s.lua", AH_TEST_SOURCE_DIR, names[k]);
+    snprintf(dir, sizeof dir, "%s/three", tmp);
+    ah_report_set_trace(cap_fn, &C);
+    RUN(sc[0], sc[1], sc[2], "--report", dir);
+    ah_report_set_trace(NULL, NULL);
+    expect_ok();
+    /* the files of three runs, each figure of a run three times, nothing else */
+    ah_report_run runs[3];
+    ah_sim_summary sums[3];
+    const int tank[3] = {0, 1, 1};
+    runs_for_list(runs, sums, 3, names, tank);
+    check_report_dir(dir, runs, 3);
+    const char *const per_run[] = {"timeseries_%s.csv", "operating_points_%s.png",
+                                   "operating_histogram_%s.png", "efficiency_map_%s.png"};
+    for (int k = 0; k < 3; k++)
+        for (size_t f = 0; f < sizeof per_run / sizeof per_run[0]; f++) {
+            char name[200];
+            snprintf(name, sizeof name, per_run[f], names[k]);
+            snprintf(path, sizeof path, "%s/%s", dir, name);
+            struct stat st;
+            if (stat(path, &st) != 0) fail_msg("no %s", path);
+        }
+    /* the side-by-side table: each run's column is what its own table printed (the rows of
+     * the tables above it, on the same stdout) */
+    const char *side = strstr(R.out, "The 3 runs side by side");
+    assert_non_null(side);
+    char cells[8][32];
+    assert_int_equal(row_cells(side, "Total energy consumed (MJ)", cells, 8), 3);
+    const char *own = R.out;
+    for (int k = 0; k < 3; k++) {
+        char head[200], one[1][32];
+        snprintf(head, sizeof head, "Energy balance: %s\n", names[k]);
+        own = strstr(R.out, head);
+        assert_non_null(own);
+        assert_int_equal(row_cells(own, "Total energy consumed", one, 1), 1);
+        if (strcmp(one[0], cells[k]) != 0)
+            fail_msg("%s: %s MJ in its table, %s MJ side by side", names[k], one[0], cells[k]);
+    }
+    /* summary.json: the three summaries and each one's saving against the first, recomputed
+     * here from their fuel energies */
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    json_error_t je;
+    json_t *js = json_load_file(path, 0, &je);
+    assert_non_null(js);
+    json_t *arr = json_object_get(js, "scenarios"), *sv = json_object_get(js, "fuel_saving_vs_first");
+    assert_int_equal(json_array_size(arr), 3);
+    assert_int_equal(json_array_size(sv), 3);
+    double f0 = json_real_value(json_object_get(json_array_get(arr, 0), "fuel_energy_J"));
+    for (size_t k = 0; k < 3; k++) {
+        const json_t *s = json_array_get(arr, k);
+        assert_string_equal(json_string_value(json_object_get(s, "scenario")), names[k]);
+        double fk = json_real_value(json_object_get(s, "fuel_energy_J"));
+        assert_true(fabs(json_real_value(json_array_get(sv, k)) - (f0 - fk) / f0) < 1e-15);
+    }
+    /* the hybrids save 8-10 % against the conventional car (docs/validation.md) */
+    assert_true(json_real_value(json_array_get(sv, 1)) > 0.08 &&
+                json_real_value(json_array_get(sv, 1)) < 0.10);
+    json_decref(js);
+    /* the mode strip: one band panel holding three runs, run k in the k-th slice from the top,
+     * each run's mode band (series 3k) drawn from its own CSV's modes */
+    for (int k = 0; k < 3; k++) {
+        char name[200];
+        snprintf(name, sizeof name, "%s/timeseries_%s.csv", dir, names[k]);
+        ah_timeseries ts = read_csv(name);
+        int in_csv[AH_MODE_COUNT] = {0}, drawn[AH_MODE_COUNT] = {0};
+        for (size_t i = 1; i < ts.n; i++) in_csv[(int)ts.col[AH_TS_MODE][i]] = 1;
+        double lo = (2.0 - k) / 3.0, hi = lo + 1.0 / 3.0;
+        size_t fills = 0;
+        for (size_t i = 0; i < C.n; i++) {
+            const rec *r = &C.r[i];
+            if (!ends_with(r->path, "/modes.png") || r->d.kind != AH_DRAW_FILL ||
+                r->d.panel != 1 || r->d.series != (size_t)(3 * k))
+                continue;
+            for (size_t q = 0; q < r->d.n; q++)
+                if (!(r->y[q] >= lo - 1e-9 && r->y[q] <= hi + 1e-9))
+                    fail_msg("run %d's band at y %g, outside its slice %g-%g", k + 1, r->y[q],
+                             lo, hi);
+            assert_true(r->d.category >= 0 && r->d.category < AH_MODE_COUNT);
+            drawn[r->d.category] = 1;
+            fills++;
+        }
+        assert_true(fills > 10);
+        for (int m = 0; m < AH_MODE_COUNT; m++)
+            if (in_csv[m] != drawn[m])
+                fail_msg("run %d: mode %s in the CSV %d, drawn %d", k + 1,
+                         ah_mode_name((ah_mode)m), in_csv[m], drawn[m]);
+        ah_timeseries_free(&ts);
+    }
+    cap_free(&C);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1691,6 +1808,7 @@ int main(void)
         cmocka_unit_test(test_map_plot),
         cmocka_unit_test(test_plot_nearly_constant),
         cmocka_unit_test(test_new_figures),
+        cmocka_unit_test(test_report_three_runs),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
