@@ -107,6 +107,9 @@ add_test(NAME scenario_runner COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/c
   $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
 add_test(NAME command_line COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_cli.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR})
+# `run LIST --report` draws a report: Fontconfig's leaks are suppressed as for unit_plot
+set_tests_properties(command_line PROPERTIES
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 add_executable(test_cli_test unit/test_cli_test.c)
 target_link_libraries(test_cli_test PRIVATE ah_cli PkgConfig::CMOCKA)
 target_compile_definitions(test_cli_test PRIVATE AH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1764,7 +1764,7 @@ static void test_report_three_runs(void **state)
     /* the mode strip: one band panel holding three runs, run k in the k-th slice from the top,
      * each run's mode band (series 3k) drawn from its own CSV's modes */
     for (int k = 0; k < 3; k++) {
-        char name[200];
+        char name[400];
         snprintf(name, sizeof name, "%s/timeseries_%s.csv", dir, names[k]);
         ah_timeseries ts = read_csv(name);
         int in_csv[AH_MODE_COUNT] = {0}, drawn[AH_MODE_COUNT] = {0};
