@@ -42,6 +42,11 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 DEFAULT_STAGES = [([f"test_{n}"], f"^unit_{n}$") for n in
                   ("edges", "energy", "exergy", "cycles", "load", "physics", "sim", "trace")]
 DEFAULT_STAGES.append((["airhybrid"], r"^(lua_test_.*|lua_trusted_test_run|scenario_suite)$"))
+# the outputs' mutants (src/report: the tables, the figures' data): reached only by a mutant
+# that every stage above let pass, so the physics mutants pay nothing for them
+DEFAULT_STAGES.append((["test_report"], r"^unit_report$"))
+DEFAULT_STAGES.append((["test_report_figures"], r"^unit_report_figures$"))
+DEFAULT_STAGES.append((["airhybrid"], r"^command_line$"))
 
 
 class Mutant:
