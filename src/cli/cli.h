@@ -45,6 +45,11 @@ int ah_cli_flush_stdout(const char *cmd);
 struct json_t;
 int ah_cli_json_stdout(const char *cmd, struct json_t *j);
 
+/* Every *.lua below dir (a suite: `airhybrid test DIR`, `airhybrid run DIR`), skipping names
+ * that start with '_' or '.', each path (malloc'ed, dir/...) passed to push in directory
+ * order; the caller sorts.  Depth at most 32. */
+void ah_cli_walk_lua(const char *dir, void (*push)(void *ud, char *path), void *ud);
+
 /* --- the engine and tank options shared by cycle, map and pv ---------------------------- *
  * --displacement, --compression-ratio, --gas-constant, --gamma, --wot-intake-pressure,
  * --intake-temperature, --exhaust-pressure, --backflow-temperature, --lhv,

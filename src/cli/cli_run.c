@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -45,8 +46,9 @@ static void help(void)
            "scenarios (a generator) runs each of them, one table per scenario, and with --json\n"
            "gives an array of their summaries in file order; --csv writes one scenario's output\n"
            "and refuses such a file (docs/scenarios.md, \"Generators\").  Three runs or more\n"
-           "(files or a list's entries) are also printed side by side, and --report compares up\n"
-           "to 8 of them in one report.\n\n");
+           "(files, a list's entries, or a directory's scenarios: a suite, as `airhybrid test`\n"
+           "finds them) are also printed side by side, and --report compares up to 8 of them in\n"
+           "one report.\n\n");
     ah_args_help(stdout, AH_CMD_RUN);
 }
 
@@ -285,6 +287,8 @@ typedef struct {
     ah_report_rows *kept; /* the time series kept for the report */
     ah_report_dest dest;  /* the report built beside its directory, swapped in at the end */
     char dflt[2][4096];
+    char *found[MAX_SCENARIOS]; /* the files found in a suite's directory (owned) */
+    int nfound;
     int argc;             /* the command line, for the report's provenance */
     char **argv;
 } run_job;
@@ -358,11 +362,43 @@ static int parse_options(run_job *J, ah_args *a, int argc, char **argv)
     return -1;
 }
 
-/* No scenario: the paper's comparison; then the combinations the options allow. */
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+static void push_found(void *ud, char *path)
+{
+    run_job *J = ud;
+    if (J->nfound < MAX_SCENARIOS) J->found[J->nfound++] = path;
+    else free(path);
+}
+
+/* No scenario: the paper's comparison; then the combinations the options allow.  A
+ * directory is a suite: its *.lua files as `airhybrid test` finds them (below it, '_' and
+ * '.' names skipped), in path order. */
 static int resolve_job(run_job *J)
 {
     const char *cmd = "airhybrid run";
     for (int i = 0; i < J->nargs; i++) { /* each a scenario, until it proves a list */
+        struct stat st;
+        if (stat(J->args[i], &st) == 0 && S_ISDIR(st.st_mode)) {
+            int first = J->nfound;
+            ah_cli_walk_lua(J->args[i], push_found, J);
+            if (J->nfound == first)
+                return ah_usage_error(cmd, "the directory %s holds no scenario (*.lua)",
+                                      J->args[i]);
+            qsort(J->found + first, (size_t)(J->nfound - first), sizeof *J->found, cmp_str);
+            for (int k = first; k < J->nfound; k++) {
+                if (J->np >= MAX_SCENARIOS)
+                    return ah_usage_error(cmd, "at most %d scenarios at a time", MAX_SCENARIOS);
+                J->paths[J->np] = J->found[k];
+                J->index[J->np++] = -1;
+            }
+            continue;
+        }
+        if (J->np >= MAX_SCENARIOS)
+            return ah_usage_error(cmd, "at most %d scenarios at a time", MAX_SCENARIOS);
         J->paths[J->np] = J->args[i];
         J->index[J->np++] = -1;
     }
@@ -721,6 +757,7 @@ int ah_cmd_run(int argc, char **argv)
     for (int i = 0; J->kept && i < J->np; i++) ah_report_rows_free(&J->kept[i]);
     free(J->kept);
 done:
+    for (int i = 0; J && i < J->nfound; i++) free(J->found[i]);
     free(J);
     free(a);
     return rc;

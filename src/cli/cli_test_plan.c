@@ -4,7 +4,6 @@
  * scenarios others wait for, then the rest; scenarios that wait on each other in a ring get
  * summary-only runs of the files they wait for. */
 #define _XOPEN_SOURCE 700 /* realpath */
-#include <dirent.h>
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -36,34 +35,9 @@ static void strv_push(strv *s, char *x)
     s->v[s->n++] = x;
 }
 
-/* Every *.lua below dir, skipping names that start with '_' or '.'. */
-static void walk(const char *dir, strv *out, int depth)
+static void push_found(void *ud, char *path)
 {
-    if (depth > 32) return;
-    DIR *d = opendir(dir);
-    if (!d) return;
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL) {
-        if (e->d_name[0] == '.' || e->d_name[0] == '_') continue;
-        size_t n = strlen(dir) + strlen(e->d_name) + 2;
-        char *p = malloc(n);
-        if (!p) continue;
-        snprintf(p, n, "%s/%s", dir, e->d_name);
-        struct stat st;
-        if (stat(p, &st) != 0) {
-            free(p);
-            continue;
-        }
-        if (S_ISDIR(st.st_mode)) {
-            walk(p, out, depth + 1);
-            free(p);
-        } else if (S_ISREG(st.st_mode) && ah_ends_with(e->d_name, ".lua")) {
-            strv_push(out, p);
-        } else {
-            free(p);
-        }
-    }
-    closedir(d);
+    strv_push(ud, path);
 }
 
 static int cmp_path(const void *a, const void *b)
@@ -85,7 +59,7 @@ int ah_tr_find_files(ah_tr_runner *R, const char *const *paths, int np, const ch
             free(found.v);
             return ah_usage_error(cmd, "cannot open '%s': %s", paths[i], strerror(errno));
         }
-        if (S_ISDIR(st.st_mode)) walk(p, &found, 0);
+        if (S_ISDIR(st.st_mode)) ah_cli_walk_lua(p, push_found, &found);
         else strv_push(&found, ah_tr_strdup(p));
     }
     if (found.n > 1) qsort(found.v, found.n, sizeof *found.v, cmp_path);

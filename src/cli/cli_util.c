@@ -5,6 +5,8 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 #include "report.h"
@@ -82,4 +84,38 @@ int ah_cli_json_stdout(const char *cmd, json_t *j)
     }
     json_decref(j);
     return failed;
+}
+
+static void walk_lua(const char *dir, void (*push)(void *ud, char *path), void *ud, int depth)
+{
+    if (depth > 32) return;
+    DIR *d = opendir(dir);
+    if (!d) return;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        if (e->d_name[0] == '.' || e->d_name[0] == '_') continue;
+        size_t n = strlen(dir) + strlen(e->d_name) + 2;
+        char *p = malloc(n);
+        if (!p) continue;
+        snprintf(p, n, "%s/%s", dir, e->d_name);
+        struct stat st;
+        if (stat(p, &st) != 0) {
+            free(p);
+            continue;
+        }
+        if (S_ISDIR(st.st_mode)) {
+            walk_lua(p, push, ud, depth + 1);
+            free(p);
+        } else if (S_ISREG(st.st_mode) && ah_ends_with(e->d_name, ".lua")) {
+            push(ud, p);
+        } else {
+            free(p);
+        }
+    }
+    closedir(d);
+}
+
+void ah_cli_walk_lua(const char *dir, void (*push)(void *ud, char *path), void *ud)
+{
+    walk_lua(dir, push, ud, 0);
 }

@@ -97,6 +97,26 @@ printf 'local l = dofile("pass_list.lua")\nlocal out = {}\nfor i = 1, 9 do out[i
 "$AH" run "$L/nine.lua" --report "$TMP/l9" >"$TMP/l9.out" 2>&1; expect_rc "run a list of 9 --report" 2 $?
 has "run a list of 9 --report" "$TMP/l9.out" "airhybrid run: --report compares up to 8 runs, and $L/nine.lua holds a list of 9 (with the other scenarios, 9)"
 [ -e "$TMP/l9" ] && bad "run a list of 9 --report: a report was written" || ok "run a list of 9 --report: nothing written"
+# a directory is a suite (as `airhybrid test DIR` finds it, '_' files skipped): its scenarios
+# in path order, side by side when three or more, and one report of them (issue 13.6: N runs
+# compared "from a list of scenarios or a suite"; a directory was "cannot read")
+S3=$TMP/suite3
+mkdir -p "$S3/sub"
+cp "$SRC/tests/scenarios/runner/_short.lua" "$S3/"
+cp "$SRC/tests/scenarios/runner/_short.lua" "$S3/sub/"
+printf 'return dofile("_short.lua").conventional("suite_a")\n' >"$S3/a.lua"
+printf 'return dofile("_short.lua").hybrid("suite_c")\n' >"$S3/sub/c.lua"
+printf 'return dofile("_short.lua").conventional("suite_b")\n' >"$S3/b.lua"
+"$AH" run "$S3" --no-correct --report "$TMP/s3r" >"$TMP/s3" 2>&1; expect_rc "run a suite" 0 $?
+if [ "$(grep '^Energy balance: ' "$TMP/s3" | tr '\n' ' ')" = "Energy balance: suite_a Energy balance: suite_b Energy balance: suite_c " ]
+then ok "run a suite: one table per scenario, in path order"; else bad "run a suite: the tables"; sed 's/^/      /' "$TMP/s3" | head; fi
+has "run a suite" "$TMP/s3" "The 3 runs side by side (savings against the first)"
+has "run a suite" "$TMP/s3" "Fuel saving of suite_b against suite_a: 0.00 %"
+if [ -s "$TMP/s3r/timeseries_suite_a.csv" ] && [ -s "$TMP/s3r/timeseries_suite_c.csv" ] && [ -s "$TMP/s3r/efficiency_map_suite_b.png" ]
+then ok "run a suite --report: one report of the three"; else bad "run a suite --report: $(ls "$TMP/s3r" 2>&1 | tr '\n' ' ')"; fi
+mkdir -p "$TMP/nosuite"
+"$AH" run "$TMP/nosuite" >"$TMP/ns" 2>&1; expect_rc "run an empty directory" 2 $?
+has "run an empty directory" "$TMP/ns" "airhybrid run: the directory $TMP/nosuite holds no scenario (*.lua)"
 # a failing entry is named by its place in the list; the others still run
 printf 'local l = dofile("pass_list.lua")\nl[2].dt = -1\nreturn l\n' >"$L/bad_second.lua"
 "$AH" run "$L/bad_second.lua" >"$TMP/lb" 2>&1; expect_rc "run a list, one bad" 1 $?
