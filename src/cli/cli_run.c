@@ -622,6 +622,11 @@ static json_t *results_json(const run_job *J)
     for (int i = 0; i < J->np; i++)
         json_array_append_new(arr, ah_summary_json(&J->sums[i], J->infos[i].name));
     json_object_set_new(j, "scenarios", arr);
+    if (J->np >= 3 && J->np <= AH_COMPARE_MAX) { /* as the side-by-side table */
+        const ah_sim_summary *S[AH_COMPARE_MAX];
+        for (int i = 0; i < J->np; i++) S[i] = &J->sums[i];
+        ah_savings_json(j, S, (size_t)J->np);
+    }
     if (J->compare) {
         double a = J->sums[0].fuel_energy, b = J->sums[1].fuel_energy;
         json_object_set_new(j, "fuel_saving", json_real((a - b) / a));

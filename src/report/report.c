@@ -1507,3 +1507,17 @@ void ah_summary_print_compare_n(FILE *f, const ah_sim_summary *const *S,
                        "tank.\n",
                     names[k] ? names[k] : "-");
 }
+
+void ah_savings_json(json_t *o, const ah_sim_summary *const *S, size_t n)
+{
+    json_t *sv = json_array(), *sc = json_array();
+    double a = S[0]->fuel_energy, ca = ah_summary_corrected_fuel(S[0]);
+    for (size_t k = 0; k < n && sv && sc; k++) {
+        double b = S[k]->fuel_energy, cb = ah_summary_corrected_fuel(S[k]);
+        json_array_append_new(sv, isfinite((a - b) / a) ? json_real((a - b) / a) : json_null());
+        json_array_append_new(sc, isfinite((ca - cb) / ca) ? json_real((ca - cb) / ca)
+                                                           : json_null());
+    }
+    if (sv) json_object_set_new(o, "fuel_saving_vs_first", sv);
+    if (sc) json_object_set_new(o, "fuel_saving_corrected_vs_first", sc);
+}

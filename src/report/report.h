@@ -210,6 +210,10 @@ void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name
 #define AH_COMPARE_MAX 8
 void ah_summary_print_compare_n(FILE *f, const ah_sim_summary *const *S,
                                 const char *const *names, size_t n);
+/* Sets o.fuel_saving_vs_first and o.fuel_saving_corrected_vs_first: each run's (E_1 - E_k) /
+ * E_1 against the first, plain and corrected for the tank (0 for the first; null where it has
+ * no meaning).  The JSON of three runs or more (run --json, a report's summary.json). */
+void ah_savings_json(json_t *o, const ah_sim_summary *const *S, size_t n);
 
 /* The fuel energy corrected for the tank: the summary's figure when finite, the plain fuel
  * energy when the tank did not change (a conventional engine), NAN otherwise. */

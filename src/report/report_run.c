@@ -292,18 +292,10 @@ static ah_status write_summary(const char *path, const ah_report_run *runs, size
         for (size_t k = 0; k < n && arr; k++)
             json_array_append_new(arr, ah_summary_json(runs[k].sum, runs[k].name));
         if (j && arr) json_object_set_new(j, "scenarios", arr);
-        if (n > 2) {
-            json_t *sv = json_array(), *sc = json_array();
-            double a = runs[0].sum->fuel_energy, ca = ah_summary_corrected_fuel(runs[0].sum);
-            for (size_t k = 0; k < n && sv && sc; k++) {
-                double b = runs[k].sum->fuel_energy, cb = ah_summary_corrected_fuel(runs[k].sum);
-                json_array_append_new(sv, isfinite((a - b) / a) ? json_real((a - b) / a)
-                                                                : json_null());
-                json_array_append_new(sc, isfinite((ca - cb) / ca) ? json_real((ca - cb) / ca)
-                                                                   : json_null());
-            }
-            if (j && sv) json_object_set_new(j, "fuel_saving_vs_first", sv);
-            if (j && sc) json_object_set_new(j, "fuel_saving_corrected_vs_first", sc);
+        if (n > 2 && j) {
+            const ah_sim_summary *S[AH_REPORT_MAX_RUNS];
+            for (size_t k = 0; k < n && k < AH_REPORT_MAX_RUNS; k++) S[k] = runs[k].sum;
+            ah_savings_json(j, S, n);
         }
         double a = runs[0].sum->fuel_energy, b = runs[1].sum->fuel_energy;
         if (j && n == 2)

@@ -114,6 +114,16 @@ has "run a suite" "$TMP/s3" "The 3 runs side by side (savings against the first)
 has "run a suite" "$TMP/s3" "Fuel saving of suite_b against suite_a: 0.00 %"
 if [ -s "$TMP/s3r/timeseries_suite_a.csv" ] && [ -s "$TMP/s3r/timeseries_suite_c.csv" ] && [ -s "$TMP/s3r/efficiency_map_suite_b.png" ]
 then ok "run a suite --report: one report of the three"; else bad "run a suite --report: $(ls "$TMP/s3r" 2>&1 | tr '\n' ' ')"; fi
+"$AH" run "$S3" --no-correct --json >"$TMP/s3.json" 2>/dev/null
+if python3 - "$TMP/s3.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+f = [s["fuel_energy_J"] for s in d["scenarios"]]
+assert [s["scenario"] for s in d["scenarios"]] == ["suite_a", "suite_b", "suite_c"]
+assert d["fuel_saving_vs_first"] == [(f[0] - x) / f[0] for x in f], d["fuel_saving_vs_first"]
+PY
+then ok "run a suite --json: the savings against the first, (E_1 - E_k) / E_1"
+else bad "run a suite --json"; fi
 mkdir -p "$TMP/nosuite"
 "$AH" run "$TMP/nosuite" >"$TMP/ns" 2>&1; expect_rc "run an empty directory" 2 $?
 has "run an empty directory" "$TMP/ns" "airhybrid run: the directory $TMP/nosuite holds no scenario (*.lua)"
