@@ -1451,7 +1451,7 @@ void ah_summary_print_compare_n(FILE *f, const ah_sim_summary *const *S,
     fprintf(f, "  %-38s", "");
     for (size_t k = 0; k < n; k++) fprintf(f, " %*.*s", w, w, names[k] ? names[k] : "-");
     fprintf(f, "\n");
-    double v[AH_COMPARE_MAX];
+    double v[AH_COMPARE_MAX] = {0};
     char lbl[64];
 /* the row of expression E of each run's summary s */
 #define ROW(label, E, kind)                                                                    \
