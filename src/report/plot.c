@@ -28,7 +28,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "plot_dl.h" /* PLplot, loaded when the first figure is drawn */
+#include "plot_dl.h"
+#include "svg_compact.h" /* PLplot, loaded when the first figure is drawn */
 
 /* The trace hook receives our double arrays and PLplot gets the same pointers. */
 _Static_assert(sizeof(PLFLT) == sizeof(double), "PLplot must be built with double PLFLT");
@@ -420,7 +421,9 @@ enum { COL_BG = 0, COL_FG, COL_GRID, COL_CLEAR, COL_FIRST_FREE, COL_MAX = 256 };
 
 typedef struct {
     const ah_figure *f;
-    int live; /* a PLplot stream is current and initialised */
+    int live;  /* a PLplot stream is current and initialised */
+    int svg;   /* the stream writes an SVG (draw_band's order) */
+    int quiet; /* draws without tracing (a second pass over what was traced) */
     int width, height;
     size_t np;
     geom g[AH_PLOT_MAX_PANELS];
@@ -701,7 +704,7 @@ static ah_status prepare(rctx *rc, const ah_figure *f, char *err, size_t errsz)
 static void trace(rctx *rc, ah_draw_kind k, size_t p, size_t s, size_t idx, int cat, size_t n,
                   const double *x, const double *y, const char *text)
 {
-    if (!rc->f->trace) return;
+    if (!rc->f->trace || rc->quiet) return;
     ah_draw d = {k, p, s, idx, cat, n, x, y, text, 0.0, 0.0};
     if (k == AH_DRAW_WINDOW) d.columns = (rc->g[p].vx1 - rc->g[p].vx0) * rc->width;
     if (k == AH_DRAW_WINDOW) d.rows = (rc->g[p].vy1 - rc->g[p].vy0) * rc->height;
@@ -1290,56 +1293,89 @@ static ah_status draw_envelope(rctx *rc, size_t p, size_t s, const ah_series *se
 
 #define HATCH_MIN_PX 14.0
 
-static ah_status draw_band(rctx *rc, size_t p, size_t s, const ah_series *se)
+/* The rectangle of the run of equal categories starting at step i (its last step in *j):
+ * returns 0 when it has no category or nothing of it is inside the frame. */
+static int band_run(const rctx *rc, size_t p, const ah_series *se, size_t i, size_t *j,
+                    double *x0, double *x1)
 {
     const geom *g = &rc->g[p];
     const ah_axis *ax = x_axis(rc, p);
-    double lo = se->row_hi > 0.0 ? se->row_lo : 0.0, hi = se->row_hi > 0.0 ? se->row_hi : 1.0;
-    double y0 = g->ymin + lo * (g->ymax - g->ymin), y1 = g->ymin + hi * (g->ymax - g->ymin);
     /* World units per pixel, for min_px. */
     double px_world = (g->xmax - g->xmin) / ((g->vx1 - g->vx0) * rc->width);
     double lim[4];
     limits(rc, p, lim);
-    size_t i = 0;
+    int c = se->category[i];
+    /* A run of equal categories is one rectangle: per-step mode arrays would otherwise
+     * produce thousands of touching rectangles. */
+    *j = i;
+    while (*j + 1 < se->n && se->category[*j + 1] == c) (*j)++;
+    if (c < 0) return 0;
+    *x0 = to_world(ax, se->x[i]);
+    *x1 = to_world(ax, se->x[*j + 1]);
+    double min_w = se->min_px * px_world;
+    if (*x1 - *x0 < min_w) {
+        double mid = 0.5 * (*x0 + *x1);
+        *x0 = mid - 0.5 * min_w;
+        *x1 = mid + 0.5 * min_w;
+    }
+    if (*x0 < lim[0]) *x0 = lim[0];
+    if (*x1 > lim[1]) *x1 = lim[1];
+    return *x1 > *x0;
+}
+
+/* parts: 1 the fill, 2 the hatch, 3 both; only: the category to draw, or -1 for all. */
+static ah_status band_pass(rctx *rc, size_t p, size_t s, const ah_series *se, int only,
+                           int parts)
+{
+    const geom *g = &rc->g[p];
+    double lo = se->row_hi > 0.0 ? se->row_lo : 0.0, hi = se->row_hi > 0.0 ? se->row_hi : 1.0;
+    double y0 = g->ymin + lo * (g->ymax - g->ymin), y1 = g->ymin + hi * (g->ymax - g->ymin);
+    double px_world = (g->xmax - g->xmin) / ((g->vx1 - g->vx0) * rc->width);
+    size_t i = 0, j;
     while (i < se->n) {
+        double x0, x1;
         int c = se->category[i];
-        size_t j = i;
-        /* A run of equal categories is one rectangle: per-step mode arrays would otherwise
-         * produce thousands of touching rectangles. */
-        while (j + 1 < se->n && se->category[j + 1] == c) j++;
-        if (c >= 0) {
-            double x0 = to_world(ax, se->x[i]), x1 = to_world(ax, se->x[j + 1]);
-            double min_w = se->min_px * px_world;
-            if (x1 - x0 < min_w) {
-                double mid = 0.5 * (x0 + x1);
-                x0 = mid - 0.5 * min_w;
-                x1 = mid + 0.5 * min_w;
+        if (band_run(rc, p, se, i, &j, &x0, &x1) && (only < 0 || c == only)) {
+            const ah_style *cs = &se->categories[c].style;
+            double rx[4] = {x0, x1, x1, x0}, ry[4] = {y0, y0, y1, y1};
+            int fill = -1, hc;
+            ah_status st;
+            if (cs->no_fill) {
+                st = colour(rc, cs->colour, 1.0, &hc);
+            } else {
+                st = colour(rc, cs->colour, 1.0, &fill);
+                if (!st) st = contrast(rc, cs->colour, &hc);
             }
-            if (x0 < lim[0]) x0 = lim[0];
-            if (x1 > lim[1]) x1 = lim[1];
-            if (x1 > x0) {
-                const ah_style *cs = &se->categories[c].style;
-                double rx[4] = {x0, x1, x1, x0}, ry[4] = {y0, y0, y1, y1};
-                int fill = -1, hc;
-                ah_status st;
-                if (cs->no_fill) {
-                    st = colour(rc, cs->colour, 1.0, &hc);
-                } else {
-                    st = colour(rc, cs->colour, 1.0, &fill);
-                    if (!st) st = contrast(rc, cs->colour, &hc);
-                }
-                /* a hatch needs room to show (its lines are ~1.5 mm apart): a segment
-                 * narrower than HATCH_MIN_PX is filled plainly, which keeps a strip of a
-                 * thousand short runs from costing a thousand hatch paths in the SVG */
-                ah_hatch h = (x1 - x0) / px_world >= HATCH_MIN_PX ? cs->hatch : AH_HATCH_NONE;
-                if (cs->no_fill) h = cs->hatch; /* a hatch-only category has nothing else */
-                if (!st) st = emit_fill(rc, p, s, i, c, 4, rx, ry, fill, h, hc);
-                if (st) return st;
-            }
+            /* a hatch needs room to show (its lines are ~1.5 mm apart): a segment
+             * narrower than HATCH_MIN_PX is filled plainly, which keeps a strip of a
+             * thousand short runs from costing a thousand hatch paths in the SVG */
+            ah_hatch h = (x1 - x0) / px_world >= HATCH_MIN_PX ? cs->hatch : AH_HATCH_NONE;
+            if (cs->no_fill) h = cs->hatch; /* a hatch-only category has nothing else */
+            if (!(parts & 1)) fill = -1;
+            if (!(parts & 2)) h = AH_HATCH_NONE;
+            if (!st && (fill >= 0 || h != AH_HATCH_NONE))
+                st = emit_fill(rc, p, s, i, c, 4, rx, ry, fill, h, hc);
+            if (st) return st;
         }
         i = j + 1;
     }
     return AH_OK;
+}
+
+static ah_status draw_band(rctx *rc, size_t p, size_t s, const ah_series *se)
+{
+    /* In an SVG, a band whose rectangles do not overlap (no widening) is drawn one category
+     * after the other, fills first, then hatches: svg_compact.c folds consecutive
+     * rectangles of one colour into one path (about 60 % of a band's bytes), and
+     * rectangles that do not overlap look the same in any order. The raster files draw in
+     * time order. The hatch pass is not traced again. */
+    if (!rc->svg || se->min_px > 0.0) return band_pass(rc, p, s, se, -1, 3);
+    ah_status st = AH_OK;
+    for (int c = 0; c < (int)se->n_categories && !st; c++) st = band_pass(rc, p, s, se, c, 1);
+    rc->quiet = 1;
+    for (int c = 0; c < (int)se->n_categories && !st; c++) st = band_pass(rc, p, s, se, c, 2);
+    rc->quiet = 0;
+    return st;
 }
 
 /* Each rectangle filled in its category's colour (hatched over in the contrast colour), as
@@ -1902,6 +1938,13 @@ static ah_status draw_file(rctx *rc, const char *dev, const char *tmp, const cha
     rc->pl_msg[0] = '\0';
     plsError(&rc->pl_code, rc->pl_msg);
     plsdev(dev);
+    /* An SVG's fills without cairo's seam-hiding stroke (PLplot strokes every antialiased
+     * fill with a 1-pixel outline of its own colour): the viewer antialiases the SVG itself,
+     * and each band rectangle's path loses the stroke's style, some 40 % of its bytes
+     * (issue 17, at most 300 kB an SVG). PLplot keeps driver options across streams, so
+     * every stream says which it wants. */
+    plsetopt("drvopt", strcmp(dev, "svgcairo") == 0 ? "graphics_anti_aliasing=1"
+                                                     : "graphics_anti_aliasing=0");
     plsfnam(tmp);
     plspage(0.0, 0.0, rc->width, rc->height, 0, 0);
     plscmap0n(COL_MAX);
@@ -1918,9 +1961,11 @@ static ah_status draw_file(rctx *rc, const char *dev, const char *tmp, const cha
     plschr(def_mm * (AH_PLOT_DEFAULT_WIDTH + AH_PLOT_DEFAULT_HEIGHT) / (rc->width + rc->height),
            1.0);
     rc->live = 1;
+    rc->svg = strcmp(dev, "svgcairo") == 0;
     ah_status st = render(rc);
     plend1();
     rc->live = 0;
+    rc->svg = 0;
     plsstrm(prev);
     plsexit(NULL);
     if (!st && rc->pl_code) {
@@ -2000,6 +2045,7 @@ ah_status ah_plot_write(const ah_figure *f, const char *path, char *err, size_t 
     st = draw_file(&rc, dev, tmp, path);
     release(&rc);
     if (!st) st = check_written(tmp, path, magic, magic_len, err, errsz);
+    if (!st && strcmp(dev, "svgcairo") == 0) st = ah_svg_compact_file(tmp, err, errsz);
     if (!st && rename(tmp, path) != 0) {
         int e = errno;
         st = ah_errf(AH_ERR_IO, err, errsz, "cannot write %s: rename from %s failed: %s.", path,

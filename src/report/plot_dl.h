@@ -21,7 +21,7 @@
     X(c_plgspa) X(c_plgstrm) X(c_plinit) X(c_pllegend) X(c_plline) X(c_pllsty)              \
     X(c_plmkstrm) X(c_plmtex) X(c_plpsty) X(c_plptex) X(plsError) X(c_plschr)               \
     X(c_plscmap0n) X(c_plscol0a) X(c_plscolbg) X(c_plsdev) X(plsexit) X(c_plsfnam)          \
-    X(c_plspage) X(c_plsstrm) X(c_plstring) X(c_plvpor) X(c_plwidth) X(c_plwind)
+    X(c_plspage) X(c_plsetopt) X(c_plsstrm) X(c_plstring) X(c_plvpor) X(c_plwidth) X(c_plwind)
 
 typedef struct {
 #define AH_PL_MEMBER(f) __typeof__(f) *f;
@@ -61,6 +61,7 @@ ah_status ah_plot_dl_load(char *err, size_t errsz);
 #define c_plsdev (*ah_plot_dl.c_plsdev)
 #define plsexit (*ah_plot_dl.plsexit)
 #define c_plsfnam (*ah_plot_dl.c_plsfnam)
+#define c_plsetopt (*ah_plot_dl.c_plsetopt)
 #define c_plspage (*ah_plot_dl.c_plspage)
 #define c_plsstrm (*ah_plot_dl.c_plsstrm)
 #define c_plstring (*ah_plot_dl.c_plstring)
