@@ -1293,6 +1293,16 @@ static ah_status draw_envelope(rctx *rc, size_t p, size_t s, const ah_series *se
 
 #define HATCH_MIN_PX 14.0
 
+/* A category's fill colour (-1 for a hatch-only category) and its hatch's colour: the
+ * contrast colour over a fill, the category's own colour on white. */
+static ah_status category_colours(rctx *rc, const ah_style *cs, int *fill, int *hc)
+{
+    *fill = -1;
+    if (cs->no_fill) return colour(rc, cs->colour, 1.0, hc);
+    ah_status st = colour(rc, cs->colour, 1.0, fill);
+    return st ? st : contrast(rc, cs->colour, hc);
+}
+
 /* The rectangle of the run of equal categories starting at step i (its last step in *j):
  * returns 0 when it has no category or nothing of it is inside the frame. */
 static int band_run(const rctx *rc, size_t p, const ah_series *se, size_t i, size_t *j,
@@ -1338,14 +1348,8 @@ static ah_status band_pass(rctx *rc, size_t p, size_t s, const ah_series *se, in
         if (band_run(rc, p, se, i, &j, &x0, &x1) && (only < 0 || c == only)) {
             const ah_style *cs = &se->categories[c].style;
             double rx[4] = {x0, x1, x1, x0}, ry[4] = {y0, y0, y1, y1};
-            int fill = -1, hc;
-            ah_status st;
-            if (cs->no_fill) {
-                st = colour(rc, cs->colour, 1.0, &hc);
-            } else {
-                st = colour(rc, cs->colour, 1.0, &fill);
-                if (!st) st = contrast(rc, cs->colour, &hc);
-            }
+            int fill, hc;
+            ah_status st = category_colours(rc, cs, &fill, &hc);
             /* a hatch needs room to show (its lines are ~1.5 mm apart): a segment
              * narrower than HATCH_MIN_PX is filled plainly, which keeps a strip of a
              * thousand short runs from costing a thousand hatch paths in the SVG */
@@ -1393,14 +1397,8 @@ static ah_status draw_rects(rctx *rc, size_t p, size_t s, const ah_series *se)
         if (!(x1 > x0) || !(y1 > y0)) continue;
         const ah_style *cs = &se->categories[c].style;
         double rx[4] = {x0, x1, x1, x0}, ry[4] = {y0, y0, y1, y1};
-        int fill = -1, hc;
-        ah_status st;
-        if (cs->no_fill) {
-            st = colour(rc, cs->colour, 1.0, &hc);
-        } else {
-            st = colour(rc, cs->colour, 1.0, &fill);
-            if (!st) st = contrast(rc, cs->colour, &hc);
-        }
+        int fill, hc;
+        ah_status st = category_colours(rc, cs, &fill, &hc);
         ah_hatch h = (x1 - x0) / px_world >= HATCH_MIN_PX || cs->no_fill ? cs->hatch
                                                                          : AH_HATCH_NONE;
         if (!st) st = emit_fill(rc, p, s, i, c, 4, rx, ry, fill, h, hc);
