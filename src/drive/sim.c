@@ -536,7 +536,7 @@ static ah_status stage_tank(run_ctx *rc, step_state *s, char *why, size_t whysz,
     double vavg = 0.5 * (rc->v + s->v1);
     double omega_d = ah_driveline_speed(rc->veh, rc->gear, vavg);
     double omega_e = s->eo.clutch == AH_CLUTCH_ENGAGED ? omega_d : s->eo.omega;
-    double ncyc = op->revolutions > 0 ? omega_e * h / (2.0 * AH_PI * op->revolutions) : 0.0;
+    double ncyc = ah_load_cycles(op, omega_e, h);
     s->omega_e = omega_e;
     s->w_ind = op->work * ncyc;
     s->w_fric = op->friction_torque * omega_e * h;

@@ -502,7 +502,7 @@ static ah_status path_range(solver *s, double *x0, double *x1, char *err, size_t
                            "supercharging needs the tank above the intake pressure (p_t = %g "
                            "Pa, p_i = %g Pa)",
                            pt, p1);
-        double v10 = e->v_max * pow(p1 / pt, 1.0 / g->gamma);
+        double v10 = ah_engine_compression_volume(e, p1, pt); /* eq 43 */
         if (v10 < e->v_min) v10 = e->v_min;
         *x0 = v10;
         *x1 = e->v_max;
@@ -517,7 +517,7 @@ static ah_status path_range(solver *s, double *x0, double *x1, char *err, size_t
                            e->intake_pressure * s->lm->eps_g, pt);
         if (plo < e->throttle_min_pressure) plo = e->throttle_min_pressure;
         s->pc.p_lo = plo * (1.0 + 1e-12);
-        s->pc.v10_wot = e->v_max * pow(e->intake_pressure / pt, 1.0 / g->gamma);
+        s->pc.v10_wot = ah_engine_compression_volume(e, e->intake_pressure, pt); /* eq 43 */
         *x0 = 0.0;
         *x1 = 2.0;
         return AH_OK;

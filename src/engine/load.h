@@ -14,6 +14,7 @@
 #define AH_LOAD_H
 
 #include "cycle.h"
+#include "units.h"
 
 typedef enum {
     AH_FIT_EXACT = 0,   /* the requested torque is delivered */
@@ -44,6 +45,14 @@ typedef struct {
     double exhaust_enthalpy;  /* J per cycle to the exhaust (net) */
     double peak_pressure;     /* Pa */
 } ah_operating_point;
+
+/* How many of op's cycles an engine turning at omega (rad/s) runs in h seconds: omega h /
+ * (2 pi revolutions), 0 when it is off.  What a step books of every per-cycle quantity
+ * (sim.c's step and the optimiser's stage model alike). */
+static inline double ah_load_cycles(const ah_operating_point *op, double omega, double h)
+{
+    return op->revolutions > 0 ? omega * h / (2.0 * AH_PI * op->revolutions) : 0.0;
+}
 
 typedef struct {
     const ah_engine *e;

@@ -229,7 +229,7 @@ static int sim_step(const dp_model *md, const step_info *s, ah_mode m, int gear,
     double omega_d = ah_driveline_speed(veh, gear, vavg);
     double omega_e = eo.clutch == AH_CLUTCH_ENGAGED ? omega_d : eo.omega;
     if (omega_e > md->eng.max_speed) return 0;
-    double ncyc = op->revolutions > 0 ? omega_e * h / (2.0 * AH_PI * op->revolutions) : 0.0;
+    double ncyc = ah_load_cycles(op, omega_e, h);
     *fuel += op->fuel * ncyc;
     double tdm = op->tank_mass * ncyc, tdh = op->tank_enthalpy * ncyc;
     if (md->has_tank) {
