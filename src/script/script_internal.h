@@ -99,6 +99,11 @@ struct ah_script {
     /* PATH=VALUE overrides given to every scenario loaded (script_override.c) */
     size_t n_overrides;
     char *overrides[64];
+    /* the field name the last scenario load refused as naming nothing (check_known), in
+     * full, and the hint its message gave, with the nearest name in full: for a caller that
+     * names the field its own way (ah_script_unknown_field); "" when that load refused none */
+    char unknown_field[200];
+    char unknown_hint[1280];
 };
 
 /* The most steps a run may take (the option, or AH_SCRIPT_MAX_STEPS). */

@@ -105,6 +105,14 @@ ah_status ah_script_set_overrides(ah_script *S, const char *const *specs, size_t
     return AH_OK;
 }
 
+int ah_script_unknown_field(const ah_script *S, char *path, size_t pn, char *hint, size_t hn)
+{
+    if (!S->unknown_field[0]) return 0;
+    snprintf(path, pn, "%s", S->unknown_field);
+    snprintf(hint, hn, "%s", S->unknown_hint);
+    return 1;
+}
+
 void ah_format_number(double v, char *buf, size_t n)
 {
     for (int prec = 15; prec <= 17; prec++) {

@@ -36,6 +36,15 @@ ah_status ah_override_check(const char *spec, char *err, size_t errsz);
 ah_status ah_script_set_overrides(ah_script *S, const char *const *specs, size_t n, char *err,
                                   size_t errsz);
 
+/* After a scenario load by S that failed with AH_ERR_UNKNOWN_FIELD in the scenario's
+ * validation (a field name that names nothing, written by the file or by an override): the
+ * field's whole path ("tank.volme") into path and the rest of the message into hint, the
+ * nearest field by its whole path (" (did you mean 'tank.volume'?)") or the fields of its
+ * table ("; the fields of tank are: ..."), for a caller that names the field its own way (a
+ * study's factor).  1, or 0 with nothing written when that load refused no field name (an
+ * override that cannot be applied, a strategy parameter: their messages say it). */
+int ah_script_unknown_field(const ah_script *S, char *path, size_t pn, char *hint, size_t hn);
+
 /* A VALUE of the grammar, parsed: a boolean, a number or a string (text/len point into the
  * given text, quotes excluded). */
 typedef enum { AH_VALUE_BOOL = 0, AH_VALUE_NUMBER, AH_VALUE_STRING } ah_value_kind;

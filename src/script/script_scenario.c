@@ -223,9 +223,18 @@ static void check_known(lua_State *L, int t, const char *path, const char *const
     }
     char p[200];
     snprintf(p, sizeof p, "%s%s%s", path, path[0] ? "." : "", first);
-    if (best && bd <= 3 && bd < strlen(first))
+    /* the same in full for ah_script_unknown_field: the message names the nearest field by
+     * its name in the table, that record by its whole path ("tank.volume") */
+    ah_script *S = ah_script_of(L);
+    snprintf(S->unknown_field, sizeof S->unknown_field, "%s", p);
+    if (best && bd <= 3 && bd < strlen(first)) {
+        snprintf(S->unknown_hint, sizeof S->unknown_hint, " (did you mean '%s%s%s'?)", path,
+                 path[0] ? "." : "", best);
         field_error_st(L, AH_ERR_UNKNOWN_FIELD, p, "unknown field '%s' (did you mean '%s'?)", p,
                        best);
+    }
+    snprintf(S->unknown_hint, sizeof S->unknown_hint, "; the fields of %s are: %s",
+             path[0] ? path : "a scenario", list);
     field_error_st(L, AH_ERR_UNKNOWN_FIELD, p, "unknown field '%s'; the fields of %s are: %s", p,
                 path[0] ? path : "a scenario", list);
 }
@@ -1276,6 +1285,7 @@ ah_status ah_script_load_scenario_at(ah_script *S, const char *path, int index, 
     else snprintf(dir, sizeof dir, ".");
     ah_script_add_root(S, dir);
     S->print_stderr = 1; /* stdout carries the run's JSON or CSV */
+    S->unknown_field[0] = S->unknown_hint[0] = '\0';
 
     lua_pushcfunction(L, load_protected);
     load_args a = {path, sc, index, 0};

@@ -23,6 +23,15 @@ void ah_study_file_free(ah_study_file *f);
 ah_status ah_study_file_write(const char *path, const char *study_line, const char *shard_line,
                               const char *header, char *const *rows, size_t total, char *err,
                               size_t errsz);
+/* The study's overrides checked against each base scenario before any point runs
+ * (study_check.c): the scenario loaded in S (which holds the study, for the derived factors)
+ * with the overrides of its first point, the study's set, then the command line's sets, then
+ * the factors.  A factor path that names no field is an error of the study: its message
+ * names the study file, the factor and the field.  A value that fails only its own point is
+ * left to the point.  S's overrides are left empty. */
+ah_status ah_study_check_overrides(ah_script *S, const ah_study *st, const ah_design *d,
+                                   const char *const *sets, size_t n_sets, char *err,
+                                   size_t errsz);
 /* malloc'd lines for a design */
 char *ah_study_line(const ah_design *d);
 char *ah_study_header(const ah_design *d);

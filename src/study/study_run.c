@@ -91,9 +91,6 @@ typedef struct {
     ah_study st; /* the study loaded in S (its functions) */
     ah_script *S;
     size_t used;
-    int load_only; /* the preflight: load and validate the point's scenario, no run */
-    char err[4096];  /* load_only: the message */
-    ah_status load_rc; /* load_only: its status */
 } worker;
 
 static ah_status worker_state(worker *w, char *err, size_t errsz)
@@ -189,13 +186,6 @@ static int eval_point(worker *w, size_t id, char *row, size_t rowsz)
         ah_scenario sc;
         w->used++;
         rc = ah_script_load_scenario(w->S, st->scenario_path[p.scenario], &sc, err, sizeof err);
-        if (w->load_only) {
-            snprintf(w->err, sizeof w->err, "%s", rc ? err : "");
-            w->load_rc = rc;
-            if (!rc) ah_scenario_free(w->S, &sc);
-            for (size_t f = 0; f < st->n_factors; f++) free(vals[f]), free(made[f]);
-            return rc == AH_OK;
-        }
         if (!rc) {
             if (p.run == AH_RUN_STRATEGY)
                 rc = ah_script_simulate(w->S, &sc, NULL, NULL, &sum, err, sizeof err);
@@ -583,33 +573,6 @@ static size_t run_points(const ah_sweep_opts *o, worker *w, const size_t *todo, 
     return ran;
 }
 
-/* A factor path that names no field fails every point alike: the first point of each
- * scenario is loaded here, and such an error stops the sweep before anything is written.  (A
- * value out of range fails only its own point, later.)  0, or 2 (reported). */
-static int check_factor_paths(const ah_sweep_opts *o, const ah_design *d, const ah_study *st,
-                              ah_script *S, const char *cmd)
-{
-    char err[4096];
-    for (size_t s = 0; s < st->n_scenarios; s++) {
-        worker pre;
-        memset(&pre, 0, sizeof pre);
-        pre.o = o;
-        pre.d = d;
-        pre.st = *st;
-        pre.S = S;
-        pre.load_only = 1;
-        size_t id = 1 + s * d->n_design * d->n_runs;
-        if (eval_point(&pre, id, err, sizeof err) || !pre.err[0]) continue;
-        /* by the status, never the wording: a name that does not exist (a base scenario that
-         * cannot be read is refused with the study, script_study.c) */
-        if (pre.load_rc == AH_ERR_UNKNOWN_FIELD) {
-            fprintf(stderr, "%s: %s: %s\n", cmd, st->scenario_name[s], pre.err);
-            return 2;
-        }
-    }
-    return 0;
-}
-
 /* The rows of a finished sweep: to stdout (--out -) or the CSV file, then --json and
  * --report.  0 or 2 (reported). */
 static int write_results(const ah_sweep_opts *o, const ah_design *d, const ah_study *st,
@@ -655,7 +618,8 @@ int ah_sweep_run(const ah_sweep_opts *o, const char *cmd)
         ah_script_free(S);
         return 2;
     }
-    if (check_factor_paths(o, &d, &st, S, cmd)) {
+    if (ah_study_check_overrides(S, &st, &d, o->sets, o->n_sets, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", cmd, err);
         ah_design_free(&d);
         ah_study_free(S, &st);
         ah_script_free(S);

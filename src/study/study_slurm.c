@@ -92,8 +92,9 @@ typedef struct {
     char dir[PATH_MAX], bin[PATH_MAX], study[PATH_MAX], out[PATH_MAX + 64];
 } slurm_job;
 
-/* The study loaded and its design built, so that nothing is written for a study that does
- * not load or has no points: its name, points and shards into J.  0 or 2 (reported). */
+/* The study loaded, its design built and its overrides checked (study_check.c), so that
+ * nothing is written for a study that does not load, has no points or names a field that
+ * does not exist: its name, points and shards into J.  0 or 2 (reported). */
 static int study_points(const ah_sweep_opts *o, const ah_slurm_opts *so, slurm_job *J,
                         const char *cmd)
 {
@@ -109,20 +110,20 @@ static int study_points(const ah_sweep_opts *o, const ah_slurm_opts *so, slurm_j
         ah_script_free(S);
         return 2;
     }
-    ah_script_free(S);
     ah_design d;
-    if (ah_design_build(&st, o->sets, o->n_sets, &d, err, sizeof err)) {
-        fprintf(stderr, "%s: %s\n", cmd, err);
-        ah_study_free(NULL, &st);
-        return 2;
+    ah_status rc = ah_design_build(&st, o->sets, o->n_sets, &d, err, sizeof err);
+    if (!rc) {
+        rc = ah_study_check_overrides(S, &st, &d, o->sets, o->n_sets, err, sizeof err);
+        J->n = so->shards;
+        if (J->n > d.n) J->n = (unsigned)d.n;
+        J->npoints = d.n;
+        snprintf(J->name, sizeof J->name, "%s", st.name);
+        ah_design_free(&d); /* before the study it points into */
     }
-    J->n = so->shards;
-    if (J->n > d.n) J->n = (unsigned)d.n;
-    J->npoints = d.n;
-    snprintf(J->name, sizeof J->name, "%s", st.name);
-    ah_design_free(&d);
-    ah_study_free(NULL, &st);
-    return 0;
+    if (rc) fprintf(stderr, "%s: %s\n", cmd, err);
+    ah_study_free(S, &st);
+    ah_script_free(S);
+    return rc ? 2 : 0;
 }
 
 /* The directory made, and the absolute paths the scripts name.  0 or 2 (reported). */

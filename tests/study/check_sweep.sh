@@ -85,6 +85,18 @@ msg "merge of different studies" 2 "other3.csv is a shard of another study" \
 msg "resume of another study" 2 "was written by another study" \
     "$AH" sweep "$STUDY" --set dt=0.5 --resume --out one.csv
 msg "no study" 2 "no study file given" "$AH" sweep
+# issue 16: a factor path that names no field is refused with the study, naming the study file
+# and the factor, before any point runs and before the output or the Slurm scripts exist (it
+# was a message naming the base scenario, as if a point had failed)
+sed -e "s|\"\.\./paper_hybrid\.lua\"|\"$SRC/scenarios/paper_hybrid.lua\"|" \
+    -e 's|"tank\.volume"|"tank.volme"|g' "$STUDY" >volme.lua
+msg "a factor that names no field" 2 \
+    "airhybrid sweep: volme.lua: factors[1].path: unknown field 'tank.volme' in scenario paper_hybrid (did you mean 'tank.volume'?)" \
+    "$AH" sweep volme.lua --out volme.csv
+[ -e volme.csv ] && bad "the refused study wrote its output" || ok "the refused study wrote nothing"
+msg "a factor that names no field, --slurm" 2 "volme.lua: factors[1].path: unknown field 'tank.volme'" \
+    env PATH=/nonexistent "$AH" sweep volme.lua --slurm volme_slurm
+[ -e volme_slurm ] && bad "the refused study wrote Slurm scripts" || ok "the refused study wrote no Slurm scripts"
 # --slurm with no sbatch on the PATH: --submit refused before anything is written
 msg "--submit without sbatch" 2 "--submit needs Slurm's sbatch, which is not on the PATH" \
     env PATH=/nonexistent "$AH" sweep "$STUDY" --slurm slurm_dir --submit

@@ -590,6 +590,39 @@ static void test_status_by_identity(void **state)
                      AH_ERR_SCRIPT);
 }
 
+/* The unknown field a load refused, by its whole path, for a study's own message (issue 16:
+ * "did you mean 'volume'" named a factor's field by its leaf only): the nearest field in
+ * full, or the fields of its table when none is near, and nothing left over once a later
+ * load refuses no name (a stale record would name the wrong field for another failure). */
+static void test_unknown_field_record(void **state)
+{
+    (void)state;
+    write_text("base.lua", base_scenario);
+    ah_script_opts o = opts(0, 0, 0);
+    ah_script *S;
+    assert_int_equal(ah_script_new(&S, &o, err, sizeof err), AH_OK);
+    ah_scenario sc;
+    char field[200], hint[1280];
+    write_text("s.lua", "local s = dofile('base.lua')\ns.vehicle.mas = 1\nreturn s\n");
+    assert_int_equal(ah_script_load_scenario(S, path_of("s.lua"), &sc, err, sizeof err),
+                     AH_ERR_UNKNOWN_FIELD);
+    assert_int_equal(ah_script_unknown_field(S, field, sizeof field, hint, sizeof hint), 1);
+    assert_string_equal(field, "vehicle.mas");
+    assert_string_equal(hint, " (did you mean 'vehicle.mass'?)");
+    write_text("s.lua", "local s = dofile('base.lua')\ns.tank.zzzzzzzz = 1\nreturn s\n");
+    assert_int_equal(ah_script_load_scenario(S, path_of("s.lua"), &sc, err, sizeof err),
+                     AH_ERR_UNKNOWN_FIELD);
+    assert_int_equal(ah_script_unknown_field(S, field, sizeof field, hint, sizeof hint), 1);
+    assert_string_equal(field, "tank.zzzzzzzz");
+    assert_non_null(strstr(hint, "; the fields of tank are: ambient_temperature, "));
+    /* a value error after it: no field name to report */
+    write_text("s.lua", "local s = dofile('base.lua')\ns.vehicle.mass = -1\nreturn s\n");
+    assert_int_equal(ah_script_load_scenario(S, path_of("s.lua"), &sc, err, sizeof err),
+                     AH_ERR_SCRIPT);
+    assert_int_equal(ah_script_unknown_field(S, field, sizeof field, hint, sizeof hint), 0);
+    ah_script_free(S);
+}
+
 /* ---- strategy decisions ------------------------------------------------------------------ */
 
 static void expect_decision(const char *ret, const char *msg)
@@ -879,6 +912,7 @@ int main(int argc, char **argv)
         cmocka_unit_test_setup_teardown(test_coarse_dt, setup, teardown),
         cmocka_unit_test_setup_teardown(test_nonfinite_stops, setup, teardown),
         cmocka_unit_test_setup_teardown(test_reproducible, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_unknown_field_record, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
