@@ -2,9 +2,10 @@
  * section 2): each base scenario is loaded with the overrides of its first point, as the
  * point applies them (the study's set, the command line's --set, the factors at the point's
  * values).  When that fails, the first override after which the scenario no longer loads is
- * the one to blame, and a factor path that names no field fails every point alike, so the
- * study is refused naming the study file and the factor.  A value that fails only its own
- * point (out of its field's range) is left to that point's row. */
+ * the one to blame.  An entry of the study's set or a --set fails every point alike, and so
+ * does a factor path that names no field: the study is refused, naming the study file and
+ * the entry, the option or the factor.  A factor's value that fails only its own point (out
+ * of its field's range) is left to that point's row. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,14 +38,36 @@ static const char *without_spec(const char *msg, const char *spec)
     return msg;
 }
 
-/* Override k of ov (the first nfixed: the set entries and --set, then the factors) made the
- * load of scenario s fail with rc and msg: the study's error, or AH_OK for a failure that is
- * the point's own (its row says it). */
+/* Why the load failed with rc and msg, without the override's location: an unknown field by
+ * its whole path and the nearest field's. */
+static void reason(const ah_script *S, ah_status rc, const char *msg, const char *spec, char *out,
+                   size_t n)
+{
+    char field[200], hint[1280];
+    if (rc == AH_ERR_UNKNOWN_FIELD &&
+        ah_script_unknown_field(S, field, sizeof field, hint, sizeof hint))
+        snprintf(out, n, "unknown field '%s'%s", field, hint);
+    else
+        snprintf(out, n, "%s", without_spec(msg, spec));
+}
+
+/* Override k of ov (the first nfixed: the study's set entries and the command line's --set,
+ * then the factors) made the load of scenario s fail with rc and msg: the study's error, or
+ * AH_OK for a failure that is the point's own (its row says it). */
 static ah_status blame(ah_script *S, const ah_study *st, size_t s, const char *const *ov, size_t k,
                        size_t nfixed, ah_status rc, const char *msg, char *err, size_t errsz)
 {
     const char *sname = st->scenario_name[s];
-    if (k < nfixed) return AH_OK;
+    char why[2048];
+    /* a set entry or --set fails every point alike, whatever the status: the value as well
+     * as the name is the same in every point */
+    if (k < nfixed) reason(S, rc, msg, ov[k], why, sizeof why);
+    if (k < st->n_sets)
+        return ah_errf(rc, err, errsz, "%s: set[%zu]: '%s' cannot apply to scenario %s: %s",
+                       st->path, k + 1, ov[k], sname, why);
+    if (k < nfixed)
+        return ah_errf(rc, err, errsz, "--set %s: cannot apply to scenario %s of the study %s: %s",
+                       ov[k], sname, st->path, why);
     size_t f = k - nfixed;
     /* by the status, never the wording: a name that names nothing fails every value alike */
     if (rc != AH_ERR_UNKNOWN_FIELD) return AH_OK;

@@ -26,9 +26,10 @@ ah_status ah_study_file_write(const char *path, const char *study_line, const ch
 /* The study's overrides checked against each base scenario before any point runs
  * (study_check.c): the scenario loaded in S (which holds the study, for the derived factors)
  * with the overrides of its first point, the study's set, then the command line's sets, then
- * the factors.  A factor path that names no field is an error of the study: its message
- * names the study file, the factor and the field.  A value that fails only its own point is
- * left to the point.  S's overrides are left empty. */
+ * the factors.  A set entry or a --set that the scenario refuses, and a factor path that
+ * names no field, are errors of the study: the message names the study file and the entry,
+ * the option or the factor.  A factor's value that fails only its own point is left to the
+ * point.  S's overrides are left empty. */
 ah_status ah_study_check_overrides(ah_script *S, const ah_study *st, const ah_design *d,
                                    const char *const *sets, size_t n_sets, char *err,
                                    size_t errsz);

@@ -97,6 +97,18 @@ msg "a factor that names no field" 2 \
 msg "a factor that names no field, --slurm" 2 "volme.lua: factors[1].path: unknown field 'tank.volme'" \
     env PATH=/nonexistent "$AH" sweep volme.lua --slurm volme_slurm
 [ -e volme_slurm ] && bad "the refused study wrote Slurm scripts" || ok "the refused study wrote no Slurm scripts"
+# issue 16: a bad entry of the study's set, or a --set of the command line that cannot apply,
+# failed all 36 points and wrote the CSV; now refused before any point runs, nothing written
+sed -e "s|\"\.\./paper_hybrid\.lua\"|\"$SRC/scenarios/paper_hybrid.lua\"|" \
+    -e 's|"dt=1"|"dt=x1"|' "$STUDY" >badset.lua
+msg "a bad entry of the study's set" 2 \
+    "airhybrid sweep: badset.lua: set[1]: 'dt=x1' cannot apply to scenario paper_hybrid: dt must be a number (s), not \"x1\"" \
+    "$AH" sweep badset.lua --out badset.csv
+[ -e badset.csv ] && bad "the refused set wrote its output" || ok "the refused set wrote nothing"
+msg "a --set that cannot apply" 2 \
+    "airhybrid sweep: --set dt=x1: cannot apply to scenario paper_hybrid of the study $STUDY: dt must be a number (s), not \"x1\"" \
+    "$AH" sweep "$STUDY" --set dt=x1 --out badcli.csv
+[ -e badcli.csv ] && bad "the refused --set wrote its output" || ok "the refused --set wrote nothing"
 # --slurm with no sbatch on the PATH: --submit refused before anything is written
 msg "--submit without sbatch" 2 "--submit needs Slurm's sbatch, which is not on the PATH" \
     env PATH=/nonexistent "$AH" sweep "$STUDY" --slurm slurm_dir --submit
