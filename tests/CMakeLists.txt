@@ -108,6 +108,10 @@ set_tests_properties(signals_csv PROPERTIES
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 add_test(NAME scenario_runner COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_runner.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
+# the SAE J1711 correction under `airhybrid test` (issue 13): computed only where something
+# reads it, the same figure as `run --json`, compare entries on it (tests/correction)
+add_test(NAME test_correction COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/correction/check_correction.sh
+  $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/correction)
 add_test(NAME command_line COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_cli.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR})
 # `run LIST --report` draws a report: Fontconfig's leaks are suppressed as for unit_plot

@@ -145,9 +145,15 @@ end
 -- Validates an expect table against the summary's fields (fields: name -> "number" |
 -- "integer" | "boolean" | "string" | { nested fields }); raises "where: expect.path: ..." on
 -- the first problem.  plan = { skip = string|nil, checks = {...}, deps = { raw paths },
--- needs_series = boolean }.
+-- needs_series = boolean, needs_corrected = boolean, corrected_deps = { [raw path] = true } }:
+-- needs_corrected when a field expectation reads this run's corrected_fuel_energy_J (the
+-- SAE J1711 correction takes two more runs, so the runner computes it only then, or when a
+-- check function reads it), corrected_deps the compared files whose corrected figure a
+-- compare expectation reads.
 ---------------------------------------------------------------------------------------------
 local TEST_KEYS = { "abs", "rel", "min", "max" }
+-- the summary field only the SAE J1711 correction's extra runs give (see M.compile)
+local CORRECTED = "corrected_fuel_energy_J"
 local FIELD_SPEC_KEYS = { "abs", "rel", "min", "max", "cycle", "compare", "ratio", "difference",
     "why" }
 local LIST_KEYS = { "name", "field", "each", "check", "why", "abs", "rel", "min", "max", "cycle",
@@ -360,7 +366,8 @@ function M.compile(expect, fields, where)
         error(fmt_s("%s: expect must be a table of expectations, not the %s %s", where,
             type(expect), show(expect)), 0)
     end
-    local plan = { checks = {}, deps = {}, needs_series = false }
+    local plan = { checks = {}, deps = {}, needs_series = false, needs_corrected = false,
+        corrected_deps = {} }
     if expect.skip ~= nil then
         if type(expect.skip) ~= "string" or expect.skip == "" then
             bad(where, ".skip", "must be a non-empty string saying why the scenario is skipped")
@@ -433,12 +440,20 @@ function M.compile(expect, fields, where)
             compile_field(plan.checks, plan.deps, spec, fields, parts, where, e.field, e.name)
         end
     end
+    for _, c in ipairs(plan.checks) do
+        if c.kind == "field" and c.parts[1] == CORRECTED then
+            plan.needs_corrected = true -- the measured value is this run's own
+            if c.ref and c.ref.compare then plan.corrected_deps[c.ref.compare] = true end
+        end
+    end
     return plan
 end
 
 -- M.probe(value, path, fields) -> what a file holds, for the runner to schedule it:
 -- { kind = "none", reason } or { kind = "scenarios", entries = { { name, skip, error,
--- no_expect, deps = { raw compare paths } } } }.  An invalid expect table is the entry's
+-- no_expect, deps = { raw compare paths }, corrected_deps = { [raw path] = true } } } }
+-- (corrected_deps: the compared files whose corrected fuel energy is read, so that the runner
+-- computes it in their runs).  An invalid expect table is the entry's
 -- error (reported as that scenario's failure), not the whole file's.
 function M.probe(value, path, fields)
     local list, reason = M.entries(value, path)
@@ -452,7 +467,7 @@ function M.probe(value, path, fields)
         else
             local ok, plan = pcall(M.compile, x, fields, path)
             if ok then
-                d.skip, d.deps = plan.skip, plan.deps
+                d.skip, d.deps, d.corrected_deps = plan.skip, plan.deps, plan.corrected_deps
             else
                 d.error = tostring(plan)
             end

@@ -128,6 +128,7 @@ typedef struct {
     const char *path;
     int index;
     int evaluate;
+    int correct; /* others compare with its corrected fuel energy (ah_test_job) */
 } ah_tr_job;
 
 /* The two phases the pool runs: pick the next job that is ready (1) or none (0); take back

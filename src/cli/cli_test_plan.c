@@ -111,6 +111,7 @@ static int pick_probe(ah_tr_runner *R, ah_tr_job *jb, size_t *target)
     jb->path = R->files[R->next_probe].path;
     jb->index = 0;
     jb->evaluate = 0;
+    jb->correct = 0;
     *target = R->next_probe++;
     return 1;
 }
@@ -161,6 +162,25 @@ static int deps_ready(const ah_tr_runner *R, const ah_tr_entry *e)
     return 1;
 }
 
+/* Does a test compare with the corrected fuel energy of the file real?  Then its run computes
+ * it (the correction's reruns are made only where something reads the figure). */
+static int corrected_wanted(const ah_tr_runner *R, const char *real)
+{
+    for (size_t i = 0; i < R->nentries; i++) {
+        const ah_tr_entry *e = &R->entries[i];
+        if (e->kind != AH_TR_TEST || !e->deps) continue;
+        size_t k;
+        const json_t *d;
+        json_array_foreach(e->deps, k, d)
+        {
+            const char *p = ah_tr_jget_str(d, "path");
+            if (p && strcmp(p, real) == 0 && json_is_true(json_object_get(d, "corrected")))
+                return 1;
+        }
+    }
+    return 0;
+}
+
 static int pick_run(ah_tr_runner *R, ah_tr_job *jb, size_t *target)
 {
     /* summary-only runs first, then scenarios others wait for, then the rest, in order */
@@ -176,6 +196,8 @@ static int pick_run(ah_tr_runner *R, ah_tr_job *jb, size_t *target)
             jb->path = e->path;
             jb->index = e->index;
             jb->evaluate = e->kind == AH_TR_TEST && !e->no_expect;
+            jb->correct = (e->kind == AH_TR_SUMMARY || e->provides) &&
+                          corrected_wanted(R, ah_tr_entry_real(R, e));
             *target = i;
             return 1;
         }

@@ -40,8 +40,8 @@ json_t *ah_tr_do_job(const ah_tr_job *jb, const json_t *others, const test_opts 
         if (rc) json_object_set_new(res, "error", ah_tr_jstr(err));
         else json_object_set_new(res, "probe", out);
     } else {
-        rc = ah_script_test_run(S, jb->path, jb->index, others, jb->evaluate, &out, err,
-                                sizeof err);
+        ah_test_job tj = {jb->path, jb->index, others, jb->evaluate, jb->correct, &to->so};
+        rc = ah_script_test_run(S, &tj, &out, err, sizeof err);
         if (out) json_object_update(res, out);
         json_decref(out);
         if (rc) json_object_set_new(res, "error", ah_tr_jstr(err));

@@ -515,6 +515,39 @@ static int probe_protected(lua_State *L)
     return 1;
 }
 
+/* The compared files of the probe entry at e: [{"raw", "path" | "error", "corrected"?}], with
+ * "corrected": true when a compare expectation reads the file's corrected fuel energy. */
+static json_t *probe_deps(ah_script *S, const char *path, int e)
+{
+    lua_State *L = S->L;
+    json_t *deps = json_array();
+    lua_getfield(L, e, "corrected_deps");
+    int ct = lua_gettop(L); /* stack now: ..., corrected_deps */
+    if (lua_getfield(L, e, "deps") == LUA_TTABLE) {
+        int dt = lua_gettop(L);
+        for (lua_Integer k = 1; lua_rawgeti(L, dt, k) == LUA_TSTRING; k++) {
+            const char *raw = lua_tostring(L, -1);
+            json_t *jd = json_object();
+            json_object_set_new(jd, "raw", json_string(raw));
+            char resolved[PATH_MAX], why[PATH_MAX + 256];
+            if (resolve_dep(S, path, raw, resolved, why, sizeof why) == 0)
+                json_object_set_new(jd, "path", json_string(resolved));
+            else
+                json_object_set_new(jd, "error", json_string(why));
+            if (lua_istable(L, ct)) {
+                lua_pushvalue(L, -1);
+                if (lua_rawget(L, ct) == LUA_TBOOLEAN && lua_toboolean(L, -1))
+                    json_object_set_new(jd, "corrected", json_true());
+                lua_pop(L, 1);
+            }
+            json_array_append_new(deps, jd);
+            lua_pop(L, 1);
+        }
+    }
+    lua_settop(L, ct - 1);
+    return deps;
+}
+
 static json_t *empty_summary_json(void)
 {
     ah_sim_summary z;
@@ -559,25 +592,7 @@ ah_status ah_script_test_probe(ah_script *S, const char *path, json_t **out, cha
             lua_getfield(L, e, "no_expect");
             if (lua_toboolean(L, -1)) json_object_set_new(je, "no_expect", json_true());
             lua_pop(L, 1);
-            json_t *deps = json_array();
-            if (lua_getfield(L, e, "deps") == LUA_TTABLE) {
-                int dt = lua_gettop(L);
-                for (lua_Integer k = 1; lua_rawgeti(L, dt, k) == LUA_TSTRING; k++) {
-                    const char *raw = lua_tostring(L, -1);
-                    json_t *jd = json_object();
-                    json_object_set_new(jd, "raw", json_string(raw));
-                    char resolved[PATH_MAX], why[PATH_MAX + 256];
-                    if (resolve_dep(S, path, raw, resolved, why, sizeof why) == 0)
-                        json_object_set_new(jd, "path", json_string(resolved));
-                    else
-                        json_object_set_new(jd, "error", json_string(why));
-                    json_array_append_new(deps, jd);
-                    lua_pop(L, 1);
-                }
-                lua_pop(L, 1);
-            }
-            lua_pop(L, 1);
-            json_object_set_new(je, "deps", deps);
+            json_object_set_new(je, "deps", probe_deps(S, path, e));
             json_array_append_new(entries, je);
             lua_pop(L, 1);
         }
@@ -679,28 +694,125 @@ static void push_cycle_stats(lua_State *L, const ah_trace *tr, const ah_vehicle 
     lua_setfield(L, -2, "stops");
 }
 
+/* ---- the SAE J1711 correction ----------------------------------------------------------- */
+
+/* The reruns of the correction (ah_j1711_correct) as `airhybrid run` makes them (cli_run.c):
+ * the same file and entry in a fresh state made with the same options (--set overrides, data
+ * directories, budgets), from another initial tank pressure. */
+typedef struct {
+    const ah_script_opts *opts;
+    const char *path;
+    int index;
+} rerun_ctx;
+
+static ah_status test_rerun(void *ud, double p, ah_sim_summary *out)
+{
+    const rerun_ctx *c = ud;
+    char err[1024];
+    ah_script *R;
+    ah_status rc = ah_script_new(&R, c->opts, err, sizeof err);
+    if (rc) return rc;
+    ah_script_test_module(R);
+    ah_scenario sc;
+    rc = ah_script_load_scenario_at(R, c->path, c->index, &sc, err, sizeof err);
+    if (!rc) {
+        sc.config.tank_pressure = p;
+        rc = ah_script_simulate(R, &sc, NULL, NULL, out, err, sizeof err);
+        ah_scenario_free(R, &sc);
+    }
+    ah_script_free(R);
+    return rc;
+}
+
+typedef struct {
+    ah_sim_summary *sum;
+    const ah_sim_config *cfg; /* the run's: its initial tank pressure and the tank's limits */
+    rerun_ctx rr;
+    int done; /* the figure is final: reruns made, or none needed */
+    int late; /* a check function's reading made the reruns */
+} correction;
+
+/* The corrected fuel energy, as `run` gives it: a run without a tank or a charge-sustaining
+ * one is its own; the others take the reruns, made only with `full` (and the options to make
+ * them with), else it stays NaN (null) for now. */
+static void correct_fuel(correction *c, int full)
+{
+    if (c->done) return;
+    ah_rerun_fn rerun = full && c->rr.opts ? test_rerun : NULL;
+    ah_j1711_correct(c->sum, c->cfg->tank_pressure, c->cfg->tank.min_pressure,
+                     c->cfg->tank.max_pressure, rerun, &c->rr);
+    c->done = rerun || !c->sum->has_tank || c->sum->charge_sustaining;
+}
+
+#define CORRECTED_KEY "corrected_fuel_energy_J"
+#define LATE_MT "airhybrid.late_correction"
+
+/* The box a check function's summary reaches its correction through; emptied when the
+ * expectations are done (a finaliser may still read the summary). */
+typedef struct {
+    correction *c;
+} late_box;
+
+/* summary's __index: a check function that reads corrected_fuel_energy_J before the figure is
+ * final makes the reruns then, once (they count against its time budget); any other missing
+ * field is nil.  (upvalue 1: the late_box) */
+static int late_index(lua_State *L)
+{
+    late_box *b = lua_touserdata(L, lua_upvalueindex(1));
+    if (!b->c || lua_type(L, 2) != LUA_TSTRING || strcmp(lua_tostring(L, 2), CORRECTED_KEY) != 0)
+        return 0;
+    if (!b->c->done) {
+        correct_fuel(b->c, 1);
+        b->c->late = 1;
+    }
+    if (!isfinite(b->c->sum->corrected_fuel_energy)) return 0;
+    lua_pushnumber(L, b->c->sum->corrected_fuel_energy);
+    lua_pushvalue(L, 2);
+    lua_pushvalue(L, -2);
+    lua_rawset(L, 1); /* summary[key] = value: the next reading finds it */
+    return 1;
+}
+
+/* Gives the summary table at the top the late correction, when its figure is not final. */
+static int push_late(lua_State *L, correction *c)
+{
+    if (!c || c->done) return LUA_NOREF;
+    late_box *b = lua_newuserdatauv(L, sizeof *b, 0);
+    b->c = c;
+    lua_pushvalue(L, -1);
+    int ref = luaL_ref(L, LUA_REGISTRYINDEX); /* kept until the box is emptied */
+    lua_createtable(L, 0, 1);
+    lua_insert(L, -2);
+    lua_pushcclosure(L, late_index, 1);
+    lua_setfield(L, -2, "__index");
+    lua_setmetatable(L, -2); /* stack now: ..., summary */
+    return ref;
+}
+
+static void empty_late(lua_State *L, int ref)
+{
+    if (ref == LUA_NOREF) return;
+    lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
+    late_box *b = lua_touserdata(L, -1);
+    if (b) b->c = NULL;
+    lua_pop(L, 1);
+    luaL_unref(L, LUA_REGISTRYINDEX, ref);
+}
+
+/* ---- run: the expectations --------------------------------------------------------------- */
+
 typedef struct {
     test_args *a;
     const json_t *summary;
     const json_t *others;
     int plan_idx, series_idx; /* in the called function's own frame */
+    correction *corr;         /* for the summary's late correction */
+    int late_ref;             /* its box, LUA_NOREF when none */
 } eval_args;
 
-/* (eval_args, plan, series) -> the results list of expect.evaluate */
-static int run_eval_protected(lua_State *L)
+/* others[raw] for every compare path of the plan: {summary = ...} or {error = "..."} */
+static void push_others(lua_State *L, const eval_args *e)
 {
-    eval_args *e = lua_touserdata(L, 1);
-    push_expect_module(L);
-    lua_getfield(L, -1, "evaluate");
-    lua_pushvalue(L, e->plan_idx);
-    lua_createtable(L, 0, 4); /* ctx */
-    ah_lua_push_json(L, e->summary);
-    lua_setfield(L, -2, "summary");
-    push_cycle_stats(L, &e->a->sc->trace, &e->a->sc->config.vehicle);
-    lua_setfield(L, -2, "cycle");
-    lua_pushvalue(L, e->series_idx);
-    lua_setfield(L, -2, "series");
-    /* others[raw] for every compare path of the plan */
     lua_newtable(L);
     int ot = lua_gettop(L);
     lua_getfield(L, e->plan_idx, "deps");
@@ -728,7 +840,25 @@ static int run_eval_protected(lua_State *L)
         lua_setfield(L, ot, raw);
         lua_pop(L, 1);
     }
-    lua_pop(L, 2); /* nil, deps */
+    lua_pop(L, 2); /* nil, deps; stack now: ..., others */
+}
+
+/* (eval_args, plan, series) -> the results list of expect.evaluate */
+static int run_eval_protected(lua_State *L)
+{
+    eval_args *e = lua_touserdata(L, 1);
+    push_expect_module(L);
+    lua_getfield(L, -1, "evaluate");
+    lua_pushvalue(L, e->plan_idx);
+    lua_createtable(L, 0, 4); /* ctx */
+    ah_lua_push_json(L, e->summary);
+    e->late_ref = push_late(L, e->corr);
+    lua_setfield(L, -2, "summary");
+    push_cycle_stats(L, &e->a->sc->trace, &e->a->sc->config.vehicle);
+    lua_setfield(L, -2, "cycle");
+    lua_pushvalue(L, e->series_idx);
+    lua_setfield(L, -2, "series");
+    push_others(L, e);
     lua_setfield(L, -2, "others");
     lua_call(L, 2, 1);
     return 1;
@@ -752,20 +882,96 @@ static json_t *results_json(lua_State *L, int t)
     return arr;
 }
 
-ah_status ah_script_test_run(ah_script *S, const char *path, int index, const json_t *others,
-                             int evaluate, json_t **out, char *err, size_t errsz)
+/* A result of its own for a run that did not follow its trace: no result for any expectation,
+ * unless the scenario says it means it (expect_trace_misses = true). */
+static void add_trace_result(json_t *results, const ah_sim_summary *sum)
+{
+    char w[512];
+    if (sum->trace_followed || sum->trace_misses_expected || !results ||
+        !ah_sim_warning(sum, 0, w, sizeof w))
+        return;
+    json_t *r = json_object();
+    char text[640];
+    snprintf(text, sizeof text,
+             "trace_followed = false: %s (a scenario that means it sets "
+             "expect_trace_misses = true)",
+             w);
+    json_object_set_new(r, "name", json_string("trace_followed"));
+    json_object_set_new(r, "status", json_string("fail"));
+    json_object_set_new(r, "text", json_string(text));
+    json_array_append_new(results, r);
+}
+
+/* The expectations (the plan at top + 2, the series at top + 3) checked against *sj: the
+ * results into o; *sj rebuilt when a check function's reading corrected the fuel. */
+static ah_status evaluate(ah_script *S, test_args *a, int top, const ah_test_job *jb,
+                          correction *corr, json_t **sj, json_t *o, char *err, size_t errsz)
+{
+    lua_State *L = S->L;
+    eval_args e = {a, *sj, jb->others, 2, 3, corr, LUA_NOREF};
+    int base = lua_gettop(L);
+    lua_pushcfunction(L, ah_lua_msgh);
+    lua_pushcfunction(L, run_eval_protected);
+    lua_pushlightuserdata(L, &e);
+    lua_pushvalue(L, top + 2);
+    lua_pushvalue(L, top + 3);
+    char why[4096];
+    ah_status st = protected_call(S, 3, 1, base + 1, why, sizeof why);
+    empty_late(L, e.late_ref);
+    if (st != AH_OK) return ah_errf(st, err, errsz, "checking the expectations failed: %s", why);
+    json_t *results = results_json(L, lua_gettop(L));
+    add_trace_result(results, corr->sum);
+    json_object_set_new(o, "results", results);
+    if (corr->late) {
+        json_t *again = ah_summary_json(corr->sum, a->sc->name);
+        if (!again) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory building the summary");
+        json_decref(*sj);
+        *sj = again;
+    }
+    return AH_OK;
+}
+
+/* Runs the loaded scenario (the series at top + 3 collecting its rows when there), then the
+ * corrected fuel energy as far as the plan (top + 2) or the job asks; *sj its summary. */
+static ah_status simulate(ah_script *S, test_args *a, int top, const ah_test_job *jb,
+                          correction *corr, json_t **sj, char *err, size_t errsz)
+{
+    lua_State *L = S->L;
+    series_box *box = lua_isuserdata(L, top + 3) ? lua_touserdata(L, top + 3) : NULL;
+    ah_status st = ah_script_simulate(S, a->sc, box ? series_append : NULL, box, corr->sum, err,
+                                      errsz);
+    if (st != AH_OK && box && box->overflow)
+        st = ah_errf(AH_ERR_NOMEM, err, errsz,
+                     "the time series of %zu steps (for the expectations' predicates) does not "
+                     "fit in the memory ceiling of %zu MiB (--memory-limit MIB changes it)",
+                     box->n, S->mem_limit >> 20);
+    if (st != AH_OK) return st;
+    int needs = 0;
+    if (lua_istable(L, top + 2)) {
+        lua_getfield(L, top + 2, "needs_corrected");
+        needs = lua_toboolean(L, -1);
+        lua_pop(L, 1);
+    }
+    correct_fuel(corr, needs || jb->correct);
+    *sj = ah_summary_json(corr->sum, a->sc->name);
+    if (!*sj) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory building the summary");
+    return AH_OK;
+}
+
+ah_status ah_script_test_run(ah_script *S, const ah_test_job *jb, json_t **out, char *err,
+                             size_t errsz)
 {
     lua_State *L = S->L;
     *out = NULL;
     open_testing(L);
-    add_dir_root(S, path);
+    add_dir_root(S, jb->path);
     json_t *kinds = empty_summary_json();
     if (!kinds) return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory");
     ah_scenario sc;
     memset(&sc, 0, sizeof sc);
     sc.table_ref = sc.strategy_ref = sc.strategy_obj = LUA_NOREF;
-    snprintf(sc.path, sizeof sc.path, "%s", path);
-    test_args a = {path, kinds, index, evaluate, &sc, 0};
+    snprintf(sc.path, sizeof sc.path, "%s", jb->path);
+    test_args a = {jb->path, kinds, jb->index, jb->evaluate, &sc, 0};
     int top = lua_gettop(L);
     lua_pushcfunction(L, ah_lua_msgh);
     lua_pushcfunction(L, run_load_protected);
@@ -786,63 +992,14 @@ ah_status ah_script_test_run(ah_script *S, const char *path, int index, const js
         lua_settop(L, top);
         return AH_OK;
     }
-    series_box *box = lua_isuserdata(L, top + 3) ? lua_touserdata(L, top + 3) : NULL;
     ah_sim_summary sum;
-    st = ah_script_simulate(S, &sc, box ? series_append : NULL, box, &sum, err, errsz);
-    if (st != AH_OK && box && box->overflow)
-        st = ah_errf(AH_ERR_NOMEM, err, errsz,
-                     "the time series of %zu steps (for the expectations' predicates) does not "
-                     "fit in the memory ceiling of %zu MiB (--memory-limit MIB changes it)",
-                     box->n, S->mem_limit >> 20);
-    if (st != AH_OK) {
-        ah_scenario_free(S, &sc);
-        lua_settop(L, top);
-        return st;
-    }
-    json_t *sj = ah_summary_json(&sum, sc.name);
-    if (!sj) {
-        ah_scenario_free(S, &sc);
-        lua_settop(L, top);
-        return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory building the summary");
-    }
-    if (evaluate) {
-        eval_args e = {&a, sj, others, 2, 3};
-        int base = lua_gettop(L);
-        lua_pushcfunction(L, ah_lua_msgh);
-        lua_pushcfunction(L, run_eval_protected);
-        lua_pushlightuserdata(L, &e);
-        lua_pushvalue(L, top + 2);
-        lua_pushvalue(L, top + 3);
-        char why[4096];
-        st = protected_call(S, 3, 1, base + 1, why, sizeof why);
-        if (st != AH_OK) {
-            ah_errf(st, err, errsz, "checking the expectations failed: %s", why);
-            json_decref(sj);
-            ah_scenario_free(S, &sc);
-            lua_settop(L, top);
-            return st;
-        }
-        json_t *results = results_json(L, lua_gettop(L));
-        /* a run that did not follow its trace is no result for any expectation: a failure of
-         * its own, unless the scenario says it means it (expect_trace_misses = true) */
-        char w[512];
-        if (!sum.trace_followed && !sum.trace_misses_expected && results &&
-            ah_sim_warning(&sum, 0, w, sizeof w)) {
-            json_t *r = json_object();
-            char text[640];
-            snprintf(text, sizeof text,
-                     "trace_followed = false: %s (a scenario that means it sets "
-                     "expect_trace_misses = true)",
-                     w);
-            json_object_set_new(r, "name", json_string("trace_followed"));
-            json_object_set_new(r, "status", json_string("fail"));
-            json_object_set_new(r, "text", json_string(text));
-            json_array_append_new(results, r);
-        }
-        json_object_set_new(o, "results", results);
-    }
-    json_object_set_new(o, "summary", sj);
+    correction corr = {&sum, &sc.config, {jb->opts, jb->path, jb->index}, 0, 0};
+    json_t *sj = NULL;
+    st = simulate(S, &a, top, jb, &corr, &sj, err, errsz);
+    if (st == AH_OK && jb->evaluate) st = evaluate(S, &a, top, jb, &corr, &sj, o, err, errsz);
+    if (st == AH_OK) json_object_set_new(o, "summary", sj);
+    else json_decref(sj);
     ah_scenario_free(S, &sc);
     lua_settop(L, top);
-    return AH_OK;
+    return st;
 }

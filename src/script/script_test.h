@@ -22,14 +22,29 @@
 ah_status ah_script_test_probe(ah_script *S, const char *path, json_t **out, char *err,
                                size_t errsz);
 
-/* Runs entry `index` (0-based, in the order the probe listed) of path in S, a fresh state.
- * others maps resolved paths of compared scenarios to {"summary": {...}} or {"error": "..."};
- * with evaluate = 0 the expectations are not evaluated (a run only to give its summary to
- * others).  On success *out = {"name", "summary", "results": [{"name", "status", "text",
- * "detail"?}]} or {"name", "skip": "why"}.  A scenario that fails to load or stops mid-run
- * returns its status with the message in err, and *out = {"name"} when the name is known. */
-ah_status ah_script_test_run(ah_script *S, const char *path, int index, const json_t *others,
-                             int evaluate, json_t **out, char *err, size_t errsz);
+/* One run of a test: entry `index` (0-based, in the order the probe listed) of path.  others
+ * maps resolved paths of compared scenarios to {"summary": {...}} or {"error": "..."}; with
+ * evaluate = 0 the expectations are not evaluated (a run only to give its summary to others).
+ * The summary's corrected_fuel_energy_J is computed as `airhybrid run` computes it
+ * (ah_j1711_correct, the same reruns from fresh states made with opts) when an expectation of
+ * the entry reads it, when a check function reads it, or when `correct` says that others
+ * compare with it; else it is the run's own figure when no reruns are needed (no tank, or a
+ * charge-sustaining run) and null otherwise.  opts NULL: no reruns. */
+typedef struct {
+    const char *path;
+    int index;
+    const json_t *others;
+    int evaluate;
+    int correct;
+    const ah_script_opts *opts; /* the options S was made with */
+} ah_test_job;
+
+/* Runs jb in S, a fresh state.  On success *out = {"name", "summary", "results": [{"name",
+ * "status", "text", "detail"?}]} or {"name", "skip": "why"}.  A scenario that fails to load or
+ * stops mid-run returns its status with the message in err, and *out = {"name"} when the name
+ * is known. */
+ah_status ah_script_test_run(ah_script *S, const ah_test_job *jb, json_t **out, char *err,
+                             size_t errsz);
 
 /* Gives S's scripts `require "airhybrid.testing"` (the data directory's cycle names, as
  * generators such as scenarios/reference_cycles.lua read them), as `airhybrid test` does;
