@@ -964,7 +964,10 @@ static ah_status load_solve(const ah_load_model *lm, ah_load_memo *memo, ah_mode
 {
     ah_status rc;
     if (mode == AH_MODE_OFF) {
+        /* the engine stands still: zero is its only torque, and the fit says how the request
+         * compares with it, as for idle (issue 13: "fit tells the truth for every mode") */
         op_clear(op, mode);
+        op->fit = isfinite(torque) ? fit_of(torque, 0.0, 0.0) : AH_FIT_EXACT;
         return AH_OK;
     }
     if (!isfinite(torque) && mode != AH_MODE_IDLE)

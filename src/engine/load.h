@@ -84,8 +84,9 @@ ah_status ah_load_envelope(const ah_load_model *lm, ah_mode mode, double omega,
                            ah_reservoir tank, ah_envelope *env, char *err, size_t errsz);
 
 /* The operating point delivering brake torque `torque` (N m), clamped to the envelope (see
- * op->fit).  Modes off, idle and cutoff ignore the request (off: nothing; idle: zero brake
- * torque; cutoff: fixed). */
+ * op->fit).  Modes off, idle and cutoff have one torque whatever the request (off: nothing;
+ * idle: zero brake torque; cutoff: fixed), and op->fit compares the request with it:
+ * exact when equal (to rounding), clamped_max above, clamped_min below. */
 ah_status ah_load_solve(const ah_load_model *lm, ah_mode mode, double omega, ah_reservoir tank,
                         double torque, ah_operating_point *op, char *err, size_t errsz);
 

@@ -136,6 +136,16 @@ static void test_cutoff_and_off(void **state)
         ah_load_solve(&LM, AH_MODE_OFF, w, (ah_reservoir){0, 0}, 10.0, &op, err, sizeof err),
         AH_OK);
     assert_true(op.torque == 0.0 && op.fuel == 0.0 && op.revolutions == 0);
+    /* off's only torque is zero: 10 N m asked is clamped, not met (it said exact: issue 13) */
+    assert_int_equal(op.fit, AH_FIT_CLAMPED_MAX);
+    assert_int_equal(
+        ah_load_solve(&LM, AH_MODE_OFF, w, (ah_reservoir){0, 0}, -10.0, &op, err, sizeof err),
+        AH_OK);
+    assert_int_equal(op.fit, AH_FIT_CLAMPED_MIN);
+    assert_int_equal(
+        ah_load_solve(&LM, AH_MODE_OFF, w, (ah_reservoir){0, 0}, 0.0, &op, err, sizeof err),
+        AH_OK);
+    assert_int_equal(op.fit, AH_FIT_EXACT);
 }
 
 static void test_unreachable_and_clamping(void **state)
