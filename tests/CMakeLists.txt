@@ -112,6 +112,10 @@ add_test(NAME scenario_runner COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/c
 # reads it, the same figure as `run --json`, compare entries on it (tests/correction)
 add_test(NAME test_correction COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/correction/check_correction.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/correction)
+# the implausible-consumption warning from run, test and airhybrid.run alike, none for a
+# normal car (tests/warnings)
+add_test(NAME consumption_warning COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/warnings/check_warnings.sh
+  $<TARGET_FILE:airhybrid> ${CMAKE_CURRENT_SOURCE_DIR}/warnings ${CMAKE_SOURCE_DIR}/scenarios)
 add_test(NAME command_line COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/check_cli.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR})
 # `run LIST --report` draws a report: Fontconfig's leaks are suppressed as for unit_plot

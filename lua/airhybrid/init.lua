@@ -4,7 +4,8 @@
 --   airhybrid.presets     the paper's Tables I-III
 --   airhybrid.strategies  shipped strategies: paper_conventional, paper_hybrid, ecms
 --   airhybrid.engine_model(engine_table) -> model with :envelope, :solve, :apply, :cycle
---   airhybrid.run(scenario_table) -> summary (the same fields as `airhybrid run --json`)
+--   airhybrid.run(scenario_table) -> summary (the fields of `airhybrid run --json`, plus
+--                                  warnings and the logged signals)
 -- Units are SI everywhere (Pa, K, m^3, kg, J, s, m/s, rad/s).
 local core = require "airhybrid.core"
 

@@ -63,6 +63,29 @@ static void print_line(const char *tag, const char *name, const char *text)
     if (nl) print_block(stdout, "    ", nl + 1);
 }
 
+/* The run's warnings (a consumption no car has, ...) on stderr as `airhybrid run` gives them,
+ * naming the file and the scenario, after its lines on stdout. */
+static void print_warnings(const ah_tr_entry *e)
+{
+    const json_t *ws = e->result ? json_object_get(e->result, "warnings") : NULL;
+    size_t i;
+    const json_t *w;
+    if (json_array_size(ws) == 0) return;
+    fflush(stdout);
+    json_array_foreach(ws, i, w)
+    {
+        if (!json_is_string(w)) continue;
+        fputs("airhybrid test: warning: ", stderr);
+        ah_tr_put_terminal(stderr, e->path, strlen(e->path));
+        fputs(" (", stderr);
+        ah_tr_put_terminal(stderr, e->name, strlen(e->name));
+        fputs("): ", stderr);
+        ah_tr_put_terminal(stderr, json_string_value(w), json_string_length(w));
+        fputc('\n', stderr);
+    }
+    fflush(stderr);
+}
+
 static void report_entry(const ah_tr_runner *R, const ah_tr_entry *e, ah_tr_counts *c)
 {
     c->scenarios++;
@@ -97,6 +120,7 @@ static void report_entry(const ah_tr_runner *R, const ah_tr_entry *e, ah_tr_coun
     }
     free(m.p);
     if (e->output && *e->output) print_block(stdout, "    | ", e->output);
+    print_warnings(e);
 }
 
 /* Reports every finished entry not reported yet, up to the first one still running: the

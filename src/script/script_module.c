@@ -515,6 +515,21 @@ static void push_signals(lua_State *L, const ah_signal_rec *rec)
     lua_setfield(L, -2, "signals");
 }
 
+/* summary.warnings = {"...", ...}: the run's warnings (ah_sim_warning: a trace not followed,
+ * an implausible consumption), each also on stderr as `airhybrid run` prints them, with the
+ * scenario's name. */
+static void push_warnings(lua_State *L, const ah_sim_summary *sum, const char *name)
+{
+    char w[512];
+    lua_newtable(L);
+    for (int k = 0; ah_sim_warning(sum, k, w, sizeof w); k++) {
+        fprintf(stderr, "airhybrid.run: warning: %s: %s\n", name, w);
+        lua_pushstring(L, w);
+        lua_rawseti(L, -2, k + 1);
+    }
+    lua_setfield(L, -2, "warnings");
+}
+
 /* run(scenario_table [, {correct = false}]) -> summary table: a whole simulation from Lua,
  * with the corrected fuel energy as `airhybrid run` gives it (correct = false skips the two
  * extra runs the correction of a hybrid that is not charge-sustaining takes). */
@@ -548,6 +563,7 @@ static int l_run(lua_State *L)
                      want_correct ? rerun : NULL, L);
     ah_lua_push_summary(L, &sum, name);
     if (rec->n && lua_istable(L, -1)) push_signals(L, rec);
+    if (lua_istable(L, -1)) push_warnings(L, &sum, name);
     return 1;
 }
 

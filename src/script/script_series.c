@@ -902,6 +902,18 @@ static void add_trace_result(json_t *results, const ah_sim_summary *sum)
     json_array_append_new(results, r);
 }
 
+/* The run's warnings (ah_sim_warning), as `airhybrid run` prints them; a trace not followed
+ * is left out where the expectations were checked: it is a failure of its own there. */
+static json_t *warnings_json(const ah_sim_summary *sum, int evaluated)
+{
+    json_t *arr = json_array();
+    char w[512];
+    int trace_failed = evaluated && !sum->trace_followed && !sum->trace_misses_expected;
+    for (int k = trace_failed ? 1 : 0; arr && ah_sim_warning(sum, k, w, sizeof w); k++)
+        json_array_append_new(arr, json_string(w));
+    return arr;
+}
+
 /* The expectations (the plan at top + 2, the series at top + 3) checked against *sj: the
  * results into o; *sj rebuilt when a check function's reading corrected the fuel. */
 static ah_status evaluate(ah_script *S, test_args *a, int top, const ah_test_job *jb,
@@ -997,8 +1009,12 @@ ah_status ah_script_test_run(ah_script *S, const ah_test_job *jb, json_t **out, 
     json_t *sj = NULL;
     st = simulate(S, &a, top, jb, &corr, &sj, err, errsz);
     if (st == AH_OK && jb->evaluate) st = evaluate(S, &a, top, jb, &corr, &sj, o, err, errsz);
-    if (st == AH_OK) json_object_set_new(o, "summary", sj);
-    else json_decref(sj);
+    if (st == AH_OK) {
+        json_object_set_new(o, "summary", sj);
+        json_object_set_new(o, "warnings", warnings_json(&sum, jb->evaluate));
+    } else {
+        json_decref(sj);
+    }
     ah_scenario_free(S, &sc);
     lua_settop(L, top);
     return st;

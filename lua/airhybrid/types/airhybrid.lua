@@ -330,6 +330,7 @@ function EngineModel:max_tank_pressure() end
 ---@field charge_sustaining boolean |charge_balance| <= 1 % (always true without a tank)
 ---@field corrected_fuel_energy_J number? J at zero tank energy change (J1711 fit of three runs)
 ---@field signals? table<string, number[]> airhybrid.run only: time_s (step ends) and each logged signal, one value per step
+---@field warnings? string[] airhybrid.run only: the run's warnings (trace not followed, consumption above 100 L/100 km), also printed on stderr
 
 ---@class airhybrid.LossKinds energy_by_loss_kind_J: with the tank's and the car's energy change they sum to the fuel energy
 ---@field engine_thermal number J, combustion_loss_J + exhaust_energy_J
