@@ -47,8 +47,16 @@ static void reason(const ah_script *S, ah_status rc, const char *msg, const char
     if (rc == AH_ERR_UNKNOWN_FIELD &&
         ah_script_unknown_field(S, field, sizeof field, hint, sizeof hint))
         snprintf(out, n, "unknown field '%s'%s", field, hint);
-    else
-        snprintf(out, n, "%s", without_spec(msg, spec));
+    else {
+        /* a copy cut to n, not snprintf: a 4 KiB message into a smaller buffer is meant to be
+         * cut (-O3's format-truncation would refuse "%s" here) */
+        const char *m = without_spec(msg, spec);
+        size_t l = strlen(m);
+        if (n == 0) return;
+        if (l > n - 1) l = n - 1;
+        memcpy(out, m, l);
+        out[l] = '\0';
+    }
 }
 
 /* Override k of ov (the first nfixed: the study's set entries and the command line's --set,
