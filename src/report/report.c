@@ -1281,6 +1281,11 @@ void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
     snprintf(v, sizeof v, "%s / %s", sig(a, s->tank_initial_temperature, 3),
              sig(b, s->tank_final_temperature, 3));
     line1(f, "Temperature at start / end", v, "K", NULL);
+    /* the closed-system exergy against the dead state (p_0, T_0) (docs/model.md, section 6):
+     * a hot tank can end above its start on pressure and internal energy yet below on exergy */
+    snprintf(v, sizeof v, "%s / %s", sig(a, s->tank_initial_exergy / 1e6, 3),
+             sig(b, s->tank_final_exergy / 1e6, 3));
+    line1(f, "Exergy at start / end", v, "MJ", NULL);
     snprintf(note, sizeof note, "of fuel energy: %s",
              s->charge_sustaining ? "charge-sustaining" : "NOT charge-sustaining");
     line1(f, "Charge balance (SAE J1711, 1 %)", sig_signed(v, s->charge_balance * 100.0, 3), "%",
@@ -1288,6 +1293,8 @@ void ah_summary_print(FILE *f, const ah_sim_summary *s, const char *name)
     if (!s->charge_sustaining && isfinite(s->corrected_fuel_energy))
         line1(f, "Corrected fuel energy", sig(v, s->corrected_fuel_energy / 1e6, 3), "MJ",
               NULL);
+    line1(f, "Exergy charge balance", sig_signed(v, s->exergy_charge_balance * 100.0, 3), "%",
+          "of fuel energy");
 
 trace:
     fprintf(f, "Trace\n");
@@ -1386,8 +1393,14 @@ void ah_summary_print_compare(FILE *f, const ah_sim_summary *a, const char *name
                b->tank_initial_pressure / 1e6);
     line2_tank(f, colw, "Tank pressure at end (MPa)", a, a->tank_final_pressure / 1e6, b,
                b->tank_final_pressure / 1e6);
+    line2_tank(f, colw, "Tank exergy at start (MJ)", a, a->tank_initial_exergy / 1e6, b,
+               b->tank_initial_exergy / 1e6);
+    line2_tank(f, colw, "Tank exergy at end (MJ)", a, a->tank_final_exergy / 1e6, b,
+               b->tank_final_exergy / 1e6);
     line2(f, colw, "Charge balance (% of fuel energy)", a->charge_balance * 100.0,
           b->charge_balance * 100.0, 3);
+    line2_tank(f, colw, "Exergy charge balance (% fuel energy)", a,
+               a->exergy_charge_balance * 100.0, b, b->exergy_charge_balance * 100.0);
     double ca = ah_summary_corrected_fuel(a), cb = ah_summary_corrected_fuel(b);
     line2(f, colw, "Corrected fuel energy (MJ)", ca / 1e6, cb / 1e6, 3);
     line2(f, colw, "Largest speed error (km/h)", a->max_speed_error / AH_KMH,
@@ -1483,7 +1496,10 @@ void ah_summary_print_compare_n(FILE *f, const ah_sim_summary *const *S,
     }
     ROW("Tank pressure at start (MPa)", s->tank_initial_pressure / 1e6, CMP_TANK);
     ROW("Tank pressure at end (MPa)", s->tank_final_pressure / 1e6, CMP_TANK);
+    ROW("Tank exergy at start (MJ)", s->tank_initial_exergy / 1e6, CMP_TANK);
+    ROW("Tank exergy at end (MJ)", s->tank_final_exergy / 1e6, CMP_TANK);
     ROW("Charge balance (% of fuel energy)", s->charge_balance * 100.0, CMP_SIG3);
+    ROW("Exergy charge balance (% fuel energy)", s->exergy_charge_balance * 100.0, CMP_TANK);
     ROW("Corrected fuel energy (MJ)", ah_summary_corrected_fuel(s) / 1e6, CMP_SIG3);
     ROW("Largest speed error (km/h)", s->max_speed_error / AH_KMH, CMP_SIG3);
     ROW("Trace misses (steps)", s->trace_miss_steps, CMP_INT);

@@ -236,6 +236,67 @@ awk '
 if [ $? -eq 0 ]; then ok "run: the by-mode rows add up to the all-modes row, which is the JSON's totals"
 else bad "run: by mode: $(cat "$TMP/bym.chk")"; sed 's/^/      /' "$TMP/bym" | sed -n '9,22p'; fi
 
+# ---- the tank's exergy in the tables (issue 13: the JSON's tank_initial/final_exergy_J and
+# exergy_charge_balance were in no table): in the one-run table, the two-run table of the
+# paper's comparison and the N-run table, each printed value is its JSON field over 1e6 (MJ)
+# or times 100 (%) to the printed precision (half a unit of its last digit), the balance is
+# (X_end - X_start) / fuel energy recomputed here from the JSON's own fields, and a
+# conventional car shows no exergy (no rows alone, "-" beside others)
+X=$TMP/exergy
+mkdir -p "$X"
+"$AH" run "$SRC/scenarios/paper_hybrid.lua" --no-correct >"$X/one" 2>&1; expect_rc "run: exergy rows" 0 $?
+"$AH" run "$SRC/scenarios/paper_hybrid.lua" --no-correct --json >"$X/one.json" 2>/dev/null
+"$AH" run "$SRC/scenarios/paper_conventional.lua" --no-correct >"$X/conv" 2>&1
+(cd "$X" && "$AH" run --no-correct --no-report >"$X/two" 2>&1 && "$AH" run --no-correct --no-report --json >"$X/two.json" 2>/dev/null)
+N3="$SRC/scenarios/paper_conventional.lua $SRC/scenarios/paper_hybrid.lua $SRC/scenarios/paper_hybrid_friction_braking.lua"
+"$AH" run $N3 --no-correct >"$X/three" 2>&1
+"$AH" run $N3 --no-correct --json >"$X/three.json" 2>/dev/null
+lacks "run: a conventional car's table has no exergy" "$X/conv" "xergy"
+if python3 - "$X" <<'PY' >"$X/chk" 2>&1
+import json, re, sys
+d = sys.argv[1]
+def close(text, value, what):
+    # the printed text is `value` rounded to its own last digit
+    dec = len(text.split(".")[1]) if "." in text else 0
+    if abs(float(text) - value) > 0.5 * 10 ** -dec * (1 + 1e-9):
+        raise SystemExit("%s: printed %s, the JSON gives %.9g" % (what, text, value))
+def balance(s):
+    x = (s["tank_final_exergy_J"] - s["tank_initial_exergy_J"]) / s["fuel_energy_J"]
+    assert abs(x - s["exergy_charge_balance"]) <= 1e-12 * abs(x), (x, s["exergy_charge_balance"])
+    return 100 * x
+def row(text, label):
+    m = [l for l in text.splitlines() if l.startswith("  " + label)]
+    if len(m) != 1: raise SystemExit("%d rows '%s'" % (len(m), label))
+    return m[0][2 + len(label):].split()
+# one run: "Exergy at start / end  A / B MJ", "Exergy charge balance  +C %"
+t, s = open(d + "/one").read(), json.load(open(d + "/one.json"))
+a, slash, b, unit = row(t, "Exergy at start / end")
+assert slash == "/" and unit == "MJ", (slash, unit)
+close(a, s["tank_initial_exergy_J"] / 1e6, "one run, start")
+close(b, s["tank_final_exergy_J"] / 1e6, "one run, end")
+c = row(t, "Exergy charge balance")
+assert c[1] == "%", c
+close(c[0], balance(s), "one run, balance")
+assert balance(s) < 0 < s["charge_balance"]  # the hot tank: more energy, less exergy
+# side by side: each column its run's value, "-" for the car without a tank
+for name, cols in (("two", 3), ("three", 3)):
+    t, j = open(d + "/" + name).read(), json.load(open(d + "/" + name + ".json"))["scenarios"]
+    rows = {"Tank exergy at start (MJ)": lambda s: s["tank_initial_exergy_J"] / 1e6,
+            "Tank exergy at end (MJ)": lambda s: s["tank_final_exergy_J"] / 1e6,
+            "Exergy charge balance (% fuel energy)": balance}
+    for label, f in rows.items():
+        v = row(t, label)[:len(j)]
+        for k, s in enumerate(j):
+            if not s["has_tank"]:
+                assert v[k] == "-", (name, label, v)
+            else:
+                close(v[k], f(s), "%s runs, %s, %s" % (name, label, s["scenario"]))
+    assert not j[0]["has_tank"] and j[1]["has_tank"], name
+print("ok")
+PY
+then ok "run: the exergy rows are the JSON's fields, the balance (X_end - X_start) / fuel"
+else bad "run: exergy rows: $(cat "$X/chk")"; fi
+
 # ---- pv: --help lists only what pv takes (it listed --json, which pv refuses); --reference
 # beside a cycle that takes no tank air drew one curve twice
 "$AH" pv --help >"$TMP/pvh" 2>&1

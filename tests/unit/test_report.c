@@ -1120,6 +1120,12 @@ static void conventional_summary(ah_sim_summary *s)
     s->corrected_fuel_energy = NAN;
     s->max_speed_error = 0.5 * AH_KMH;
     s->energy_balance_residual = 1.5e-9;
+    /* a 50 L tank from 2 MPa at the dead state's 300 K: X = p V [ln(p/p0) - 1 + p0/p] with
+     * p0 = 0.1 MPa, = 1e5 J x (ln 20 - 0.95) = 204.573 kJ; it ends at 125.549 kJ, so the
+     * exergy balance is -79.024 kJ / 26.4 MJ = -0.29933 % */
+    s->tank_initial_exergy = 2e6 * 0.05 * (log(20.0) - 1.0 + 0.05);
+    s->tank_final_exergy = 125549.4;
+    s->exergy_charge_balance = (125549.4 - s->tank_initial_exergy) / 26.4e6;
 }
 
 /* The line of text that contains `key`, copied into buf (or fails). */
@@ -1191,9 +1197,15 @@ static void test_table(void **state)
         char *t2 = print_to_string(&n, NULL);
         assert_non_null(strstr(t2, "Air tank: none"));
         assert_null(strstr(t2, "Pressure at start / end"));
+        assert_null(strstr(t2, "Exergy")); /* no tank, no tank exergy rows */
         free(t2);
     }
     assert_non_null(strstr(l, "2.00 / 2.00 MPa"));
+    line_with(text, "Exergy at start / end", l, sizeof l);
+    assert_non_null(strstr(l, " 0.205 / 0.126 MJ"));
+    line_with(text, "Exergy charge balance", l, sizeof l);
+    assert_non_null(strstr(l, " -0.299 %"));
+    assert_non_null(strstr(l, "of fuel energy"));
     line_with(text, "Charge balance", l, sizeof l);
     assert_non_null(strstr(l, "charge-sustaining"));
     assert_null(strstr(l, "NOT"));
@@ -1206,7 +1218,7 @@ static void test_table(void **state)
     assert_non_null(strstr(l, "of 11800"));
     /* aligned: every value ends in the same column */
     const char *keys[] = {"Total energy consumed", "Total braking energy", "  idle",
-                          "Trace misses"};
+                          "Trace misses", "Exergy at start / end", "Exergy charge balance"};
     for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
         line_with(text, keys[i], l, sizeof l);
         assert_true(strlen(l) > 53);
@@ -1308,6 +1320,13 @@ static void test_table_compare(void **state)
     assert_null(strstr(l, "n/a"));
     char *dash = strstr(l, " - ");
     assert_non_null(dash); /* the conventional column */
+    /* the tank's exergy likewise: "-" for the car without a tank, the hybrid's own value */
+    line_with(text, "Tank exergy at start (MJ)", l, sizeof l);
+    assert_non_null(strstr(l, " -  "));
+    assert_non_null(strstr(l, " 0.205 "));
+    line_with(text, "Exergy charge balance (% fuel energy)", l, sizeof l);
+    assert_non_null(strstr(l, " -  "));
+    assert_non_null(strstr(l, " -0.299 "));
     /* aligned: every table line has the same width */
     size_t width = 0;
     for (char *p = text; *p;) {
