@@ -6,7 +6,8 @@
 --     pressure, exergy: docs/model.md 6);
 --   * gears given as floats: 1.0 and n.0 accepted, 2.5 refused;
 --   * the engine model's rates: per cycle of 4 pi (four-stroke) or 2 pi (two-stroke) radians,
---     the tank's arguments in the documented order;
+--     the tank's arguments in the documented order; the tank exergy's sign and its closed
+--     form at the dead-state temperature;
 --   * paper_hybrid's gear rule and supercharge threshold on its own constants;
 --   * the state read sparsely (each field first read late, then seldom) equal to the state
 --     read in full every step; pairs(s) lists every field.
@@ -271,12 +272,27 @@ do
     check("pump: tank_rate = tank_mass w / (2 pi)", near(pump.tank_rate, pump.tank_mass * w / (2 * math.pi), 1e-12))
     check("pump: tank_power = tank_enthalpy w / (2 pi) > 0 (into the tank)",
         near(pump.tank_power, pump.tank_enthalpy * w / (2 * math.pi), 1e-12) and pump.tank_power > 0)
+    -- the exergy the pump's air brings the tank, per cycle and per second: at T_t = T_0 (the
+    -- intake's 300 K) the isothermal flow exergy dm r T_0 ln(p_t/p_i), r = 288 J/(kg K) and
+    -- p_i = 0.1 MPa (docs/model.md 6), positive into the tank
+    check("pump at T_t = T_0: tank_exergy = dm r T_0 ln(p_t/p_i) > 0",
+        near(pump.tank_exergy, pump.tank_mass * 288 * 300 * math.log(1.5e6 / 1e5), 1e-12)
+        and pump.tank_exergy > 0, pump.tank_exergy)
+    check("pump: tank_exergy_rate = tank_exergy w / (2 pi)",
+        near(pump.tank_exergy_rate, pump.tank_exergy * w / (2 * math.pi), 1e-12))
+    local uc = model:solve("undercharge", w, 1.5e6, 300, 200)
+    check("undercharge: tank_exergy_rate = tank_exergy w / (4 pi) > 0 (four-stroke)",
+        near(uc.tank_exergy_rate, uc.tank_exergy * w / (4 * math.pi), 1e-12)
+        and uc.tank_exergy_rate > 0, uc.tank_exergy_rate)
     -- the pump's indicated work: brake torque plus friction, per revolution
     check("pump: work = (T + T_f) 2 pi", near(pump.work, (pump.torque + pump.friction_torque) * 2 * math.pi, 1e-12))
     local motor = model:solve("motor", w, 1.5e6, 300, 50)
     check("motor at (p_t = 1.5 MPa, T_t = 300 K) delivers 50 N m", motor and near(motor.torque, 50, 1e-9),
         motor and motor.torque)
     check("motor: tank_power < 0 (out of the tank)", motor and motor.tank_power < 0)
+    check("motor: tank_exergy_rate < 0 (out of the tank), tank_exergy w / (2 pi)",
+        motor and motor.tank_exergy_rate < 0
+        and near(motor.tank_exergy_rate, motor.tank_exergy * w / (2 * math.pi), 1e-12))
     -- a warmer tank: same pressure, less mass per stroke for the same work (eqs 3, 5)
     local warm = model:solve("motor", w, 1.5e6, 400, 50)
     check("motor: a warmer tank draws less mass", warm and warm.tank_rate > motor.tank_rate,

@@ -4,6 +4,8 @@
 --   * every key of a real summary (airhybrid.run of the paper's hybrid and conventional cars)
 --     is a ---@field of airhybrid.Summary, and every field of the class is in both summaries
 --     unless it is optional (name? or type?): then it must be in one of them, or in ALLOWED;
+--   * the same for the engine model's operating point (airhybrid.OperatingPoint: m:solve and
+--     m:apply in each mode at 2000 rpm and 1.5 MPa);
 --   * the same for the strategy's state table (pairs over s at every step, both cars) and
 --     airhybrid.State (its ---@field lines and its methods, function State:NAME), and for the
 --     module (require "airhybrid", less its plumbing) and the class airhybrid (its fields and
@@ -22,6 +24,7 @@ local scen = "../../scenarios/" -- dofile resolves relative paths against this f
 local ALLOWED = {
     ["airhybrid.Summary"] = { signals = "only when the strategy logs signals" },
     ["airhybrid.State"] = {},
+    ["airhybrid.OperatingPoint"] = {},
     airhybrid = { host = "only in a stock Lua (true there: tests/rock/check_rock.sh)" },
 }
 -- keys of the real module that are no API of their own (init.lua's plumbing: names starting
@@ -97,7 +100,23 @@ local function state_of(file)
     return seen
 end
 
+-- operating points of m:solve and m:apply in every mode that exchanges air or burns fuel
+-- (the pump and undercharge charge the tank, the motor and supercharge draw from it)
+local function operating_points()
+    local m, w, ops = airhybrid.engine_model(airhybrid.presets.engine()), 2000 * airhybrid.RPM, {}
+    for _, mode in ipairs { "conventional", "pump", "motor", "undercharge", "supercharge",
+        "cutoff", "idle", "off" } do
+        local lo, hi = m:envelope(mode, w, 1.5e6, 300)
+        if lo then
+            ops[#ops + 1] = assert(m:solve(mode, w, 1.5e6, 300, 0.5 * (lo + hi)))
+            ops[#ops + 1] = assert(m:apply(mode, w, 1.5e6, 300, ops[#ops].controls))
+        end
+    end
+    return ops
+end
+
 local real = {
+    ["airhybrid.OperatingPoint"] = operating_points(),
     ["airhybrid.Summary"] = { airhybrid.run(dofile(scen .. "paper_hybrid.lua")),
         airhybrid.run(dofile(scen .. "paper_conventional.lua")) },
     ["airhybrid.State"] = { state_of("paper_hybrid.lua"), state_of("paper_conventional.lua") },

@@ -203,7 +203,9 @@ function CycleView:grade_at(t) end
 ---@field peak_pressure number Pa
 ---@field fuel_rate number kg/s
 ---@field tank_rate number kg/s
----@field tank_power number W, + into the tank
+---@field tank_power number W, + into the tank: tank_enthalpy per second
+---@field tank_exergy number J per cycle, + into the tank: the tank's exergy change, dead state the intake (p_i, T_i) (docs/model.md 6); 0 when no air flows
+---@field tank_exergy_rate number W, + into the tank: tank_exergy per second (times w / (2 pi revolutions))
 ---@field revolutions number per cycle
 ---@field controls airhybrid.Controls the valve events / throttle / fuel that deliver it
 
