@@ -62,6 +62,10 @@ const ah_option ah_option_table[] = {
     {"window", 0, AH_ARG_TEXT, 0, RUN, AH_O_WINDOW, "T0:T1", 0, 0, NULL,
      "the report also draws the mode strip over T0 <= t <= T1 (s;\n"
      "numbers, T0 < T1, within the cycle): modes_window.svg/png", 0},
+    {"signals", 0, AH_ARG_TEXT, 0, RUN, AH_O_SIGNALS, "NAME,...", 0, 0, NULL,
+     "the report's signals figure draws these logged signals, one\n"
+     "panel each in this order (1 to 3 names; default: the first\n"
+     "three in column order); each must be one the strategy logged", 0},
     {"dt", 0, AH_ARG_NUMBER, AH_OPTF_MIN_OPEN, RUN | AH_CMD_OPTIMIZE, AH_O_DT, "S", 0, DBL_MAX, "a time step > 0 s",
      "override the scenarios' time step (s)", 0},
     {"no-correct", 0, AH_ARG_FLAG, 0, RUN, AH_O_NO_CORRECT, NULL, 0, 0, NULL,

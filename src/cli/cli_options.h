@@ -68,6 +68,7 @@ typedef enum {
     AH_O_NO_REPORT,
     AH_O_OUTPUT_EVERY,
     AH_O_WINDOW,
+    AH_O_SIGNALS,
     AH_O_DT,
     AH_O_NO_CORRECT,
     AH_O_JOBS,

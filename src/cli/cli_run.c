@@ -30,6 +30,10 @@ typedef struct {
     ah_row_thin thin;   /* --output-every: the rows of --csv and the report */
     const char *window; /* --window T0:T1 as given */
     double window_t0, window_t1; /* s */
+    const char *signals_arg; /* --signals NAME,... as given */
+    char signals_buf[256];   /* its names, each NUL-terminated */
+    const char *signals[AH_REPORT_SIGNAL_PANELS];
+    size_t n_signals;
     int quiet;          /* --quiet: no progress line */
     int progress;       /* a progress line on stderr: a terminal there and no --quiet */
 } run_opts;
@@ -318,6 +322,33 @@ static int parse_window(const char *cmd, const char *v, run_opts *ro)
     return 0;
 }
 
+/* --signals NAME,...: 1 to AH_REPORT_SIGNAL_PANELS names, none empty, none twice; that each
+ * is a signal the strategy logged is checked once the runs have logged them (pick_signals). */
+static int parse_signals(const char *cmd, const char *v, run_opts *ro)
+{
+    if (strlen(v) >= sizeof ro->signals_buf)
+        return ah_usage_error(cmd, "--signals: the list of %zu characters is too long",
+                              strlen(v));
+    memcpy(ro->signals_buf, v, strlen(v) + 1);
+    ro->n_signals = 0;
+    for (char *p = ro->signals_buf, *e; p; p = e) {
+        e = strchr(p, ',');
+        if (e) *e++ = '\0';
+        if (!*p)
+            return ah_usage_error(cmd, "--signals '%s': an empty name; give NAME,NAME,... "
+                                       "(e.g. --signals recoverable_J,spent)", v);
+        if (ro->n_signals == AH_REPORT_SIGNAL_PANELS)
+            return ah_usage_error(cmd, "--signals '%s': at most %d signals (one panel each)",
+                                  v, AH_REPORT_SIGNAL_PANELS);
+        for (size_t k = 0; k < ro->n_signals; k++)
+            if (strcmp(ro->signals[k], p) == 0)
+                return ah_usage_error(cmd, "--signals '%s': '%s' is named twice", v, p);
+        ro->signals[ro->n_signals++] = p;
+    }
+    ro->signals_arg = v;
+    return 0;
+}
+
 /* The options and the scenario paths: -1 go on, 0 help was printed, 2 a bad command line. */
 static int parse_options(run_job *J, ah_args *a, int argc, char **argv)
 {
@@ -347,6 +378,9 @@ static int parse_options(run_job *J, ah_args *a, int argc, char **argv)
         case AH_O_NO_CORRECT: ro->no_correct = 1; break;
         case AH_O_WINDOW:
             if (parse_window(a->cmd_name, a->value, ro)) return 2;
+            break;
+        case AH_O_SIGNALS:
+            if (parse_signals(a->cmd_name, a->value, ro)) return 2;
             break;
         case AH_O_QUIET: ro->quiet = 1; break;
         case AH_O_OUTPUT_EVERY: {
@@ -429,6 +463,10 @@ static int resolve_job(run_job *J)
     if (ro->window && !J->report)
         return ah_usage_error(cmd, "--window draws a figure of the report; give --report DIR "
                                    "(the default job writes one unless --no-report)");
+    if (ro->signals_arg && !J->report)
+        return ah_usage_error(cmd, "--signals chooses what the report's signals figure draws; "
+                                   "give --report DIR (the default job writes one unless "
+                                   "--no-report)");
     return 0;
 }
 
@@ -672,6 +710,33 @@ static int print_results(const run_job *J)
     return ah_cli_flush_stdout("airhybrid run");
 }
 
+/* --signals: the chosen signals of each run whose strategy logged signals, which must all be
+ * among them (a run that logged none draws no signals figure, as without the option); 2 when
+ * a name is not, or no run logged any.  Checked before the report holds any file of its own
+ * (only the streamed time series, in its temporary directory, which then goes). */
+static int pick_signals(const run_job *J, ah_report_run *runs)
+{
+    if (!J->ro.signals_arg) return 0;
+    char what[300], err[4096];
+    snprintf(what, sizeof what, "--signals %s", J->ro.signals_arg);
+    int any = 0;
+    for (int i = 0; i < J->np; i++) {
+        if (!(runs[i].signal_names && runs[i].signal_names->n > 0) && J->np > 1) continue;
+        any = 1;
+        if (ah_report_pick_signals(&runs[i], J->ro.signals, J->ro.n_signals, what, err,
+                                   sizeof err)) {
+            fprintf(stderr, "airhybrid run: %s\n", err);
+            return 2;
+        }
+    }
+    if (!any) {
+        fprintf(stderr, "airhybrid run: %s: none of the %d runs' strategies logged signals (a "
+                        "strategy logs signals with `log` in its decision)\n", what, J->np);
+        return 2;
+    }
+    return 0;
+}
+
 /* The report of one run or the comparison of two, with its provenance; 1 when it could not
  * be written. */
 static int write_report(run_job *J)
@@ -708,6 +773,8 @@ static int write_report(run_job *J)
             return 2;
         }
     }
+    int rc = pick_signals(J, runs);
+    if (rc) return rc;
     /* the streamed time series get their names now that every run's name is known */
     for (int i = 0; i < J->np; i++) {
         char from[4200], name[200], to[4400];

@@ -714,9 +714,13 @@ static ah_status figure_fuel(const char *dir, const char *stem, const ah_report_
 
 /* ---- the strategy's logged signals -------------------------------------------------------- */
 
-/* One panel per signal against time, the first AH_PLOT_MAX_PANELS of the run's signals (in
- * their column order); a step that logged none leaves a gap.  SI values as logged: the names
- * carry their units when the strategy gives them (recoverable_J). */
+_Static_assert(AH_REPORT_SIGNAL_PANELS <= AH_PLOT_MAX_PANELS,
+               "the chosen signals fit the figure's panels");
+
+/* One panel per signal against time: the chosen ones in the order chosen (run->signal_pick,
+ * `run --signals`), or else the first AH_REPORT_SIGNAL_PANELS of the run's signals in their
+ * column order; a step that logged none leaves a gap.  SI values as logged: the names carry
+ * their units when the strategy gives them (recoverable_J). */
 static ah_status figure_signals(const char *dir, const char *stem, const ah_report_run *run,
                                 const columns *c, char *err, size_t errsz)
 {
@@ -725,42 +729,46 @@ static ah_status figure_signals(const char *dir, const char *stem, const ah_repo
     fb_init(fb);
     const ah_sim_signals *sig = run->signal_names;
     size_t np = sig && sig->n > 0 ? (size_t)sig->n : 0;
-    if (np > AH_PLOT_MAX_PANELS) np = AH_PLOT_MAX_PANELS;
+    if (np > AH_REPORT_SIGNAL_PANELS) np = AH_REPORT_SIGNAL_PANELS;
+    if (run->n_signal_pick > 0 && np > 0) np = run->n_signal_pick;
     fb->f.title = fb_text(fb, "Signals logged by the strategy of %.100s", run->name);
     fb->f.n_panels = np;
     fb->f.share_x = 1;
     for (size_t p = 0; p < np; p++) {
+        /* the panel's column among the signals */
+        size_t col = run->n_signal_pick > 0 ? (size_t)run->signal_pick[p] : p;
+        if (col >= (size_t)sig->n) break; /* not a column (ah_report_pick_signals checks) */
         double *x = fb_alloc(fb, c->n * sizeof *x), *y = fb_alloc(fb, c->n * sizeof *y);
         if (!x || !y) break;
         /* the finite values, in runs between the steps that logged none */
         size_t m = 0, runs_n = 0;
         for (size_t i = 0; i < c->n; i++) {
-            double v = run->signals[i * AH_SIM_MAX_SIGNALS + p];
+            double v = run->signals[i * AH_SIM_MAX_SIGNALS + col];
             if (!isfinite(v)) continue;
-            if (m == 0 || !isfinite(run->signals[(i - 1) * AH_SIM_MAX_SIGNALS + p])) runs_n++;
+            if (m == 0 || !isfinite(run->signals[(i - 1) * AH_SIM_MAX_SIGNALS + col])) runs_n++;
             x[m] = c->t[i];
             y[m++] = v;
         }
         ah_panel *pa = &fb->pa[p];
         pa->x = time_axis(c, 1);
-        pa->y = (ah_axis){.quantity = sig->name[p], .unit = "", .scale = 1.0};
+        pa->y = (ah_axis){.quantity = sig->name[col], .unit = "", .scale = 1.0};
         pa->legend = AH_LEGEND_NONE;
         ah_style st = run_style(p);
         if (runs_n > AH_PLOT_MAX_SERIES - 1) runs_n = 1; /* too many gaps: one line through all */
         /* one series per run of consecutive finite rows (a lone value is a marker) */
         size_t k = 0;
         for (size_t i = 0; i < c->n && m > 0;) {
-            if (!isfinite(run->signals[i * AH_SIM_MAX_SIGNALS + p])) {
+            if (!isfinite(run->signals[i * AH_SIM_MAX_SIGNALS + col])) {
                 i++;
                 continue;
             }
             size_t j = i;
-            while (j < c->n && isfinite(run->signals[j * AH_SIM_MAX_SIGNALS + p])) j++;
+            while (j < c->n && isfinite(run->signals[j * AH_SIM_MAX_SIGNALS + col])) j++;
             size_t len = runs_n == 1 ? m : j - i;
             ah_series *s = fb_series(fb, p);
             if (!s) break;
             *s = (ah_series){.kind = len >= 2 ? AH_SERIES_LINE : AH_SERIES_POINTS,
-                             .label = k == 0 ? sig->name[p] : NULL, .n = len, .x = x + k,
+                             .label = k == 0 ? sig->name[col] : NULL, .n = len, .x = x + k,
                              .y = y + k, .style = st};
             k += len;
             if (runs_n == 1) break;

@@ -66,6 +66,39 @@ void ah_report_file_name(char *out, size_t sz, const ah_report_run *runs, size_t
         snprintf(out, sz, "%s_%s%s%s", stem, s, dot, ext);
 }
 
+ah_status ah_report_pick_signals(ah_report_run *run, const char *const *names, size_t n,
+                                 const char *what, char *err, size_t errsz)
+{
+    const ah_sim_signals *sig = run->signal_names;
+    int have = sig && run->signals ? sig->n : 0;
+    if (n < 1 || n > AH_REPORT_SIGNAL_PANELS)
+        return ah_errf(AH_ERR_RANGE, err, errsz, "%s: %zu signals given; the figure draws 1 to %d",
+                       what, n, AH_REPORT_SIGNAL_PANELS);
+    if (have <= 0)
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "%s: the strategy of %s logged no signals, so it has no '%s' to draw (a "
+                       "strategy logs signals with `log` in its decision)",
+                       what, run->name ? run->name : "the run", names[0]);
+    int pick[AH_REPORT_SIGNAL_PANELS];
+    for (size_t k = 0; k < n; k++) {
+        pick[k] = -1;
+        for (int c = 0; c < have && pick[k] < 0; c++)
+            if (strcmp(sig->name[c], names[k]) == 0) pick[k] = c;
+        if (pick[k] >= 0) continue;
+        char list[AH_SIM_MAX_SIGNALS * (AH_SIM_SIGNAL_NAME + 2)];
+        size_t len = 0;
+        for (int c = 0; c < have; c++)
+            len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", c ? ", " : "",
+                                    sig->name[c]);
+        return ah_errf(AH_ERR_RANGE, err, errsz,
+                       "%s: the strategy of %s logged no signal '%s'; it logged: %s", what,
+                       run->name ? run->name : "the run", names[k], list);
+    }
+    memcpy(run->signal_pick, pick, n * sizeof pick[0]);
+    run->n_signal_pick = n;
+    return AH_OK;
+}
+
 int ah_report_any_tank(const ah_report_run *runs, size_t n)
 {
     for (size_t k = 0; k < n; k++)

@@ -24,6 +24,7 @@
 
 #define AH_REPORT_DEFAULT_DIR "report" /* the default job's comparison report, cwd-relative */
 #define AH_REPORT_MAX_RUNS 8 /* a comparison of up to 8 (ah_summary_print_compare_n) */
+#define AH_REPORT_SIGNAL_PANELS 3 /* the signals figure's panels (plot.h's AH_PLOT_MAX_PANELS) */
 
 /* Where a report came from (summary.json's "provenance", the page's footer).  Any field may
  * be NULL (left out). */
@@ -54,6 +55,11 @@ typedef struct {
      * AH_SIM_MAX_SIGNALS per row (ah_report_rows keeps them) */
     const ah_sim_signals *signal_names;
     const double *signals;
+    /* the signals the signals figure draws, one panel each in this order: columns of
+     * signal_names (ah_report_pick_signals); n_signal_pick 0: the first
+     * AH_REPORT_SIGNAL_PANELS in column order */
+    int signal_pick[AH_REPORT_SIGNAL_PANELS];
+    size_t n_signal_pick;
     double tank_ambient_temperature; /* K, the dead state of the tank's exergy */
     double ambient_pressure;  /* Pa, the dead state's pressure; 0: the engine's intake pressure */
     double window_t0, window_t1; /* s, --window: the mode strip over t0 <= t <= t1 is drawn
@@ -103,6 +109,14 @@ const char *const *ah_report_files(const ah_report_run *runs, size_t n_runs);
  * ext NULL: no extension. */
 void ah_report_file_name(char *out, size_t sz, const ah_report_run *runs, size_t n, size_t k,
                          const char *stem, const char *ext);
+
+/* Chooses the signals run's figure draws (`airhybrid run --signals`): names, n of them
+ * (1..AH_REPORT_SIGNAL_PANELS), each one the run's strategy logged, drawn in this order.
+ * `what` names the option or field for the message.  AH_ERR_RANGE when a name is not among
+ * the run's signals (the message names it and lists those the strategy logged, or says it
+ * logged none) or when n is out of range; the run is unchanged then. */
+ah_status ah_report_pick_signals(ah_report_run *run, const char *const *names, size_t n,
+                                 const char *what, char *err, size_t errsz);
 
 /* 1 when any run has a tank (Figure 10 is drawn). */
 int ah_report_any_tank(const ah_report_run *runs, size_t n);

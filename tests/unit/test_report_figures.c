@@ -1794,6 +1794,112 @@ static void test_report_three_runs(void **state)
     cap_free(&C);
 }
 
+/* ---- the signals figure: chosen signals (issue 13, "a report figure of chosen signals") ---- */
+
+/* The panels of signals.png that draw data, and each one's signal: the strategy below logs
+ * signal k (a_sig = 1, b_sig = 2, ...) as 1000 k + step, so every value a panel draws names
+ * its signal (floor(y / 1000)); -1 where a panel draws values of two signals. */
+static size_t drawn_signals(const capture *c, int *sig_of_panel, size_t max)
+{
+    size_t np = 0;
+    for (size_t p = 0; p < max; p++) sig_of_panel[p] = 0;
+    for (size_t i = 0; i < c->n; i++) {
+        const rec *r = &c->r[i];
+        if (!ends_with(r->path, "/signals.png") ||
+            (r->d.kind != AH_DRAW_LINE && r->d.kind != AH_DRAW_POINTS))
+            continue;
+        assert_true(r->d.panel < max);
+        for (size_t q = 0; q < r->d.n; q++) {
+            int k = (int)floor(r->y[q] / 1000.0);
+            int *s = &sig_of_panel[r->d.panel];
+            if (*s == 0) *s = k;
+            else if (*s != k) *s = -1;
+        }
+        if (r->d.panel + 1 > np) np = r->d.panel + 1;
+    }
+    return np;
+}
+
+static void test_report_chosen_signals(void **state)
+{
+    (void)state;
+    char parent[300], dir[400], scen[400];
+    snprintf(parent, sizeof parent, "%s/chosen", tmp);
+    assert_int_equal(mkdir(parent, 0777), 0);
+    snprintf(dir, sizeof dir, "%s/rep", parent);
+    snprintf(scen, sizeof scen, "%s/four_signals.lua", parent);
+    FILE *f = fopen(scen, "w");
+    assert_non_null(f);
+    fputs("local airhybrid = require \"airhybrid\"\n"
+          "local P = airhybrid.presets\n"
+          "return { name = \"four_signals\", engine = P.engine(), tank = P.tank(),\n"
+          "  vehicle = P.vehicle(), dt = 0.1,\n"
+          "  cycle = { time = { 0, 10, 20, 30, 40 }, speed = { 0, 5, 5, 5, 0 } },\n"
+          "  strategy = function(s) return \"conventional\", 1, { log = {\n"
+          "    a_sig = 1000 + s.step, b_sig = 2000 + s.step, c_sig = 3000 + s.step,\n"
+          "    d_sig = 4000 + s.step } } end }\n",
+          f);
+    fclose(f);
+    int sig[8];
+
+    /* without --signals: the first three in column order (a, b, c), not d */
+    ah_report_set_trace(cap_fn, &C);
+    RUN(scen, "--report", dir);
+    ah_report_set_trace(NULL, NULL);
+    expect_ok();
+    assert_int_equal(drawn_signals(&C, sig, 8), 3);
+    assert_int_equal(sig[0], 1);
+    assert_int_equal(sig[1], 2);
+    assert_int_equal(sig[2], 3);
+    cap_free(&C);
+
+    /* chosen: those, and only those, one panel each in the order given */
+    ah_report_set_trace(cap_fn, &C);
+    RUN(scen, "--report", dir, "--signals", "d_sig,b_sig");
+    ah_report_set_trace(NULL, NULL);
+    expect_ok();
+    assert_int_equal(drawn_signals(&C, sig, 8), 2);
+    assert_int_equal(sig[0], 4);
+    assert_int_equal(sig[1], 2);
+    cap_free(&C);
+    ah_report_set_trace(cap_fn, &C);
+    RUN(scen, "--report", dir, "--signals", "c_sig");
+    ah_report_set_trace(NULL, NULL);
+    expect_ok();
+    assert_int_equal(drawn_signals(&C, sig, 8), 1);
+    assert_int_equal(sig[0], 3);
+    cap_free(&C);
+
+    /* a name the strategy did not log: refused, naming the option, the name and the logged
+     * signals; the previous report stays as it was, no half-written one beside it */
+    snap_file first[64];
+    size_t n = snapshot(dir, first, 64);
+    assert_true(n >= 10);
+    RUN(scen, "--report", dir, "--signals", "b_sig,lambda");
+    assert_int_equal(R.rc, 2);
+    assert_non_null(strstr(R.err, "airhybrid run: --signals b_sig,lambda: the strategy of "
+                                  "four_signals logged no signal 'lambda'; it logged: a_sig, "
+                                  "b_sig, c_sig, d_sig"));
+    expect_same(dir, first, n, "an unknown signal");
+    expect_no_siblings(parent, "rep");
+    snap_free(first, n);
+    /* nor a new one where there was none */
+    char fresh[400];
+    snprintf(fresh, sizeof fresh, "%s/fresh", parent);
+    RUN(scen, "--report", fresh, "--signals", "zz");
+    assert_int_equal(R.rc, 2);
+    assert_int_equal(access(fresh, F_OK), -1);
+    expect_no_siblings(parent, "fresh");
+    /* a strategy that logs nothing has nothing to choose from */
+    char none[400];
+    snprintf(none, sizeof none, "%s/scenarios/paper_hybrid.lua", AH_TEST_SOURCE_DIR);
+    RUN(none, "--report", fresh, "--signals", "a_sig", "--no-correct");
+    assert_int_equal(R.rc, 2);
+    assert_non_null(strstr(R.err, "--signals a_sig: the strategy of paper_hybrid logged no "
+                                  "signals"));
+    assert_int_equal(access(fresh, F_OK), -1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1809,6 +1915,7 @@ int main(void)
         cmocka_unit_test(test_plot_nearly_constant),
         cmocka_unit_test(test_new_figures),
         cmocka_unit_test(test_report_three_runs),
+        cmocka_unit_test(test_report_chosen_signals),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
