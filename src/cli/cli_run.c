@@ -64,6 +64,8 @@ typedef struct {
     double tank_temperature;
     double ambient_pressure;
     ah_engine engine;
+    char report_signals[AH_SCENARIO_REPORT_SIGNALS][AH_SIM_SIGNAL_NAME]; /* report.signals */
+    int n_report_signals;
 } run_info;
 
 /* The command as typed, for the report's provenance: "airhybrid run ...", each argument that
@@ -183,6 +185,8 @@ static ah_status run_one(const char *path, int index, const run_opts *ro, double
             info->tank_temperature = sc.config.tank_temperature;
             info->ambient_pressure = sc.config.ambient_pressure;
             info->engine = sc.config.engine;
+            memcpy(info->report_signals, sc.report_signals, sizeof info->report_signals);
+            info->n_report_signals = sc.n_report_signals;
         }
         /* thin -> keep (figures) -> tee (--csv, the report's CSV) */
         ah_ts_writer w[2];
@@ -710,13 +714,34 @@ static int print_results(const run_job *J)
     return ah_cli_flush_stdout("airhybrid run");
 }
 
+/* A scenario's report.signals: its own run's choice, unless --signals gave one; 2 when a
+ * name is not among the signals its strategy logged. */
+static int pick_scenario_signals(const run_job *J, ah_report_run *runs)
+{
+    for (int i = 0; i < J->np; i++) {
+        const run_info *in = &J->infos[i];
+        if (in->n_report_signals == 0) continue;
+        const char *names[AH_SCENARIO_REPORT_SIGNALS];
+        for (int k = 0; k < in->n_report_signals; k++) names[k] = in->report_signals[k];
+        char what[4200], err[4096];
+        snprintf(what, sizeof what, "%s: report.signals", J->paths[i]);
+        if (ah_report_pick_signals(&runs[i], names, (size_t)in->n_report_signals, what, err,
+                                   sizeof err)) {
+            fprintf(stderr, "airhybrid run: %s\n", err);
+            return 2;
+        }
+    }
+    return 0;
+}
+
 /* --signals: the chosen signals of each run whose strategy logged signals, which must all be
  * among them (a run that logged none draws no signals figure, as without the option); 2 when
- * a name is not, or no run logged any.  Checked before the report holds any file of its own
- * (only the streamed time series, in its temporary directory, which then goes). */
+ * a name is not, or no run logged any.  Without the option, each scenario's report.signals.
+ * Checked before the report holds any file of its own (only the streamed time series, in its
+ * temporary directory, which then goes). */
 static int pick_signals(const run_job *J, ah_report_run *runs)
 {
-    if (!J->ro.signals_arg) return 0;
+    if (!J->ro.signals_arg) return pick_scenario_signals(J, runs);
     char what[300], err[4096];
     snprintf(what, sizeof what, "--signals %s", J->ro.signals_arg);
     int any = 0;

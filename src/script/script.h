@@ -54,11 +54,17 @@ void ah_script_set_lua_dir(const char *dir);
 ah_status ah_script_run_file(ah_script *S, const char *path, int argc, char **argv, char *err,
                              size_t errsz);
 
+#define AH_SCENARIO_REPORT_SIGNALS 3 /* report.signals: at most the signals figure's panels */
+
 /* A loaded scenario.  The table stays in the Lua state (registry refs). */
 typedef struct {
     char name[128];
     char path[4096];
     ah_sim_config config;
+    /* report = { signals = {...} }: the signals the run report's signals figure draws, in
+     * this order (n_report_signals 0: the field is not given) */
+    char report_signals[AH_SCENARIO_REPORT_SIGNALS][AH_SIM_SIGNAL_NAME];
+    int n_report_signals;
     ah_trace trace;
     int table_ref;    /* the scenario table */
     int strategy_ref; /* the strategy's step function */

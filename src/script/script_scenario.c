@@ -1140,13 +1140,56 @@ static void read_strategy(lua_State *L, int idx, ah_scenario *sc)
     sc->strategy_obj = luaL_ref(L, LUA_REGISTRYINDEX);
 }
 
+/* report = { signals = {"NAME", ...} }: the signals the run report's signals figure draws
+ * (`airhybrid run --report`; the command's --signals wins), 1 to AH_SCENARIO_REPORT_SIGNALS
+ * names, each once; that the strategy logs them is checked once it has (cli_run.c). */
+static void read_report(lua_State *L, int idx, ah_scenario *sc)
+{
+    static const char *const known[] = {"signals", NULL};
+    char d[120], p[40];
+    sc->n_report_signals = 0;
+    lua_getfield(L, idx, "report"); /* stack now: ..., report */
+    if (lua_isnil(L, -1)) {
+        lua_pop(L, 1);
+        return;
+    }
+    if (!lua_istable(L, -1))
+        field_error(L, "report", "report = %s is not allowed: a table { signals = {\"NAME\", "
+                                 "...} } is", ah_lua_describe(L, -1, d, sizeof d));
+    check_known(L, -1, "report", known);
+    lua_getfield(L, -1, "signals"); /* stack now: ..., report, signals */
+    lua_Integer n = lua_istable(L, -1) ? (lua_Integer)lua_rawlen(L, -1) : 0;
+    if (!lua_isnil(L, -1) && (n < 1 || n > AH_SCENARIO_REPORT_SIGNALS))
+        field_error(L, "report.signals",
+                    "report.signals = %s is not allowed: a list of 1 to %d names of signals "
+                    "the strategy logs is", ah_lua_describe(L, -1, d, sizeof d),
+                    AH_SCENARIO_REPORT_SIGNALS);
+    for (lua_Integer i = 1; i <= n; i++) {
+        lua_rawgeti(L, -1, i); /* stack now: ..., report, signals, name */
+        size_t len = 0;
+        const char *v = lua_type(L, -1) == LUA_TSTRING ? lua_tolstring(L, -1, &len) : NULL;
+        snprintf(p, sizeof p, "report.signals[%d]", (int)i);
+        if (!v || len == 0 || len >= AH_SIM_SIGNAL_NAME || strlen(v) != len)
+            field_error(L, p, "%s = %s is not allowed: the name of a signal the strategy logs "
+                              "(1 to %d characters) is", p, ah_lua_describe(L, -1, d, sizeof d),
+                        AH_SIM_SIGNAL_NAME - 1);
+        for (int k = 0; k < sc->n_report_signals; k++)
+            if (strcmp(sc->report_signals[k], v) == 0)
+                field_error(L, p, "%s = \"%s\" is not allowed: report.signals[%d] names it "
+                                  "already", p, v, k + 1);
+        memcpy(sc->report_signals[sc->n_report_signals++], v, len + 1);
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 2);
+}
+
 /* The scenario table at 1 -> a->sc, stage by stage in the order of the data flow. */
 static int scenario_protected(lua_State *L)
 {
     static const char *const known[] = {"name", "description", "engine", "tank", "vehicle",
                                         "driveline", "driver", "cycle", "strategy", "dt",
                                         "allow_coarse_dt", "expect_trace_misses", "expect",
-                                        "compare", "tags", NULL};
+                                        "compare", "tags", "report", NULL};
     check_args *a = lua_touserdata(L, 2);
     ah_scenario *sc = a->sc;
     const int idx = 1;
@@ -1163,6 +1206,7 @@ static int scenario_protected(lua_State *L)
      * no warning, and `airhybrid test` does not fail it for the misses */
     get_bool(L, idx, "", "expect_trace_misses", &sc->config.expect_trace_misses);
     read_strategy(L, idx, sc);
+    read_report(L, idx, sc);
     lua_pushvalue(L, idx);
     sc->table_ref = luaL_ref(L, LUA_REGISTRYINDEX);
     return 0;

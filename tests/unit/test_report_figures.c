@@ -1890,6 +1890,47 @@ static void test_report_chosen_signals(void **state)
     assert_int_equal(R.rc, 2);
     assert_int_equal(access(fresh, F_OK), -1);
     expect_no_siblings(parent, "fresh");
+    /* the scenario's own choice, report.signals: c then a; --signals wins over it; a name
+     * its strategy did not log is refused naming the file and the field */
+    char own[400];
+    snprintf(own, sizeof own, "%s/own_choice.lua", parent);
+    f = fopen(own, "w");
+    assert_non_null(f);
+    fprintf(f, "local s = dofile(\"%s\")\ns.report = { signals = { \"c_sig\", \"a_sig\" } }\n"
+               "return s\n", scen);
+    fclose(f);
+    ah_report_set_trace(cap_fn, &C);
+    RUN("--trust", own, "--report", dir);
+    ah_report_set_trace(NULL, NULL);
+    expect_ok();
+    assert_int_equal(drawn_signals(&C, sig, 8), 2);
+    assert_int_equal(sig[0], 3);
+    assert_int_equal(sig[1], 1);
+    cap_free(&C);
+    ah_report_set_trace(cap_fn, &C);
+    RUN("--trust", own, "--report", dir, "--signals", "b_sig");
+    ah_report_set_trace(NULL, NULL);
+    expect_ok();
+    assert_int_equal(drawn_signals(&C, sig, 8), 1);
+    assert_int_equal(sig[0], 2);
+    cap_free(&C);
+    f = fopen(own, "w");
+    assert_non_null(f);
+    fprintf(f, "local s = dofile(\"%s\")\ns.report = { signals = { \"a_sig\", \"e_sig\" } }\n"
+               "return s\n", scen);
+    fclose(f);
+    n = snapshot(dir, first, 64);
+    RUN("--trust", own, "--report", dir);
+    assert_int_equal(R.rc, 2);
+    char want[600];
+    snprintf(want, sizeof want, "airhybrid run: %s: report.signals: the strategy of four_signals "
+                                "logged no signal 'e_sig'; it logged: a_sig, b_sig, c_sig, d_sig",
+             own);
+    if (!strstr(R.err, want)) fail_msg("no '%s' in: %s", want, R.err);
+    expect_same(dir, first, n, "an unknown signal in report.signals");
+    expect_no_siblings(parent, "rep");
+    snap_free(first, n);
+
     /* a strategy that logs nothing has nothing to choose from */
     char none[400];
     snprintf(none, sizeof none, "%s/scenarios/paper_hybrid.lua", AH_TEST_SOURCE_DIR);

@@ -187,6 +187,10 @@ function CycleView:grade_at(t) end
 ---@field allow_coarse_dt? boolean a dt larger than the cycle's sample spacing
 ---@field expect_trace_misses? boolean the car is meant not to follow its trace: no warning, no test failure
 ---@field expect? table expectations for `airhybrid test` (docs/scenarios.md)
+---@field report? airhybrid.ReportOptions what `airhybrid run --report` draws of this run
+
+---@class airhybrid.ReportOptions
+---@field signals? string[] 1 to 3 logged signals the signals figure draws, in this order (`run --signals` wins)
 
 ---@class airhybrid.OperatingPoint
 ---@field mode airhybrid.Mode
