@@ -120,7 +120,7 @@ static void read_controls(lua_State *L, int idx, ah_controls *c)
 
 static void push_op(lua_State *L, const ah_operating_point *op, double omega)
 {
-    double rate = op->revolutions > 0 ? omega / (2.0 * AH_PI * op->revolutions) : 0.0;
+    double rate = ah_load_cycles(op, omega, 1.0); /* cycles per second */
     lua_createtable(L, 0, 20);
     lua_pushstring(L, ah_mode_name(op->mode));
     lua_setfield(L, -2, "mode");

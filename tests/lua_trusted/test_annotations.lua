@@ -5,7 +5,8 @@
 --     is a ---@field of airhybrid.Summary, and every field of the class is in both summaries
 --     unless it is optional (name? or type?): then it must be in one of them, or in ALLOWED;
 --   * the same for the engine model's operating point (airhybrid.OperatingPoint: m:solve and
---     m:apply in each mode at 2000 rpm and 1.5 MPa);
+--     m:apply in each mode at 2000 rpm and 1.5 MPa) and its ideal cycle (airhybrid.IdealCycle
+--     and airhybrid.CyclePoint: m:cycle in each mode);
 --   * the same for the strategy's state table (pairs over s at every step, both cars) and
 --     airhybrid.State (its ---@field lines and its methods, function State:NAME), and for the
 --     module (require "airhybrid", less its plumbing) and the class airhybrid (its fields and
@@ -25,6 +26,8 @@ local ALLOWED = {
     ["airhybrid.Summary"] = { signals = "only when the strategy logs signals" },
     ["airhybrid.State"] = {},
     ["airhybrid.OperatingPoint"] = {},
+    ["airhybrid.IdealCycle"] = {},
+    ["airhybrid.CyclePoint"] = {},
     airhybrid = { host = "only in a stock Lua (true there: tests/rock/check_rock.sh)" },
 }
 -- keys of the real module that are no API of their own (init.lua's plumbing: names starting
@@ -115,8 +118,23 @@ local function operating_points()
     return ops
 end
 
+-- ideal cycles of m:cycle in every mode, and their state points (a tank at 1.5 MPa, 300 K)
+local function ideal_cycles()
+    local m, cycles, points = airhybrid.engine_model(airhybrid.presets.engine()), {}, {}
+    for _, mode in ipairs { "conventional", "pump", "motor", "undercharge", "supercharge",
+        "cutoff", "idle" } do
+        local c = m:cycle(mode, { tank_pressure = 1.5e6, tank_temperature = 300 })
+        cycles[#cycles + 1] = c
+        for _, pt in ipairs(c.points) do points[#points + 1] = pt end
+    end
+    return cycles, points
+end
+local cycles, cycle_points = ideal_cycles()
+
 local real = {
     ["airhybrid.OperatingPoint"] = operating_points(),
+    ["airhybrid.IdealCycle"] = cycles,
+    ["airhybrid.CyclePoint"] = cycle_points,
     ["airhybrid.Summary"] = { airhybrid.run(dofile(scen .. "paper_hybrid.lua")),
         airhybrid.run(dofile(scen .. "paper_conventional.lua")) },
     ["airhybrid.State"] = { state_of("paper_hybrid.lua"), state_of("paper_conventional.lua") },

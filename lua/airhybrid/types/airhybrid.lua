@@ -222,14 +222,24 @@ function CycleView:grade_at(t) end
 ---@field process string
 ---@field work number J
 
----@class airhybrid.IdealCycle
----@field work number J
+---@class airhybrid.IdealCycle one cycle of a mode (per cycle, not per second)
+---@field work number J delivered to the crankshaft (indicated)
 ---@field fuel number kg
----@field tank_mass number kg
+---@field heat number J released into the gas by combustion (eq 33)
+---@field tank_mass number kg into the tank, net (negative: drawn from it)
+---@field tank_enthalpy number J into the tank, net (air leaving it carries h(T_t))
+---@field tank_in_temperature number K, the mean temperature of the air entering the tank (eq 53's T_c); NaN when none enters
+---@field intake_mass number kg drawn from the intake, net
+---@field exhaust_mass number kg sent to the exhaust, net
 ---@field peak_pressure number Pa
+---@field peak_temperature number K
+---@field entropy_generated number J/K, >= 0
+---@field imep number Pa, indicated mean effective pressure: work / swept volume
 ---@field efficiency number
 ---@field specific_work number J/kg
 ---@field specific_mass number kg/J
+---@field revolutions integer crank revolutions per cycle: 1 (two-stroke modes) or 2
+---@field over_peak_limit boolean the cycle's peak pressure is above the engine's limit (it is still returned)
 ---@field points airhybrid.CyclePoint[]
 
 ---@class airhybrid.EngineModel what the engine can do and what it costs
