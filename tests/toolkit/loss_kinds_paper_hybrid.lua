@@ -1,4 +1,5 @@
--- Energy by loss kind on the paper's hybrid over the NEDC (scenarios/paper_hybrid.lua), checked against the time series a predicate sees
+-- Energy by loss kind on the paper's hybrid over the NEDC (scenarios/paper_hybrid.lua),
+-- checked against the time series a predicate sees
 -- (docs/model.md, section 8, "Energy by loss kind"). Each kind is recomputed from the rows as
 -- power times step length, from its own physics, never from the summary's flat fields:
 --   engine_thermal   fuel_rate Q_LHV - (T + T_f) w_e - tank_enthalpy_rate   (the engine's
