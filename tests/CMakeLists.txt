@@ -1,5 +1,5 @@
 # Unit tests (cmocka), one executable per module, each registered with ctest.
-set(AH_UNIT_TESTS cycles load physics trace sim energy exergy edges)
+set(AH_UNIT_TESTS cycles load physics trace sim energy exergy edges text)
 foreach(t ${AH_UNIT_TESTS})
   add_executable(test_${t} unit/test_${t}.c)
   target_link_libraries(test_${t} PRIVATE ah_drive PkgConfig::CMOCKA)

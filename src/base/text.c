@@ -120,3 +120,52 @@ int ah_utf8_decode(const unsigned char *p, size_t n, unsigned long *cp)
     *cp = v;
     return len;
 }
+
+int ah_utf8_valid(const char *s, size_t n)
+{
+    const unsigned char *p = (const unsigned char *)s;
+    unsigned long cp;
+    for (size_t i = 0; i < n;) {
+        int l = ah_utf8_decode(p + i, n - i, &cp);
+        if (l == 0) return 0;
+        i += (size_t)l;
+    }
+    return 1;
+}
+
+char *ah_utf8_shorten(char *out, size_t outsz, const char *s, size_t max_chars)
+{
+    static const char ellipsis[] = "\xE2\x80\xA6"; /* U+2026 */
+    if (outsz == 0) return out;
+    size_t n = strlen(s), chars = 0, keep = 0, i = 0;
+    /* keep: where the first max_chars - 1 characters end; i: the first max_chars */
+    while (i < n && chars < max_chars) {
+        size_t l = 1;
+        while (i + l < n && ((unsigned char)s[i + l] & 0xC0) == 0x80) l++;
+        if (chars + 1 < max_chars) keep = i + l;
+        i += l;
+        chars++;
+    }
+    int cut = i < n;
+    size_t len = cut ? keep : n;
+    size_t room = outsz - 1 - (cut ? sizeof ellipsis - 1 : 0);
+    if (outsz - 1 < (cut ? sizeof ellipsis - 1 : 0)) room = 0, cut = 0;
+    if (len > room) { /* the buffer is the tighter limit: back off to a character boundary */
+        len = room;
+        while (len > 0 && ((unsigned char)s[len] & 0xC0) == 0x80) len--;
+    }
+    memcpy(out, s, len);
+    if (cut) memcpy(out + len, ellipsis, sizeof ellipsis - 1), len += sizeof ellipsis - 1;
+    out[len] = '\0';
+    return out;
+}
+
+void ah_utf8_trim_partial(char *s)
+{
+    size_t n = strlen(s), i = n, k = 0;
+    while (i > 0 && k < 3 && ((unsigned char)s[i - 1] & 0xC0) == 0x80) i--, k++;
+    if (i == 0) return;
+    unsigned char c = (unsigned char)s[i - 1];
+    size_t need = (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : (c & 0xF8) == 0xF0 ? 4 : 1;
+    if (c >= 0x80 && n - (i - 1) < need) s[i - 1] = '\0';
+}

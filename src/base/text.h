@@ -1,6 +1,6 @@
 /* text.h — small text utilities shared by every layer: the edit distance of the "did you
- * mean" suggestions, suffix tests, and the one grammar of numbers written as text (command
- * line and CSV files alike). */
+ * mean" suggestions, suffix tests, the one grammar of numbers written as text (command
+ * line and CSV files alike), and UTF-8 checks and cuts that never split a character. */
 #ifndef AH_TEXT_H
 #define AH_TEXT_H
 
@@ -37,5 +37,18 @@ ah_num_result ah_parse_decimal(const char *s, size_t n, double *x);
  * 0 when it is not well-formed (RFC 3629: no overlong forms, no surrogates U+D800-U+DFFF,
  * nothing above U+10FFFF, no truncated sequence). */
 int ah_utf8_decode(const unsigned char *p, size_t n, unsigned long *cp);
+
+/* 1 when the n bytes at s are well-formed UTF-8 throughout (ah_utf8_decode's rules). */
+int ah_utf8_valid(const char *s, size_t n);
+
+/* s (well-formed UTF-8) cut to at most max_chars (>= 1) characters for a label: s itself when it is
+ * short enough, else its first max_chars - 1 characters and "…" (U+2026), never a partial
+ * character; always terminated within outsz bytes (cut earlier, on a character boundary, when
+ * outsz is the tighter limit).  Returns out. */
+char *ah_utf8_shorten(char *out, size_t outsz, const char *s, size_t max_chars);
+
+/* Removes a character cut short at the end of s (what snprintf leaves when it truncates
+ * UTF-8 text to its buffer); well-formed text is left as it is. */
+void ah_utf8_trim_partial(char *s);
 
 #endif

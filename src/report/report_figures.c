@@ -11,6 +11,7 @@
  * marker is a glyph that costs far more than a line vertex.
  */
 #include "report_figures.h"
+#include "text.h"
 
 #include <errno.h>
 #include <math.h>
@@ -25,6 +26,10 @@
 #include "report.h"
 #include "report_run.h"
 #include "units.h"
+
+/* The buffer of a name cut to a label's characters (ah_utf8_shorten, which also stops at
+ * the buffer's end, on a character boundary): a scenario's name is at most 127 bytes. */
+#define AH_NAME_LABEL 128
 
 #define PATH_MAX_ 4096
 
@@ -245,6 +250,7 @@ static const char *fb_text(figbuf *fb, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(t, AH_PLOT_MAX_TEXT + 1, fmt, ap);
     va_end(ap);
+    ah_utf8_trim_partial(t); /* PLplot refuses a character cut short */
     return t;
 }
 
@@ -471,7 +477,8 @@ static const char *speed_label(figbuf *fb, const ah_report_run *runs, size_t n, 
     /* "conventional car", not "conventional": the legend merges equal labels, and the
      * conventional mode needs its own swatch */
     if (pair_by_engine(runs, n)) return runs[k].charging_valve ? "hybrid car" : "conventional car";
-    return fb_text(fb, "run %zu: %.22s", k + 1, runs[k].name);
+    char nm[AH_NAME_LABEL];
+    return fb_text(fb, "run %zu: %s", k + 1, ah_utf8_shorten(nm, sizeof nm, runs[k].name, 22));
 }
 
 /* One legend for every band, in the right margin from the top panel down: a legend beside
@@ -580,6 +587,7 @@ static ah_status figure_modes_in(const char *dir, const char *stem, const ah_rep
                               : "Operating modes of the conventional engine (paper Figure 8)";
     if (t1 > t0) {
         snprintf(fb->title, sizeof fb->title, "%.120s, %g-%g s", fb->f.title, t0, t1);
+        ah_utf8_trim_partial(fb->title);
         fb->f.title = fb->title;
     }
     /* one band panel per run for one or two (the paper's Figures 8 and 9); for more, one
@@ -731,7 +739,9 @@ static ah_status figure_signals(const char *dir, const char *stem, const ah_repo
     size_t np = sig && sig->n > 0 ? (size_t)sig->n : 0;
     if (np > AH_REPORT_SIGNAL_PANELS) np = AH_REPORT_SIGNAL_PANELS;
     if (run->n_signal_pick > 0 && np > 0) np = run->n_signal_pick;
-    fb->f.title = fb_text(fb, "Signals logged by the strategy of %.100s", run->name);
+    char nm[AH_NAME_LABEL];
+    fb->f.title = fb_text(fb, "Signals logged by the strategy of %s",
+                          ah_utf8_shorten(nm, sizeof nm, run->name, 100));
     fb->f.n_panels = np;
     fb->f.share_x = 1;
     for (size_t p = 0; p < np; p++) {
@@ -1049,11 +1059,13 @@ static ah_status figure_points(const char *dir, const char *stem, const ah_repor
         return ah_errf(AH_ERR_NOMEM, err, errsz, "out of memory drawing %s.", stem);
     }
     fb_init(fb);
+    char nm[AH_NAME_LABEL];
     snprintf(fb->title, sizeof fb->title,
              run->charging_valve
-                 ? "Operating points of %.40s; envelopes over the tank pressures of each mode"
-                 : "Operating points and torque envelopes of %.40s",
-             run->name);
+                 ? "Operating points of %s; envelopes over the tank pressures of each mode"
+                 : "Operating points and torque envelopes of %s",
+             ah_utf8_shorten(nm, sizeof nm, run->name, 40));
+    ah_utf8_trim_partial(fb->title);
     ah_panel *pa = speed_torque_panel(fb);
 
     /* envelopes underneath, in the palette's order */
@@ -1183,9 +1195,11 @@ static ah_status figure_efficiency_map(const char *dir, const char *stem, const 
         goto done;
     }
     fb_init(fb);
+    char nm[AH_NAME_LABEL];
     snprintf(fb->title, sizeof fb->title,
-             "Brake efficiency in conventional mode (ideal cycle), fired points of %.40s",
-             run->name);
+             "Brake efficiency in conventional mode (ideal cycle), fired points of %s",
+             ah_utf8_shorten(nm, sizeof nm, run->name, 40));
+    ah_utf8_trim_partial(fb->title);
     ah_panel *pa = speed_torque_panel(fb);
     double emax = 0.0, tmax = 0.0;
     for (int a = 0; a < map->nx; a++) {
@@ -1400,7 +1414,9 @@ static ah_status figure_energy(const char *dir, const char *stem, const ah_repor
         size_t m = 0;
         for (size_t k = 0; k < n && k < AH_PLOT_MAX_TICKS; k++) {
             ticks[k] = (double)k;
-            names[k] = n == 1 ? runs[k].name : fb_text(fb, "%.30s", runs[k].name);
+            char nm[AH_NAME_LABEL];
+            names[k] = n == 1 ? runs[k].name
+                              : fb_text(fb, "%s", ah_utf8_shorten(nm, sizeof nm, runs[k].name, 30));
             x0[m] = k - 0.38;
             x1[m] = k - 0.02;
             y0[m] = 0.0;
@@ -1536,9 +1552,11 @@ static ah_status figure_histogram(const char *dir, const char *stem, const ah_re
     for (int a = 0; a < h->nx; a++)
         for (int b = 0; b < h->ny; b++)
             if (h->time[a][b] > tmax) tmax = h->time[a][b];
+    char nm[AH_NAME_LABEL];
     snprintf(fb->title, sizeof fb->title,
-             "Time at each engine speed and torque, %.40s (engine off %.0f s not shown)",
-             run->name, h->off_time);
+             "Time at each engine speed and torque, %s (engine off %.0f s not shown)",
+             ah_utf8_shorten(nm, sizeof nm, run->name, 40), h->off_time);
+    ah_utf8_trim_partial(fb->title);
     (void)speed_torque_panel(fb);
     size_t nc = (size_t)h->nx * (size_t)h->ny;
     double *x0 = fb_alloc(fb, nc * sizeof *x0), *x1 = fb_alloc(fb, nc * sizeof *x1),
@@ -1776,11 +1794,15 @@ ah_status ah_report_pv_build(ah_report_pv *pv, const ah_report_pv_curve *curves,
         size_t m = process_path(cy, log_axes, x, y);
         ah_series *ln = &pv->series[2 * k], *ps = &pv->series[2 * k + 1];
         ah_style st = pv_style(&curves[k], curves[k].reference ? 0 : k_non_ref++, have_reference);
-        snprintf(pv->legend[k], sizeof pv->legend[k], "%.150s: W = %.1f J",
-                 curves[k].legend  ? curves[k].legend
-                 : curves[k].label ? curves[k].label
-                                   : ah_mode_name(cy->mode),
+        char nm[AH_NAME_LABEL];
+        snprintf(pv->legend[k], sizeof pv->legend[k], "%s: W = %.1f J",
+                 ah_utf8_shorten(nm, sizeof nm,
+                                 curves[k].legend  ? curves[k].legend
+                                 : curves[k].label ? curves[k].label
+                                                   : ah_mode_name(cy->mode),
+                                 150),
                  cy->work);
+        ah_utf8_trim_partial(pv->legend[k]);
         *ln = (ah_series){
             .kind = AH_SERIES_LINE, .label = pv->legend[k], .style = st, .n = m, .x = x, .y = y};
 
@@ -1800,10 +1822,12 @@ ah_status ah_report_pv_build(ah_report_pv *pv, const ah_report_pv_curve *curves,
     }
     if (log_axes && *dropped) {
         pv->dropped_zero = 1;
-        snprintf(pv->title, sizeof pv->title, "%.100s; log-log, %s at V = 0 not drawn",
-                 title ? title : "P-V diagram", dropped);
+        char nm[AH_NAME_LABEL];
+        snprintf(pv->title, sizeof pv->title, "%s; log-log, %s at V = 0 not drawn",
+                 ah_utf8_shorten(nm, sizeof nm, title ? title : "P-V diagram", 100), dropped);
+        ah_utf8_trim_partial(pv->title);
     } else {
-        snprintf(pv->title, sizeof pv->title, "%.180s", title ? title : "P-V diagram");
+        ah_utf8_shorten(pv->title, sizeof pv->title, title ? title : "P-V diagram", 180);
     }
     /* V_m, the clearance volume (the least positive volume of the cycles), as a labelled
      * tick: the paper's diagrams start there, and on a log axis the 1-2-5 numbers miss it */

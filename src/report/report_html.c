@@ -21,6 +21,7 @@
 #include "report_html.h"
 
 #include "report.h"
+#include "text.h"
 
 static void esc(FILE *f, const char *s)
 {
@@ -278,10 +279,32 @@ static int put_base64_file(FILE *f, const char *path)
     return bad ? -1 : 0;
 }
 
+/* The signals figure's caption: the signals chosen (--signals, report.signals) or the first
+ * three in column order. */
+static void signals_caption(char *cap, size_t sz, const ah_report_run *r, const char *nm)
+{
+    int logged = r->signal_names ? r->signal_names->n : 0;
+    if (r->n_signal_pick > 0)
+        snprintf(cap, sz,
+                 "Signals the strategy of %s logged (its decision's log field), against the "
+                 "end of each step; the %zu chosen (--signals or the scenario's report.signals) "
+                 "of %d, in the order given (all are in the time series); gaps are steps that "
+                 "logged none.",
+                 nm, r->n_signal_pick, logged);
+    else
+        snprintf(cap, sz,
+                 "Signals the strategy of %s logged (its decision's log field), against the "
+                 "end of each step; the first %d of %d in column order (all are in the time "
+                 "series); gaps are steps that logged none.",
+                 nm, logged < 3 ? logged : 3, logged);
+}
+
 static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_report_run *runs,
                     size_t n_runs)
 {
     const ah_report_run *r = &runs[fg->run];
+    char nm[128]; /* the run's name cut to 100 characters, on a character boundary */
+    ah_utf8_shorten(nm, sizeof nm, r->name, 100);
     switch (fg->kind) {
     case AH_FIG_SPEED:
         snprintf(cap, sz, "Figure 7: vehicle speed against the target of the driving cycle (the "
@@ -305,7 +328,7 @@ static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_repo
     case AH_FIG_POINTS:
         if (r->charging_valve)
             snprintf(cap, sz,
-                     "Engine operating points of %.100s (one marker per five-pixel cell, by mode) "
+                     "Engine operating points of %s (one marker per five-pixel cell, by mode) "
                      "over the brake-torque envelopes of the modes it used.  Each pneumatic "
                      "envelope is the band the mode covers over the tank pressures its points "
                      "were taken at (the range is in the legend), at the initial tank "
@@ -313,21 +336,16 @@ static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_repo
                      "envelopes, so the far edges of a pneumatic band at high pressure may lie "
                      "outside it.  Cut-off steps above the cut-off line cut the fuel in part of "
                      "the cycles only.",
-                     r->name, r->tank_temperature);
+                     nm, r->tank_temperature);
         else
             snprintf(cap, sz,
-                     "Engine operating points of %.100s (one marker per five-pixel cell, by mode) "
+                     "Engine operating points of %s (one marker per five-pixel cell, by mode) "
                      "over the brake-torque envelopes of the modes it used (no tank).  Cut-off "
                      "steps above the cut-off line cut the fuel in part of the cycles only.",
-                     r->name);
+                     nm);
         return;
     case AH_FIG_SIGNALS:
-        snprintf(cap, sz,
-                 "Signals the strategy of %.100s logged (its decision's log field), against the "
-                 "end of each step; the first %d of %d in column order (all are in the time "
-                 "series); gaps are steps that logged none.",
-                 r->name, r->signal_names && r->signal_names->n < 3 ? r->signal_names->n : 3,
-                 r->signal_names ? r->signal_names->n : 0);
+        signals_caption(cap, sz, r, nm);
         return;
     case AH_FIG_TANK_STATE:
         snprintf(cap, sz,
@@ -348,19 +366,19 @@ static void caption(char *cap, size_t sz, const ah_report_fig *fg, const ah_repo
         return;
     case AH_FIG_HISTOGRAM:
         snprintf(cap, sz,
-                 "Time spent by %.100s in each cell of engine speed (250 rpm) and brake torque "
+                 "Time spent by %s in each cell of engine speed (250 rpm) and brake torque "
                  "(time-weighted: each step counts its duration), darker is longer; the cells "
                  "and the time with the engine off sum to the cycle's duration.",
-                 r->name);
+                 nm);
         return;
     case AH_FIG_EFFICIENCY_MAP:
         snprintf(cap, sz,
                  "Brake efficiency of the engine in conventional mode (the ideal cycle, eqs "
                  "33-51: brake work over the fuel's heat), contours every 5 %%, up to the "
-                 "full-load torque; over it the operating points of %.100s at which the engine "
+                 "full-load torque; over it the operating points of %s at which the engine "
                  "burnt fuel, by mode (one marker per five-pixel cell).  Supercharged and "
                  "undercharged points run other cycles than the one mapped.",
-                 r->name);
+                 nm);
         return;
     case AH_FIG_MODES_WINDOW:
         snprintf(cap, sz,

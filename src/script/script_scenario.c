@@ -976,9 +976,10 @@ static void read_name(lua_State *L, int idx, ah_scenario *sc)
         int printable = len > 0 && len < sizeof sc->name;
         for (size_t i = 0; printable && i < len; i++)
             printable = (unsigned char)nm[i] >= 0x20 && nm[i] != 0x7f;
-        if (!printable)
+        /* the name is drawn in figures and written into HTML and JSON: well-formed UTF-8 */
+        if (!printable || !ah_utf8_valid(nm, len))
             field_error(L, "name",
-                        "name = %s is not allowed: 1 to %zu printable characters are",
+                        "name = %s is not allowed: 1 to %zu bytes of printable UTF-8 text are",
                         ah_lua_describe(L, -1, d, sizeof d), sizeof sc->name - 1);
         snprintf(sc->name, sizeof sc->name, "%s", nm);
     } else if (!lua_isnil(L, -1)) {

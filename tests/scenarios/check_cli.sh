@@ -114,6 +114,19 @@ has "run a suite" "$TMP/s3" "The 3 runs side by side (savings against the first)
 has "run a suite" "$TMP/s3" "Fuel saving of suite_b against suite_a: 0.00 %"
 if [ -s "$TMP/s3r/timeseries_suite_a.csv" ] && [ -s "$TMP/s3r/timeseries_suite_c.csv" ] && [ -s "$TMP/s3r/efficiency_map_suite_b.png" ]
 then ok "run a suite --report: one report of the three"; else bad "run a suite --report: $(ls "$TMP/s3r" 2>&1 | tr '\n' ' ')"; fi
+# a name whose label cut (22 characters in the mode strip's legend of three runs or more)
+# falls inside a two-byte character: the cut is on a character boundary, marked with an
+# ellipsis (it cut a byte of the u-umlaut, and the whole report failed: "the label is not
+# valid UTF-8")
+U3=$TMP/suite_utf8
+mkdir -p "$U3"
+cp "$SRC/tests/scenarios/runner/_short.lua" "$U3/"
+printf 'return dofile("_short.lua").conventional("suite_a")\n' >"$U3/a.lua"
+printf 'return dofile("_short.lua").conventional("suite_b")\n' >"$U3/b.lua"
+printf 'return dofile("_short.lua").hybrid("suite_xxxxxxxxxxxxxxx\303\274_long")\n' >"$U3/c.lua"
+"$AH" run "$U3" --no-correct --report "$TMP/u3r" >"$TMP/u3" 2>&1; expect_rc "run three with a UTF-8 name --report" 0 $?
+lacks "run three with a UTF-8 name --report" "$TMP/u3" "not valid UTF-8"
+has "run three with a UTF-8 name --report: the name whole in a caption" "$TMP/u3r/report.html" "Time spent by suite_xxxxxxxxxxxxxxx$(printf '\303\274')_long in each cell"
 "$AH" run "$S3" --no-correct --json >"$TMP/s3.json" 2>/dev/null
 if python3 - "$TMP/s3.json" <<'PY'
 import json, sys

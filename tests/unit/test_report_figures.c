@@ -1862,6 +1862,16 @@ static void test_report_chosen_signals(void **state)
     assert_int_equal(sig[0], 4);
     assert_int_equal(sig[1], 2);
     cap_free(&C);
+    {
+        /* the page's caption says they were chosen (it said "the first 2 of 4") */
+        char page[600];
+        snprintf(page, sizeof page, "%s/report.html", dir);
+        char *html = read_all(page, NULL);
+        assert_non_null(strstr(html, "the 2 chosen (--signals or the scenario's "
+                                     "report.signals) of 4, in the order given"));
+        assert_null(strstr(html, "the first 2 of 4"));
+        free(html);
+    }
     ah_report_set_trace(cap_fn, &C);
     RUN(scen, "--report", dir, "--signals", "c_sig");
     ah_report_set_trace(NULL, NULL);
