@@ -29,7 +29,8 @@
 #include <unistd.h>
 
 #include "plot_dl.h"
-#include "svg_compact.h" /* PLplot, loaded when the first figure is drawn */
+#include "svg_compact.h"
+#include "text.h" /* PLplot, loaded when the first figure is drawn */
 
 /* The trace hook receives our double arrays and PLplot gets the same pointers. */
 _Static_assert(sizeof(PLFLT) == sizeof(double), "PLplot must be built with double PLFLT");
@@ -171,13 +172,24 @@ static const char *pl_text(char *out, size_t size, const char *s)
     return out;
 }
 
-static void axis_label(char *out, size_t sz, const ah_axis *a)
+#define TITLE_FIT_CHAR_PX 11.5 /* advance of a title character, for deciding to break it */
+
+static size_t utf8_chars(const char *s);
+
+#define AXIS_CHAR_PX 12.0 /* advance of an axis label's character (DejaVu Sans), generous */
+
+/* An axis' label, "quantity (unit)", fitted to px pixels (at AXIS_CHAR_PX a character): the
+ * room the page has around the frame side's middle, where PLplot centres it.  A longer
+ * quantity is cut with an ellipsis and the unit kept, so that a long factor's name does not
+ * run off the page at both ends; a label that fits is as it was. */
+static void axis_label(char *out, size_t sz, const ah_axis *a, double px)
 {
     const char *q = a->quantity ? a->quantity : "";
-    if (a->unit && *a->unit)
-        snprintf(out, sz, "%s (%s)", q, a->unit);
-    else
-        snprintf(out, sz, "%s", q);
+    char unit[AH_PLOT_MAX_TEXT + 4] = "", cut[AH_PLOT_MAX_TEXT + 1];
+    if (a->unit && *a->unit) snprintf(unit, sizeof unit, " (%s)", a->unit);
+    double room = px / AXIS_CHAR_PX - (double)utf8_chars(unit);
+    size_t max_chars = room >= 8.0 ? (size_t)room : 8;
+    snprintf(out, sz, "%s%s", ah_utf8_shorten(cut, sizeof cut, q, max_chars), unit);
 }
 
 /* ---- validation ----------------------------------------------------------------------- */
@@ -510,7 +522,6 @@ static void finish_range(const ah_axis *a, double *lo, double *hi, double pad)
 #define TITLE_CHAR_PX 10.0    /* advance of a title character, generous */
 #define M_TOP_TITLE 50.0
 #define M_TOP_TITLE2 72.0     /* a title on two lines */
-#define TITLE_FIT_CHAR_PX 11.5 /* advance of a title character, for deciding to break it */
 #define M_TOP 25.0
 #define M_BOTTOM 60.0
 #define M_GAP_SHARED 14.0
@@ -551,13 +562,15 @@ static double legend_margin(const ah_figure *f, double W)
     return m;
 }
 
-/* A title wider than the page (less a margin) is broken after its last "; " (else ", ")
- * whose first part fits; returns the length of the first line, or 0 for one line. */
-static size_t title_break(const char *t, double W)
+/* A title wider than the page (less a margin) is broken after its last "; " (else ", ",
+ * else " ") whose first part fits; returns the length of the first line, or 0 for one line,
+ * and in *skip the separator's length. */
+static size_t title_break(const char *t, double W, size_t *skip)
 {
+    *skip = 0;
     if (!t || TITLE_FIT_CHAR_PX * (double)utf8_chars(t) <= W - 60.0) return 0;
-    static const char *const seps[2] = {"; ", ", "};
-    for (int k = 0; k < 2; k++) {
+    static const char *const seps[3] = {"; ", ", ", " "};
+    for (int k = 0; k < 3; k++) {
         size_t best = 0;
         for (const char *q = strstr(t, seps[k]); q; q = strstr(q + 1, seps[k])) {
             size_t len = (size_t)(q - t);
@@ -566,7 +579,10 @@ static size_t title_break(const char *t, double W)
             head[len] = '\0';
             if (TITLE_FIT_CHAR_PX * (double)utf8_chars(head) <= W - 60.0) best = len;
         }
-        if (best) return best;
+        if (best) {
+            *skip = strlen(seps[k]);
+            return best;
+        }
     }
     return 0;
 }
@@ -665,8 +681,10 @@ static void windows(rctx *rc, const ah_figure *f)
 static ah_status viewports(rctx *rc, const ah_figure *f, char *err, size_t errsz)
 {
     double W = rc->width, H = rc->height;
-    double top = (f->title && *f->title) ? (title_break(f->title, W) ? M_TOP_TITLE2 : M_TOP_TITLE)
-                                         : M_TOP;
+    size_t skip;
+    double top = (f->title && *f->title)
+                     ? (title_break(f->title, W, &skip) ? M_TOP_TITLE2 : M_TOP_TITLE)
+                     : M_TOP;
     double gap = f->share_x ? M_GAP_SHARED : M_GAP;
     double avail = H - top - M_BOTTOM - gap * (double)(rc->np - 1);
     double wsum = 0.0;
@@ -1519,13 +1537,60 @@ static double y_label_disp(const geom *g, const ah_axis *ay)
     return fmin(fmax(5.0, 1.6 + 0.8 * chars), 6.0);
 }
 
-static void draw_axes(const rctx *rc, size_t p)
+/* CAPTION records carry no coordinates; a pointer to nothing, not NULL, for the hook's
+ * copies (memcpy of zero bytes from NULL is undefined) */
+static const double caption_xy[1] = {0.0};
+
+/* A panel's texts as they are drawn: the axis labels and (panel 0) the title's lines. */
+typedef struct {
+    char x[2 * AH_PLOT_MAX_TEXT + 8], y[2 * AH_PLOT_MAX_TEXT + 8];
+    char line1[AH_PLOT_MAX_TEXT + 1], line2[AH_PLOT_MAX_TEXT + 1];
+    int has_x, has_title, has_line2;
+} captions;
+
+/* The labels and the title fitted to the page (axis_label, title_break, then an ellipsis on
+ * a title line with no separator in reach), traced in the dry and the live pass alike. */
+static void panel_captions(rctx *rc, size_t p, captions *cp)
+{
+    const ah_figure *f = rc->f;
+    const geom *g = &rc->g[p];
+    memset(cp, 0, sizeof *cp);
+    cp->has_x = !f->share_x || p == rc->np - 1;
+    if (cp->has_x) {
+        double cx = 0.5 * (g->vx0 + g->vx1) * rc->width;
+        axis_label(cp->x, sizeof cp->x, x_axis(rc, p), 2.0 * fmin(cx, rc->width - cx) - 20.0);
+        trace(rc, AH_DRAW_CAPTION, p, (size_t)-1, 0, -1, 0, caption_xy, caption_xy, cp->x);
+    }
+    double cy = 0.5 * (g->vy0 + g->vy1) * rc->height;
+    axis_label(cp->y, sizeof cp->y, &f->panels[p].y, 2.0 * fmin(cy, rc->height - cy) - 20.0);
+    trace(rc, AH_DRAW_CAPTION, p, (size_t)-1, 1, -1, 0, caption_xy, caption_xy, cp->y);
+    if (p != 0 || !f->title || !*f->title) return;
+    size_t skip, cut = title_break(f->title, rc->width, &skip);
+    char head[AH_PLOT_MAX_TEXT + 1];
+    const char *line1 = f->title;
+    if (cut) {
+        memcpy(head, f->title, cut);
+        head[cut] = '\0';
+        line1 = head;
+    }
+    size_t fit = (size_t)fmax(8.0, (rc->width - 60.0) / TITLE_FIT_CHAR_PX);
+    ah_utf8_shorten(cp->line1, sizeof cp->line1, line1, fit);
+    cp->has_title = 1;
+    trace(rc, AH_DRAW_CAPTION, p, (size_t)-1, 2, -1, 0, caption_xy, caption_xy, cp->line1);
+    if (cut) {
+        ah_utf8_shorten(cp->line2, sizeof cp->line2, f->title + cut + skip, fit);
+        cp->has_line2 = 1;
+        trace(rc, AH_DRAW_CAPTION, p, (size_t)-1, 3, -1, 0, caption_xy, caption_xy, cp->line2);
+    }
+}
+
+static void draw_axes(const rctx *rc, size_t p, const captions *cp)
 {
     const ah_figure *f = rc->f;
     const geom *g = &rc->g[p];
     const ah_axis *ax = x_axis(rc, p), *ay = &f->panels[p].y;
-    int bottom = !f->share_x || p == rc->np - 1;
-    char xo[8], yo[8], label[2 * AH_PLOT_MAX_TEXT + 8], buf[2 * sizeof label + 1];
+    int bottom = cp->has_x;
+    char xo[8], yo[8], buf[2 * sizeof cp->x + 1];
     /* Log axes get ticks from PLplot ('l') and numbers from log_numbers. */
     snprintf(xo, sizeof xo, "bc%s%s", ax->no_numbers ? "" : "st",
              ax->log ? "l" : bottom && !ax->no_numbers ? "n" : "");
@@ -1539,33 +1604,20 @@ static void draw_axes(const rctx *rc, size_t p)
     plbox(xo, 0.0, 0, yo, 0.0, 0);
     if (bottom && ax->log && !ax->no_numbers) log_numbers("b", g->xmin, g->xmax, 1.5, 0.5);
     if (!g->band_only && ay->log) log_numbers("lv", g->ymin, g->ymax, 0.7, 1.0);
-    if (bottom) {
-        axis_label(label, sizeof label, ax);
-        plmtex("b", 3.0, 0.5, 0.5, pl_text(buf, sizeof buf, label));
-    }
-    axis_label(label, sizeof label, ay);
+    if (bottom) plmtex("b", 3.0, 0.5, 0.5, pl_text(buf, sizeof buf, cp->x));
     plmtex("l", g->band_only ? 1.5 : y_label_disp(g, ay), 0.5, 0.5,
-           pl_text(buf, sizeof buf, label));
-    if (p == 0 && f->title && *f->title) {
+           pl_text(buf, sizeof buf, cp->y));
+    if (cp->has_title) {
         /* over the frame; a title wider than the frame (a legend in the right margin
          * narrows it) is centred on the page instead, so that it does not run off the left;
          * one wider than the page is broken in two (title_break) */
         double frame = (g->vx1 - g->vx0) * rc->width;
         double pos = 0.5;
-        size_t cut = title_break(f->title, rc->width);
-        char head[AH_PLOT_MAX_TEXT + 1];
-        const char *line1 = f->title, *line2 = NULL;
-        if (cut) {
-            memcpy(head, f->title, cut);
-            head[cut] = '\0';
-            line1 = head;
-            line2 = f->title + cut + 2;
-        }
-        size_t widest = utf8_chars(line1);
-        if (line2 && utf8_chars(line2) > widest) widest = utf8_chars(line2);
+        size_t widest = utf8_chars(cp->line1);
+        if (cp->has_line2 && utf8_chars(cp->line2) > widest) widest = utf8_chars(cp->line2);
         if (TITLE_CHAR_PX * (double)widest > frame - 20.0) pos = (0.5 - g->vx0) / (g->vx1 - g->vx0);
-        plmtex("t", line2 ? 2.9 : 1.5, pos, 0.5, pl_text(buf, sizeof buf, line1));
-        if (line2) plmtex("t", 1.3, pos, 0.5, pl_text(buf, sizeof buf, line2));
+        plmtex("t", cp->has_line2 ? 2.9 : 1.5, pos, 0.5, pl_text(buf, sizeof buf, cp->line1));
+        if (cp->has_line2) plmtex("t", 1.3, pos, 0.5, pl_text(buf, sizeof buf, cp->line2));
     }
 }
 
@@ -1834,7 +1886,9 @@ static ah_status render(rctx *rc)
             }
         }
         if (!st) draw_ticks(rc, p);
-        if (!st && rc->live) draw_axes(rc, p);
+        captions cp;
+        if (!st) panel_captions(rc, p, &cp);
+        if (!st && rc->live) draw_axes(rc, p, &cp);
         if (!st) st = draw_legend(rc, p); /* dry: its entries traced, nothing drawn */
     }
     return st;

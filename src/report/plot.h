@@ -189,7 +189,9 @@ typedef enum {
                        RECTS rectangle (index: its input index) */
     AH_DRAW_TEXT,   /* plptex: one point label, its end nearest the point at (x[0], y[0]) */
     AH_DRAW_TICK,   /* an axis' extra tick: x[0] or y[0] its world position, text its label */
-    AH_DRAW_LEGEND  /* one legend entry, in its order (index): text as PLplot receives it */
+    AH_DRAW_LEGEND, /* one legend entry, in its order (index): text as PLplot receives it */
+    AH_DRAW_CAPTION /* a panel's axis label (index 0 x, 1 y) or the figure's title (index 2 its
+                       first line, 3 its second), as fitted to the page: text */
 } ah_draw_kind;
 
 typedef struct {

@@ -108,7 +108,7 @@ static char *value_text(lua_State *L, int idx)
     if (ty != LUA_TSTRING) return NULL;
     size_t len;
     const char *s = lua_tolstring(L, idx, &len);
-    if (strlen(s) != len) return NULL;
+    if (strlen(s) != len || !ah_utf8_valid(s, len)) return NULL; /* it ends up in figures */
     ah_override_value v;
     ah_override_value_parse(s, &v);
     if (v.kind == AH_VALUE_STRING && v.len == len) return dup(s);
@@ -141,10 +141,11 @@ static void get_name(lua_State *L, const ah_study *st, int t, const char *key, c
     if (!lua_isnil(L, -1)) {
         size_t len;
         const char *s = lua_type(L, -1) == LUA_TSTRING ? lua_tolstring(L, -1, &len) : NULL;
-        if (!s || len == 0 || len >= AH_STUDY_NAME_MAX || strpbrk(s, ",\"\n\r"))
+        if (!s || len == 0 || len >= AH_STUDY_NAME_MAX || strpbrk(s, ",\"\n\r") ||
+            !ah_utf8_valid(s, len))
             study_error(L, st, where,
-                        "%s must be a name of 1 to %d characters without commas, quotes or "
-                        "line breaks",
+                        "%s must be a name of 1 to %d bytes of UTF-8 text without commas, "
+                        "quotes or line breaks",
                         key, AH_STUDY_NAME_MAX - 1);
         snprintf(out, AH_STUDY_NAME_MAX, "%s", s);
     }
@@ -276,8 +277,8 @@ static void load_factor(lua_State *L, ah_study *st, int t, size_t i)
             f->levels[k] = value_text(L, -1);
             if (!f->levels[k]) {
                 char d[120];
-                study_error(L, st, w2, "[%zu] = %s: a level is a finite number, a string or a "
-                                       "boolean",
+                study_error(L, st, w2, "[%zu] = %s: a level is a finite number, a string (UTF-8) "
+                                       "or a boolean",
                             k + 1, ah_lua_describe(L, -1, d, sizeof d));
             }
             lua_pop(L, 1);
@@ -589,8 +590,16 @@ static void load_outputs(lua_State *L, ah_study *st, int t)
             study_error(L, st, where, "'%s' is not a summary field; the fields are: %s",
                         out->field, w.list);
         }
-        if (strlen(out->name) >= AH_STUDY_NAME_MAX - 1 || strpbrk(out->name, ",\"\n\r"))
-            study_error(L, st, where, "the name '%s' cannot be a CSV column", out->name);
+        /* a column named after its field: the field's whole name must fit (a cut name would
+         * pass for another column); a name given was checked by get_name (1 to 63 bytes) */
+        if (strcmp(out->name, out->field) != 0 && strncmp(out->name, out->field,
+                                                          strlen(out->name)) == 0 &&
+            strlen(out->field) >= AH_STUDY_NAME_MAX)
+            study_error(L, st, where, "the field '%s' is longer than %d bytes, too long to name "
+                        "its column: give the output a name", out->field, AH_STUDY_NAME_MAX - 1);
+        if (strpbrk(out->name, ",\"\n\r"))
+            study_error(L, st, where, "the name '%s' cannot be a CSV column: no commas, quotes "
+                        "or line breaks", out->name);
         check_name_free(L, st, where, out->name, st->n_factors, i, "");
     }
     json_decref(sj);

@@ -20,6 +20,16 @@
 #include "plot.h"
 #include "study_internal.h"
 
+/* A figure's title cut in place to what PLplot takes (AH_PLOT_MAX_TEXT bytes), on a character
+ * boundary and marked with an ellipsis: three names of up to 63 bytes and their units can
+ * exceed it, and the whole report would fail after every point ran. */
+static void fit_title(char *title)
+{
+    char cut[AH_PLOT_MAX_TEXT + 1];
+    ah_utf8_shorten(cut, sizeof cut, title, AH_PLOT_MAX_TEXT);
+    strcpy(title, cut);
+}
+
 #define MAXG 16 /* groups: scenario x run */
 
 typedef struct {
@@ -258,6 +268,7 @@ static int main_effects(const table *t, const ah_study *st, const char *dir, FIL
         }
         char title[256], base[200], cap[512], safe[AH_STUDY_NAME_MAX];
         snprintf(title, sizeof title, "Main effect of %s", st->factors[f].name);
+        fit_title(title);
         ah_figure fig = {title, 1000, 300 + 260 * no, pan, (size_t)no, 1, NULL, NULL};
         safe_name(safe, sizeof safe, st->factors[f].name);
         snprintf(base, sizeof base, "main_effect_%s", safe);
@@ -376,6 +387,7 @@ static int heat_map(const table *t, const ah_study *st, const char *dir, FILE *h
     else
         snprintf(title, sizeof title, "%s over %s and %s (%s)", t->cols[cz], t->cols[cx],
                  t->cols[cy], t->groups[0]);
+    fit_title(title);
     ah_figure fig = {title, 1100, 700, &pan, 1, 0, NULL, NULL};
     fprintf(html, "<h2>Heat map</h2>\n");
     snprintf(cap, sizeof cap, "The mean of %s at each pair of values of %s and %s, over the "
@@ -451,6 +463,7 @@ static int pareto(const table *t, const ah_study *st, const char *dir, FILE *htm
     char title[300], cap[400];
     snprintf(title, sizeof title, "Pareto front of %s and %s (both minimised)", t->cols[cx],
              t->cols[cy]);
+    fit_title(title);
     ah_figure fig = {title, 1000, 650, &pan, 1, 0, NULL, NULL};
     fprintf(html, "<h2>Pareto front</h2>\n");
     snprintf(cap, sizeof cap, "The points no other point beats in both %s and %s", t->cols[cx],

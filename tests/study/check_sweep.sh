@@ -126,4 +126,25 @@ grep -q '"id": 36,' one.json && grep -q '"braking": "friction",' one.json && ok 
 for f in index.html heat_map.png pareto.svg main_effect_tank_volume.png; do
     [ -s "rep/$f" ] && ok "report: $f" || bad "report: no $f"
 done
+
+# names of the longest kind (63 bytes: AH_STUDY_NAME_MAX - 1): the heat map's title, three of
+# them and a unit, is over the 200 bytes PLplot takes; it is fitted to the page (the report
+# failed after every point ran: "the figure title is longer than 200 bytes")
+L63a=$(printf 'a%.0s' $(seq 63)) L63b=$(printf 'b%.0s' $(seq 63)) L63c=$(printf 'c%.0s' $(seq 63))
+cat >long_names.lua <<EOF
+return {
+    scenarios = { "$SRC/scenarios/paper_hybrid.lua" },
+    set = { "dt=1", "allow_coarse_dt=true" },
+    factors = {
+        { path = "tank.volume", name = "$L63a", levels = { 0.05, 0.1 } },
+        { path = "tank.max_pressure", name = "$L63b", levels = { 2.2e6, 2.5e6 } },
+    },
+    outputs = { { name = "$L63c", field = "fuel_energy_J" } },
+    report = { heatmap = { x = "$L63a", y = "$L63b", output = "$L63c" } },
+}
+EOF
+"$AH" sweep long_names.lua --out long.csv --report long_rep --quiet >long.out 2>&1
+rc=$?
+if [ $rc -eq 0 ] && [ -s long_rep/heat_map.png ]; then ok "63-byte names: the report and its heat map"
+else bad "63-byte names: exit status $rc: $(head -c 300 long.out)"; fi
 exit $failed

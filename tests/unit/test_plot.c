@@ -871,6 +871,69 @@ static void test_engineering_axis(void **state)
     assert_true(a.scale == 0 && a.unit == NULL);
 }
 
+/* Titles and axis labels that would run off the page are fitted to it (AH_DRAW_CAPTION
+ * records what PLplot receives); ones that fit are as given.  A 1000 x 600 page: a title
+ * line may take (1000 - 60) / 11.5 = 81.7, so 81 characters.  30 words "word" joined by
+ * spaces (149 characters) break after the 16th (79 characters; 17 would be 84) and the other
+ * 14 (69) are the second line; 150 characters without a space are cut to 80 and an ellipsis.
+ * The y label of 150 "q" is cut, its unit kept; the short x label is untouched. */
+static void write_caption_figure(const char *title, const char *ylabel, capture *c)
+{
+    double x[2] = {0, 1}, y[2] = {0, 1};
+    ah_series s = {.kind = AH_SERIES_LINE, .n = 2, .x = x, .y = y, .label = "a"};
+    ah_panel pa = {.x = {.quantity = "time", .unit = "s"},
+                   .y = {.quantity = ylabel, .unit = "kPa"},
+                   .series = &s,
+                   .n_series = 1};
+    ah_figure f = {.title = title, .width = 1000, .height = 600, .panels = &pa, .n_panels = 1};
+    f.trace = cap_fn;
+    f.trace_ctx = c;
+    char path[128];
+    snprintf(path, sizeof path, "%s/caption.png", dir);
+    assert_int_equal(ah_plot_write(&f, path, err, sizeof err), AH_OK);
+}
+
+static const char *caption_text(const capture *c, size_t index)
+{
+    for (size_t i = 0; i < c->n; i++)
+        if (c->r[i].d.kind == AH_DRAW_CAPTION && c->r[i].d.index == index) return c->r[i].text;
+    return NULL;
+}
+
+static void test_captions_fit_the_page(void **state)
+{
+    (void)state;
+    char words[200] = "", flat[151], qs[151], want1[200] = "", want2[200] = "";
+    for (int k = 0; k < 30; k++) {
+        strcat(words, k ? " word" : "word");
+        strcat(k < 16 ? want1 : want2, (k == 0 || k == 16) ? "word" : " word");
+    }
+    memset(flat, 'x', 150);
+    flat[150] = '\0';
+    memset(qs, 'q', 150);
+    qs[150] = '\0';
+    capture c = {0};
+    write_caption_figure(words, "pressure", &c);
+    assert_string_equal(caption_text(&c, 0), "time (s)");
+    assert_string_equal(caption_text(&c, 1), "pressure (kPa)");
+    assert_string_equal(caption_text(&c, 2), want1);
+    assert_string_equal(caption_text(&c, 3), want2);
+    cap_free(&c);
+    write_caption_figure(flat, qs, &c);
+    char want[200];
+    memset(want, 'x', 80);
+    strcpy(want + 80, "\xE2\x80\xA6");
+    assert_string_equal(caption_text(&c, 2), want);
+    assert_null(caption_text(&c, 3));
+    const char *yl = caption_text(&c, 1);
+    size_t n = strlen(yl);
+    /* q... then the ellipsis, then the unit; at 12 pixels a character within the 600 */
+    assert_true(n > 12 && strcmp(yl + n - 6, " (kPa)") == 0);
+    assert_memory_equal(yl + n - 9, "\xE2\x80\xA6", 3);
+    assert_true(yl[0] == 'q' && n - 9 < 150 && 12.0 * (double)(n - 9 + 1 + 6) <= 600.0);
+    cap_free(&c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -883,6 +946,7 @@ int main(void)
         cmocka_unit_test(test_scale_data_path),
         cmocka_unit_test(test_band_data_path),
         cmocka_unit_test(test_band_runs_merge),
+        cmocka_unit_test(test_captions_fit_the_page),
         cmocka_unit_test(test_loglog_data_path),
         cmocka_unit_test(test_envelope_data_path),
         cmocka_unit_test(test_overflow_guard),
