@@ -164,7 +164,9 @@ endif()
 # refused shards, merges and outputs; the Slurm scripts without sbatch (tests/study).
 add_test(NAME sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/check_sweep.sh
   $<TARGET_FILE:airhybrid> ${CMAKE_SOURCE_DIR})
-set_tests_properties(sweep PROPERTIES TIMEOUT 600)
+# it draws study reports: Fontconfig's leaks are suppressed as for unit_plot
+set_tests_properties(sweep PROPERTIES TIMEOUT 600
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 # runs = "both": the DP optimum beside the rules on each point, at most their fuel within the
 # grid's error, its end constraint met, the same as `airhybrid optimize`, -j and shards alike.
 add_test(NAME sweep_optimum COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study/check_optimum.sh
