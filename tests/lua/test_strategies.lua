@@ -193,6 +193,44 @@ do
     check("ecms brakes with the pump below its target", ecms_mode(0.3, -800) == "pump", ecms_mode(0.3, -800))
 end
 
+-- 3c. ecms, a conventional car braking gently: each gear's fuel is the partial cut-off of
+--     docs/model.md 3.7 (between the cut-off torque T_c and the least fired torque T_min the
+--     fuel is cut in the fraction f = (T_min - T) / (T_min - T_c) of the cycles, so it burns
+--     (1 - f) of the fuel at T_min), and the strategy takes the gear that burns least.  At
+--     40 km/h and -300 N that is a higher gear than the cost with f and 1 - f swapped would
+--     pick (checked here, so the case tells the two apart).
+do
+    local v, force = 40 * KMH, -300
+    local function partial_cut_fuel(g, swapped)
+        local k = veh.gear_ratios[g] / veh.wheel_radius
+        local w = veh.gear_ratios[g] * v / veh.wheel_radius
+        if w < 1000 * RPM or w > 6000 * RPM then return nil end
+        local torque = force * veh.driveline_efficiency / k
+        local lo = model:envelope("conventional", w)   -- T_min, the least fired torque
+        local tc = model:envelope("cutoff", w)
+        if torque >= lo or torque <= tc then return nil end -- not a partial cut in this gear
+        local at_min = assert(model:solve("conventional", w, 1e5, 300, lo))
+        local f = (lo - torque) / (lo - tc)
+        return (swapped and f or 1 - f) * at_min.fuel_rate
+    end
+    local function cheapest(swapped)
+        local best, bg = math.huge, nil
+        for g = 1, #veh.gear_ratios do
+            local q = partial_cut_fuel(g, swapped)
+            if q and q < best then best, bg = q, g end
+        end
+        return bg
+    end
+    local want, swapped = cheapest(false), cheapest(true)
+    check("ecms partial cut-off: the case tells the fuel fraction from its complement",
+        want and swapped and want ~= swapped, tostring(want) .. " vs " .. tostring(swapped))
+    local strat = airhybrid.strategies.ecms {}
+    local m, g = strat.step(state { charging_valve = false, speed = v, target_speed = v,
+        force = force, gear = 3 })
+    check("ecms partial cut-off: the gear that burns least", m == "conventional" and g == want,
+        tostring(m) .. " in " .. tostring(g) .. ", want " .. tostring(want))
+end
+
 -- 4. the state inside a step against its definitions, and float gears.
 local r_gas = engine_tbl.gas_constant or 288
 local gamma = engine_tbl.gamma or 1.4
