@@ -1321,17 +1321,12 @@ static ah_status category_colours(rctx *rc, const ah_style *cs, int *fill, int *
     return st ? st : contrast(rc, cs->colour, hc);
 }
 
-/* The rectangle of the run of equal categories starting at step i (its last step in *j):
- * returns 0 when it has no category or nothing of it is inside the frame. */
-static int band_run(const rctx *rc, size_t p, const ah_series *se, size_t i, size_t *j,
-                    double *x0, double *x1)
+/* The rectangle of the run of equal categories starting at step i (its last step in *j),
+ * widened to min_px (px_world: world x units per pixel) and clipped to lim: returns 0 when it
+ * has no category or nothing of it is inside the frame. */
+static int band_run(const ah_axis *ax, const ah_series *se, double px_world, const double *lim,
+                    size_t i, size_t *j, double *x0, double *x1)
 {
-    const geom *g = &rc->g[p];
-    const ah_axis *ax = x_axis(rc, p);
-    /* World units per pixel, for min_px. */
-    double px_world = (g->xmax - g->xmin) / ((g->vx1 - g->vx0) * rc->width);
-    double lim[4];
-    limits(rc, p, lim);
     int c = se->category[i];
     /* A run of equal categories is one rectangle: per-step mode arrays would otherwise
      * produce thousands of touching rectangles. */
@@ -1358,12 +1353,16 @@ static ah_status band_pass(rctx *rc, size_t p, size_t s, const ah_series *se, in
     const geom *g = &rc->g[p];
     double lo = se->row_hi > 0.0 ? se->row_lo : 0.0, hi = se->row_hi > 0.0 ? se->row_hi : 1.0;
     double y0 = g->ymin + lo * (g->ymax - g->ymin), y1 = g->ymin + hi * (g->ymax - g->ymin);
+    /* World units per pixel, for min_px and the hatch's room. */
     double px_world = (g->xmax - g->xmin) / ((g->vx1 - g->vx0) * rc->width);
+    double lim[4];
+    limits(rc, p, lim);
+    const ah_axis *ax = x_axis(rc, p);
     size_t i = 0, j;
     while (i < se->n) {
         double x0, x1;
         int c = se->category[i];
-        if (band_run(rc, p, se, i, &j, &x0, &x1) && (only < 0 || c == only)) {
+        if (band_run(ax, se, px_world, lim, i, &j, &x0, &x1) && (only < 0 || c == only)) {
             const ah_style *cs = &se->categories[c].style;
             double rx[4] = {x0, x1, x1, x0}, ry[4] = {y0, y0, y1, y1};
             int fill, hc;

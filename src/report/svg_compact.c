@@ -31,6 +31,35 @@ static int parse_path(const char *s, const char *end, path_line *p)
     return 1;
 }
 
+/* A vertex of a stroked path's data: its coordinates and their text as cairo wrote them. */
+typedef struct {
+    double x, y;
+    const char *text; /* "x y" */
+    size_t len;
+} vertex;
+
+/* The next command of path data [p, end): its letter in *cmd ('\0' at the end) and, for M
+ * and L, its vertex in *v; returns where the next command starts, or NULL when the data is
+ * not of the M/L x y form cairo writes (another command, a number missing). */
+static const char *next_vertex(const char *p, const char *end, char *cmd, vertex *v)
+{
+    while (p < end && *p == ' ') p++;
+    if (p >= end) {
+        *cmd = '\0';
+        return p;
+    }
+    *cmd = *p++;
+    if (*cmd != 'M' && *cmd != 'L') return NULL;
+    while (p < end && *p == ' ') p++;
+    char *e1, *e2;
+    double x = strtod(p, &e1);
+    if (e1 == p || e1 >= end || *e1 != ' ') return NULL;
+    double y = strtod(e1 + 1, &e2);
+    if (e2 == e1 + 1 || e2 > end) return NULL;
+    *v = (vertex){x, y, p, (size_t)(e2 - p)};
+    return e2;
+}
+
 /* Full opacity in every opacity the style sets. */
 static int opaque(const path_line *p)
 {
@@ -60,18 +89,17 @@ static int fill_rect(const path_line *p, double r[4])
     double x[5], y[5];
     const char *q = p->d;
     for (int k = 0; k < 5; k++) {
-        while (q < p->d_end && *q == ' ') q++;
-        if (q >= p->d_end || *q != (k ? 'L' : 'M')) return 0;
-        char *e;
-        x[k] = strtod(q + 1, &e);
-        if (e == q + 1) return 0;
-        q = e;
-        y[k] = strtod(q, &e);
-        if (e == q || e > p->d_end) return 0;
-        q = e;
+        char cmd;
+        vertex v;
+        q = next_vertex(q, p->d_end, &cmd, &v);
+        if (!q || cmd != (k ? 'L' : 'M')) return 0;
+        x[k] = v.x;
+        y[k] = v.y;
     }
-    while (q < p->d_end && *q == ' ') q++;
-    if (q != p->d_end || x[4] != x[0] || y[4] != y[0]) return 0;
+    char cmd;
+    vertex v;
+    if (!next_vertex(q, p->d_end, &cmd, &v) || cmd != '\0' || x[4] != x[0] || y[4] != y[0])
+        return 0;
     for (int k = 0; k < 4; k++)
         if (x[k] != x[k + 1] && y[k] != y[k + 1]) return 0;
     r[0] = r[2] = x[0];
@@ -94,12 +122,6 @@ static int same_key(const path_line *a, const path_line *b)
 }
 
 
-/* A vertex of a stroked path's data: its coordinates and their text as cairo wrote them. */
-typedef struct {
-    double x, y;
-    const char *text; /* "x y" */
-    size_t len;
-} vertex;
 
 static double seg_dist2(const vertex *a, const vertex *b, const vertex *p)
 {
@@ -140,22 +162,15 @@ static size_t simplify_data(const char *d, size_t len, char *out, vertex **buf, 
     size_t n = 0;
     char *o = out;
     const char *p = d, *end = d + len;
-    while (p < end) {
-        while (p < end && *p == ' ') p++;
-        if (p >= end) break;
-        char cmd = *p++;
-        if ((cmd != 'M' && cmd != 'L') || (cmd == 'L' && n == 0)) return 0;
+    for (;;) {
+        char cmd;
+        vertex v;
+        if (!(p = next_vertex(p, end, &cmd, &v)) || (cmd == 'L' && n == 0)) return 0;
+        if (cmd == '\0') break;
         if (cmd == 'M' && n) {
             o = put_subpath(o, *buf, n, tol);
             n = 0;
         }
-        while (p < end && *p == ' ') p++;
-        const char *t = p;
-        char *e1, *e2;
-        double x = strtod(p, &e1);
-        if (e1 == p || e1 >= end || *e1 != ' ') return 0;
-        double y = strtod(e1 + 1, &e2);
-        if (e2 == e1 + 1 || e2 > end) return 0;
         if (n == *cap) {
             size_t nc = *cap ? 2 * *cap : 256;
             vertex *nb = realloc(*buf, nc * sizeof *nb);
@@ -163,8 +178,7 @@ static size_t simplify_data(const char *d, size_t len, char *out, vertex **buf, 
             *buf = nb;
             *cap = nc;
         }
-        (*buf)[n++] = (vertex){x, y, t, (size_t)(e2 - t)};
-        p = e2;
+        (*buf)[n++] = v;
     }
     if (n) o = put_subpath(o, *buf, n, tol);
     return (size_t)(o - out) <= len ? (size_t)(o - out) : 0;
