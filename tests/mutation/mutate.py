@@ -47,6 +47,11 @@ DEFAULT_STAGES.append((["airhybrid"], r"^(lua_test_.*|lua_trusted_test_run|scena
 DEFAULT_STAGES.append((["test_report"], r"^unit_report$"))
 DEFAULT_STAGES.append((["test_report_figures"], r"^unit_report_figures$"))
 DEFAULT_STAGES.append((["airhybrid"], r"^command_line$"))
+# text, SVG compaction, plotting and the study's load checks: last, for the same reason
+DEFAULT_STAGES.append((["test_text"], r"^unit_text$"))
+DEFAULT_STAGES.append((["test_svg_compact"], r"^unit_svg_compact$"))
+DEFAULT_STAGES.append((["test_plot"], r"^unit_plot$"))
+DEFAULT_STAGES.append((["airhybrid"], r"^(sweep|bad_inputs)$"))
 
 
 class Mutant:

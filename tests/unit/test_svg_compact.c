@@ -94,6 +94,13 @@ static void test_simplify(void **state)
            "<path style=\"" STROKE "\" d=\"M 0 0 L 3 0.1 L 4 5 \"/>\n"
            "<path style=\"" GREY "\" d=\"M 0 0 L 1 0 L 1 10 L 2 0 M 5 5 L 7 5 \"/>\n",
            0);
+    /* the tolerance is 0.2 units of distance: a vertex 0.3 from its chord stays, one 0.1
+     * from it goes (0.3 is inside a tolerance read as 0.2 squared units, 0.45) */
+    expect("<path style=\"" STROKE "\" d=\"M 0 0 L 1 0.3 L 2 0 \"/>\n"
+           "<path style=\"" GREY "\" d=\"M 0 0 L 1 0.1 L 2 0 \"/>\n",
+           "<path style=\"" STROKE "\" d=\"M 0 0 L 1 0.3 L 2 0 \"/>\n"
+           "<path style=\"" GREY "\" d=\"M 0 0 L 2 0 \"/>\n",
+           0);
     /* data with a curve is copied as it is */
     const char *curve = "<path style=\"" STROKE "\" d=\"M 0 0 C 1 1 2 2 3 3 L 4 4 L 5 5 \"/>\n";
     expect(curve, curve, 0);
